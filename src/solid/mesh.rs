@@ -1,0 +1,268 @@
+//! Triangle meshes of closed solids, and the checks that make them trustworthy for scan
+//! conversion (closed, consistently and outwardly oriented).
+
+use std::collections::HashMap;
+
+use glam::DVec3;
+
+/// An indexed triangle mesh in prism units.
+///
+/// # Guarantees (after [`TriangleMesh::check`] returns `Ok`)
+/// - every undirected edge is used by exactly two triangles, once in each direction
+///   (closed and consistently oriented);
+/// - the signed volume is positive (faces are counter-clockwise seen from outside);
+/// - no triangle repeats a vertex index.
+///
+/// `normals` is either empty or holds one unit outward normal per vertex.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TriangleMesh {
+    pub positions: Vec<DVec3>,
+    pub normals: Vec<DVec3>,
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// Axis-aligned bounds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Aabb {
+    pub min: DVec3,
+    pub max: DVec3,
+}
+
+impl Aabb {
+    pub const EMPTY: Aabb = Aabb {
+        min: DVec3::splat(f64::INFINITY),
+        max: DVec3::splat(f64::NEG_INFINITY),
+    };
+
+    pub fn from_points<'a>(points: impl IntoIterator<Item = &'a DVec3>) -> Aabb {
+        points.into_iter().fold(Aabb::EMPTY, |b, &p| b.grow(p))
+    }
+
+    pub fn grow(self, p: DVec3) -> Aabb {
+        Aabb {
+            min: self.min.min(p),
+            max: self.max.max(p),
+        }
+    }
+
+    pub fn union(self, o: Aabb) -> Aabb {
+        Aabb {
+            min: self.min.min(o.min),
+            max: self.max.max(o.max),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        !(self.min.x <= self.max.x && self.min.y <= self.max.y && self.min.z <= self.max.z)
+    }
+
+    pub fn centre(&self) -> DVec3 {
+        (self.min + self.max) * 0.5
+    }
+
+    pub fn diagonal(&self) -> f64 {
+        if self.is_empty() {
+            0.0
+        } else {
+            (self.max - self.min).length()
+        }
+    }
+}
+
+/// What makes a mesh unfit to be a closed solid.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MeshDefect {
+    #[error("the mesh has no triangles")]
+    Empty,
+    #[error("triangle {triangle} refers to vertex {index}, but there are {count} vertices")]
+    IndexOutOfRange {
+        triangle: usize,
+        index: u32,
+        count: usize,
+    },
+    #[error("triangle {triangle} repeats a vertex")]
+    DegenerateTriangle { triangle: usize },
+    #[error("vertex {vertex} is not finite")]
+    NonFinite { vertex: usize },
+    #[error("edge {a}-{b} is used {forward} times in one direction and {backward} in the other (a closed, oriented mesh uses it once each way)")]
+    OpenOrInconsistentEdge {
+        a: u32,
+        b: u32,
+        forward: u32,
+        backward: u32,
+    },
+    #[error("the signed volume is {volume:e}, not positive: the faces point inwards")]
+    InsideOut { volume: f64 },
+}
+
+/// Figures from a successful [`TriangleMesh::check`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshReport {
+    pub vertices: usize,
+    pub edges: usize,
+    pub triangles: usize,
+    /// V − E + F; 2 for each sphere-like component.
+    pub euler_characteristic: i64,
+    pub volume: f64,
+}
+
+impl TriangleMesh {
+    /// Bounds of the vertex positions.
+    pub fn bounds(&self) -> Aabb {
+        Aabb::from_points(&self.positions)
+    }
+
+    /// Signed volume by the divergence theorem (positive for outward faces).
+    pub fn volume(&self) -> f64 {
+        // Relative to the bounds' centre, so huge coordinates keep their precision.
+        let o = self.bounds().centre();
+        let o = if o.is_finite() { o } else { DVec3::ZERO };
+        self.triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| self.positions[i as usize] - o);
+                a.dot(b.cross(c))
+            })
+            .sum::<f64>()
+            / 6.0
+    }
+
+    /// Appends `other`, renumbering its indices.
+    pub fn append(&mut self, other: &TriangleMesh) {
+        let base = self.positions.len() as u32;
+        self.positions.extend_from_slice(&other.positions);
+        if self.normals.len() + other.normals.len() == self.positions.len() {
+            self.normals.extend_from_slice(&other.normals);
+        } else {
+            self.normals.clear();
+        }
+        self.triangles
+            .extend(other.triangles.iter().map(|t| t.map(|i| i + base)));
+    }
+
+    /// Verifies the guarantees above; the first defect found is returned.
+    pub fn check(&self) -> Result<MeshReport, MeshDefect> {
+        if self.triangles.is_empty() {
+            return Err(MeshDefect::Empty);
+        }
+        let n = self.positions.len();
+        if let Some(v) = self.positions.iter().position(|p| !p.is_finite()) {
+            return Err(MeshDefect::NonFinite { vertex: v });
+        }
+        // Directed-edge counts keyed by the undirected edge (min, max).
+        let mut edges: HashMap<(u32, u32), (u32, u32)> =
+            HashMap::with_capacity(self.triangles.len() * 2);
+        for (t, tri) in self.triangles.iter().enumerate() {
+            for &index in tri {
+                if index as usize >= n {
+                    return Err(MeshDefect::IndexOutOfRange {
+                        triangle: t,
+                        index,
+                        count: n,
+                    });
+                }
+            }
+            if tri[0] == tri[1] || tri[1] == tri[2] || tri[2] == tri[0] {
+                return Err(MeshDefect::DegenerateTriangle { triangle: t });
+            }
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                let e = edges.entry((a.min(b), a.max(b))).or_default();
+                if a < b {
+                    e.0 += 1;
+                } else {
+                    e.1 += 1;
+                }
+            }
+        }
+        let mut bad: Vec<_> = edges
+            .iter()
+            .filter(|(_, &(f, b))| f != 1 || b != 1)
+            .collect();
+        if !bad.is_empty() {
+            bad.sort(); // report the same edge every time
+            let (&(a, b), &(forward, backward)) = bad[0];
+            return Err(MeshDefect::OpenOrInconsistentEdge {
+                a,
+                b,
+                forward,
+                backward,
+            });
+        }
+        let volume = self.volume();
+        if !(volume > 0.0) {
+            return Err(MeshDefect::InsideOut { volume });
+        }
+        let used = {
+            let mut seen = vec![false; n];
+            for t in &self.triangles {
+                for &i in t {
+                    seen[i as usize] = true;
+                }
+            }
+            seen.iter().filter(|&&s| s).count()
+        };
+        Ok(MeshReport {
+            vertices: used,
+            edges: edges.len(),
+            triangles: self.triangles.len(),
+            euler_characteristic: used as i64 - edges.len() as i64 + self.triangles.len() as i64,
+            volume,
+        })
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// A unit cube [0,1]³ with outward faces; used by tests across the crate.
+    pub fn cube() -> TriangleMesh {
+        let positions = (0..8)
+            .map(|i| DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64))
+            .collect();
+        let quads = [
+            [0, 2, 3, 1], // z = 0, seen from below
+            [4, 5, 7, 6], // z = 1
+            [0, 1, 5, 4], // y = 0
+            [2, 6, 7, 3], // y = 1
+            [0, 4, 6, 2], // x = 0
+            [1, 3, 7, 5], // x = 1
+        ];
+        let triangles = quads
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect();
+        TriangleMesh {
+            positions,
+            normals: vec![],
+            triangles,
+        }
+    }
+
+    #[test]
+    fn cube_is_closed_and_outward() {
+        let r = cube().check().unwrap();
+        assert_eq!(r.euler_characteristic, 2);
+        assert!((r.volume - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn defects_are_named() {
+        let mut m = cube();
+        m.triangles.pop();
+        assert!(matches!(
+            m.check(),
+            Err(MeshDefect::OpenOrInconsistentEdge { .. })
+        ));
+        let mut m = cube();
+        for t in &mut m.triangles {
+            t.swap(1, 2);
+        }
+        assert!(matches!(m.check(), Err(MeshDefect::InsideOut { .. })));
+        let mut m = cube();
+        m.triangles[0][0] = 99;
+        assert!(matches!(m.check(), Err(MeshDefect::IndexOutOfRange { .. })));
+        assert_eq!(TriangleMesh::default().check(), Err(MeshDefect::Empty));
+    }
+}

@@ -1,0 +1,40 @@
+//! Closed solids: what every kind of solid (pattern spline, sample spline, loaded mesh) offers
+//! the later stages, and the cache of tessellation levels (DESIGN.md §5).
+//!
+//! **Chordal error** is defined once, here: the largest distance, in prism units, between a
+//! point of the mesh and the exact surface. Every `max_error` in the crate means this.
+
+pub mod levels;
+pub mod mesh;
+
+use glam::DVec3;
+
+pub use levels::TessellationLevels;
+pub use mesh::{Aabb, MeshDefect, MeshReport, TriangleMesh};
+
+/// A mesh with the chordal error measured on the exact surface it approximates.
+#[derive(Debug, Clone)]
+pub struct Tessellation {
+    /// Closed, outward mesh ([`TriangleMesh::check`] holds), with per-vertex normals taken from
+    /// the exact surface where it has one.
+    pub mesh: TriangleMesh,
+    /// Measured chordal error in prism units (0 for a solid that is its mesh).
+    pub chordal_error: f64,
+}
+
+/// A closed solid as the rest of the pipeline sees it.
+pub trait Surface: Send + Sync {
+    /// A watertight, outward mesh whose measured chordal error is at most `max_error`
+    /// (or the finest the solid supports, whose error is then reported honestly).
+    fn tessellate(&self, max_error: f64) -> Tessellation;
+
+    /// Whether `p` is inside the exact solid.
+    fn contains(&self, p: DVec3) -> bool;
+
+    /// Bounds of the exact solid.
+    fn bounds(&self) -> Aabb;
+
+    /// Ray parameters `t > 0` where `origin + t·direction` crosses the exact surface, sorted,
+    /// each with `true` when the ray enters the solid there. Accurate to 1e-9 prism units.
+    fn crossings(&self, origin: DVec3, direction: DVec3) -> Vec<(f64, bool)>;
+}
