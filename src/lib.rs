@@ -12,6 +12,8 @@
 //! `render`, `analysis` and `io`, and nothing else depends on it.
 
 pub mod composition;
+pub mod render;
+pub mod render;
 pub mod scene;
 pub mod solid;
 pub mod spline;

@@ -1,0 +1,86 @@
+//! What a render produces and what it is asked for.
+
+use crate::scene::Mode;
+
+/// How to render a view.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RenderOptions {
+    pub mode: Mode,
+    /// Blinn–Phong highlights on the outer surfaces.
+    pub specular: bool,
+    /// Draw sample icons (coloured inside/outside the pattern).
+    pub icons: bool,
+    /// Draw the prism's edges and corner labels.
+    pub prism: bool,
+    /// Draw the legend and, in thickness mode, the scale bar.
+    pub legend: bool,
+    /// Fixed chordal error (prism units) instead of the one the pixels need.
+    pub max_error: Option<f64>,
+    /// Density multiplier applied to every solid (the terminal's `[` and `]`).
+    pub density_scale: f64,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        RenderOptions {
+            mode: Mode::Physical,
+            specular: false,
+            icons: true,
+            prism: true,
+            legend: true,
+            max_error: None,
+            density_scale: 1.0,
+        }
+    }
+}
+
+/// Timings and counts of one render, as `--stats` reports them (seconds).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct RenderStats {
+    pub width: u32,
+    pub height: u32,
+    pub triangles: usize,
+    pub fragments: usize,
+    pub unbalanced_pixels: usize,
+    pub nan_pixels: usize,
+    pub tessellate_s: f64,
+    pub raster_s: f64,
+    pub composite_s: f64,
+    pub total_s: f64,
+}
+
+/// A rendered view.
+///
+/// # Guarantees
+/// - `rgba.len() == 4 · width · height`, sRGB, row 0 at the top, alpha 255;
+/// - `thickness.len() == (solids + 1) · width · height`, laid out (row, column, channel):
+///   channel k is the length (prism units) inside solid k along the pixel's ray, channel
+///   `solids` the length inside two or more solids — the NPY layout of DESIGN.md §11.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
+    pub solids: usize,
+    pub thickness: Vec<f32>,
+    pub stats: RenderStats,
+}
+
+impl Frame {
+    /// The sRGB colour of pixel (x, y).
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
+        let i = 4 * (y as usize * self.width as usize + x as usize);
+        [
+            self.rgba[i],
+            self.rgba[i + 1],
+            self.rgba[i + 2],
+            self.rgba[i + 3],
+        ]
+    }
+
+    /// Thickness of channel `k` at pixel (x, y).
+    pub fn thickness_at(&self, x: u32, y: u32, k: usize) -> f32 {
+        let c = self.solids + 1;
+        self.thickness[(y as usize * self.width as usize + x as usize) * c + k]
+    }
+}
