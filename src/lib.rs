@@ -13,7 +13,6 @@
 
 pub mod composition;
 pub mod render;
-pub mod render;
 pub mod scene;
 pub mod solid;
 pub mod spline;
