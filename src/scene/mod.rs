@@ -147,6 +147,9 @@ pub struct SampleMark {
     pub label: String,
     /// Index into `Scene::solids` of the sample solid built from it, if any.
     pub solid: Option<usize>,
+    /// Whether it lies inside any pattern solid (decided when the scene is built), for the
+    /// icon's colour; `None` when the scene has no pattern.
+    pub inside_pattern: Option<bool>,
 }
 
 /// Everything that is drawn.

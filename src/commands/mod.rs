@@ -1,0 +1,10 @@
+//! The subcommands of DESIGN.md §10 as library functions: each takes a plain options struct,
+//! does its work through the pipeline, and reports errors with `anyhow` context (file, line,
+//! column). `main.rs` only parses the command line into these structs and maps errors to exit
+//! codes.
+
+/// A mistake in how the command was called (exit code 2), as opposed to a failure while
+/// doing the work (exit code 1).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct UsageError(pub String);
