@@ -1,1 +1,291 @@
-fn main() {}
+//! The `prismview` command line (DESIGN.md §10): parse, build the scene and the view, call a
+//! command of the library, and map errors to exit codes (0 done, 1 failed, 2 bad usage).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use prismview::commands::UsageError;
+use prismview::scene::Mode;
+
+/// See spinel analyses inside the spinel prism: a pattern (a B-spline solid) and sample sets
+/// (DMS-spline solids around scattered analyses), drawn as translucent solids coloured by their
+/// thickness along each view ray.
+///
+/// With no subcommand, opens the terminal view (`prismview view`); with no --pattern,
+/// --samples or --mesh, on the embedded demo scene.
+#[derive(Parser, Debug)]
+#[command(name = "prismview", version, args_conflicts_with_subcommands = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    view: ViewCmd,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Open the interactive terminal view (the default).
+    View(ViewCmd),
+    /// Render the view to a PNG (and optionally the thickness channels to NPY).
+    Render(RenderCmd),
+    /// Recalculate oxide wt% analyses (Droop 1987, 4 O, 3 cations) to formulae and prism xyz.
+    Recalc(RecalcCmd),
+    /// Classify each sample as inside or outside each pattern; overlap volumes and IoU.
+    Classify(ClassifyCmd),
+    /// Voxelize the scene's solids through the scan converter and write NRRD.
+    Voxelize(VoxelizeCmd),
+    /// Write the scene's tessellated solids as PLY or OBJ.
+    ExportMesh(ExportMeshCmd),
+    /// Fit a pattern (B-spline solid) to a historical sample CSV.
+    FitPattern(FitPatternCmd),
+    /// Speed against error: every engine and tessellation level against the exact reference.
+    Bench(BenchCmd),
+}
+
+/// Which solids to load (DESIGN.md §10 SCENE). None given: the embedded demo scene.
+#[derive(Args, Debug, Clone)]
+struct SceneArgs {
+    /// Pattern file (TOML, DESIGN.md §3); repeatable.
+    #[arg(long = "pattern", value_name = "FILE.toml")]
+    patterns: Vec<PathBuf>,
+    /// Sample CSV (oxide wt% or ratios) made into a DMS-spline solid; repeatable.
+    #[arg(long = "samples", value_name = "FILE.csv")]
+    samples: Vec<PathBuf>,
+    /// Closed mesh (PLY or OBJ) loaded as a solid; repeatable.
+    #[arg(long = "mesh", value_name = "FILE.ply|obj")]
+    meshes: Vec<PathBuf>,
+    /// Domain plane of sample solids: the sample cloud's two largest principal axes, or the
+    /// prism base.
+    #[arg(long, value_enum, default_value_t = DomainArg::Principal)]
+    domain: DomainArg,
+    /// Fraction of samples each sample solid must contain (0–1].
+    #[arg(long, value_name = "F", default_value_t = 1.0)]
+    coverage: f64,
+    /// Margin δ of sample solids around their samples, prism units.
+    #[arg(long, value_name = "D", default_value_t = 0.01)]
+    margin: f64,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum DomainArg {
+    Principal,
+    Base,
+}
+
+/// How to look at the scene (DESIGN.md §10 VIEW).
+#[derive(Args, Debug, Clone)]
+struct ViewArgs {
+    /// Camera JSON (DESIGN.md §11); overrides --yaw, --pitch, --zoom and --ortho.
+    #[arg(long, value_name = "FILE.json")]
+    camera: Option<PathBuf>,
+    /// Turn about the prism's z axis, degrees (0: looking at the Al–Cr face).
+    #[arg(long, value_name = "DEG", default_value_t = 30.0, allow_negative_numbers = true)]
+    yaw: f64,
+    /// Raise the eye above the base, degrees (−89 … 89).
+    #[arg(long, value_name = "DEG", default_value_t = 20.0, allow_negative_numbers = true)]
+    pitch: f64,
+    /// Zoom factor; 1 fits the whole prism.
+    #[arg(long, value_name = "Z", default_value_t = 1.0)]
+    zoom: f64,
+    /// Orthographic instead of perspective projection.
+    #[arg(long)]
+    ortho: bool,
+    /// How overlapping solids are shown.
+    #[arg(long, value_enum, default_value_t = Mode::Physical)]
+    mode: Mode,
+    /// Blinn–Phong highlights on the outer surfaces.
+    #[arg(long)]
+    specular: bool,
+    /// Fix the tessellation's chordal error (prism units) instead of choosing it per view.
+    #[arg(long, value_name = "E")]
+    max_error: Option<f64>,
+    /// Thickness engine: scan conversion, voxel ray casting, or exact ray–surface crossings.
+    #[arg(long, value_enum, default_value_t = EngineArg::Raster)]
+    engine: EngineArg,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum EngineArg {
+    Raster,
+    Voxels,
+    Reference,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum GraphicsArg {
+    Auto,
+    Halfblock,
+    Sextant,
+    Sixel,
+    Kitty,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum ColorArg {
+    Auto,
+    Truecolor,
+    #[value(name = "256")]
+    Ansi256,
+}
+
+#[derive(Args, Debug, Clone)]
+struct ViewCmd {
+    #[command(flatten)]
+    scene: SceneArgs,
+    #[command(flatten)]
+    view: ViewArgs,
+    /// Terminal graphics: probe the terminal once (auto), or force one.
+    #[arg(long, value_enum, default_value_t = GraphicsArg::Auto)]
+    graphics: GraphicsArg,
+    /// Colours: truecolor, or the 256-colour palette (SSH forwards TERM but not COLORTERM).
+    #[arg(long, value_enum, default_value_t = ColorArg::Auto)]
+    color: ColorArg,
+    /// Size of the PNG that `s` saves, WxH pixels.
+    #[arg(long, value_name = "WxH", default_value = "1600x1200", value_parser = parse_size)]
+    png_size: (u32, u32),
+    /// Frame-rate cap.
+    #[arg(long, default_value_t = 30)]
+    fps: u32,
+}
+
+#[derive(Args, Debug)]
+struct RenderCmd {
+    #[command(flatten)]
+    scene: SceneArgs,
+    #[command(flatten)]
+    view: ViewArgs,
+    /// The PNG to write.
+    #[arg(long, value_name = "FILE.png")]
+    out: PathBuf,
+    /// Image size, WxH pixels.
+    #[arg(long, value_name = "WxH", default_value = "1600x1200", value_parser = parse_size)]
+    size: (u32, u32),
+    /// Also write the thickness channels as NPY float32 (H, W, S+1).
+    #[arg(long, value_name = "FILE.npy")]
+    thickness_out: Option<PathBuf>,
+    /// Write timings and counts as one JSON object to FILE, or to stdout with `-`.
+    #[arg(long, value_name = "FILE|-")]
+    stats: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+struct RecalcCmd {
+    /// Analyses as CSV (comma, semicolon or tab).
+    #[arg(value_name = "FILE.csv")]
+    input: PathBuf,
+    /// Where to write the recalculated CSV (default: stdout).
+    #[arg(long, value_name = "FILE.csv")]
+    out: Option<PathBuf>,
+    /// Stop at the first bad row instead of skipping it.
+    #[arg(long)]
+    strict: bool,
+}
+
+#[derive(Args, Debug)]
+struct ClassifyCmd {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Where to write one row per sample (default: stdout).
+    #[arg(long, value_name = "FILE.csv")]
+    out: Option<PathBuf>,
+    /// Also write the summary (fractions inside, volumes, overlap, IoU) as JSON.
+    #[arg(long, value_name = "FILE.json")]
+    summary: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+struct VoxelizeCmd {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Voxels along each prism axis.
+    #[arg(long, value_name = "N")]
+    res: u32,
+    /// The NRRD to write.
+    #[arg(long, value_name = "FILE.nrrd")]
+    out: PathBuf,
+}
+
+#[derive(Args, Debug)]
+struct ExportMeshCmd {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// The mesh to write; the extension picks PLY or OBJ.
+    #[arg(long, value_name = "FILE.ply|obj")]
+    out: PathBuf,
+    /// Chordal error of the tessellation, prism units.
+    #[arg(long, value_name = "E", default_value_t = 1e-3)]
+    max_error: f64,
+}
+
+#[derive(Args, Debug)]
+struct FitPatternCmd {
+    /// Historical analyses (oxide wt% or ratios).
+    #[arg(value_name = "FILE.csv")]
+    input: PathBuf,
+    /// The pattern TOML to write.
+    #[arg(long, value_name = "FILE.toml")]
+    out: PathBuf,
+    /// Fraction of the samples the pattern's surface must enclose.
+    #[arg(long, value_name = "F", default_value_t = 0.9)]
+    coverage: f64,
+    /// Rings of control points along the principal axis (poles included).
+    #[arg(long, default_value_t = 8)]
+    rings: usize,
+    /// Control points around each ring.
+    #[arg(long, default_value_t = 8)]
+    around: usize,
+}
+
+#[derive(Args, Debug)]
+struct BenchCmd {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Print `{"rows": [...]}` instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Parses `WxH`, such as `1600x1200`.
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("`{s}` is not WxH, such as 1600x1200"))?;
+    let parse = |v: &str| v.trim().parse::<u32>().ok().filter(|&n| (1..=16384).contains(&n));
+    match (parse(w), parse(h)) {
+        (Some(w), Some(h)) => Ok((w, h)),
+        _ => Err(format!("`{s}`: width and height must be whole numbers from 1 to 16384")),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("prismview: {e:#}");
+            if e.downcast_ref::<UsageError>().is_some() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::from(1)
+            }
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command.unwrap_or(Command::View(cli.view)) {
+        Command::View(_) => Err(missing("the terminal view", 7)),
+        Command::Render(_) => Err(missing("the thickness renderer", 6)),
+        Command::Recalc(_) => Err(missing("recalculation", 3)),
+        Command::Classify(_) => Err(missing("classification", 8)),
+        Command::Voxelize(_) => Err(missing("voxelization", 8)),
+        Command::ExportMesh(_) => Err(missing("mesh export", 4)),
+        Command::FitPattern(_) => Err(missing("pattern fitting", 4)),
+        Command::Bench(_) => Err(missing("the bench", 9)),
+    }
+}
+
+fn missing(part: &str, issue: u32) -> anyhow::Error {
+    UsageError(format!("{part} is not in this build yet (issue {issue})")).into()
+}
