@@ -1,0 +1,119 @@
+//! Every subcommand fed a missing file, an empty file, a directory and binary garbage: exit
+//! code 1 (never a panic's 101), a message on stderr that names the file, and no output file.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn prismview(args: &[&str], dir: &Path) -> (i32, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_prismview"))
+        .args(args)
+        .current_dir(dir)
+        .env("TERM", "dumb")
+        .output()
+        .expect("the binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// The bad inputs, by name; each is a path inside `dir`.
+fn bad_inputs(dir: &Path) -> Vec<(&'static str, PathBuf)> {
+    let empty = dir.join("empty.dat");
+    std::fs::write(&empty, b"").unwrap();
+    let garbage = dir.join("garbage.dat");
+    let bytes: Vec<u8> = (0..4096u32)
+        .map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8)
+        .collect();
+    std::fs::write(&garbage, bytes).unwrap();
+    let folder = dir.join("folder.dat");
+    std::fs::create_dir_all(&folder).unwrap();
+    vec![
+        ("missing", dir.join("missing.dat")),
+        ("empty", empty),
+        ("garbage", garbage),
+        ("directory", folder),
+    ]
+}
+
+/// Command lines with `{}` where the bad file goes.
+const COMMANDS: &[&[&str]] = &[
+    &["recalc", "{}"],
+    &["recalc", "--strict", "{}"],
+    &["fit-pattern", "{}", "--out", "out.toml"],
+    &["render", "--pattern", "{}", "--out", "out.png", "--size", "16x16"],
+    &["render", "--samples", "{}", "--out", "out.png", "--size", "16x16"],
+    &["render", "--mesh", "{}", "--out", "out.png", "--size", "16x16"],
+    &["render", "--camera", "{}", "--out", "out.png"],
+    &["classify", "--pattern", "{}"],
+    &["classify", "--samples", "{}"],
+    &["voxelize", "--mesh", "{}", "--res", "8", "--out", "out.nrrd"],
+    &["export-mesh", "--pattern", "{}", "--out", "out.ply"],
+    &["export-mesh", "--samples", "{}", "--out", "out.obj"],
+    &["view", "--pattern", "{}"],
+    &["view", "--camera", "{}"],
+    &["bench", "--mesh", "{}"],
+];
+
+#[test]
+fn every_subcommand_names_the_bad_file_and_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut failures = Vec::new();
+    for (what, path) in bad_inputs(dir.path()) {
+        let shown = path.to_str().unwrap().to_owned();
+        for cmd in COMMANDS {
+            let args: Vec<&str> = cmd
+                .iter()
+                .map(|a| if *a == "{}" { shown.as_str() } else { a })
+                .collect();
+            let (code, stderr) = prismview(&args, dir.path());
+            let named = stderr.contains(path.file_name().unwrap().to_str().unwrap());
+            if code != 1 || !named || stderr.contains("panicked") {
+                failures.push(format!("{what}: {args:?} → exit {code}, stderr: {stderr}"));
+            }
+        }
+    }
+    for out in ["out.toml", "out.png", "out.nrrd", "out.ply", "out.obj"] {
+        assert!(!dir.path().join(out).exists(), "{out} written despite the error");
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn bad_usage_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    for args in [
+        &["--bogus"][..],
+        &["render"],
+        &["render", "--out", "x.png", "--size", "0x10"],
+        &["render", "--out", "x.png", "--mode", "sideways"],
+        &["voxelize", "--out", "x.nrrd"],
+        &["recalc"],
+    ] {
+        let (code, stderr) = prismview(args, dir.path());
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        assert!(!stderr.is_empty());
+    }
+}
+
+#[test]
+fn help_lists_every_subcommand() {
+    let out = Command::new(env!("CARGO_BIN_EXE_prismview"))
+        .arg("--help")
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    for sub in [
+        "view",
+        "render",
+        "recalc",
+        "classify",
+        "voxelize",
+        "export-mesh",
+        "fit-pattern",
+        "bench",
+    ] {
+        assert!(text.contains(sub), "--help lacks {sub}");
+    }
+}
