@@ -1,0 +1,150 @@
+//! Errors of the sample reader: a whole file ([`CompositionError`]) or one row ([`RowIssue`]).
+//! Every message names the file, and the line and field where there is one.
+
+use std::fmt;
+
+/// Why one data row was skipped.
+///
+/// `Display` gives `LINE:COL: reason` (or `LINE: reason` when no single field is to blame); put
+/// the file name in front with [`RowIssue::in_file`] to get `FILE:LINE:COL: reason`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RowIssue {
+    /// Physical 1-based line where the row starts in the input (the header is line 1).
+    pub line: u64,
+    /// 1-based field number of the offending cell.
+    pub column: Option<usize>,
+    pub reason: String,
+}
+
+impl fmt::Display for RowIssue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.column {
+            Some(col) => write!(f, "{}:{}: {}", self.line, col, self.reason),
+            None => write!(f, "{}: {}", self.line, self.reason),
+        }
+    }
+}
+
+impl RowIssue {
+    /// This issue as `FILE:LINE:COL: reason`.
+    pub fn in_file<'a>(&'a self, source: &'a str) -> impl fmt::Display + 'a {
+        InFile {
+            source,
+            issue: self,
+        }
+    }
+}
+
+struct InFile<'a> {
+    source: &'a str,
+    issue: &'a RowIssue,
+}
+
+impl fmt::Display for InFile<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}", self.source, self.issue)
+    }
+}
+
+/// Why a sample file could not be read as a whole.
+#[derive(Debug, thiserror::Error)]
+pub enum CompositionError {
+    /// The file could not be opened or read.
+    #[error("{path}: {error}")]
+    Io { path: String, error: std::io::Error },
+    /// The CSV layer failed at a line (and field, where it knows it).
+    #[error("{path}:{line}{}: {message}", column.map(|c| format!(":{c}")).unwrap_or_default())]
+    Csv {
+        path: String,
+        line: u64,
+        column: Option<usize>,
+        message: String,
+    },
+    /// No set of columns gives a composition.
+    #[error(
+        "{path}: no usable composition columns ({detail}); found: {}; accepted (case-insensitive, \
+         suffixes such as _pct, _wt, wt%, (wt%), _Sp ignored): {}",
+        list_or_none(found),
+        accepted.join(", ")
+    )]
+    NoUsableColumns {
+        path: String,
+        found: Vec<String>,
+        accepted: Vec<String>,
+        /// What is missing.
+        detail: String,
+    },
+    /// Two columns mean the same quantity, so the file is ambiguous.
+    #[error("{path}:1: columns {first} ({first_name}) and {second} ({second_name}) both give {quantity}")]
+    DuplicateColumn {
+        path: String,
+        quantity: String,
+        /// 1-based field numbers and header names of the two columns.
+        first: usize,
+        first_name: String,
+        second: usize,
+        second_name: String,
+    },
+    /// `strict` was asked for and a row was bad.
+    #[error("{}: (strict: the first bad row stops the read)", issue.in_file(path))]
+    Strict { path: String, issue: RowIssue },
+}
+
+fn list_or_none(found: &[String]) -> String {
+    if found.is_empty() {
+        "no columns".to_string()
+    } else {
+        found.join(", ")
+    }
+}
+
+impl CompositionError {
+    /// A csv crate error at `path`: I/O failures stay I/O errors; the rest keep their position.
+    pub(crate) fn from_csv(path: &str, e: csv::Error) -> CompositionError {
+        let line = e.position().map_or(0, |p| p.line());
+        let message = e.to_string();
+        match e.into_kind() {
+            csv::ErrorKind::Io(error) => CompositionError::Io {
+                path: path.to_string(),
+                error,
+            },
+            _ => CompositionError::Csv {
+                path: path.to_string(),
+                line,
+                column: None,
+                message,
+            },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_name_file_line_and_column() {
+        let issue = RowIssue {
+            line: 12,
+            column: Some(3),
+            reason: "MgO: 'x' is not a number".into(),
+        };
+        assert_eq!(
+            issue.in_file("a.csv").to_string(),
+            "a.csv:12:3: MgO: 'x' is not a number"
+        );
+        let whole_row = RowIssue {
+            column: None,
+            ..issue.clone()
+        };
+        assert_eq!(
+            whole_row.in_file("a.csv").to_string(),
+            "a.csv:12: MgO: 'x' is not a number"
+        );
+        let strict = CompositionError::Strict {
+            path: "a.csv".into(),
+            issue,
+        };
+        assert!(strict.to_string().starts_with("a.csv:12:3: MgO"));
+    }
+}
