@@ -74,7 +74,10 @@ fn schoneveld_cr_number_matches_the_authors_apfu() {
     assert_eq!(compared, 468);
     // Text columns keep the sample's description.
     assert_eq!(t.rows[0].text[column(&t, "Mineral")], "spinel");
-    assert_eq!(t.rows[0].text[column(&t, "Reference")], "Barnes and Kunilov, 2000");
+    assert_eq!(
+        t.rows[0].text[column(&t, "Reference")],
+        "Barnes and Kunilov, 2000"
+    );
     assert_eq!(t.rows[0].line, 2);
 }
 
@@ -101,7 +104,11 @@ fn obeso_kelemen_magnetite_and_al_spinel_fall_where_they_belong() {
                 // Al-spinel (hercynite-rich): little Cr, little Fe3+, Fe2+ over Mg.
                 assert!(r.cr_num < 0.01, "line {}: {r:?}", row.line);
                 assert!(r.fe3_num < 0.1, "line {}: {r:?}", row.line);
-                assert!(r.fe2_num > 0.7 && r.fe2_num < 0.85, "line {}: {r:?}", row.line);
+                assert!(
+                    r.fe2_num > 0.7 && r.fe2_num < 0.85,
+                    "line {}: {r:?}",
+                    row.line
+                );
                 assert!(f[Cation::Al] > 1.8, "{f:?}");
             }
             other => panic!("unexpected mineral {other}"),

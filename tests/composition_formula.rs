@@ -112,14 +112,18 @@ magnesiochromite,40.304,,151.990,
 /// An analysis with random amounts of every oxide, many of them zero.
 fn any_analysis() -> impl Strategy<Value = Analysis> {
     let amount = prop_oneof![Just(0.0), 0.0..100.0f64, 0.0..1e-3f64];
-    (proptest::collection::vec(amount, Oxide::COUNT), any::<bool>()).prop_map(|(wt, measured)| {
-        let mut a = Analysis {
-            fe3_measured: measured,
-            ..Analysis::default()
-        };
-        a.wt.copy_from_slice(&wt);
-        a
-    })
+    (
+        proptest::collection::vec(amount, Oxide::COUNT),
+        any::<bool>(),
+    )
+        .prop_map(|(wt, measured)| {
+            let mut a = Analysis {
+                fe3_measured: measured,
+                ..Analysis::default()
+            };
+            a.wt.copy_from_slice(&wt);
+            a
+        })
 }
 
 proptest! {

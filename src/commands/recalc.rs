@@ -16,7 +16,9 @@ use anyhow::Context;
 
 use super::UsageError;
 use crate::composition::cells::sanitize_text;
-use crate::composition::{Cation, CompositionError, ParsedRow, ReadOptions, RowIssue, SampleReader};
+use crate::composition::{
+    Cation, CompositionError, ParsedRow, ReadOptions, RowIssue, SampleReader,
+};
 
 /// Options of `prismview recalc`.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -32,7 +34,16 @@ pub struct RecalcArgs {
 /// The output columns after `line` and the text columns, in order.
 pub fn computed_columns() -> Vec<&'static str> {
     let mut names: Vec<&str> = Cation::ALL.iter().map(|c| c.apfu_column()).collect();
-    names.extend(["fe3_unclamped", "cr_num", "fe3_num", "fe2_num", "mg_num", "x", "y", "z"]);
+    names.extend([
+        "fe3_unclamped",
+        "cr_num",
+        "fe3_num",
+        "fe2_num",
+        "mg_num",
+        "x",
+        "y",
+        "z",
+    ]);
     names
 }
 
@@ -208,16 +219,17 @@ impl<W: Write> RowWriter<W> {
         for v in p.prism.to_array() {
             self.field(Some(v))?;
         }
-        self.csv
-            .write_record(None::<&[u8]>)
-            .map_err(write_error)
+        self.csv.write_record(None::<&[u8]>).map_err(write_error)
     }
 }
 
 /// Bad usage of `--out`: the input itself, or a directory.
 fn check_output(input: &Path, out: &Path) -> Result<(), UsageError> {
     if out.is_dir() {
-        return Err(UsageError(format!("--out {}: is a directory", out.display())));
+        return Err(UsageError(format!(
+            "--out {}: is a directory",
+            out.display()
+        )));
     }
     if let (Ok(a), Ok(b)) = (fs::canonicalize(input), fs::canonicalize(out)) {
         if a == b {

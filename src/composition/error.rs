@@ -52,14 +52,6 @@ pub enum CompositionError {
     /// The file could not be opened or read.
     #[error("{path}: {error}")]
     Io { path: String, error: std::io::Error },
-    /// The CSV layer failed at a line (and field, where it knows it).
-    #[error("{path}:{line}{}: {message}", column.map(|c| format!(":{c}")).unwrap_or_default())]
-    Csv {
-        path: String,
-        line: u64,
-        column: Option<usize>,
-        message: String,
-    },
     /// No set of columns gives a composition.
     #[error(
         "{path}: no usable composition columns ({detail}); found: {}; accepted (case-insensitive, \
@@ -95,26 +87,6 @@ fn list_or_none(found: &[String]) -> String {
         "no columns".to_string()
     } else {
         found.join(", ")
-    }
-}
-
-impl CompositionError {
-    /// A csv crate error at `path`: I/O failures stay I/O errors; the rest keep their position.
-    pub(crate) fn from_csv(path: &str, e: csv::Error) -> CompositionError {
-        let line = e.position().map_or(0, |p| p.line());
-        let message = e.to_string();
-        match e.into_kind() {
-            csv::ErrorKind::Io(error) => CompositionError::Io {
-                path: path.to_string(),
-                error,
-            },
-            _ => CompositionError::Csv {
-                path: path.to_string(),
-                line,
-                column: None,
-                message,
-            },
-        }
     }
 }
 

@@ -1,15 +1,14 @@
 //! The streaming sample reader: CSV records to compositions, one row at a time, without
-//! allocating per row (one reused `ByteRecord`). Ratio files are the exception: they are read
+//! allocating per row (one reused [`Record`]). Ratio files are the exception: they are read
 //! whole first, because whether a ratio column is in percent depends on its largest value.
 
 use std::io::{BufRead, BufReader, Read};
-
-use csv::ByteRecord;
 
 use super::cells::{parse_number, CellError, Number};
 use super::columns::{Basis, ColumnPlan};
 use super::error::{CompositionError, RowIssue};
 use super::formula::{Analysis, Formula, Placement};
+use super::records::{Record, RecordReader};
 
 /// How to read a sample file.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -40,14 +39,14 @@ pub struct ParsedRow {
 ///
 /// The delimiter (comma, semicolon or tab) is the one most frequent in the header line; a UTF-8
 /// byte-order mark is skipped; CRLF and quoted fields (with doubled quotes and newlines inside)
-/// are handled by the csv crate.
+/// are handled by [`RecordReader`].
 pub struct SampleReader<R: Read> {
     source: String,
-    csv: csv::Reader<BufReader<R>>,
+    records: RecordReader<R>,
     plan: ColumnPlan,
-    record: ByteRecord,
+    record: Record,
     /// The remaining rows of a ratio file, which is read whole on opening.
-    buffered: Option<std::vec::IntoIter<ByteRecord>>,
+    buffered: Option<std::vec::IntoIter<Record>>,
     /// Per ratio column (Cr#, Fe3#, height): whether its values are percent.
     percent: [bool; 3],
 }
@@ -71,26 +70,16 @@ impl<R: Read> SampleReader<R> {
         if bom {
             input.consume(3);
         }
-        let mut csv = csv::ReaderBuilder::new()
-            .delimiter(delimiter)
-            .has_headers(false)
-            .flexible(true)
-            .from_reader(input);
-        let mut header = ByteRecord::new();
-        let has_header = csv
-            .read_byte_record(&mut header)
-            .map_err(|e| CompositionError::from_csv(&source, e))?;
-        let fields: Vec<&[u8]> = if has_header {
-            header.iter().collect()
-        } else {
-            Vec::new()
-        };
+        let mut records = RecordReader::new(input, delimiter);
+        let mut header = Record::default();
+        records.read(&mut header).map_err(io_error)?;
+        let fields: Vec<&[u8]> = header.iter().collect();
         let plan = ColumnPlan::new(&source, &fields, opts.recalculate_fe3)?;
         let mut reader = SampleReader {
             source,
-            csv,
+            records,
             plan,
-            record: ByteRecord::new(),
+            record: header,
             buffered: None,
             percent: [false; 3],
         };
@@ -116,9 +105,12 @@ impl<R: Read> SampleReader<R> {
         let more = match &mut self.buffered {
             Some(rows) => rows.next().map(|r| self.record = r).is_some(),
             None => self
-                .csv
-                .read_byte_record(&mut self.record)
-                .map_err(|e| CompositionError::from_csv(&self.source, e))?,
+                .records
+                .read(&mut self.record)
+                .map_err(|error| CompositionError::Io {
+                    path: self.source.clone(),
+                    error,
+                })?,
         };
         Ok(more.then(|| self.parse_record()))
     }
@@ -136,9 +128,12 @@ impl<R: Read> SampleReader<R> {
         let mut rows = Vec::new();
         let mut largest = [f64::NEG_INFINITY; 3];
         while self
-            .csv
-            .read_byte_record(&mut self.record)
-            .map_err(|e| CompositionError::from_csv(&self.source, e))?
+            .records
+            .read(&mut self.record)
+            .map_err(|error| CompositionError::Io {
+                path: self.source.clone(),
+                error,
+            })?
         {
             for (max, &col) in largest.iter_mut().zip(&columns) {
                 if let Some(Ok(Number::Value(v))) = self.record.get(col).map(parse_number) {
@@ -153,7 +148,7 @@ impl<R: Read> SampleReader<R> {
     }
 
     fn line(&self) -> u64 {
-        self.record.position().map_or(0, |p| p.line())
+        self.record.line()
     }
 
     fn issue(&self, field: Option<usize>, reason: String) -> RowIssue {

@@ -1,0 +1,197 @@
+//! CSV records with exact physical line numbers.
+//!
+//! The csv crate takes a record's line before it skips the line ends in front of the record,
+//! so after a blank line or a CRLF line end it names the line before. A bad row must be named
+//! by its real line, so records are parsed with csv-core directly and lines counted here: a
+//! record's line is 1 + the number of `\n` before its first byte (a quoted field spanning lines
+//! counts all its lines). csv-core accepts every byte sequence (stray quotes are read as data),
+//! so the only errors are I/O errors.
+
+use std::io::{self, BufRead, BufReader, Read};
+use std::ops::Index;
+
+use csv_core::ReadRecordResult;
+
+/// One CSV record: its fields (bytes, unquoted) and the line where it starts.
+///
+/// Reused from row to row: reading into it keeps its buffers, so there is no allocation per row
+/// once they have grown to the longest record.
+#[derive(Debug, Clone, Default)]
+pub struct Record {
+    data: Vec<u8>,
+    /// End offset in `data` of each field; only the first `fields` entries are valid.
+    ends: Vec<usize>,
+    fields: usize,
+    line: u64,
+}
+
+impl Record {
+    /// Physical 1-based line where the record starts.
+    pub fn line(&self) -> u64 {
+        self.line
+    }
+
+    /// Number of fields.
+    pub fn len(&self) -> usize {
+        self.fields
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.fields == 0
+    }
+
+    /// Field `i`, if there is one.
+    pub fn get(&self, i: usize) -> Option<&[u8]> {
+        if i >= self.fields {
+            return None;
+        }
+        let start = if i == 0 { 0 } else { self.ends[i - 1] };
+        Some(&self.data[start..self.ends[i]])
+    }
+
+    /// The fields in order.
+    pub fn iter(&self) -> impl Iterator<Item = &[u8]> + '_ {
+        (0..self.fields).filter_map(|i| self.get(i))
+    }
+}
+
+impl Index<usize> for Record {
+    type Output = [u8];
+    /// Field `i`; panics when `i >= self.len()`, like a slice.
+    fn index(&self, i: usize) -> &[u8] {
+        self.get(i).expect("field index out of range")
+    }
+}
+
+/// Reads [`Record`]s from a byte stream with a given delimiter; `"` quotes, doubled quotes
+/// escape, and `\n`, `\r` and `\r\n` end records. Blank lines are skipped.
+pub struct RecordReader<R: Read> {
+    input: BufReader<R>,
+    core: csv_core::Reader,
+    /// `\n` bytes consumed so far.
+    newlines: u64,
+}
+
+fn count_newlines(bytes: &[u8]) -> u64 {
+    bytes.iter().filter(|&&b| b == b'\n').count() as u64
+}
+
+impl<R: Read> RecordReader<R> {
+    /// Reads records from `input` (positioned at the first byte of the header line, which is
+    /// line 1).
+    pub fn new(input: BufReader<R>, delimiter: u8) -> Self {
+        RecordReader {
+            input,
+            core: csv_core::ReaderBuilder::new().delimiter(delimiter).build(),
+            newlines: 0,
+        }
+    }
+
+    /// Reads the next record into `record`; `Ok(false)` at the end of the input.
+    pub fn read(&mut self, record: &mut Record) -> io::Result<bool> {
+        self.skip_line_ends()?;
+        record.line = self.newlines + 1;
+        if record.data.is_empty() {
+            record.data.resize(256, 0);
+            record.ends.resize(32, 0);
+        }
+        let (mut out, mut ends) = (0, 0);
+        loop {
+            let input = self.input.fill_buf()?;
+            let (result, nin, nout, nend) =
+                self.core
+                    .read_record(input, &mut record.data[out..], &mut record.ends[ends..]);
+            self.newlines += count_newlines(&input[..nin]);
+            self.input.consume(nin);
+            out += nout;
+            ends += nend;
+            match result {
+                ReadRecordResult::InputEmpty => {}
+                ReadRecordResult::OutputFull => {
+                    let n = record.data.len();
+                    record.data.resize(2 * n, 0);
+                }
+                ReadRecordResult::OutputEndsFull => {
+                    let n = record.ends.len();
+                    record.ends.resize(2 * n, 0);
+                }
+                ReadRecordResult::Record => {
+                    record.fields = ends;
+                    return Ok(true);
+                }
+                ReadRecordResult::End => {
+                    record.fields = 0;
+                    return Ok(false);
+                }
+            }
+        }
+    }
+
+    /// Consumes the line ends before the next record, counting them.
+    fn skip_line_ends(&mut self) -> io::Result<()> {
+        loop {
+            let input = self.input.fill_buf()?;
+            let skip = input
+                .iter()
+                .position(|&b| b != b'\n' && b != b'\r')
+                .unwrap_or(input.len());
+            let exhausted = skip == input.len();
+            self.newlines += count_newlines(&input[..skip]);
+            self.input.consume(skip);
+            if !exhausted || skip == 0 {
+                return Ok(());
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn records(text: &[u8]) -> Vec<(u64, Vec<String>)> {
+        // A tiny buffer, so that records and line ends straddle refills.
+        let mut reader = RecordReader::new(BufReader::with_capacity(3, text), b',');
+        let mut record = Record::default();
+        let mut all = Vec::new();
+        while reader.read(&mut record).unwrap() {
+            let fields = record
+                .iter()
+                .map(|f| String::from_utf8_lossy(f).into_owned())
+                .collect();
+            all.push((record.line(), fields));
+        }
+        all
+    }
+
+    #[test]
+    fn lines_after_blank_lines_crlf_and_multiline_fields() {
+        let got = records(b"h1,h2\r\n\r\na,b\n\n\nlong field value,\"x\ny\r\nz\"\r\nlast");
+        let want: Vec<(u64, Vec<String>)> = vec![
+            (1, vec!["h1".into(), "h2".into()]),
+            (3, vec!["a".into(), "b".into()]),
+            (6, vec!["long field value".into(), "x\ny\r\nz".into()]),
+            (9, vec!["last".into()]),
+        ];
+        assert_eq!(got, want);
+    }
+
+    #[test]
+    fn many_fields_grow_the_buffers() {
+        let line = (0..100)
+            .map(|i| i.to_string())
+            .collect::<Vec<_>>()
+            .join(",");
+        let got = records(format!("{line}\n{line}").as_bytes());
+        assert_eq!(got.len(), 2);
+        assert_eq!(got[1].0, 2);
+        assert_eq!(got[1].1.len(), 100);
+        assert_eq!(got[1].1[99], "99");
+    }
+
+    #[test]
+    fn empty_inputs() {
+        assert!(records(b"").is_empty());
+        assert!(records(b"\r\n\n\r").is_empty());
+    }
+}
