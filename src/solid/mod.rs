@@ -4,13 +4,17 @@
 //! **Chordal error** is defined once, here: the largest distance, in prism units, between a
 //! point of the mesh and the exact surface. Every `max_error` in the crate means this.
 
+pub mod fit;
 pub mod levels;
 pub mod mesh;
+pub mod pattern;
+pub mod pattern_file;
 
 use glam::DVec3;
 
 pub use levels::TessellationLevels;
 pub use mesh::{Aabb, MeshDefect, MeshReport, TriangleMesh};
+pub use pattern::PatternSolid;
 
 /// A mesh with the chordal error measured on the exact surface it approximates.
 #[derive(Debug, Clone)]
