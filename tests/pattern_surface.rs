@@ -100,7 +100,11 @@ fn volume_converges_as_the_error_shrinks() {
     let xs: Vec<f64> = rows.iter().map(|r| r.2.ln()).collect();
     let ys: Vec<f64> = rows.iter().map(|r| r.3.ln()).collect();
     let (mx, my) = (xs.iter().sum::<f64>() / 5.0, ys.iter().sum::<f64>() / 5.0);
-    let slope = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum::<f64>()
+    let slope = xs
+        .iter()
+        .zip(&ys)
+        .map(|(x, y)| (x - mx) * (y - my))
+        .sum::<f64>()
         / xs.iter().map(|x| (x - mx) * (x - mx)).sum::<f64>();
     println!("observed rate: |dV| ~ error^{slope:.2}");
     assert!((0.8..1.3).contains(&slope), "rate {slope}");
@@ -115,7 +119,16 @@ fn measured_error_bounds_the_distance_to_the_surface() {
     for tri in &m.triangles {
         let [a, b, c] = tri.map(|k| m.positions[k as usize]);
         let n = (b - a).cross(c - a).normalize();
-        for (x, y) in [(1, 1), (4, 1), (1, 4), (2, 2), (3, 1), (1, 3), (2, 1), (1, 2)] {
+        for (x, y) in [
+            (1, 1),
+            (4, 1),
+            (1, 4),
+            (2, 2),
+            (3, 1),
+            (1, 3),
+            (2, 1),
+            (1, 2),
+        ] {
             let p = a + (b - a) * (x as f64 / 6.0) + (c - a) * (y as f64 / 6.0);
             let o = p - n * 0.05;
             let d = solid
@@ -126,8 +139,15 @@ fn measured_error_bounds_the_distance_to_the_surface() {
             worst = worst.max(d);
         }
     }
-    println!("lattice-measured {:.4e}, dense along normals {:.4e}", t.chordal_error, worst);
-    assert!(worst <= t.chordal_error * 1.05, "{worst} > {}", t.chordal_error);
+    println!(
+        "lattice-measured {:.4e}, dense along normals {:.4e}",
+        t.chordal_error, worst
+    );
+    assert!(
+        worst <= t.chordal_error * 1.05,
+        "{worst} > {}",
+        t.chordal_error
+    );
 }
 
 #[test]
@@ -164,7 +184,10 @@ fn normals_at_the_poles_are_the_limit() {
             assert!(worst < last);
             last = worst;
         }
-        assert!(last < 1e-3, "normal near the pole {last} rad from its limit");
+        assert!(
+            last < 1e-3,
+            "normal near the pole {last} rad from its limit"
+        );
     }
 }
 
@@ -186,9 +209,16 @@ fn degree_one_reproduces_its_net() {
     let t = b.tessellate(0.02);
     assert!((assert_closed(&t.mesh) - 0.4 * 0.3 * 0.6).abs() < 1e-14);
     for p in &t.mesh.positions {
-        let on_face = [p.x - 0.2, 0.6 - p.x, p.y - 0.1, 0.4 - p.y, p.z - 0.3, 0.9 - p.z]
-            .iter()
-            .any(|d| d.abs() < 1e-15);
+        let on_face = [
+            p.x - 0.2,
+            0.6 - p.x,
+            p.y - 0.1,
+            0.4 - p.y,
+            p.z - 0.3,
+            0.9 - p.z,
+        ]
+        .iter()
+        .any(|d| d.abs() < 1e-15);
         assert!(on_face, "{p}");
     }
 }
@@ -235,7 +265,8 @@ fn crossings_of_a_box_are_exact() {
             assert_eq!(g.1, w.1);
         }
         hit += want.len();
-        let inside = o.cmpgt(DVec3::new(0.2, 0.1, 0.3)).all() && o.cmplt(DVec3::new(0.6, 0.4, 0.9)).all();
+        let inside =
+            o.cmpgt(DVec3::new(0.2, 0.1, 0.3)).all() && o.cmplt(DVec3::new(0.6, 0.4, 0.9)).all();
         assert_eq!(b.contains(o), inside, "{o}");
     }
     println!("{hit} crossings");

@@ -45,7 +45,9 @@ pub enum PatternGeometryError {
         points: usize,
         expected: usize,
     },
-    #[error("ring {ring} has {points} points, too few for degree {degree} around: at least {needed}")]
+    #[error(
+        "ring {ring} has {points} points, too few for degree {degree} around: at least {needed}"
+    )]
     TooFewPoints {
         ring: usize,
         points: usize,
@@ -76,11 +78,17 @@ impl PatternSolid {
     /// A solid from rings of control points along the pattern: `rings[0]` and the last ring
     /// are the poles (one point each); every inner ring has the same number of points around.
     /// `degree` is `[around, along]`.
-    pub fn new(degree: [usize; 2], rings: &[Vec<DVec3>]) -> Result<PatternSolid, PatternGeometryError> {
+    pub fn new(
+        degree: [usize; 2],
+        rings: &[Vec<DVec3>],
+    ) -> Result<PatternSolid, PatternGeometryError> {
         let [p, q] = degree;
         for (direction, d) in [("around", p), ("along", q)] {
             if !(1..=5).contains(&d) {
-                return Err(PatternGeometryError::Degree { direction, degree: d });
+                return Err(PatternGeometryError::Degree {
+                    direction,
+                    degree: d,
+                });
             }
         }
         let needed = (q + 1).max(3);
@@ -129,7 +137,10 @@ impl PatternSolid {
             .flat_map(|r| (0..m).map(move |i| r[i % r.len()]))
             .collect();
         let bases = |m, n| -> Result<(Basis, Basis), BasisError> {
-            Ok((Basis::new(KnotKind::Periodic, p, m)?, Basis::new(KnotKind::Clamped, q, n)?))
+            Ok((
+                Basis::new(KnotKind::Periodic, p, m)?,
+                Basis::new(KnotKind::Clamped, q, n)?,
+            ))
         };
         let (bu, bv) = bases(m, rings.len()).expect("degrees and counts validated above");
         let surface = TensorSurface::new(bu, bv, net).expect("net size matches");
@@ -142,13 +153,18 @@ impl PatternSolid {
         let coarse = GridPositions::new(&solid.surface, solid.poles, grid);
         let volume = solid.coarse_volume(&coarse);
         let diag = Aabb::from_points(solid.surface.net()).diagonal();
-        if !(volume.abs() > 1e-9 * diag.powi(3)) {
+        if volume.is_nan() || volume.abs() <= 1e-9 * diag.powi(3) {
             return Err(PatternGeometryError::NoVolume { volume });
         }
         if volume > 0.0 {
             return Ok(solid);
         }
-        let reversed = solid.surface.net().chunks(m).flat_map(|r| r.iter().rev().copied()).collect();
+        let reversed = solid
+            .surface
+            .net()
+            .chunks(m)
+            .flat_map(|r| r.iter().rev().copied())
+            .collect();
         let (bu, bv) = bases(m, rings.len()).expect("validated");
         let surface = TensorSurface::new(bu, bv, reversed).expect("net size matches");
         Ok(PatternSolid::from_surface(surface, solid.poles))
@@ -188,9 +204,15 @@ impl PatternSolid {
     }
 
     /// The same solid with its control net mapped by an affine `f` (exact for the surface).
-    pub fn map_net(&self, f: impl Fn(DVec3) -> DVec3) -> Result<PatternSolid, PatternGeometryError> {
+    pub fn map_net(
+        &self,
+        f: impl Fn(DVec3) -> DVec3,
+    ) -> Result<PatternSolid, PatternGeometryError> {
         let m = self.surface.u_basis().count();
-        let degree = [self.surface.u_basis().degree(), self.surface.v_basis().degree()];
+        let degree = [
+            self.surface.u_basis().degree(),
+            self.surface.v_basis().degree(),
+        ];
         let net = self.surface.net();
         let n = net.len() / m;
         let rings: Vec<Vec<DVec3>> = (0..n)

@@ -207,7 +207,7 @@ impl GridPositions {
             });
         normals[0] = pole_normals[0].unwrap_or(DVec3::ZERO);
         *normals.last_mut().expect("two poles") = pole_normals[1].unwrap_or(DVec3::ZERO);
-        if normals.iter().any(|n| *n == DVec3::ZERO) {
+        if normals.contains(&DVec3::ZERO) {
             let mut face = vec![DVec3::ZERO; positions.len()];
             for t in &triangles {
                 let [a, b, c] = t.map(|k| positions[k as usize]);
@@ -285,7 +285,7 @@ fn project(surface: &TensorSurface, m: DVec3, mut u: f64, mut v: f64) -> f64 {
         best = best.min(r.length());
         let (a, b, c) = (s.du.dot(s.du), s.du.dot(s.dv), s.dv.dot(s.dv));
         let det = a * c - b * b;
-        if !(det > 1e-300) {
+        if det.is_nan() || det <= 1e-300 {
             break;
         }
         let (ru, rv) = (s.du.dot(r), s.dv.dot(r));

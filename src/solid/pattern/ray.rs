@@ -81,7 +81,8 @@ impl SeedMesh {
             }
             let s = node.start as usize;
             for &t in &self.order[s..s + node.count as usize] {
-                let [a, b, c] = self.mesh.triangles[t as usize].map(|k| self.mesh.positions[k as usize]);
+                let [a, b, c] =
+                    self.mesh.triangles[t as usize].map(|k| self.mesh.positions[k as usize]);
                 if let Some((tt, u, v)) = line_triangle(o, d, a, b, c) {
                     if u >= -SEED_SLACK && v >= -SEED_SLACK && u + v <= 1.0 + SEED_SLACK {
                         out.push((tt, t as usize, u, v));
