@@ -1,0 +1,178 @@
+//! fit-pattern: coverage on the real Schoneveld et al. (2020) spinels, checked again through the
+//! written TOML with the exact inside test; degenerate inputs give an error or a thin solid.
+
+use std::path::Path;
+
+use glam::DVec3;
+use prismview::composition::Ratios;
+use prismview::solid::fit::{fit_pattern, fit_pattern_report, FitError, FitOptions};
+use prismview::solid::pattern_file::PatternSpec;
+use prismview::solid::{PatternSolid, Surface};
+
+const SCHONEVELD: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../shared/data/Schoneveld2020.csv"
+);
+
+/// Prism points from the authors' own apfu columns (an input independent of our
+/// recalculation): Cr# = Cr/(Cr+Al), Fe3# = Fe3/(Fe3+Cr+Al), Fe2# = Fe2/(Fe2+Mg). Rows with a
+/// blank, non-numeric or negative cation (15 have a negative published Fe3+) are left out.
+fn schoneveld_points() -> Option<Vec<DVec3>> {
+    if !Path::new(SCHONEVELD).exists() {
+        println!("skipped: {SCHONEVELD} is absent");
+        return None;
+    }
+    let mut reader = csv::Reader::from_path(SCHONEVELD).unwrap();
+    let headers = reader.headers().unwrap().clone();
+    let col = |name: &str| headers.iter().position(|h| h == name).unwrap();
+    let cols = ["Cr_apfu", "Al_apfu", "Fe3_apfu", "Fe2_apfu", "Mg_apfu"].map(col);
+    let mut points = Vec::new();
+    for row in reader.records() {
+        let row = row.unwrap();
+        let v: Option<Vec<f64>> = cols
+            .iter()
+            .map(|&c| row[c].trim().parse::<f64>().ok())
+            .collect();
+        let Some(v) = v else { continue };
+        let [cr, al, fe3, fe2, mg] = [v[0], v[1], v[2], v[3], v[4]];
+        if v.iter().any(|&x| !(x >= 0.0)) || cr + al == 0.0 || fe2 + mg == 0.0 {
+            continue;
+        }
+        points.push(
+            Ratios {
+                cr_num: cr / (cr + al),
+                fe3_num: fe3 / (fe3 + cr + al),
+                fe2_num: fe2 / (fe2 + mg),
+            }
+            .to_prism(),
+        );
+    }
+    Some(points)
+}
+
+#[test]
+fn coverage_on_schoneveld_2020() {
+    let Some(points) = schoneveld_points() else {
+        return;
+    };
+    println!("{} usable rows", points.len());
+    assert!(points.len() > 400);
+    for coverage in [0.5, 0.9, 0.99] {
+        let opts = FitOptions {
+            coverage,
+            ..FitOptions::default()
+        };
+        let (spec, report) = fit_pattern_report(&points, &opts).unwrap();
+        // Independently: the written file, read back, and the exact inside test again.
+        let (solid, _, _) = PatternSolid::from_toml_str("fit.toml", &spec.to_toml()).unwrap();
+        let inside = points.iter().filter(|&&p| solid.contains(p)).count();
+        let got = inside as f64 / points.len() as f64;
+        let t = solid.tessellate(1e-3);
+        let r = t.mesh.check().unwrap();
+        println!(
+            "coverage {coverage}: {got:.4} ({inside}/{}), scale {:.3}, volume {:.5}, {} triangles",
+            points.len(),
+            report.scale,
+            r.volume,
+            r.triangles
+        );
+        assert_eq!(inside, report.inside);
+        assert!(
+            (got - coverage).abs() <= 0.02 * coverage,
+            "{got} for {coverage}"
+        );
+        assert_eq!(r.euler_characteristic, 2);
+    }
+}
+
+#[test]
+fn too_few_or_bad_points_are_errors() {
+    let p = DVec3::new(0.5, 0.2, 0.4);
+    let o = FitOptions::default();
+    assert_eq!(fit_pattern(&[p; 3], &o), Err(FitError::TooFewPoints(3)));
+    assert_eq!(fit_pattern(&[], &o), Err(FitError::TooFewPoints(0)));
+    assert!(matches!(
+        fit_pattern(&[p; 50], &o),
+        Err(FitError::Coincident { count: 50, .. })
+    ));
+    let mut pts = vec![p; 10];
+    pts[3].y = f64::NAN;
+    assert_eq!(fit_pattern(&pts, &o), Err(FitError::NonFinite(3)));
+    for coverage in [0.0, -0.1, 1.5, f64::NAN] {
+        let bad = FitOptions {
+            coverage,
+            ..o.clone()
+        };
+        assert!(matches!(
+            fit_pattern(&[p; 10], &bad),
+            Err(FitError::Coverage(_))
+        ));
+    }
+    let bad = FitOptions {
+        around: 3,
+        ..o.clone()
+    };
+    assert!(matches!(
+        fit_pattern(&[p; 10], &bad),
+        Err(FitError::Around { needed: 4, .. })
+    ));
+    let bad = FitOptions {
+        rings: 0,
+        ..o.clone()
+    };
+    assert_eq!(fit_pattern(&[p; 10], &bad), Err(FitError::Rings(0)));
+    let bad = FitOptions {
+        degree: [3, 6],
+        ..o
+    };
+    assert_eq!(fit_pattern(&[p; 10], &bad), Err(FitError::Degree([3, 6])));
+}
+
+fn check_solid(spec: &PatternSpec, points: &[DVec3]) -> usize {
+    let (solid, _, _) = PatternSolid::from_toml_str("thin.toml", &spec.to_toml()).unwrap();
+    let r = solid.tessellate(1e-3).mesh.check().unwrap();
+    assert_eq!(r.euler_characteristic, 2);
+    assert!(r.volume > 0.0 && r.volume.is_finite());
+    points.iter().filter(|&&p| solid.contains(p)).count()
+}
+
+#[test]
+fn collinear_points_give_a_thin_solid() {
+    let pts: Vec<DVec3> = (0..40)
+        .map(|i| DVec3::new(0.3, 0.2, 0.3) + DVec3::new(0.2, 0.1, 0.4) * (i as f64 / 39.0))
+        .collect();
+    let (spec, report) = fit_pattern_report(&pts, &FitOptions::default()).unwrap();
+    let inside = check_solid(&spec, &pts);
+    assert_eq!(inside, report.inside);
+    assert!(inside >= 36, "{inside}");
+    // Two distinct points are collinear too.
+    let two: Vec<DVec3> = (0..8)
+        .map(|i| if i % 2 == 0 { pts[0] } else { pts[39] })
+        .collect();
+    let spec = fit_pattern(&two, &FitOptions::default()).unwrap();
+    check_solid(&spec, &two);
+}
+
+#[test]
+fn coplanar_points_give_a_flat_solid() {
+    let pts: Vec<DVec3> = (0..200)
+        .map(|i| {
+            let (a, b) = ((i % 20) as f64 / 19.0, (i / 20) as f64 / 9.0);
+            DVec3::new(0.2 + 0.4 * a, 0.1 + 0.3 * b, 0.5)
+        })
+        .collect();
+    for coverage in [0.5, 0.9] {
+        let opts = FitOptions {
+            coverage,
+            ..FitOptions::default()
+        };
+        let (spec, report) = fit_pattern_report(&pts, &opts).unwrap();
+        let inside = check_solid(&spec, &pts);
+        assert_eq!(inside, report.inside);
+        assert!(
+            (report.coverage() - coverage).abs() < 0.05,
+            "{}",
+            report.coverage()
+        );
+    }
+}
