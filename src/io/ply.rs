@@ -1,0 +1,524 @@
+//! The PLY scene of DESIGN.md §11: vertices `x y z` (double when written; float or double
+//! read), optional `nx ny nz`, triangles `vertex_indices` counter-clockwise seen from outside,
+//! an integer face property `solid`, and one `comment solid K KIND NAME` line per solid.
+//!
+//! The reader takes ASCII and binary (little and big endian) files, any scalar type for any
+//! property, any list count type, and skips properties and elements it does not use. Faces
+//! must be triangles. Errors name the file and the header line, ASCII line or byte offset.
+
+use std::io::Write;
+use std::path::Path;
+
+use glam::DVec3;
+
+use super::{one_line, parse_kind, split_solids, Location, MeshFileError, MeshPart, NamedMesh};
+use crate::scene::SolidKind;
+
+/// How the body of a PLY file is encoded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlyFormat {
+    Ascii,
+    BinaryLittleEndian,
+    BinaryBigEndian,
+}
+
+impl PlyFormat {
+    fn name(self) -> &'static str {
+        match self {
+            PlyFormat::Ascii => "ascii",
+            PlyFormat::BinaryLittleEndian => "binary_little_endian",
+            PlyFormat::BinaryBigEndian => "binary_big_endian",
+        }
+    }
+}
+
+/// Writes the parts as one binary little-endian PLY scene (solid k = `parts[k]`).
+pub fn write_ply(w: &mut impl Write, parts: &[MeshPart]) -> std::io::Result<()> {
+    write_ply_as(w, parts, PlyFormat::BinaryLittleEndian)
+}
+
+/// Writes the parts as a PLY scene in the given encoding. Normals are written when every part
+/// has them.
+pub fn write_ply_as(
+    w: &mut impl Write,
+    parts: &[MeshPart],
+    format: PlyFormat,
+) -> std::io::Result<()> {
+    let normals = !parts.is_empty()
+        && parts
+            .iter()
+            .all(|p| p.mesh.normals.len() == p.mesh.positions.len());
+    let vertices: usize = parts.iter().map(|p| p.mesh.positions.len()).sum();
+    let faces: usize = parts.iter().map(|p| p.mesh.triangles.len()).sum();
+    let mut h = format!(
+        "ply\nformat {} 1.0\ncomment written by prismview\n",
+        format.name()
+    );
+    for (k, p) in parts.iter().enumerate() {
+        h += &format!(
+            "comment solid {k} {} {}\n",
+            p.kind.as_str(),
+            one_line(p.name)
+        );
+    }
+    h += &format!(
+        "element vertex {vertices}\nproperty double x\nproperty double y\nproperty double z\n"
+    );
+    if normals {
+        h += "property double nx\nproperty double ny\nproperty double nz\n";
+    }
+    h += &format!("element face {faces}\nproperty list uchar int vertex_indices\nproperty int solid\nend_header\n");
+    w.write_all(h.as_bytes())?;
+    let mut out = Record {
+        w: std::io::BufWriter::new(w),
+        format,
+        first: true,
+    };
+    for p in parts {
+        for (i, v) in p.mesh.positions.iter().enumerate() {
+            for x in v.to_array() {
+                out.f64(x)?;
+            }
+            if normals {
+                for x in p.mesh.normals[i].to_array() {
+                    out.f64(x)?;
+                }
+            }
+            out.end()?;
+        }
+    }
+    let mut base = 0usize;
+    for (k, p) in parts.iter().enumerate() {
+        for t in &p.mesh.triangles {
+            out.u8(3)?;
+            for i in t {
+                out.i32((*i as usize + base) as i32)?;
+            }
+            out.i32(k as i32)?;
+            out.end()?;
+        }
+        base += p.mesh.positions.len();
+    }
+    out.w.flush()
+}
+
+/// Writes the values of one record (a vertex or a face) in the file's encoding.
+struct Record<W: Write> {
+    w: std::io::BufWriter<W>,
+    format: PlyFormat,
+    /// No value written yet on this ASCII line.
+    first: bool,
+}
+
+impl<W: Write> Record<W> {
+    fn text(&mut self, s: std::fmt::Arguments) -> std::io::Result<()> {
+        if !self.first {
+            self.w.write_all(b" ")?;
+        }
+        self.first = false;
+        self.w.write_fmt(s)
+    }
+
+    fn f64(&mut self, x: f64) -> std::io::Result<()> {
+        match self.format {
+            PlyFormat::Ascii => self.text(format_args!("{x}")),
+            PlyFormat::BinaryLittleEndian => self.w.write_all(&x.to_le_bytes()),
+            PlyFormat::BinaryBigEndian => self.w.write_all(&x.to_be_bytes()),
+        }
+    }
+
+    fn i32(&mut self, x: i32) -> std::io::Result<()> {
+        match self.format {
+            PlyFormat::Ascii => self.text(format_args!("{x}")),
+            PlyFormat::BinaryLittleEndian => self.w.write_all(&x.to_le_bytes()),
+            PlyFormat::BinaryBigEndian => self.w.write_all(&x.to_be_bytes()),
+        }
+    }
+
+    fn u8(&mut self, x: u8) -> std::io::Result<()> {
+        match self.format {
+            PlyFormat::Ascii => self.text(format_args!("{x}")),
+            _ => self.w.write_all(&[x]),
+        }
+    }
+
+    fn end(&mut self) -> std::io::Result<()> {
+        self.first = true;
+        match self.format {
+            PlyFormat::Ascii => self.w.write_all(b"\n"),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// Reads a PLY scene file.
+pub fn read_ply(path: &Path) -> Result<Vec<NamedMesh>, MeshFileError> {
+    let file = path.display().to_string();
+    let bytes = std::fs::read(path)
+        .map_err(|e| MeshFileError::new(&file, Location::Nowhere, format!("cannot read: {e}")))?;
+    read_ply_bytes(&file, &bytes)
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Scalar {
+    I8,
+    U8,
+    I16,
+    U16,
+    I32,
+    U32,
+    F32,
+    F64,
+}
+
+impl Scalar {
+    fn parse(s: &str) -> Option<Scalar> {
+        Some(match s {
+            "char" | "int8" => Scalar::I8,
+            "uchar" | "uint8" => Scalar::U8,
+            "short" | "int16" => Scalar::I16,
+            "ushort" | "uint16" => Scalar::U16,
+            "int" | "int32" => Scalar::I32,
+            "uint" | "uint32" => Scalar::U32,
+            "float" | "float32" => Scalar::F32,
+            "double" | "float64" => Scalar::F64,
+            _ => return None,
+        })
+    }
+
+    fn size(self) -> usize {
+        match self {
+            Scalar::I8 | Scalar::U8 => 1,
+            Scalar::I16 | Scalar::U16 => 2,
+            Scalar::I32 | Scalar::U32 | Scalar::F32 => 4,
+            Scalar::F64 => 8,
+        }
+    }
+}
+
+#[derive(Debug)]
+struct Property {
+    name: String,
+    /// `Some(count type)` for a list.
+    list: Option<Scalar>,
+    ty: Scalar,
+}
+
+#[derive(Debug)]
+struct Element {
+    name: String,
+    count: u64,
+    props: Vec<Property>,
+}
+
+/// Values of the body, ASCII or binary, with the place of the last one read.
+struct Body<'a> {
+    format: PlyFormat,
+    data: &'a [u8],
+    pos: usize,
+    /// For ASCII: the current line (1-based, in the whole file).
+    line: usize,
+    body_offset: usize,
+}
+
+impl Body<'_> {
+    fn location(&self) -> Location {
+        match self.format {
+            PlyFormat::Ascii => Location::Line(self.line),
+            _ => Location::Byte((self.body_offset + self.pos) as u64),
+        }
+    }
+
+    fn value(&mut self, ty: Scalar) -> Result<f64, String> {
+        if self.format == PlyFormat::Ascii {
+            return self.ascii_value(ty);
+        }
+        let n = ty.size();
+        let Some(b) = self.data.get(self.pos..self.pos + n) else {
+            return Err("the file ends inside the data".to_string());
+        };
+        self.pos += n;
+        let mut a = [0u8; 8];
+        a[..n].copy_from_slice(b);
+        if self.format == PlyFormat::BinaryBigEndian {
+            a[..n].reverse();
+        }
+        Ok(match ty {
+            Scalar::I8 => a[0] as i8 as f64,
+            Scalar::U8 => a[0] as f64,
+            Scalar::I16 => i16::from_le_bytes([a[0], a[1]]) as f64,
+            Scalar::U16 => u16::from_le_bytes([a[0], a[1]]) as f64,
+            Scalar::I32 => i32::from_le_bytes([a[0], a[1], a[2], a[3]]) as f64,
+            Scalar::U32 => u32::from_le_bytes([a[0], a[1], a[2], a[3]]) as f64,
+            Scalar::F32 => f32::from_le_bytes([a[0], a[1], a[2], a[3]]) as f64,
+            Scalar::F64 => f64::from_le_bytes(a),
+        })
+    }
+
+    /// Moves to the next ASCII token, counting lines (so errors name the token's line).
+    fn skip_space(&mut self) {
+        if self.format != PlyFormat::Ascii {
+            return;
+        }
+        while let Some(&c) = self.data.get(self.pos) {
+            if !c.is_ascii_whitespace() {
+                break;
+            }
+            if c == b'\n' {
+                self.line += 1;
+            }
+            self.pos += 1;
+        }
+    }
+
+    fn ascii_value(&mut self, ty: Scalar) -> Result<f64, String> {
+        self.skip_space();
+        let start = self.pos;
+        while self
+            .data
+            .get(self.pos)
+            .is_some_and(|c| !c.is_ascii_whitespace())
+        {
+            self.pos += 1;
+        }
+        if start == self.pos {
+            return Err("the file ends inside the data".to_string());
+        }
+        let tok = String::from_utf8_lossy(&self.data[start..self.pos]);
+        let v: f64 = tok
+            .parse()
+            .map_err(|_| format!("{tok:?} is not a number"))?;
+        let integer = !matches!(ty, Scalar::F32 | Scalar::F64);
+        if integer && v.fract() != 0.0 {
+            return Err(format!("{tok:?} is not an integer"));
+        }
+        Ok(v)
+    }
+
+    /// One property of one element: a scalar, or a list's items.
+    fn property(&mut self, p: &Property, out: &mut Vec<f64>) -> Result<(), String> {
+        out.clear();
+        match p.list {
+            None => out.push(self.value(p.ty)?),
+            Some(ct) => {
+                let n = self.value(ct)?;
+                if !(0.0..=1e6).contains(&n) {
+                    return Err(format!("list of {n} items in property {}", p.name));
+                }
+                for _ in 0..n as usize {
+                    out.push(self.value(p.ty)?);
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Parses the header: format, elements, `solid` comments, and the byte offset of the body.
+#[allow(clippy::type_complexity)]
+fn header(
+    file: &str,
+    bytes: &[u8],
+) -> Result<
+    (
+        PlyFormat,
+        Vec<Element>,
+        Vec<(usize, SolidKind, String)>,
+        usize,
+        usize,
+    ),
+    MeshFileError,
+> {
+    let err = |line: usize, m: String| MeshFileError::new(file, Location::Line(line), m);
+    let mut pos = 0;
+    let mut line_no = 0;
+    let mut format = None;
+    let mut elements: Vec<Element> = Vec::new();
+    let mut names = Vec::new();
+    loop {
+        line_no += 1;
+        let Some(end) = bytes[pos..].iter().position(|&b| b == b'\n') else {
+            return Err(err(line_no, "the header has no end_header line".into()));
+        };
+        let raw = &bytes[pos..pos + end];
+        pos += end + 1;
+        let line = std::str::from_utf8(raw)
+            .map_err(|_| err(line_no, "the header is not text".into()))?
+            .trim_end_matches('\r');
+        let words: Vec<&str> = line.split_whitespace().collect();
+        if line_no == 1 {
+            if line.trim() != "ply" {
+                return Err(err(
+                    1,
+                    "not a PLY file: the first line is not \"ply\"".into(),
+                ));
+            }
+            continue;
+        }
+        match words.as_slice() {
+            ["format", f, _version] => {
+                format = Some(match *f {
+                    "ascii" => PlyFormat::Ascii,
+                    "binary_little_endian" => PlyFormat::BinaryLittleEndian,
+                    "binary_big_endian" => PlyFormat::BinaryBigEndian,
+                    other => return Err(err(line_no, format!("unknown format {other:?}"))),
+                })
+            }
+            ["comment", "solid", k, kind, ..] => {
+                if let (Ok(k), Some(kind)) = (k.parse::<usize>(), parse_kind(kind)) {
+                    let name = words[4..].join(" ");
+                    names.push((k, kind, one_line(&name)));
+                }
+            }
+            ["comment", ..] | ["obj_info", ..] => {}
+            ["element", name, count] => {
+                let count = count.parse().map_err(|_| {
+                    err(line_no, format!("element count {count:?} is not a number"))
+                })?;
+                elements.push(Element {
+                    name: name.to_string(),
+                    count,
+                    props: Vec::new(),
+                });
+            }
+            ["property", rest @ ..] => {
+                let Some(el) = elements.last_mut() else {
+                    return Err(err(line_no, "a property before any element".into()));
+                };
+                let ty = |s: &str| {
+                    Scalar::parse(s).ok_or_else(|| err(line_no, format!("unknown type {s:?}")))
+                };
+                let prop = match rest {
+                    ["list", ct, it, name] => Property {
+                        name: name.to_string(),
+                        list: Some(ty(ct)?),
+                        ty: ty(it)?,
+                    },
+                    [t, name] => Property {
+                        name: name.to_string(),
+                        list: None,
+                        ty: ty(t)?,
+                    },
+                    _ => return Err(err(line_no, format!("malformed property line {line:?}"))),
+                };
+                el.props.push(prop);
+            }
+            ["end_header"] => break,
+            [] => {}
+            _ => return Err(err(line_no, format!("unexpected header line {line:?}"))),
+        }
+    }
+    let format = format.ok_or_else(|| err(line_no, "the header has no format line".into()))?;
+    Ok((format, elements, names, pos, line_no))
+}
+
+/// Reads a PLY scene from memory; `file` names it in messages.
+pub fn read_ply_bytes(file: &str, bytes: &[u8]) -> Result<Vec<NamedMesh>, MeshFileError> {
+    let (format, elements, names, start, header_lines) = header(file, bytes)?;
+    let mut body = Body {
+        format,
+        data: &bytes[start..],
+        pos: 0,
+        line: header_lines + 1,
+        body_offset: start,
+    };
+    let mut positions = Vec::new();
+    let mut normals = Vec::new();
+    let mut triangles = Vec::new();
+    let mut vals = Vec::new();
+    let fail = |body: &Body, m: String| MeshFileError::new(file, body.location(), m);
+    for el in &elements {
+        let find = |n: &str| {
+            el.props
+                .iter()
+                .position(|p| p.name == n && p.list.is_none())
+        };
+        let is_vertex = el.name == "vertex";
+        let is_face = el.name == "face";
+        let xyz = [find("x"), find("y"), find("z")];
+        let nxyz = [find("nx"), find("ny"), find("nz")];
+        if is_vertex && xyz.iter().any(Option::is_none) {
+            return Err(MeshFileError::new(
+                file,
+                Location::Nowhere,
+                "the vertex element lacks x, y or z",
+            ));
+        }
+        let has_normals = nxyz.iter().all(Option::is_some);
+        let indices = el.props.iter().position(|p| {
+            p.list.is_some() && (p.name == "vertex_indices" || p.name == "vertex_index")
+        });
+        let solid = find("solid");
+        if is_face && indices.is_none() {
+            return Err(MeshFileError::new(
+                file,
+                Location::Nowhere,
+                "the face element has no vertex_indices list",
+            ));
+        }
+        let mut row = vec![0.0; el.props.len()];
+        for item in 0..el.count {
+            body.skip_space();
+            let at = body.location();
+            let mut face = None;
+            for (k, p) in el.props.iter().enumerate() {
+                body.property(p, &mut vals).map_err(|m| fail(&body, m))?;
+                if is_face && Some(k) == indices {
+                    face = Some(vals.clone());
+                } else {
+                    row[k] = vals.first().copied().unwrap_or(0.0);
+                }
+            }
+            if is_vertex {
+                let p = DVec3::from_array(xyz.map(|i| row[i.expect("checked")]));
+                if !p.is_finite() {
+                    return Err(MeshFileError::new(
+                        file,
+                        at,
+                        format!("vertex {item} is not finite"),
+                    ));
+                }
+                positions.push(p);
+                if has_normals {
+                    normals.push(DVec3::from_array(nxyz.map(|i| row[i.expect("checked")])));
+                }
+            } else if is_face {
+                let f = face.expect("face has indices");
+                if f.len() != 3 {
+                    return Err(MeshFileError::new(
+                        file,
+                        at,
+                        format!(
+                            "face {item} has {} vertices; only triangles are read",
+                            f.len()
+                        ),
+                    ));
+                }
+                let s = solid.map_or(0.0, |k| row[k]);
+                if !(0.0..=1e6).contains(&s) || s.fract() != 0.0 {
+                    return Err(MeshFileError::new(
+                        file,
+                        at,
+                        format!("face {item} has solid {s}"),
+                    ));
+                }
+                triangles.push(([f[0], f[1], f[2]], s as usize, item, at));
+            }
+        }
+    }
+    let n = positions.len();
+    let tris: Vec<([u32; 3], usize)> = triangles
+        .into_iter()
+        .map(|(f, s, item, at)| {
+            if f.iter().any(|&i| !(i >= 0.0 && (i as usize) < n)) {
+                return Err(MeshFileError::new(
+                    file,
+                    at,
+                    format!("face {item} refers to a vertex outside 0..{n}"),
+                ));
+            }
+            Ok((f.map(|i| i as u32), s))
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(split_solids(&positions, &normals, &tris, &names))
+}
