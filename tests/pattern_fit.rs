@@ -117,10 +117,13 @@ fn too_few_or_bad_points_are_errors() {
         Err(FitError::Around { needed: 4, .. })
     ));
     let bad = FitOptions {
-        rings: 0,
+        rings: 4,
         ..o.clone()
     };
-    assert_eq!(fit_pattern(&[p; 10], &bad), Err(FitError::Rings(0)));
+    assert!(matches!(
+        fit_pattern(&[p; 10], &bad),
+        Err(FitError::Rings { needed: 5, .. })
+    ));
     let bad = FitOptions {
         degree: [3, 6],
         ..o
@@ -175,4 +178,42 @@ fn coplanar_points_give_a_flat_solid() {
             report.coverage()
         );
     }
+}
+
+const DEMO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/demo-pattern.toml");
+
+/// Regenerates data/demo-pattern.toml from the real data:
+/// `cargo test --test pattern_fit regenerate_demo_pattern -- --ignored`.
+#[test]
+#[ignore = "writes data/demo-pattern.toml"]
+fn regenerate_demo_pattern() {
+    let points = schoneveld_points().expect("the Schoneveld 2020 data");
+    let (mut spec, report) = fit_pattern_report(&points, &FitOptions::default()).unwrap();
+    spec.name = "Norilsk-Talnakh spinel trend (90 %)".to_string();
+    spec.source = format!(
+        "Schoneveld, Barnes, Williams, Le Vaillant & Paterson (2020), Economic Geology, \
+         doi:10.5382/econgeo.4747: the {} analyses with complete published apfu \
+         (Cr#, Fe3#, Fe2# from the authors' cation columns); fit-pattern coverage 0.9, \
+         {} inside",
+        points.len(),
+        report.inside
+    );
+    spec.color = Some(prismview::scene::Rgb([0x3b, 0x82, 0xf6]));
+    spec.density = Some(1.0);
+    let header = "# Demo pattern: a fit-pattern surface (coverage 0.9) around real spinel analyses.\n\
+                  # Regenerate with: cargo test --test pattern_fit regenerate_demo_pattern -- --ignored\n\
+                  # (reads ../shared/data/Schoneveld2020.csv; see tests/pattern_fit.rs).\n";
+    std::fs::write(DEMO, format!("{header}{}", spec.to_toml())).unwrap();
+}
+
+#[test]
+fn demo_pattern_loads_and_covers_its_data() {
+    let (solid, meta, _) = PatternSolid::from_toml_file(Path::new(DEMO)).unwrap();
+    assert!(meta.source.contains("doi:10.5382/econgeo.4747"));
+    let r = solid.tessellate(1e-3).mesh.check().unwrap();
+    assert_eq!(r.euler_characteristic, 2);
+    let Some(points) = schoneveld_points() else { return };
+    let inside = points.iter().filter(|&&p| solid.contains(p)).count() as f64;
+    let got = inside / points.len() as f64;
+    assert!((got - 0.9).abs() <= 0.018, "{got}");
 }

@@ -19,7 +19,8 @@ pub struct FitOptions {
     /// Fraction of the points the surface encloses, in (0, 1]. Default 0.9 (Barnes & Roeder's
     /// 90 % contours).
     pub coverage: f64,
-    /// Rings between the poles (without the two cap rings). Default 6.
+    /// Control rings along the axis, the two poles and the two cap rings beside them
+    /// included (so `rings − 4` come from slabs of the data); at least 5. Default 8.
     pub rings: usize,
     /// Control points around each ring. Default 8.
     pub around: usize,
@@ -28,7 +29,9 @@ pub struct FitOptions {
 }
 
 pub const DEFAULT_COVERAGE: f64 = 0.9;
-pub const DEFAULT_RINGS: usize = 6;
+pub const DEFAULT_RINGS: usize = 8;
+/// Two poles, two cap rings and one ring from the data.
+pub const MIN_RINGS: usize = 5;
 pub const DEFAULT_AROUND: usize = 8;
 /// Fewer points than this have no meaningful spread.
 pub const MIN_POINTS: usize = 4;
@@ -48,8 +51,12 @@ impl Default for FitOptions {
 pub enum FitError {
     #[error("coverage {0} is not a fraction in (0, 1]")]
     Coverage(f64),
-    #[error("{0} rings: at least 1 is needed")]
-    Rings(usize),
+    #[error("{rings} rings are too few for degree {degree} along: at least {needed} (two poles, two cap rings and one from the data)")]
+    Rings {
+        rings: usize,
+        degree: usize,
+        needed: usize,
+    },
     #[error("{around} points around is too few for degree {degree}: at least {needed}")]
     Around {
         around: usize,
@@ -174,8 +181,13 @@ fn validate(points: &[DVec3], opts: &FitOptions) -> Result<(), FitError> {
     if !opts.degree.iter().all(|d| (1..=5).contains(d)) {
         return Err(FitError::Degree(opts.degree));
     }
-    if opts.rings == 0 {
-        return Err(FitError::Rings(opts.rings));
+    let needed = MIN_RINGS.max(opts.degree[1] + 1);
+    if opts.rings < needed {
+        return Err(FitError::Rings {
+            rings: opts.rings,
+            degree: opts.degree[1],
+            needed,
+        });
     }
     let needed = (opts.degree[0] + 1).max(3);
     if opts.around < needed {
@@ -255,7 +267,7 @@ impl Shape {
             .iter()
             .filter(|x| x.0 >= ends[0] && x.0 <= ends[1])
             .collect();
-        let rings = opts.rings.min(inner.len()).max(1);
+        let rings = (opts.rings - 4).min(inner.len()).max(1);
         // Equal-count slabs (rings ≤ inner.len(), so none is empty).
         let ellipses: Vec<Ellipse> = (0..rings)
             .map(|r| {
