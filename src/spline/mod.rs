@@ -1,2 +1,6 @@
 //! Splines, knowing nothing of spinel: tensor-product B-splines for closed patterns and
 //! simplex/DMS splines over triangulations for scattered samples.
+
+pub mod dms;
+pub mod knots;
+pub mod simplex;
