@@ -3,4 +3,6 @@
 
 pub mod dms;
 pub mod knots;
+pub mod lsq;
+pub mod placement;
 pub mod simplex;
