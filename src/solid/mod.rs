@@ -6,6 +6,7 @@
 
 pub mod levels;
 pub mod mesh;
+pub mod samples;
 
 use glam::DVec3;
 

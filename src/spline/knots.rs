@@ -9,7 +9,8 @@
 //!
 //! [`KnotClouds::golden`] places cloud knots at golden-angle steps around the vertex, at radii
 //! between 1/8 and 1/4 of its shortest incident edge — the construction that was checked
-//! numerically. [`KnotClouds::validate`] checks the three conditions with exact predicates and
+//! numerically — or of twice the smallest inradius of its triangles where that is shorter
+//! (slivers). [`KnotClouds::validate`] checks the three conditions with exact predicates and
 //! [`KnotClouds::repair`] moves the knots of offending vertices (and says so).
 
 use glam::DVec2;
@@ -93,9 +94,15 @@ impl KnotClouds {
     pub fn golden(vertices: &[DVec2], triangles: &[[u32; 3]], degree: usize) -> KnotClouds {
         let mut scale = vec![f64::INFINITY; vertices.len()];
         for t in triangles {
+            let p = t.map(|i| vertices[i as usize]);
+            let lengths = [0, 1, 2].map(|e| p[e].distance(p[(e + 1) % 3]));
+            // Twice the inradius: on slivers the shortest edge overstates the room a cloud
+            // has before a β triangle flips.
+            let area = 0.5 * (p[1] - p[0]).perp_dot(p[2] - p[0]).abs();
+            let room = 4.0 * area / lengths.iter().sum::<f64>();
             for e in 0..3 {
                 let (a, b) = (t[e] as usize, t[(e + 1) % 3] as usize);
-                let len = vertices[a].distance(vertices[b]);
+                let len = lengths[e].min(room);
                 scale[a] = scale[a].min(len);
                 scale[b] = scale[b].min(len);
             }

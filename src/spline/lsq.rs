@@ -1,10 +1,11 @@
 //! Regularized least squares for spline coefficients: sparse weighted rows, their normal
-//! equations AᵀWA x = AᵀWb (a sparse SPD system) and a conjugate-gradient solver
-//! preconditioned by an incomplete Cholesky factor (IC(0), shifted when it breaks down).
+//! equations AᵀWA x = AᵀWb (a sparse SPD system) and a sparse Cholesky factorization on a
+//! nested-dissection ordering.
 //!
-//! Hand-written rather than taken from a crate: the systems here have a few thousand unknowns
-//! and tens of non-zeros per row, where this is a few hundred lines, deterministic, and keeps
-//! a heavy linear-algebra dependency (and its build time) out of the project.
+//! Direct rather than iterative: DMS bases are far from orthogonal and conjugate gradients
+//! (even with IC(0)) needed thousands of iterations. Hand-written rather than taken from a
+//! crate: the systems have a few thousand unknowns, this is a few hundred lines, it is
+//! deterministic, and it keeps a heavy linear-algebra dependency (and its build time) out.
 //!
 //! Determinism: every sum runs in a fixed order; parallel loops only split independent rows.
 
@@ -188,172 +189,219 @@ impl SparseMatrix {
 
     /// y = A x.
     pub fn mul(&self, x: &[f64], y: &mut [f64]) {
-        y.par_iter_mut().enumerate().for_each(|(i, yi)| {
-            let (c, v) = self.row(i);
-            *yi = c.iter().zip(v).map(|(&j, &a)| a * x[j as usize]).sum();
-        });
+        // Rows in chunks: small systems would drown in scheduling overhead.
+        y.par_iter_mut()
+            .enumerate()
+            .with_min_len(4096)
+            .for_each(|(i, yi)| {
+                let (c, v) = self.row(i);
+                *yi = c.iter().zip(v).map(|(&j, &a)| a * x[j as usize]).sum();
+            });
     }
 }
 
-/// The outcome of a conjugate-gradient solve.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Solution {
-    pub x: Vec<f64>,
-    pub iterations: usize,
-    /// ‖b − Ax‖ / ‖b‖ at the end.
-    pub relative_residual: f64,
-}
-
-/// An SPD matrix with its IC(0) preconditioner, ready for many right-hand sides.
+/// An SPD matrix factored as P A Pᵀ = L Lᵀ (sparse Cholesky on a nested-dissection ordering),
+/// ready for many right-hand sides.
+///
+/// The ordering bisects the unknowns by their `positions` (where each unknown lives in the
+/// plane) and numbers each separator after the two halves, which keeps the fill of a
+/// planar coupling graph near O(n log n).
 #[derive(Debug, Clone)]
 pub struct SpdSolver {
-    a: SparseMatrix,
-    /// Lower factor rows (pattern of A's lower triangle), diagonal last in each row.
-    l: SparseMatrix,
-    /// The diagonal shift that made IC(0) succeed (0 when none was needed).
-    pub shift: f64,
+    /// perm[k] = the unknown eliminated k-th.
+    perm: Vec<u32>,
+    /// Columns of L in the permuted numbering: (row, value), diagonal first.
+    columns: Vec<Vec<(u32, f64)>>,
+}
+
+/// A pivot that was not positive: the matrix is not positive definite (to rounding).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("the normal matrix is not positive definite (pivot {pivot:e} at unknown {unknown})")]
+pub struct NotPositiveDefinite {
+    pub unknown: usize,
+    pub pivot: f64,
 }
 
 impl SpdSolver {
-    /// Factors `a` (symmetric positive definite, full storage).
-    pub fn new(a: SparseMatrix) -> SpdSolver {
-        let diag = a.diagonal();
-        let mut shift = 0.0;
-        loop {
-            if let Some(l) = incomplete_cholesky(&a, &diag, shift) {
-                return SpdSolver { a, l, shift };
-            }
-            shift = if shift == 0.0 { 1e-4 } else { shift * 10.0 };
+    /// Factors `a` (symmetric positive definite, full storage); `positions` has one planar
+    /// point per unknown.
+    pub fn new(a: &SparseMatrix, positions: &[[f64; 2]]) -> Result<SpdSolver, NotPositiveDefinite> {
+        let n = a.n;
+        let perm = nested_dissection(a, positions);
+        let mut inverse = vec![0u32; n];
+        for (k, &p) in perm.iter().enumerate() {
+            inverse[p as usize] = k as u32;
         }
-    }
-
-    pub fn matrix(&self) -> &SparseMatrix {
-        &self.a
-    }
-
-    /// Solves A x = b to ‖b − Ax‖ ≤ `tolerance`·‖b‖, starting from `start` (or zero).
-    pub fn solve(&self, b: &[f64], start: Option<&[f64]>, tolerance: f64) -> Solution {
-        let n = self.a.n;
-        let mut x = start.map_or_else(|| vec![0.0; n], <[f64]>::to_vec);
-        let norm_b = dot(b, b).sqrt();
-        if norm_b == 0.0 {
-            return Solution {
-                x: vec![0.0; n],
-                iterations: 0,
-                relative_residual: 0.0,
-            };
-        }
-        let mut ax = vec![0.0; n];
-        self.a.mul(&x, &mut ax);
-        let mut r: Vec<f64> = b.iter().zip(&ax).map(|(b, a)| b - a).collect();
-        let mut z = vec![0.0; n];
-        self.precondition(&r, &mut z);
-        let mut p = z.clone();
-        let mut rz = dot(&r, &z);
-        let mut q = vec![0.0; n];
-        let max_iterations = 20 * n + 100;
-        let mut iterations = 0;
-        while dot(&r, &r).sqrt() > tolerance * norm_b && iterations < max_iterations {
-            self.a.mul(&p, &mut q);
-            let pq = dot(&p, &q);
-            if !(pq > 0.0) {
-                break;
-            }
-            let alpha = rz / pq;
-            for i in 0..n {
-                x[i] += alpha * p[i];
-                r[i] -= alpha * q[i];
-            }
-            self.precondition(&r, &mut z);
-            let rz_next = dot(&r, &z);
-            let beta = rz_next / rz;
-            rz = rz_next;
-            for i in 0..n {
-                p[i] = z[i] + beta * p[i];
-            }
-            iterations += 1;
-        }
-        Solution {
-            relative_residual: dot(&r, &r).sqrt() / norm_b,
-            x,
-            iterations,
-        }
-    }
-
-    /// z = (L Lᵀ)⁻¹ r.
-    fn precondition(&self, r: &[f64], z: &mut [f64]) {
-        let n = self.l.n;
-        for i in 0..n {
-            let (c, v) = self.l.row(i);
-            let k = c.len() - 1;
-            let s: f64 = c[..k]
-                .iter()
-                .zip(&v[..k])
-                .map(|(&j, &a)| a * z[j as usize])
-                .sum();
-            z[i] = (r[i] - s) / v[k];
-        }
-        for i in (0..n).rev() {
-            let (c, v) = self.l.row(i);
-            let k = c.len() - 1;
-            z[i] /= v[k];
-            let zi = z[i];
-            for (&j, &a) in c[..k].iter().zip(&v[..k]) {
-                z[j as usize] -= a * zi;
-            }
-        }
-    }
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// IC(0) of A + shift·diag(A): L with the pattern of A's lower triangle, or `None` when a
-/// pivot is not positive.
-fn incomplete_cholesky(a: &SparseMatrix, diag: &[f64], shift: f64) -> Option<SparseMatrix> {
-    let n = a.n;
-    let mut rows: Vec<Vec<(u32, f64)>> = Vec::with_capacity(n);
-    for i in 0..n {
-        let (c, v) = a.row(i);
-        let mut row: Vec<(u32, f64)> = c
-            .iter()
-            .zip(v)
-            .filter(|(&j, _)| (j as usize) <= i)
-            .map(|(&j, &x)| (j, x))
-            .collect();
-        if row.last().map(|e| e.0 as usize) != Some(i) {
-            row.push((i as u32, 0.0));
-        }
-        let k_diag = row.len() - 1;
-        row[k_diag].1 += shift * diag[i];
-        for k in 0..k_diag {
-            let j = row[k].0 as usize;
-            let lj = &rows[j];
-            // Σ over common columns m < j of L_im L_jm (both rows sorted).
-            let (mut p, mut q, mut s) = (0, 0, 0.0);
-            while p < k && q + 1 < lj.len() {
-                match row[p].0.cmp(&lj[q].0) {
-                    std::cmp::Ordering::Less => p += 1,
-                    std::cmp::Ordering::Greater => q += 1,
-                    std::cmp::Ordering::Equal => {
-                        s += row[p].1 * lj[q].1;
-                        p += 1;
-                        q += 1;
-                    }
+        // Upper triangle of the permuted matrix by columns: entries (i, k) with i ≤ k.
+        let mut upper: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
+        for (k, col) in upper.iter_mut().enumerate() {
+            let (c, v) = a.row(perm[k] as usize);
+            for (&j, &x) in c.iter().zip(v) {
+                let i = inverse[j as usize];
+                if i as usize <= k {
+                    col.push((i, x));
                 }
             }
-            row[k].1 = (row[k].1 - s) / lj[lj.len() - 1].1;
         }
-        let s: f64 = row[..k_diag].iter().map(|e| e.1 * e.1).sum();
-        let pivot = row[k_diag].1 - s;
-        if !(pivot > 1e-14 * diag[i].abs().max(f64::MIN_POSITIVE)) {
-            return None;
+        let parent = elimination_tree(&upper);
+        let mut columns: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
+        let mut x = vec![0.0; n];
+        let mut mark = vec![usize::MAX; n];
+        let mut stack = Vec::new();
+        let mut pattern = Vec::new();
+        for k in 0..n {
+            // Row k of L: the nodes reached from A(:,k) up the elimination tree.
+            pattern.clear();
+            mark[k] = k;
+            let mut diag = 0.0;
+            for &(i, v) in &upper[k] {
+                let i = i as usize;
+                if i == k {
+                    diag += v;
+                    continue;
+                }
+                x[i] += v;
+                let mut j = i;
+                while mark[j] != k {
+                    stack.push(j);
+                    mark[j] = k;
+                    j = parent[j];
+                }
+                while let Some(j) = stack.pop() {
+                    pattern.push(j);
+                }
+            }
+            // Topological order: ancestors after descendants.
+            pattern.sort_unstable();
+            for &i in &pattern {
+                let col = &columns[i];
+                let lki = x[i] / col[0].1;
+                x[i] = 0.0;
+                for &(r, l) in &col[1..] {
+                    x[r as usize] -= l * lki;
+                }
+                diag -= lki * lki;
+                columns[i].push((k as u32, lki));
+            }
+            if !(diag > 0.0) {
+                return Err(NotPositiveDefinite {
+                    unknown: perm[k] as usize,
+                    pivot: diag,
+                });
+            }
+            columns[k].push((k as u32, diag.sqrt()));
         }
-        row[k_diag].1 = pivot.sqrt();
-        rows.push(row);
+        Ok(SpdSolver { perm, columns })
     }
-    Some(SparseMatrix::from_rows(n, rows))
+
+    /// Non-zeros of the factor L.
+    pub fn factor_nonzeros(&self) -> usize {
+        self.columns.iter().map(Vec::len).sum()
+    }
+
+    /// x = A⁻¹ b.
+    pub fn solve(&self, b: &[f64]) -> Vec<f64> {
+        let n = self.perm.len();
+        let mut y: Vec<f64> = self.perm.iter().map(|&p| b[p as usize]).collect();
+        for j in 0..n {
+            let col = &self.columns[j];
+            y[j] /= col[0].1;
+            let yj = y[j];
+            for &(r, l) in &col[1..] {
+                y[r as usize] -= l * yj;
+            }
+        }
+        for j in (0..n).rev() {
+            let col = &self.columns[j];
+            let s: f64 = col[1..].iter().map(|&(r, l)| l * y[r as usize]).sum();
+            y[j] = (y[j] - s) / col[0].1;
+        }
+        let mut x = vec![0.0; n];
+        for (k, &p) in self.perm.iter().enumerate() {
+            x[p as usize] = y[k];
+        }
+        x
+    }
+}
+
+/// Parent of each node in the elimination tree of the matrix whose upper triangle is given
+/// by columns (usize::MAX for a root).
+fn elimination_tree(upper: &[Vec<(u32, f64)>]) -> Vec<usize> {
+    let n = upper.len();
+    let mut parent = vec![usize::MAX; n];
+    let mut ancestor = vec![usize::MAX; n];
+    for (k, col) in upper.iter().enumerate() {
+        for &(i, _) in col {
+            let mut i = i as usize;
+            while i != usize::MAX && i < k {
+                let next = ancestor[i];
+                ancestor[i] = k;
+                if next == usize::MAX {
+                    parent[i] = k;
+                }
+                i = next;
+            }
+        }
+    }
+    parent
+}
+
+/// Nested dissection by coordinate bisection: split at the median of the longer extent, take
+/// as separator the left-half unknowns coupled to the right half, order left, right,
+/// separator.
+fn nested_dissection(a: &SparseMatrix, positions: &[[f64; 2]]) -> Vec<u32> {
+    let n = a.n;
+    let mut order = Vec::with_capacity(n);
+    let mut owner = vec![u32::MAX; n];
+    let mut next_id = 0u32;
+    // Explicit stack of (ids, emit-only) tasks to keep recursion depth bounded.
+    enum Task {
+        Split(Vec<u32>),
+        Emit(Vec<u32>),
+    }
+    let mut tasks = vec![Task::Split((0..n as u32).collect())];
+    while let Some(task) = tasks.pop() {
+        let mut ids = match task {
+            Task::Emit(ids) => {
+                order.extend(ids);
+                continue;
+            }
+            Task::Split(ids) => ids,
+        };
+        if ids.len() <= 32 {
+            order.extend(ids);
+            continue;
+        }
+        let extent = |k: usize| {
+            let (lo, hi) = ids
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &i| {
+                    let x = positions[i as usize][k];
+                    (a.min(x), b.max(x))
+                });
+            hi - lo
+        };
+        let axis = if extent(0) >= extent(1) { 0 } else { 1 };
+        ids.sort_by(|&p, &q| {
+            positions[p as usize][axis]
+                .total_cmp(&positions[q as usize][axis])
+                .then(p.cmp(&q))
+        });
+        let right = ids.split_off(ids.len() / 2);
+        let id = next_id;
+        next_id += 1;
+        for &r in &right {
+            owner[r as usize] = id;
+        }
+        let (separator, left): (Vec<u32>, Vec<u32>) = ids
+            .into_iter()
+            .partition(|&i| a.row(i as usize).0.iter().any(|&j| owner[j as usize] == id));
+        // Popped in reverse: left first, then right, then the separator.
+        tasks.push(Task::Emit(separator));
+        tasks.push(Task::Split(right));
+        tasks.push(Task::Split(left));
+    }
+    order
 }
 
 #[cfg(test)]
@@ -369,15 +417,15 @@ mod tests {
             ls.add_row([(0, 1.0), (1, t as f64)], 1.0);
             targets.push(1.0 + 2.0 * t as f64);
         }
-        let solver = SpdSolver::new(ls.normal_matrix());
-        let sol = solver.solve(&ls.normal_rhs(&targets), None, 1e-14);
-        assert!((sol.x[0] - 1.0).abs() < 1e-10 && (sol.x[1] - 2.0).abs() < 1e-10);
+        let solver = SpdSolver::new(&ls.normal_matrix(), &[[0.0, 0.0], [1.0, 0.0]]).unwrap();
+        let x = solver.solve(&ls.normal_rhs(&targets));
+        assert!((x[0] - 1.0).abs() < 1e-10 && (x[1] - 2.0).abs() < 1e-10);
     }
 
     #[test]
     fn solves_a_laplacian() {
-        // 1-D Laplacian plus identity: tridiagonal SPD, IC(0) is exact there.
-        let n = 50;
+        // 1-D Laplacian plus identity: tridiagonal SPD, large enough to be dissected.
+        let n = 500;
         let rows = (0..n)
             .map(|i| {
                 let mut r = vec![];
@@ -395,10 +443,19 @@ mod tests {
         let x_true: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
         let mut b = vec![0.0; n];
         a.mul(&x_true, &mut b);
-        let sol = SpdSolver::new(a).solve(&b, None, 1e-13);
-        assert!(sol.iterations <= 2, "{}", sol.iterations);
-        for (x, t) in sol.x.iter().zip(&x_true) {
-            assert!((x - t).abs() < 1e-10);
+        let positions: Vec<[f64; 2]> = (0..n).map(|i| [i as f64, 0.0]).collect();
+        let solver = SpdSolver::new(&a, &positions).unwrap();
+        // Dissection of a path keeps the fill small.
+        assert!(
+            solver.factor_nonzeros() < 4 * n,
+            "{}",
+            solver.factor_nonzeros()
+        );
+        for (x, t) in solver.solve(&b).iter().zip(&x_true) {
+            assert!((x - t).abs() < 1e-12);
         }
+        let not_spd =
+            SparseMatrix::from_rows(2, vec![vec![(0, 1.0), (1, 2.0)], vec![(0, 2.0), (1, 1.0)]]);
+        assert!(SpdSolver::new(&not_spd, &[[0.0, 0.0], [1.0, 0.0]]).is_err());
     }
 }

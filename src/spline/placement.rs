@@ -113,10 +113,13 @@ pub fn convex_hull(points: &[DVec2]) -> Vec<DVec2> {
     hull
 }
 
+/// How much further out (relative to the offset) every other ghost vertex sits.
+pub const ZIGZAG: f64 = 0.1;
+
 /// Ghost vertices on the boundary of the hull of `points` grown by `offset`: its edges moved
 /// out by `offset` joined by circular arcs, sampled about every `step` units (at least 8
-/// points), starting `phase` (0..1) of a step along. A single point gives a circle, two or
-/// collinear points a stadium.
+/// points), starting `phase` (0..1) of a step along; every other one is moved out by a further
+/// [`ZIGZAG`]·offset. A single point gives a circle, two or collinear points a stadium.
 pub fn ghost_ring(points: &[DVec2], offset: f64, step: f64, phase: f64) -> Vec<DVec2> {
     let hull = convex_hull(points);
     if hull.is_empty() {
@@ -165,12 +168,23 @@ pub fn ghost_ring(points: &[DVec2], offset: f64, step: f64, phase: f64) -> Vec<D
         let len = length(p);
         while along < passed + len && out.len() < count {
             let f = (along - passed) / len;
+            // Every other point sits ZIGZAG further out, so that no three consecutive
+            // ghosts are (nearly) collinear: a straight run would give the triangulation
+            // slivers with no room for knot clouds.
+            let out_by = if out.len() % 2 == 1 {
+                ZIGZAG * offset
+            } else {
+                0.0
+            };
             out.push(match p {
                 Piece::Arc(c, start, sweep) => {
                     let a = start + f * sweep;
-                    *c + offset * DVec2::new(a.cos(), a.sin())
+                    *c + (offset + out_by) * DVec2::new(a.cos(), a.sin())
                 }
-                Piece::Segment(a, b) => a.lerp(*b, f),
+                Piece::Segment(a, b) => {
+                    let n = (*b - *a).perp().normalize();
+                    a.lerp(*b, f) - n * out_by
+                }
             });
             along += spacing;
         }
@@ -229,10 +243,11 @@ mod tests {
             let hull = convex_hull(&pts);
             let ring = ghost_ring(&pts, 0.3, 0.1, 0.5);
             assert!(ring.len() >= 8);
-            for g in ring {
+            for (k, g) in ring.into_iter().enumerate() {
                 // Distance to the hull (a point, a segment or a square) is the offset.
                 let d = distance_to_hull(&hull, g);
-                assert!((d - 0.3).abs() < 1e-12, "{d}");
+                let want = 0.3 * if k % 2 == 1 { 1.0 + ZIGZAG } else { 1.0 };
+                assert!((d - want).abs() < 1e-12, "{d}");
             }
         }
     }

@@ -1,6 +1,8 @@
 //! Shared helpers for the DMS and sample-solid tests.
 #![allow(dead_code)]
 
+pub mod real;
+
 use glam::DVec2;
 use prismview::spline::dms::DmsSpace;
 

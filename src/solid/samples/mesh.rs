@@ -1,0 +1,469 @@
+//! Watertight tessellation of a sample solid (DESIGN.md §4, §5).
+//!
+//! The domain is covered by a quadtree whose roots are the active support cells (those where
+//! W may be positive; elsewhere W ≤ 0 is certain). Each leaf is a fan of triangles from its
+//! centre to its boundary — its corners and every corner of a finer neighbour on its edges, so
+//! neighbouring leaves share edges exactly and nothing cracks. Each fan triangle is clipped to
+//! W > 0 (marching triangles): vertices where W > 0 carry a top (c + √W) and a bottom (c − √W)
+//! sheet vertex; an edge whose ends differ carries one rim vertex at the root of W on it,
+//! shared by both sheets and by both triangles of the edge, so the two sheets close along the
+//! rim. Leaves split while their chordal error, measured on the exact surface, exceeds the
+//! request; a split marks same-size or larger neighbours for re-measurement (they gain
+//! boundary vertices), so the reported error is that of the final mesh.
+//!
+//! Chordal error at a mesh point is bounded above by distances to exact surface points: the
+//! nearest triangle vertex (vertices are on the surface), the surface point on the same
+//! vertical, and the end of a Newton projection onto F = 0. Each triangle is probed at its
+//! centroid and edge midpoints.
+
+use std::collections::{HashMap, HashSet};
+
+use glam::{DVec2, DVec3};
+use rayon::prelude::*;
+
+use super::{empty_tessellation, Field, SampleSolid};
+use crate::solid::{Tessellation, TriangleMesh};
+
+/// Deepest split of a root cell: leaves down to cell/2^MAX_DEPTH.
+const MAX_DEPTH: u32 = 11;
+/// Splitting stops past this many leaves (the error reached is then reported as it is).
+const MAX_LEAVES: usize = 300_000;
+
+/// A lattice point in units of cell / 2^(MAX_DEPTH+1) from the support grid's origin.
+type P = (i64, i64);
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+enum VKey {
+    Sheet(P, bool),
+    Rim(P, P),
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Leaf {
+    x: i64,
+    y: i64,
+    size: i64,
+    alive: bool,
+}
+
+struct LeafResult {
+    /// Triangles, counter-clockwise seen from outside.
+    triangles: Vec<[VKey; 3]>,
+    error: f64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Rim {
+    u: DVec2,
+    field: Field,
+}
+
+struct Mesher<'a> {
+    solid: &'a SampleSolid,
+    unit: f64,
+    origin: DVec2,
+    leaves: Vec<Leaf>,
+    index: HashMap<(i64, i64, i64), usize>,
+    corners: HashSet<P>,
+    values: HashMap<P, Field>,
+    rims: HashMap<(P, P), Rim>,
+    results: Vec<Option<LeafResult>>,
+}
+
+pub(super) fn tessellate(solid: &SampleSolid, max_error: f64) -> Tessellation {
+    let max_error = if max_error > 0.0 { max_error } else { 0.0 };
+    let grid = solid.space.grid();
+    let root = 1i64 << (MAX_DEPTH + 1);
+    let mut m = Mesher {
+        solid,
+        unit: grid.cell / root as f64,
+        origin: grid.origin,
+        leaves: vec![],
+        index: HashMap::new(),
+        corners: HashSet::new(),
+        values: HashMap::new(),
+        rims: HashMap::new(),
+        results: vec![],
+    };
+    for j in 0..grid.ny {
+        for i in 0..grid.nx {
+            if solid.cell_bound(i, j).is_some_and(|b| b.active()) {
+                m.add_leaf(i as i64 * root, j as i64 * root, root);
+            }
+        }
+    }
+    loop {
+        m.measure_dirty(max_error);
+        if !m.split_over(max_error) {
+            break;
+        }
+    }
+    m.assemble()
+}
+
+impl Mesher<'_> {
+    fn add_leaf(&mut self, x: i64, y: i64, size: i64) {
+        self.index.insert((x, y, size), self.leaves.len());
+        self.leaves.push(Leaf {
+            x,
+            y,
+            size,
+            alive: true,
+        });
+        self.results.push(None);
+        for c in [(x, y), (x + size, y), (x + size, y + size), (x, y + size)] {
+            self.corners.insert(c);
+        }
+    }
+
+    fn domain(&self, p: P) -> DVec2 {
+        self.origin + DVec2::new(p.0 as f64, p.1 as f64) * self.unit
+    }
+
+    /// The leaf's boundary, counter-clockwise from its lower-left corner, with the corners of
+    /// finer neighbours on its edges.
+    fn cycle(&self, l: &Leaf) -> Vec<P> {
+        let c = [
+            (l.x, l.y),
+            (l.x + l.size, l.y),
+            (l.x + l.size, l.y + l.size),
+            (l.x, l.y + l.size),
+        ];
+        let mut out = Vec::with_capacity(8);
+        for k in 0..4 {
+            out.push(c[k]);
+            self.hanging(c[k], c[(k + 1) % 4], &mut out);
+        }
+        out
+    }
+
+    fn hanging(&self, a: P, b: P, out: &mut Vec<P>) {
+        let mid = ((a.0 + b.0) / 2, (a.1 + b.1) / 2);
+        if (b.0 - a.0).abs() + (b.1 - a.1).abs() >= 2 && self.corners.contains(&mid) {
+            self.hanging(a, mid, out);
+            out.push(mid);
+            self.hanging(mid, b, out);
+        }
+    }
+
+    fn centre(l: &Leaf) -> P {
+        (l.x + l.size / 2, l.y + l.size / 2)
+    }
+
+    /// Fan triangles of a leaf, counter-clockwise in the domain.
+    fn fan(&self, l: &Leaf) -> Vec<[P; 3]> {
+        let cyc = self.cycle(l);
+        let c = Self::centre(l);
+        (0..cyc.len())
+            .map(|k| [c, cyc[k], cyc[(k + 1) % cyc.len()]])
+            .collect()
+    }
+
+    fn inside(&self, p: P) -> bool {
+        self.values[&p].w > 0.0
+    }
+
+    fn measure_dirty(&mut self, max_error: f64) {
+        let dirty: Vec<usize> = (0..self.leaves.len())
+            .filter(|&k| self.leaves[k].alive && self.results[k].is_none())
+            .collect();
+        let fans: Vec<Vec<[P; 3]>> = dirty.iter().map(|&k| self.fan(&self.leaves[k])).collect();
+        // Vertex fields, each evaluated once.
+        let mut need: Vec<P> = fans
+            .iter()
+            .flatten()
+            .flatten()
+            .filter(|p| !self.values.contains_key(p))
+            .copied()
+            .collect();
+        need.sort_unstable();
+        need.dedup();
+        let us: Vec<DVec2> = need.iter().map(|&p| self.domain(p)).collect();
+        for (p, f) in need.into_iter().zip(self.solid.fields(&us)) {
+            self.values.insert(p, f);
+        }
+        // Rim roots, each found once on the edge in canonical order.
+        let mut edges: Vec<(P, P)> = Vec::new();
+        for t in fans.iter().flatten() {
+            for e in 0..3 {
+                let (a, b) = (t[e], t[(e + 1) % 3]);
+                if self.inside(a) != self.inside(b) {
+                    let key = (a.min(b), a.max(b));
+                    if !self.rims.contains_key(&key) {
+                        edges.push(key);
+                    }
+                }
+            }
+        }
+        edges.sort_unstable();
+        edges.dedup();
+        let roots: Vec<Rim> = edges.par_iter().map(|&(a, b)| self.rim(a, b)).collect();
+        for (e, r) in edges.into_iter().zip(roots) {
+            self.rims.insert(e, r);
+        }
+        let results: Vec<LeafResult> = fans
+            .par_iter()
+            .map(|fan| self.clip_and_measure(fan, max_error))
+            .collect();
+        for (k, r) in dirty.into_iter().zip(results) {
+            self.results[k] = Some(r);
+        }
+    }
+
+    /// The root of W on the edge a–b (exactly one end has W > 0), by the Illinois method.
+    fn rim(&self, a: P, b: P) -> Rim {
+        let (ua, ub) = (self.domain(a), self.domain(b));
+        let (mut t0, mut f0) = (0.0f64, self.values[&a].w);
+        let (mut t1, mut f1) = (1.0, self.values[&b].w);
+        let mut side = 0;
+        let mut best = (t1, self.values[&b]);
+        if f0.abs() < f1.abs() {
+            best = (t0, self.values[&a]);
+        }
+        for _ in 0..100 {
+            if (t1 - t0).abs() <= 1e-15 {
+                break;
+            }
+            let t = if f1 != f0 {
+                (t0 - f0 * (t1 - t0) / (f1 - f0)).clamp(t0.min(t1), t0.max(t1))
+            } else {
+                0.5 * (t0 + t1)
+            };
+            let field = self.solid.field(ua.lerp(ub, t));
+            let f = field.w;
+            best = (t, field);
+            if f == 0.0 {
+                break;
+            }
+            if (f > 0.0) == (f1 > 0.0) {
+                t1 = t;
+                f1 = f;
+                if side == 1 {
+                    f0 *= 0.5;
+                }
+                side = 1;
+            } else {
+                t0 = t;
+                f0 = f;
+                if side == -1 {
+                    f1 *= 0.5;
+                }
+                side = -1;
+            }
+        }
+        Rim {
+            u: ua.lerp(ub, best.0),
+            field: best.1,
+        }
+    }
+
+    /// Position (u, s) in the domain of a mesh vertex.
+    fn position(&self, v: VKey) -> (DVec2, f64) {
+        match v {
+            VKey::Sheet(p, top) => {
+                let f = self.values[&p];
+                let r = f.w.max(0.0).sqrt();
+                (self.domain(p), if top { f.c + r } else { f.c - r })
+            }
+            VKey::Rim(a, b) => {
+                let r = &self.rims[&(a.min(b), a.max(b))];
+                (r.u, r.field.c)
+            }
+        }
+    }
+
+    fn clip_and_measure(&self, fan: &[[P; 3]], max_error: f64) -> LeafResult {
+        let mut triangles = Vec::new();
+        let mut error: f64 = 0.0;
+        for t in fan {
+            // The clipped polygon as (vertex on the top sheet, on the bottom sheet).
+            let mut poly: Vec<(VKey, VKey)> = Vec::with_capacity(4);
+            for e in 0..3 {
+                let (a, b) = (t[e], t[(e + 1) % 3]);
+                if self.inside(a) {
+                    poly.push((VKey::Sheet(a, true), VKey::Sheet(a, false)));
+                }
+                if self.inside(a) != self.inside(b) {
+                    let r = VKey::Rim(a.min(b), a.max(b));
+                    poly.push((r, r));
+                }
+            }
+            for k in 1..poly.len().saturating_sub(1) {
+                let top = [poly[0].0, poly[k].0, poly[k + 1].0];
+                let bottom = [poly[0].1, poly[k + 1].1, poly[k].1];
+                error = error.max(self.triangle_error(top, bottom, max_error));
+                triangles.push(top);
+                triangles.push(bottom);
+            }
+        }
+        LeafResult { triangles, error }
+    }
+
+    /// Largest error bound at the probes of a top triangle and its bottom mirror (same
+    /// domain triangle, reversed).
+    fn triangle_error(&self, top: [VKey; 3], bottom: [VKey; 3], max_error: f64) -> f64 {
+        let pt = top.map(|v| self.position(v));
+        let pb = [bottom[0], bottom[2], bottom[1]].map(|v| self.position(v));
+        let probes = [
+            [1.0 / 3.0; 3],
+            [0.5, 0.5, 0.0],
+            [0.0, 0.5, 0.5],
+            [0.5, 0.0, 0.5],
+        ];
+        let mut worst: f64 = 0.0;
+        for w in probes {
+            let u = pt[0].0 * w[0] + pt[1].0 * w[1] + pt[2].0 * w[2];
+            let field = self.solid.field(u);
+            for (sheet, p) in [(1.0, &pt), (-1.0, &pb)] {
+                let s = p[0].1 * w[0] + p[1].1 * w[1] + p[2].1 * w[2];
+                let verts = p.map(|(uv, sv)| DVec3::new(uv.x, uv.y, sv));
+                let d = self.distance_bound(u, s, &field, sheet, &verts, max_error);
+                worst = worst.max(d);
+            }
+        }
+        worst
+    }
+
+    /// An upper bound on the distance from domain point (u, s) to the exact surface.
+    fn distance_bound(
+        &self,
+        u: DVec2,
+        s: f64,
+        field: &Field,
+        sheet: f64,
+        verts: &[DVec3; 3],
+        max_error: f64,
+    ) -> f64 {
+        let p = DVec3::new(u.x, u.y, s);
+        let mut best = verts
+            .iter()
+            .map(|v| v.distance(p))
+            .fold(f64::INFINITY, f64::min);
+        if field.w > 0.0 {
+            best = best.min((s - (field.c + sheet * field.w.sqrt())).abs());
+        }
+        if best > 0.25 * max_error {
+            if let Some(q) = self.project(u, s, *field) {
+                best = best.min(q.distance(p));
+            }
+        }
+        best
+    }
+
+    /// Newton projection of (u, s) onto F = 0 along ∇F; `None` if it does not settle.
+    fn project(&self, mut u: DVec2, mut s: f64, mut field: Field) -> Option<DVec3> {
+        for _ in 0..8 {
+            let f = field.f(s);
+            let (gu, gs) = field.grad_f(s);
+            let g2 = gu.length_squared() + gs * gs;
+            if !(g2 > 0.0) {
+                return None;
+            }
+            if f.abs() <= 1e-13 * g2.sqrt() {
+                return Some(DVec3::new(u.x, u.y, s));
+            }
+            u -= gu * (f / g2);
+            s -= gs * (f / g2);
+            field = self.solid.field(u);
+        }
+        None
+    }
+
+    /// Splits every measured leaf over the error; returns whether any was split.
+    fn split_over(&mut self, max_error: f64) -> bool {
+        let over: Vec<usize> = (0..self.leaves.len())
+            .filter(|&k| {
+                let l = &self.leaves[k];
+                l.alive
+                    && l.size > 2
+                    && self.results[k]
+                        .as_ref()
+                        .is_some_and(|r| r.error > max_error)
+            })
+            .collect();
+        let alive = self.leaves.iter().filter(|l| l.alive).count();
+        if over.is_empty() || alive + 3 * over.len() > MAX_LEAVES {
+            return false;
+        }
+        for k in over {
+            let l = self.leaves[k];
+            self.leaves[k].alive = false;
+            self.results[k] = None;
+            self.index.remove(&(l.x, l.y, l.size));
+            let h = l.size / 2;
+            for (dx, dy) in [(0, 0), (h, 0), (h, h), (0, h)] {
+                self.add_leaf(l.x + dx, l.y + dy, h);
+            }
+            // Neighbours across each edge gain a boundary vertex at its midpoint.
+            for (px, py) in [
+                (l.x + h, l.y - 1),
+                (l.x + l.size + 1, l.y + h),
+                (l.x + h, l.y + l.size + 1),
+                (l.x - 1, l.y + h),
+            ] {
+                if let Some(n) = self.leaf_at(px, py) {
+                    if self.leaves[n].size >= l.size {
+                        self.results[n] = None;
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    /// The live leaf containing lattice point (px, py).
+    fn leaf_at(&self, px: i64, py: i64) -> Option<usize> {
+        (0..=MAX_DEPTH + 1).find_map(|d| {
+            let size = 1i64 << (MAX_DEPTH + 1 - d);
+            let (x, y) = (px.div_euclid(size) * size, py.div_euclid(size) * size);
+            self.index.get(&(x, y, size)).copied()
+        })
+    }
+
+    fn assemble(self) -> Tessellation {
+        let mut order: Vec<usize> = (0..self.leaves.len())
+            .filter(|&k| self.leaves[k].alive)
+            .collect();
+        order.sort_by_key(|&k| (self.leaves[k].y, self.leaves[k].x));
+        let mut ids: HashMap<VKey, u32> = HashMap::new();
+        let mut keys: Vec<VKey> = Vec::new();
+        let mut mesh = TriangleMesh::default();
+        let mut error: f64 = 0.0;
+        for k in order {
+            let r = self.results[k]
+                .as_ref()
+                .expect("every live leaf is measured");
+            error = error.max(r.error);
+            for t in &r.triangles {
+                mesh.triangles.push(t.map(|v| {
+                    *ids.entry(v).or_insert_with(|| {
+                        keys.push(v);
+                        keys.len() as u32 - 1
+                    })
+                }));
+            }
+        }
+        if mesh.triangles.is_empty() {
+            return empty_tessellation();
+        }
+        let frame = self.solid.frame;
+        for v in keys {
+            let (u, s) = self.position(v);
+            mesh.positions.push(frame.to_prism(u, s));
+            let (gu, gs) = match v {
+                VKey::Sheet(p, _) => self.values[&p].grad_f(s),
+                VKey::Rim(a, b) => self.rims[&(a.min(b), a.max(b))].field.grad_f(s),
+            };
+            let n = -frame.vector_to_prism(gu, gs);
+            let fallback = match v {
+                VKey::Sheet(_, true) => frame.axes[2],
+                _ => -frame.axes[2],
+            };
+            mesh.normals.push(n.try_normalize().unwrap_or(fallback));
+        }
+        Tessellation {
+            mesh,
+            chordal_error: error,
+        }
+    }
+}

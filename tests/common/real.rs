@@ -1,0 +1,43 @@
+//! The Schoneveld2020 samples in prism coordinates from the authors' apfu columns.
+
+use glam::DVec3;
+use prismview::composition::Ratios;
+
+pub const SCHONEVELD: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../shared/data/Schoneveld2020.csv"
+);
+
+/// Prism points of the rows with Cr, Al, Fe³⁺, Fe²⁺ and Mg present and Fe³⁺ ≥ 0, or `None`
+/// (with a message) when the file is absent.
+pub fn schoneveld_points() -> Option<Vec<DVec3>> {
+    let Ok(mut reader) = csv::Reader::from_path(SCHONEVELD) else {
+        println!("skipped: {SCHONEVELD} is not there");
+        return None;
+    };
+    let headers = reader.headers().expect("header").clone();
+    let col = |name: &str| headers.iter().position(|h| h == name).expect(name);
+    let [cr, al, fe3, fe2, mg] = ["Cr_apfu", "Al_apfu", "Fe3_apfu", "Fe2_apfu", "Mg_apfu"].map(col);
+    let mut points = Vec::new();
+    for record in reader.records() {
+        let r = record.expect("row");
+        let v: Option<Vec<f64>> = [cr, al, fe3, fe2, mg]
+            .iter()
+            .map(|&k| r.get(k).and_then(|s| s.trim().parse::<f64>().ok()))
+            .collect();
+        let Some(v) = v else { continue };
+        let [cr, al, fe3, fe2, mg] = [v[0], v[1], v[2], v[3], v[4]];
+        if fe3 < 0.0 || cr + al <= 0.0 || fe2 + mg <= 0.0 {
+            continue;
+        }
+        points.push(
+            Ratios {
+                cr_num: cr / (cr + al),
+                fe3_num: fe3 / (fe3 + cr + al),
+                fe2_num: fe2 / (fe2 + mg),
+            }
+            .to_prism(),
+        );
+    }
+    Some(points)
+}
