@@ -53,3 +53,26 @@ fn debug_knots() {
         }
     }
 }
+
+#[test]
+fn debug_levels() {
+    let Some(points) = schoneveld_points() else {
+        return;
+    };
+    let solid = SampleSolid::build(&points, &SampleSolidOptions::default()).unwrap();
+    for e in [0.02, 0.005] {
+        let t = std::time::Instant::now();
+        let tess = solid.tessellate(e);
+        let r = tess.mesh.check().unwrap();
+        let hull = common::hull::convex_hull_volume(&points);
+        println!("hull {hull:.5} ratio {:.3}", r.volume / hull);
+        println!(
+            "req {e} got {:.2e} tris {} chi {} vol {:.5} in {:?}",
+            tess.chordal_error,
+            r.triangles,
+            r.euler_characteristic,
+            r.volume,
+            t.elapsed()
+        );
+    }
+}

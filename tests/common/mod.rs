@@ -1,6 +1,7 @@
 //! Shared helpers for the DMS and sample-solid tests.
 #![allow(dead_code)]
 
+pub mod hull;
 pub mod real;
 
 use glam::DVec2;

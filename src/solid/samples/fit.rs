@@ -134,6 +134,7 @@ pub(super) fn build(
     let needed = ((opts.coverage * points.len() as f64) - 1e-9).ceil() as usize;
     let mut width: Option<Vec<f64>> = None;
     let mut inside = 0;
+    let mut pushes = vec![0i32; points.len()];
     for round in 1..=MAX_ROUNDS {
         let w = solve(
             &width_solver,
@@ -155,8 +156,12 @@ pub(super) fn build(
         if inside >= needed {
             break;
         }
+        // Raise the targets of samples still outside by their shortfall, doubling the push
+        // each time a sample is found outside again (its neighbours hold W down).
         for (i, wi) in outside {
-            width_targets[i] += 2.0 * (residual[i].powi(2) - wi).max(0.0) + delta * delta;
+            let push = 2.0 * (residual[i].powi(2) - wi).max(0.0) + delta * delta;
+            width_targets[i] += push * f64::powi(2.0, pushes[i]);
+            pushes[i] += 1;
         }
     }
     let width = width.unwrap_or_else(|| vec![-delta * delta; m]);

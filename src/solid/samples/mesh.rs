@@ -343,27 +343,37 @@ impl Mesher<'_> {
             best = best.min((s - (field.c + sheet * field.w.sqrt())).abs());
         }
         if best > 0.25 * max_error {
-            if let Some(q) = self.project(u, s, *field) {
-                best = best.min(q.distance(p));
+            if let Some(d) = self.projected_distance(u, s, *field, 1e-3 * max_error) {
+                best = best.min(d);
             }
         }
         best
     }
 
-    /// Newton projection of (u, s) onto F = 0 along ∇F; `None` if it does not settle.
-    fn project(&self, mut u: DVec2, mut s: f64, mut field: Field) -> Option<DVec3> {
-        for _ in 0..8 {
+    /// Newton projection of (u, s) onto F = 0 along ∇F; returns the distance travelled plus
+    /// the first-order distance |F|/|∇F| left, once that is below `tolerance` (an upper bound
+    /// to that order), or `None` if it does not settle.
+    fn projected_distance(
+        &self,
+        u0: DVec2,
+        s0: f64,
+        mut field: Field,
+        tolerance: f64,
+    ) -> Option<f64> {
+        let (mut u, mut s) = (u0, s0);
+        for _ in 0..12 {
             let f = field.f(s);
             let (gu, gs) = field.grad_f(s);
-            let g2 = gu.length_squared() + gs * gs;
-            if !(g2 > 0.0) {
+            let g = (gu.length_squared() + gs * gs).sqrt();
+            if !(g > 0.0) {
                 return None;
             }
-            if f.abs() <= 1e-13 * g2.sqrt() {
-                return Some(DVec3::new(u.x, u.y, s));
+            let left = f.abs() / g;
+            if left <= tolerance.max(1e-13) {
+                return Some(DVec3::new(u.x - u0.x, u.y - u0.y, s - s0).length() + left);
             }
-            u -= gu * (f / g2);
-            s -= gs * (f / g2);
+            u -= gu * (f / (g * g));
+            s -= gs * (f / (g * g));
             field = self.solid.field(u);
         }
         None
