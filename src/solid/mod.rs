@@ -9,6 +9,7 @@ pub mod levels;
 pub mod mesh;
 pub mod pattern;
 pub mod pattern_file;
+pub mod samples;
 
 use glam::DVec3;
 
