@@ -5,12 +5,15 @@
 //! point of the mesh and the exact surface. Every `max_error` in the crate means this.
 
 pub mod levels;
+pub mod mesh_solid;
 pub mod mesh;
+pub mod shapes;
 
 use glam::DVec3;
 
 pub use levels::TessellationLevels;
 pub use mesh::{Aabb, MeshDefect, MeshReport, TriangleMesh};
+pub use mesh_solid::MeshSolid;
 
 /// A mesh with the chordal error measured on the exact surface it approximates.
 #[derive(Debug, Clone)]

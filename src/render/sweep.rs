@@ -1,0 +1,317 @@
+//! The per-pixel sweep (DESIGN.md §6): from a pixel's sorted fragments to the stretches of its
+//! ray and the solids that occupy each.
+//!
+//! Each solid has a winding counter, +1 where the ray enters it and −1 where it leaves. A ray
+//! that starts inside a solid (the camera, or the near plane, inside it) has one more leaving
+//! than entering fragment, so every counter starts at minus its solid's net count and the first
+//! stretch runs from the near plane. All events of one depth are applied before the next
+//! stretch is emitted; a solid occupies a stretch where its winding is > 0. A pixel is
+//! *unbalanced* when some solid's net count is neither 0 nor −1, or its winding goes negative.
+
+use rayon::prelude::*;
+
+use super::clip::ClipSpace;
+use super::fragment::{Fragment, FragmentLists};
+
+/// What a pixel's sweep reports, in the order along the ray.
+pub trait RaySink {
+    /// What the sink writes per pixel into the output image.
+    type Value: Send;
+
+    /// A new pixel starts.
+    fn begin(&mut self, x: u32, y: u32);
+
+    /// The stretch `[start, end)` of the ray (distances along it, prism units, `start < end`)
+    /// lies inside exactly the solids `inside` (increasing, non-empty).
+    fn segment(&mut self, start: f64, end: f64, inside: &[u32]);
+
+    /// The ray enters `solid` from outside it at `distance` through the triangle `tag`; called
+    /// after the stretches in front of it.
+    fn enter(&mut self, _solid: u32, _distance: f64, _tag: u32) {}
+
+    /// A fragment's depth is NaN (from non-finite input): the pixel's values are undefined.
+    fn invalid(&mut self) {}
+
+    /// The pixel is done: write its values.
+    fn finish(&mut self, out: &mut [Self::Value]);
+}
+
+/// What the sweep found at one pixel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PixelStatus {
+    pub balanced: bool,
+    /// A fragment had a NaN depth.
+    pub nan: bool,
+}
+
+/// Counts over an image.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SweepCounts {
+    pub unbalanced: usize,
+    pub nan: usize,
+}
+
+/// Per-band scratch state of the sweep, sized for the number of solids.
+pub struct Sweeper {
+    winding: Vec<i32>,
+    /// Pixel generation that last touched each solid (so nothing is cleared per pixel).
+    stamp: Vec<u32>,
+    generation: u32,
+    touched: Vec<u32>,
+    inside: Vec<u32>,
+    group: Vec<(u32, i32, u32)>,
+}
+
+impl Sweeper {
+    pub fn new(solids: usize) -> Sweeper {
+        Sweeper {
+            winding: vec![0; solids],
+            stamp: vec![0; solids],
+            generation: 0,
+            touched: Vec::new(),
+            inside: Vec::new(),
+            group: Vec::new(),
+        }
+    }
+
+    /// Sweeps one pixel's sorted fragments. `near` is the distance along the ray of the near
+    /// plane and `factor` turns view depth into distance along the ray. Fragments of solids
+    /// beyond the sweeper's count are ignored; a NaN depth (they sort last) ends the sweep and
+    /// calls [`RaySink::invalid`].
+    pub fn sweep(
+        &mut self,
+        fragments: &[Fragment],
+        near: f64,
+        factor: f64,
+        sink: &mut impl RaySink,
+    ) -> PixelStatus {
+        let mut status = PixelStatus {
+            balanced: true,
+            nan: false,
+        };
+        if fragments.is_empty() {
+            return status;
+        }
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.stamp.iter_mut().for_each(|s| *s = 0);
+            self.generation = 1;
+        }
+        self.touched.clear();
+        let n = self.winding.len();
+        // Net count per solid; the winding starts at minus it.
+        for f in fragments {
+            let s = f.solid() as usize;
+            if s >= n {
+                continue;
+            }
+            if self.stamp[s] != self.generation {
+                self.stamp[s] = self.generation;
+                self.winding[s] = 0;
+                self.touched.push(s as u32);
+            }
+            self.winding[s] -= if f.entering() { 1 } else { -1 };
+        }
+        self.touched.sort_unstable();
+        status.balanced = self
+            .touched
+            .iter()
+            .all(|&s| matches!(self.winding[s as usize], 0 | 1));
+        self.refresh_inside();
+
+        let mut from = near;
+        let mut i = 0;
+        while i < fragments.len() {
+            let bits = fragments[i].depth_bits();
+            let mut j = i;
+            while j < fragments.len() && fragments[j].depth_bits() == bits {
+                j += 1;
+            }
+            let depth = f64::from(fragments[i].depth());
+            if depth.is_nan() {
+                status.nan = true;
+                sink.invalid();
+                break;
+            }
+            let at = (depth * factor).max(near);
+            if !self.inside.is_empty() && at > from {
+                sink.segment(from, at, &self.inside);
+            }
+            // Apply every event of this depth together.
+            self.group.clear();
+            for f in &fragments[i..j] {
+                let s = f.solid() as usize;
+                if s >= n {
+                    continue;
+                }
+                match self.group.iter_mut().find(|g| g.0 == s as u32) {
+                    Some(g) if f.entering() && g.2 == u32::MAX => g.2 = f.tag,
+                    Some(_) => {}
+                    None => self.group.push((
+                        s as u32,
+                        self.winding[s],
+                        if f.entering() { f.tag } else { u32::MAX },
+                    )),
+                }
+                self.winding[s] += if f.entering() { 1 } else { -1 };
+            }
+            let mut changed = false;
+            self.group.sort_unstable();
+            for &(s, before, tag) in &self.group {
+                let after = self.winding[s as usize];
+                status.balanced &= after >= 0;
+                if (before > 0) != (after > 0) {
+                    changed = true;
+                    if after > 0 && tag != u32::MAX {
+                        sink.enter(s, at, tag);
+                    }
+                }
+            }
+            if changed {
+                self.refresh_inside();
+            }
+            from = at;
+            i = j;
+        }
+        status
+    }
+
+    fn refresh_inside(&mut self) {
+        self.inside.clear();
+        let w = &self.winding;
+        self.inside
+            .extend(self.touched.iter().filter(|&&s| w[s as usize] > 0));
+    }
+}
+
+/// Sweeps every pixel of `lists` on all cores: a sink per band from `make`, writing
+/// `per_pixel` values a pixel into `out` (row-major, `out.len() == per_pixel · width · height`).
+/// Returns the sinks in band order and the counts of unbalanced and NaN pixels.
+pub fn sweep_image<S, F>(
+    lists: &FragmentLists,
+    clip: &ClipSpace,
+    solids: usize,
+    out: &mut [S::Value],
+    per_pixel: usize,
+    make: F,
+) -> (Vec<S>, SweepCounts)
+where
+    S: RaySink + Send,
+    F: Fn() -> S + Sync,
+{
+    let width = lists.width;
+    assert!(per_pixel > 0 && out.len() == per_pixel * (width * lists.height) as usize);
+    let chunk = per_pixel * (width * lists.band_rows) as usize;
+    let results: Vec<(S, SweepCounts)> = lists
+        .bands
+        .par_iter()
+        .zip(out.par_chunks_mut(chunk))
+        .map(|(band, out)| {
+            let mut sink = make();
+            let mut sweeper = Sweeper::new(solids);
+            let mut counts = SweepCounts::default();
+            for row in 0..band.rows {
+                let y = band.y0 + row;
+                for x in 0..width {
+                    let p = (row * width + x) as usize;
+                    let f = &band.fragments[band.offsets[p] as usize..band.offsets[p + 1] as usize];
+                    let factor = clip.ray_factor(x, y);
+                    sink.begin(x, y);
+                    let status = sweeper.sweep(f, clip.near() * factor, factor, &mut sink);
+                    counts.unbalanced += usize::from(!status.balanced);
+                    counts.nan += usize::from(status.nan);
+                    sink.finish(&mut out[p * per_pixel..(p + 1) * per_pixel]);
+                }
+            }
+            (sink, counts)
+        })
+        .collect();
+    let counts = SweepCounts {
+        unbalanced: results.iter().map(|r| r.1.unbalanced).sum(),
+        nan: results.iter().map(|r| r.1.nan).sum(),
+    };
+    (results.into_iter().map(|r| r.0).collect(), counts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Records what the sweep reports.
+    #[derive(Default)]
+    struct Log {
+        segments: Vec<(f64, f64, Vec<u32>)>,
+        entered: Vec<(u32, f64)>,
+    }
+
+    impl RaySink for Log {
+        type Value = ();
+        fn begin(&mut self, _: u32, _: u32) {}
+        fn segment(&mut self, a: f64, b: f64, inside: &[u32]) {
+            self.segments.push((a, b, inside.to_vec()));
+        }
+        fn enter(&mut self, s: u32, d: f64, _: u32) {
+            self.entered.push((s, d));
+        }
+        fn finish(&mut self, _: &mut [()]) {}
+    }
+
+    fn run(f: &[(f64, u32, bool)]) -> (Log, bool) {
+        let mut v: Vec<Fragment> = f.iter().map(|&(d, s, e)| Fragment::new(d, s, e, 0)).collect();
+        v.sort();
+        let mut log = Log::default();
+        let status = Sweeper::new(3).sweep(&v, 0.5, 1.0, &mut log);
+        (log, status.balanced)
+    }
+
+    #[test]
+    fn overlapping_solids() {
+        let (log, ok) = run(&[(1.0, 0, true), (3.0, 0, false), (2.0, 1, true), (4.0, 1, false)]);
+        assert!(ok);
+        assert_eq!(
+            log.segments,
+            vec![
+                (1.0, 2.0, vec![0]),
+                (2.0, 3.0, vec![0, 1]),
+                (3.0, 4.0, vec![1])
+            ]
+        );
+        assert_eq!(log.entered, vec![(0, 1.0), (1, 2.0)]);
+    }
+
+    #[test]
+    fn coincident_faces_do_not_overlap() {
+        // Solid 0 ends where solid 1 begins, at the same depth.
+        let (log, ok) = run(&[(1.0, 0, true), (2.0, 0, false), (2.0, 1, true), (3.0, 1, false)]);
+        assert!(ok);
+        assert!(log.segments.iter().all(|s| s.2.len() == 1), "{:?}", log.segments);
+    }
+
+    #[test]
+    fn starting_inside_counts_from_the_near_plane() {
+        let (log, ok) = run(&[(2.0, 0, false), (1.0, 1, false)]);
+        assert!(ok);
+        assert_eq!(
+            log.segments,
+            vec![(0.5, 1.0, vec![0, 1]), (1.0, 2.0, vec![0])]
+        );
+        assert!(log.entered.is_empty());
+    }
+
+    #[test]
+    fn unbalanced_pixels_are_caught() {
+        assert!(!run(&[(1.0, 0, true)]).1);
+        assert!(!run(&[(1.0, 0, false), (2.0, 0, false)]).1);
+        // Net 0 but leaving before entering: the winding goes negative.
+        assert!(!run(&[(1.0, 0, false), (2.0, 0, true)]).1);
+        assert!(run(&[]).1);
+    }
+
+    #[test]
+    fn nan_depths_are_reported() {
+        let mut v = vec![Fragment::new(1.0, 0, true, 0), Fragment::new(f64::NAN, 0, false, 0)];
+        v.sort();
+        let s = Sweeper::new(1).sweep(&v, 0.0, 1.0, &mut Log::default());
+        assert!(s.nan);
+    }
+}

@@ -1,0 +1,102 @@
+//! Thickness images: for each pixel, the length of its ray inside each solid and inside two or
+//! more (the NPY layout of DESIGN.md §11), straight from meshes.
+
+use std::time::Instant;
+
+use super::frame::RenderStats;
+use super::raster::{scan, MeshRef, Scan};
+use super::sweep::{sweep_image, RaySink, SweepCounts};
+use crate::scene::Camera;
+use crate::solid::TriangleMesh;
+
+/// Accumulates per-solid and overlap lengths of one pixel.
+pub(crate) struct ThicknessSink {
+    lengths: Vec<f64>,
+}
+
+impl ThicknessSink {
+    pub(crate) fn new(solids: usize) -> Self {
+        ThicknessSink {
+            lengths: vec![0.0; solids + 1],
+        }
+    }
+}
+
+impl RaySink for ThicknessSink {
+    type Value = f32;
+
+    fn begin(&mut self, _: u32, _: u32) {
+        self.lengths.iter_mut().for_each(|l| *l = 0.0);
+    }
+
+    fn segment(&mut self, start: f64, end: f64, inside: &[u32]) {
+        let len = end - start;
+        for &s in inside {
+            self.lengths[s as usize] += len;
+        }
+        if inside.len() >= 2 {
+            *self.lengths.last_mut().expect("solids + 1 channels") += len;
+        }
+    }
+
+    fn invalid(&mut self) {
+        self.lengths.iter_mut().for_each(|l| *l = f64::NAN);
+    }
+
+    fn finish(&mut self, out: &mut [f32]) {
+        for (o, &l) in out.iter_mut().zip(&self.lengths) {
+            *o = l as f32;
+        }
+    }
+}
+
+/// Sweeps a scan into a thickness image of `solids + 1` channels.
+pub(crate) fn thickness_of_scan(s: &Scan, solids: usize) -> (Vec<f32>, SweepCounts) {
+    let (w, h) = (s.lists.width as usize, s.lists.height as usize);
+    let mut out = vec![0f32; w * h * (solids + 1)];
+    let (_, counts) = sweep_image(&s.lists, &s.clip, solids, &mut out, solids + 1, || {
+        ThicknessSink::new(solids)
+    });
+    (out, counts)
+}
+
+/// The thickness image of `meshes` (solid k is `meshes[k]`) as seen by a valid `camera`.
+///
+/// Returns the image as f32, laid out (row, column, channel) with `meshes.len() + 1` channels
+/// (row 0 at the top): channel k is the length in prism units of the pixel's ray (through its
+/// centre, from the eye — or from the near plane where the ray starts inside a solid — with no
+/// far limit) inside mesh k; the last channel is the length inside two or more meshes. The
+/// stats give width, height, triangles, fragments, unbalanced and NaN pixels, `raster_s` (clip,
+/// setup, coverage, sorting), `composite_s` (the sweep) and `total_s`; `tessellate_s` is 0.
+///
+/// Meshes are used as they are: one that is not closed and consistently oriented gives
+/// unbalanced pixels, which the stats count.
+pub fn thickness_image(meshes: &[&TriangleMesh], camera: &Camera) -> (Vec<f32>, RenderStats) {
+    let t0 = Instant::now();
+    let refs: Vec<MeshRef<'_>> = meshes
+        .iter()
+        .enumerate()
+        .map(|(k, &mesh)| MeshRef {
+            mesh,
+            solid: k as u32,
+        })
+        .collect();
+    let s = scan(&refs, camera);
+    let raster_s = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let (image, counts) = thickness_of_scan(&s, meshes.len());
+    let composite_s = t1.elapsed().as_secs_f64();
+    let stats = RenderStats {
+        width: camera.width,
+        height: camera.height,
+        triangles: s.triangles,
+        fragments: s.lists.len(),
+        unbalanced_pixels: counts.unbalanced,
+        nan_pixels: counts.nan,
+        tessellate_s: 0.0,
+        raster_s,
+        composite_s,
+        total_s: t0.elapsed().as_secs_f64(),
+    };
+    (image, stats)
+}
