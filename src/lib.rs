@@ -13,6 +13,7 @@
 
 pub mod commands;
 pub mod composition;
+pub mod io;
 pub mod render;
 pub mod scene;
 pub mod solid;

@@ -184,7 +184,7 @@ impl Sweeper {
     }
 }
 
-/// Sweeps every pixel of `lists` on all cores: a sink per band from `make`, writing
+/// Sweeps every pixel of `lists` on all cores: a sink per band from `make(first row, rows)`, writing
 /// `per_pixel` values a pixel into `out` (row-major, `out.len() == per_pixel · width · height`).
 /// Returns the sinks in band order and the counts of unbalanced and NaN pixels.
 pub fn sweep_image<S, F>(
@@ -197,7 +197,7 @@ pub fn sweep_image<S, F>(
 ) -> (Vec<S>, SweepCounts)
 where
     S: RaySink + Send,
-    F: Fn() -> S + Sync,
+    F: Fn(u32, u32) -> S + Sync,
 {
     let width = lists.width;
     assert!(per_pixel > 0 && out.len() == per_pixel * (width * lists.height) as usize);
@@ -207,7 +207,7 @@ where
         .par_iter()
         .zip(out.par_chunks_mut(chunk))
         .map(|(band, out)| {
-            let mut sink = make();
+            let mut sink = make(band.y0, band.rows);
             let mut sweeper = Sweeper::new(solids);
             let mut counts = SweepCounts::default();
             for row in 0..band.rows {

@@ -54,7 +54,7 @@ impl RaySink for ThicknessSink {
 pub(crate) fn thickness_of_scan(s: &Scan, solids: usize) -> (Vec<f32>, SweepCounts) {
     let (w, h) = (s.lists.width as usize, s.lists.height as usize);
     let mut out = vec![0f32; w * h * (solids + 1)];
-    let (_, counts) = sweep_image(&s.lists, &s.clip, solids, &mut out, solids + 1, || {
+    let (_, counts) = sweep_image(&s.lists, &s.clip, solids, &mut out, solids + 1, |_, _| {
         ThicknessSink::new(solids)
     });
     (out, counts)

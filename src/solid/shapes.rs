@@ -42,6 +42,24 @@ pub fn icosphere(subdivisions: u32, centre: DVec3, radius: f64) -> TriangleMesh 
     }
 }
 
+/// An ellipsoid: the icosphere of `subdivisions` levels mapped by p = centre + Σ dᵢ·axes[i]
+/// for each unit direction d, so its semi-axes are `axes` (any independent vectors, in
+/// right-handed order for outward faces). Normals are the exact ellipsoid normals.
+pub fn ellipsoid(subdivisions: u32, centre: DVec3, axes: [DVec3; 3]) -> TriangleMesh {
+    let m = glam::DMat3::from_cols(axes[0], axes[1], axes[2]);
+    let normal_map = m.inverse().transpose();
+    let sphere = icosphere(subdivisions, DVec3::ZERO, 1.0);
+    TriangleMesh {
+        positions: sphere.normals.iter().map(|&d| centre + m * d).collect(),
+        normals: sphere
+            .normals
+            .iter()
+            .map(|&d| (normal_map * d).normalize())
+            .collect(),
+        triangles: sphere.triangles,
+    }
+}
+
 /// The regular icosahedron: unit vertex directions and outward (counter-clockwise) faces.
 fn icosahedron() -> (Vec<DVec3>, Vec<[u32; 3]>) {
     let t = (1.0 + 5f64.sqrt()) / 2.0;
@@ -138,6 +156,22 @@ mod tests {
             // The inscribed polyhedron's volume approaches the sphere's from below.
             let v = 4.0 / 3.0 * std::f64::consts::PI * 0.125;
             assert!(r.volume < v && r.volume > v * (1.0 - 0.7 / 4f64.powi(k as i32)));
+        }
+    }
+
+    #[test]
+    fn ellipsoids_are_closed_with_exact_normals() {
+        let axes = [DVec3::new(0.3, 0.1, 0.0), DVec3::new(0.0, 0.1, 0.0), DVec3::Z * 0.05];
+        let m = ellipsoid(3, DVec3::splat(0.5), axes);
+        let r = m.check().unwrap();
+        let exact = 4.0 / 3.0 * std::f64::consts::PI * glam::DMat3::from_cols(axes[0], axes[1], axes[2]).determinant();
+        assert!(r.volume < exact && r.volume > 0.98 * exact, "{} {exact}", r.volume);
+        // The normal is the gradient of |M⁻¹(p − c)|², so it is perpendicular to the surface.
+        let inv = glam::DMat3::from_cols(axes[0], axes[1], axes[2]).inverse();
+        for (p, n) in m.positions.iter().zip(&m.normals) {
+            let q = inv * (*p - DVec3::splat(0.5));
+            let g = (inv.transpose() * q).normalize();
+            assert!((g - *n).length() < 1e-12);
         }
     }
 

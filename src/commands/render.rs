@@ -1,0 +1,100 @@
+//! `prismview render`: one view of a scene to PNG, with optional thickness NPY and stats JSON
+//! (DESIGN.md §10, §11).
+//!
+//! `--out` and `--thickness-out` replace an existing file, as a command line's explicit output
+//! normally does (only the terminal's PNG dumps refuse to overwrite, see
+//! [`crate::io::png::Existing`]).
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::Context;
+
+use super::UsageError;
+use crate::io::npy;
+use crate::io::png::{self, Existing};
+use crate::render::{render, RenderOptions};
+use crate::scene::{Camera, Scene};
+
+/// Where `--stats` goes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum StatsTarget {
+    File(PathBuf),
+    /// `--stats -`
+    Stdout,
+}
+
+/// Which engine draws the view (`--engine`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Engine {
+    /// The thickness renderer (scan conversion of the tessellated surfaces).
+    #[default]
+    Raster,
+    /// The voxel ray caster over the voxelized solids.
+    Voxels,
+    /// Exact ray intersection with the true surfaces.
+    Reference,
+}
+
+/// The plain options of `prismview render`.
+#[derive(Debug, Clone)]
+pub struct RenderArgs {
+    /// The PNG to write (replaced if it exists).
+    pub out: PathBuf,
+    /// Image size in pixels (width, height).
+    pub size: (u32, u32),
+    /// The view, already built by the caller from `--camera` or `--yaw/--pitch/--zoom/--ortho`;
+    /// rendered at `size`.
+    pub camera: Camera,
+    pub options: RenderOptions,
+    /// `--thickness-out`: float32 NPY of shape (H, W, S+1).
+    pub thickness_out: Option<PathBuf>,
+    /// `--stats`: one JSON object with the keys of DESIGN.md §10.
+    pub stats: Option<StatsTarget>,
+    pub engine: Engine,
+}
+
+/// Renders the view and writes the files asked for.
+///
+/// Errors: [`UsageError`] (exit 2) for an engine whose issue has not landed, an invalid size or
+/// camera; file errors name the file.
+pub fn run(args: &RenderArgs, scene: &Scene) -> anyhow::Result<()> {
+    match args.engine {
+        Engine::Raster => {}
+        Engine::Voxels => {
+            return Err(UsageError(
+                "--engine voxels needs the voxelizer and voxel ray caster (issue 8), which are not in this build yet; use --engine raster".into(),
+            )
+            .into())
+        }
+        Engine::Reference => {
+            return Err(UsageError(
+                "--engine reference needs the exact reference engine (issue 9), which is not in this build yet; use --engine raster".into(),
+            )
+            .into())
+        }
+    }
+    let (w, h) = args.size;
+    let camera = args.camera.with_size(w, h);
+    camera
+        .validate()
+        .map_err(|m| UsageError(format!("render: {m}")))?;
+    let frame = render(scene, &camera, &args.options);
+    png::write_rgba(&args.out, w, h, &frame.rgba, Existing::Overwrite)?;
+    if let Some(path) = &args.thickness_out {
+        let shape = [h as usize, w as usize, frame.solids + 1];
+        npy::write_f32(path, &shape, &frame.thickness, Existing::Overwrite)?;
+    }
+    if let Some(target) = &args.stats {
+        let json = serde_json::to_string(&frame.stats).context("stats: encoding JSON")?;
+        match target {
+            StatsTarget::Stdout => {
+                let mut out = std::io::stdout().lock();
+                writeln!(out, "{json}").context("stats: writing to stdout")?;
+            }
+            StatsTarget::File(path) => std::fs::write(path, format!("{json}\n"))
+                .with_context(|| format!("{}: cannot write stats", path.display()))?,
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,193 @@
+//! The legend: a 2-D panel over the finished sRGB image naming the mode, each visible solid
+//! with its colour, the icon colours, and in the thickness mode a scale bar of the colormap.
+
+use super::color::viridis;
+use super::color::linear_to_srgb;
+use super::optics::HIGHLIGHT_COLOR;
+use super::overlay::{icon_color, style};
+use super::text;
+use crate::scene::{Mode, Rgb, Scene};
+
+/// A view of an sRGB RGBA image for 2-D drawing (blending in sRGB, as text usually is).
+pub struct Canvas<'a> {
+    pub rgba: &'a mut [u8],
+    pub width: u32,
+    pub height: u32,
+}
+
+impl Canvas<'_> {
+    fn blend(&mut self, x: i64, y: i64, c: [u8; 3], alpha: f64) {
+        if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 {
+            return;
+        }
+        let a = alpha.clamp(0.0, 1.0);
+        let i = 4 * (y as usize * self.width as usize + x as usize);
+        for k in 0..3 {
+            let d = self.rgba[i + k] as f64;
+            self.rgba[i + k] = (d + (c[k] as f64 - d) * a).round() as u8;
+        }
+    }
+
+    fn rect(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, c: [u8; 3], alpha: f64) {
+        for y in y0.round() as i64..y1.round() as i64 {
+            for x in x0.round() as i64..x1.round() as i64 {
+                self.blend(x, y, c, alpha);
+            }
+        }
+    }
+
+    fn disc(&mut self, cx: f64, cy: f64, r: f64, c: [u8; 3]) {
+        for y in (cy - r - 1.0).floor() as i64..=(cy + r + 1.0).ceil() as i64 {
+            for x in (cx - r - 1.0).floor() as i64..=(cx + r + 1.0).ceil() as i64 {
+                let d = ((x as f64 + 0.5 - cx).powi(2) + (y as f64 + 0.5 - cy).powi(2)).sqrt();
+                self.blend(x, y, c, r + 0.5 - d);
+            }
+        }
+    }
+
+    fn text(&mut self, s: &str, px: f64, x: f64, baseline: f64, c: [u8; 3]) {
+        text::draw(s, px, x, baseline, |x, y, cov| self.blend(x, y, c, cov as f64));
+    }
+}
+
+/// One row of the legend.
+enum Entry {
+    Title(String),
+    Swatch(Rgb, String),
+    Icon(Rgb, String),
+    ScaleBar { scale: f64 },
+}
+
+/// Shortest "nice" number (1, 2, 2.5 or 5 × 10ᵏ) at or above `x` (> 0), the top of the
+/// thickness scale.
+pub fn nice_ceiling(x: f64) -> f64 {
+    if !(x > 0.0) || !x.is_finite() {
+        return 1.0;
+    }
+    let p = 10f64.powf(x.log10().floor());
+    [1.0, 2.0, 2.5, 5.0, 10.0]
+        .iter()
+        .map(|m| m * p)
+        .find(|&v| v >= x * (1.0 - 1e-12))
+        .unwrap_or(10.0 * p)
+}
+
+/// Text fit for a label: control characters removed.
+fn clean(s: &str) -> String {
+    s.chars().filter(|c| !c.is_control()).collect()
+}
+
+fn format_tick(v: f64) -> String {
+    let s = format!("{v:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    s.to_string()
+}
+
+/// Draws the legend of `scene` under `mode` in the top-left corner. `thickness_scale` is the
+/// top of the colormap's range in the thickness mode.
+pub fn draw(canvas: &mut Canvas<'_>, scene: &Scene, mode: Mode, specular: bool, thickness_scale: f64) {
+    let px = (canvas.height as f64 / 42.0).clamp(10.0, 30.0);
+    let mut entries = vec![Entry::Title(format!(
+        "mode: {}{}",
+        mode.name(),
+        if specular { " · specular" } else { "" }
+    ))];
+    for s in scene.solids.iter().filter(|s| s.visible) {
+        entries.push(Entry::Swatch(s.color, clean(&s.name)));
+    }
+    if mode == Mode::Intersection {
+        entries.push(Entry::Swatch(HIGHLIGHT_COLOR, "overlap".into()));
+    }
+    for (inside, what) in [
+        (Some(true), "sample inside pattern"),
+        (Some(false), "sample outside pattern"),
+        (None, "sample"),
+    ] {
+        if scene.samples.iter().any(|s| s.inside_pattern == inside) {
+            entries.push(Entry::Icon(icon_color(inside), what.into()));
+        }
+    }
+    if mode == Mode::Thickness {
+        entries.push(Entry::Title("thickness (prism units)".into()));
+        entries.push(Entry::ScaleBar {
+            scale: thickness_scale,
+        });
+    }
+    let line = 1.45 * px;
+    let pad = 0.6 * px;
+    let swatch = 0.9 * px;
+    let bar_width = 11.0 * px;
+    let width = entries
+        .iter()
+        .map(|e| match e {
+            Entry::Title(t) => text::measure(t, px).width,
+            Entry::Swatch(_, t) | Entry::Icon(_, t) => swatch + 0.5 * px + text::measure(t, px).width,
+            Entry::ScaleBar { .. } => bar_width + px,
+        })
+        .fold(0.0, f64::max);
+    let rows: f64 = entries
+        .iter()
+        .map(|e| if matches!(e, Entry::ScaleBar { .. }) { 2.0 } else { 1.0 })
+        .sum();
+    let (x0, y0) = (pad, pad);
+    let (x1, y1) = (x0 + width + 2.0 * pad, y0 + rows * line + 2.0 * pad - 0.3 * px);
+    canvas.rect(x0, y0, x1, y1, style::HALO.0, 0.82);
+    let ink = style::LABEL.0;
+    let mut y = y0 + pad;
+    let ascent = text::measure("M", px).ascent;
+    for e in &entries {
+        let base = y + 0.85 * ascent;
+        let x = x0 + pad;
+        match e {
+            Entry::Title(t) => canvas.text(t, px, x, base, ink),
+            Entry::Swatch(c, t) => {
+                canvas.rect(x, y + 0.1 * px, x + swatch, y + 0.1 * px + swatch, c.0, 1.0);
+                canvas.text(t, px, x + swatch + 0.5 * px, base, ink);
+            }
+            Entry::Icon(c, t) => {
+                let r = 0.32 * px;
+                canvas.disc(x + 0.5 * swatch, y + 0.55 * px, r + 0.15 * px, style::HALO.0);
+                canvas.disc(x + 0.5 * swatch, y + 0.55 * px, r, c.0);
+                canvas.text(t, px, x + swatch + 0.5 * px, base, ink);
+            }
+            Entry::ScaleBar { scale } => {
+                let (bx, by, bh) = (x + 0.3 * px, y + 0.1 * px, 0.7 * px);
+                let n = bar_width.round().max(1.0) as i64;
+                for i in 0..n {
+                    let c = viridis(i as f64 / (n - 1).max(1) as f64).map(linear_to_srgb);
+                    canvas.rect(bx + i as f64, by, bx + i as f64 + 1.0, by + bh, c, 1.0);
+                }
+                let tick_px = 0.8 * px;
+                for k in 0..=4 {
+                    let t = k as f64 / 4.0;
+                    let tx = bx + t * (n - 1) as f64;
+                    canvas.rect(tx, by + bh, tx + 1.0, by + bh + 0.25 * px, ink, 1.0);
+                    if k % 2 == 0 {
+                        let label = format_tick(t * scale);
+                        let w = text::measure(&label, tick_px).width;
+                        canvas.text(&label, tick_px, tx - 0.5 * w, by + bh + 1.15 * px, ink);
+                    }
+                }
+                y += line;
+            }
+        }
+        y += line;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nice_ceilings() {
+        assert_eq!(nice_ceiling(0.37), 0.5);
+        assert_eq!(nice_ceiling(1.9), 2.0);
+        assert_eq!(nice_ceiling(2.0), 2.0);
+        assert_eq!(nice_ceiling(2.2), 2.5);
+        assert_eq!(nice_ceiling(7.0), 10.0);
+        assert_eq!(nice_ceiling(0.0), 1.0);
+        assert_eq!(format_tick(0.25), "0.25");
+        assert_eq!(format_tick(2.0), "2");
+    }
+}

@@ -1,0 +1,212 @@
+//! The optics of homogeneous media (DESIGN.md §7) and the overlap modes.
+//!
+//! Along a stretch of length L inside the set O of solids (after the mode), the Blinn–Kajiya
+//! integral of a distant light of unit intensity has the closed form
+//! `C += T·e·(1 − exp(−σL))`, `T ·= exp(−σL)`, with σ = τ Σ_{s∈O} D_s and the colour
+//! e = Σ D_s c_s / Σ D_s (phase function, cos θ and constants folded into c). `1 − exp(−x)` is
+//! computed as `−expm1(−x)`, exact for tiny σL. Everything is linear light.
+
+use super::color::linear;
+use crate::scene::{Group, Mode, Rgb, Scene};
+
+/// Extinction per prism unit of a solid of density 1: a 0.25-thick solid lets through
+/// e^(−1) ≈ 37 % of the light behind it, so the 0.1–0.5 thick solids of a scene are clearly
+/// translucent and their thickness reads as opacity.
+pub const TAU: f64 = 4.0;
+
+/// The medium shown where pattern and samples overlap in the intersection mode.
+pub const HIGHLIGHT_COLOR: Rgb = Rgb([0xdc, 0x14, 0x3c]);
+/// Its density (relative, like [`crate::scene::SceneSolid::density`]).
+pub const HIGHLIGHT_DENSITY: f64 = 2.5;
+/// The factor on every other density in the intersection mode.
+pub const DIMMED: f64 = 0.25;
+
+/// A solid's medium: extinction per prism unit (τ · density · scale) and linear colour.
+#[derive(Debug, Clone, Copy)]
+struct Medium {
+    sigma: f64,
+    color: [f64; 3],
+    group: Group,
+}
+
+/// The media of a scene's solids under a mode.
+#[derive(Debug, Clone)]
+pub struct Media {
+    solids: Vec<Medium>,
+    mode: Mode,
+    /// Whether the scene has both a pattern and a samples group; if not, the intersection
+    /// mode highlights where any two solids overlap.
+    both_groups: bool,
+    highlight: Medium,
+}
+
+impl Media {
+    pub fn new(scene: &Scene, mode: Mode, density_scale: f64) -> Media {
+        let scale = if density_scale.is_finite() && density_scale > 0.0 {
+            density_scale
+        } else {
+            1.0
+        };
+        let solids: Vec<Medium> = scene
+            .solids
+            .iter()
+            .map(|s| Medium {
+                sigma: TAU * s.density.max(0.0) * scale,
+                color: linear(s.color),
+                group: s.group,
+            })
+            .collect();
+        let visible = |g: Group| scene.solids.iter().any(|s| s.visible && s.group == g);
+        Media {
+            solids,
+            mode,
+            both_groups: visible(Group::Pattern) && visible(Group::Samples),
+            highlight: Medium {
+                sigma: TAU * HIGHLIGHT_DENSITY * scale,
+                color: linear(HIGHLIGHT_COLOR),
+                group: Group::Pattern,
+            },
+        }
+    }
+
+    /// Whether the solids `inside` overlap in the sense of the modes: pattern and samples
+    /// together (or, in a scene with one group, any two solids).
+    pub fn overlap(&self, inside: &[u32]) -> bool {
+        if !self.both_groups {
+            return inside.len() >= 2;
+        }
+        let has = |g: Group| inside.iter().any(|&s| self.solids[s as usize].group == g);
+        has(Group::Pattern) && has(Group::Samples)
+    }
+
+    /// Extinction σ (per prism unit) and colour e of a stretch inside `inside`, after the mode;
+    /// `None` where nothing absorbs (no density).
+    pub fn medium(&self, inside: &[u32]) -> Option<(f64, [f64; 3])> {
+        let overlap = self.overlap(inside);
+        let (keep, factor): (Option<Group>, f64) = match self.mode {
+            Mode::Physical | Mode::Thickness => (None, 1.0),
+            Mode::PatternFirst if overlap && self.both_groups => (Some(Group::Pattern), 1.0),
+            Mode::SamplesFirst if overlap && self.both_groups => (Some(Group::Samples), 1.0),
+            Mode::PatternFirst | Mode::SamplesFirst => (None, 1.0),
+            Mode::Intersection if overlap => {
+                return Some((self.highlight.sigma, self.highlight.color));
+            }
+            Mode::Intersection => (None, DIMMED),
+        };
+        let (mut sigma, mut color) = (0.0, [0.0; 3]);
+        for &s in inside {
+            let m = &self.solids[s as usize];
+            if keep.is_some_and(|g| g != m.group) {
+                continue;
+            }
+            sigma += m.sigma;
+            for k in 0..3 {
+                color[k] += m.sigma * m.color[k];
+            }
+        }
+        (sigma > 0.0).then(|| (sigma * factor, color.map(|c| c / sigma)))
+    }
+}
+
+/// Light gathered front to back along one ray.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Accumulator {
+    /// Colour gathered so far (linear).
+    pub color: [f64; 3],
+    /// Transmittance of everything in front.
+    pub transmittance: f64,
+}
+
+impl Default for Accumulator {
+    fn default() -> Self {
+        Accumulator {
+            color: [0.0; 3],
+            transmittance: 1.0,
+        }
+    }
+}
+
+impl Accumulator {
+    /// A stretch of `length` in a medium of extinction `sigma` and colour `e`.
+    #[inline]
+    pub fn medium(&mut self, sigma: f64, e: [f64; 3], length: f64) {
+        let x = sigma * length;
+        if !(x > 0.0) {
+            return;
+        }
+        let opacity = -(-x).exp_m1();
+        for k in 0..3 {
+            self.color[k] += self.transmittance * e[k] * opacity;
+        }
+        self.transmittance *= (-x).exp();
+    }
+
+    /// A thin layer of premultiplied colour `c` and coverage `alpha` (an overlay stroke).
+    #[inline]
+    pub fn layer(&mut self, c: [f64; 3], alpha: f64) {
+        for k in 0..3 {
+            self.color[k] += self.transmittance * c[k];
+        }
+        self.transmittance *= 1.0 - alpha.clamp(0.0, 1.0);
+    }
+
+    /// Light reflected at a surface (a highlight), seen through what is in front.
+    #[inline]
+    pub fn reflect(&mut self, c: [f64; 3]) {
+        for k in 0..3 {
+            self.color[k] += self.transmittance * c[k];
+        }
+    }
+
+    /// The final colour over `background`.
+    pub fn over(self, background: [f64; 3]) -> [f64; 3] {
+        [0, 1, 2].map(|k| self.color[k] + self.transmittance * background[k])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tiny_optical_depth_is_exact() {
+        let mut a = Accumulator::default();
+        a.medium(1e-3, [1.0, 0.5, 0.0], 1e-12);
+        // 1 − e^(−1e-15) computed as 1 − exp would lose every digit; expm1 keeps them.
+        assert!((a.color[0] / 1e-15 - 1.0).abs() < 1e-12, "{:?}", a.color);
+        assert!((a.color[1] / 0.5e-15 - 1.0).abs() < 1e-12);
+        assert!(a.transmittance < 1.0 && a.transmittance > 1.0 - 2e-15);
+    }
+
+    #[test]
+    fn huge_optical_depth_is_opaque_and_finite() {
+        let mut a = Accumulator::default();
+        a.medium(1e300, [0.2, 0.4, 0.6], 1e10);
+        assert_eq!(a.transmittance, 0.0);
+        assert_eq!(a.color, [0.2, 0.4, 0.6]);
+        a.medium(4.0, [1.0; 3], 1.0);
+        assert_eq!(a.over([1.0; 3]), [0.2, 0.4, 0.6]);
+    }
+
+    #[test]
+    fn zero_thickness_changes_nothing() {
+        let mut a = Accumulator::default();
+        a.medium(4.0, [1.0; 3], 0.0);
+        a.medium(0.0, [1.0; 3], 3.0);
+        assert_eq!(a, Accumulator::default());
+        assert_eq!(a.over([0.3; 3]), [0.3; 3]);
+    }
+
+    #[test]
+    fn two_stretches_equal_one() {
+        // Homogeneous media compose: L = a + b in one stretch or two gives the same light.
+        let (mut one, mut two) = (Accumulator::default(), Accumulator::default());
+        one.medium(3.0, [0.9, 0.1, 0.2], 0.7);
+        two.medium(3.0, [0.9, 0.1, 0.2], 0.3);
+        two.medium(3.0, [0.9, 0.1, 0.2], 0.4);
+        for k in 0..3 {
+            assert!((one.color[k] - two.color[k]).abs() < 1e-15);
+        }
+        assert!((one.transmittance - two.transmittance).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,166 @@
+//! `render`: a scene and a camera to a finished frame — tessellate at the level the view
+//! needs, scan-convert, stamp the overlay, composite, encode sRGB, draw the legend.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use super::color::{linear, SrgbEncoder};
+use super::composite::{CompositeSink, Look};
+use super::frame::{Frame, RenderOptions, RenderStats};
+use super::legend::{self, nice_ceiling, Canvas};
+use super::lod;
+use super::optics::Media;
+use super::overlay::{Painter, Sizes};
+use super::raster::{scan, MeshRef, BAND_ROWS};
+use super::specular::Specular;
+use super::sweep::sweep_image;
+use crate::scene::{Camera, Mode, Rgb, Scene};
+use crate::solid::Tessellation;
+
+/// The background, composited behind everything (a warm white, like paper).
+pub const BACKGROUND: Rgb = Rgb([0xfb, 0xfb, 0xf8]);
+/// Images less high than this get no corner labels (they would cover the prism).
+pub const MIN_LABEL_HEIGHT: u32 = 120;
+/// Images smaller than this (width, height) get no legend.
+pub const MIN_LEGEND_SIZE: (u32, u32) = (240, 160);
+
+/// Renders `scene` as seen by `camera` (DESIGN.md §5–§7).
+///
+/// Each visible solid is tessellated at the level the view needs (about a quarter pixel of
+/// chordal error at its nearest point, [`lod::error_for`]) or at `opts.max_error`; hidden
+/// solids keep their (zero) thickness channels. The frame's thickness has one channel per
+/// scene solid plus the overlap channel; its colour follows `opts.mode`. An invalid camera
+/// (see [`Camera::validate`]) gives a background frame whose every pixel counts as NaN.
+pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
+    let t0 = Instant::now();
+    let (w, h) = (camera.width, camera.height);
+    let solids = scene.solids.len();
+    let pixels = w as usize * h as usize;
+    if camera.validate().is_err() {
+        let mut rgba = vec![255u8; 4 * pixels];
+        for p in rgba.chunks_exact_mut(4) {
+            p[..3].copy_from_slice(&BACKGROUND.0);
+        }
+        return Frame {
+            width: w,
+            height: h,
+            rgba,
+            solids,
+            thickness: vec![f32::NAN; pixels * (solids + 1)],
+            stats: RenderStats {
+                width: w,
+                height: h,
+                nan_pixels: pixels,
+                total_s: t0.elapsed().as_secs_f64(),
+                ..RenderStats::default()
+            },
+        };
+    }
+
+    let meshes: Vec<(u32, Arc<Tessellation>)> = scene
+        .solids
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.visible)
+        .map(|(k, s)| {
+            let error = opts
+                .max_error
+                .filter(|e| *e > 0.0)
+                .unwrap_or_else(|| lod::error_for(camera, s.surface().bounds()));
+            (k as u32, s.levels.for_error(error))
+        })
+        .collect();
+    let tessellate_s = t0.elapsed().as_secs_f64();
+
+    let t1 = Instant::now();
+    let refs: Vec<MeshRef<'_>> = meshes
+        .iter()
+        .map(|(k, t)| MeshRef {
+            mesh: &t.mesh,
+            solid: *k,
+        })
+        .collect();
+    let scanned = scan(&refs, camera);
+    let raster_s = t1.elapsed().as_secs_f64();
+
+    let t2 = Instant::now();
+    let sizes = Sizes::for_height(h);
+    let mut painter = Painter::new(&scanned.clip, w, h);
+    if opts.prism {
+        painter.prism(sizes, h >= MIN_LABEL_HEIGHT);
+    }
+    if opts.icons {
+        painter.samples(&scene.samples, sizes);
+    }
+    let overlay = painter.finish();
+    let look = Look {
+        media: Media::new(scene, opts.mode, opts.density_scale),
+        specular: opts.specular.then(|| {
+            Specular::new(
+                camera,
+                meshes.iter().map(|(_, t)| &t.mesh).collect(),
+                &scanned.tag_base,
+            )
+        }),
+        overlay: &overlay,
+        background: linear(BACKGROUND),
+        width: w,
+        false_color: opts.mode == Mode::Thickness,
+        solids,
+    };
+    let mut thickness = vec![0f32; pixels * (solids + 1)];
+    let (sinks, counts) = sweep_image(
+        &scanned.lists,
+        &scanned.clip,
+        solids,
+        &mut thickness,
+        solids + 1,
+        |y0, rows| CompositeSink::new(&look, y0, rows),
+    );
+    let scale = if look.false_color {
+        let top = sinks
+            .iter()
+            .flat_map(|s| s.pixels.iter().map(|p| p[0]))
+            .filter(|v| v.is_finite())
+            .fold(0f32, f32::max);
+        nice_ceiling(f64::from(top))
+    } else {
+        1.0
+    };
+    let encoder = SrgbEncoder::new();
+    let mut rgba = vec![0u8; 4 * pixels];
+    rgba.par_chunks_mut(4 * (w * BAND_ROWS) as usize)
+        .zip(sinks.par_iter())
+        .for_each(|(out, sink)| sink.encode(scale, &encoder, out));
+    if opts.legend && w >= MIN_LEGEND_SIZE.0 && h >= MIN_LEGEND_SIZE.1 {
+        let mut canvas = Canvas {
+            rgba: &mut rgba,
+            width: w,
+            height: h,
+        };
+        legend::draw(&mut canvas, scene, opts.mode, opts.specular, scale);
+    }
+    let composite_s = t2.elapsed().as_secs_f64();
+
+    Frame {
+        width: w,
+        height: h,
+        rgba,
+        solids,
+        thickness,
+        stats: RenderStats {
+            width: w,
+            height: h,
+            triangles: scanned.triangles,
+            fragments: scanned.lists.len(),
+            unbalanced_pixels: counts.unbalanced,
+            nan_pixels: counts.nan,
+            tessellate_s,
+            raster_s,
+            composite_s,
+            total_s: t0.elapsed().as_secs_f64(),
+        },
+    }
+}
