@@ -5,8 +5,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use prismview::commands::UsageError;
-use prismview::scene::Mode;
+use prismview::commands::{self, render::Engine, render::StatsTarget, UsageError};
+use prismview::render::RenderOptions;
+use prismview::scene::{self, Camera, Mode, OrbitView, Scene, SceneSource};
+use prismview::solid::samples::{Domain, SampleSolidOptions};
 
 /// See spinel analyses inside the spinel prism: a pattern (a B-spline solid) and sample sets
 /// (DMS-spline solids around scattered analyses), drawn as translucent solids coloured by their
@@ -80,10 +82,20 @@ struct ViewArgs {
     #[arg(long, value_name = "FILE.json")]
     camera: Option<PathBuf>,
     /// Turn about the prism's z axis, degrees (0: looking at the Al–Cr face).
-    #[arg(long, value_name = "DEG", default_value_t = 30.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "DEG",
+        default_value_t = 30.0,
+        allow_negative_numbers = true
+    )]
     yaw: f64,
     /// Raise the eye above the base, degrees (−89 … 89).
-    #[arg(long, value_name = "DEG", default_value_t = 20.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "DEG",
+        default_value_t = 20.0,
+        allow_negative_numbers = true
+    )]
     pitch: f64,
     /// Zoom factor; 1 fits the whole prism.
     #[arg(long, value_name = "Z", default_value_t = 1.0)]
@@ -101,15 +113,8 @@ struct ViewArgs {
     #[arg(long, value_name = "E")]
     max_error: Option<f64>,
     /// Thickness engine: scan conversion, voxel ray casting, or exact ray–surface crossings.
-    #[arg(long, value_enum, default_value_t = EngineArg::Raster)]
-    engine: EngineArg,
-}
-
-#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
-enum EngineArg {
-    Raster,
-    Voxels,
-    Reference,
+    #[arg(long, value_enum, default_value_t = Engine::Raster)]
+    engine: Engine,
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -251,10 +256,17 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s
         .split_once(['x', 'X'])
         .ok_or_else(|| format!("`{s}` is not WxH, such as 1600x1200"))?;
-    let parse = |v: &str| v.trim().parse::<u32>().ok().filter(|&n| (1..=16384).contains(&n));
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|&n| (1..=16384).contains(&n))
+    };
     match (parse(w), parse(h)) {
         (Some(w), Some(h)) => Ok((w, h)),
-        _ => Err(format!("`{s}`: width and height must be whole numbers from 1 to 16384")),
+        _ => Err(format!(
+            "`{s}`: width and height must be whole numbers from 1 to 16384"
+        )),
     }
 }
 
@@ -276,11 +288,44 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command.unwrap_or(Command::View(cli.view)) {
         Command::View(_) => Err(missing("the terminal view", 7)),
-        Command::Render(_) => Err(missing("the thickness renderer", 6)),
-        Command::Recalc(_) => Err(missing("recalculation", 3)),
+        Command::Render(cmd) => {
+            let scene = load_scene(&cmd.scene)?;
+            let (camera, options) = view_of(&cmd.view, cmd.size)?;
+            let stats = cmd.stats.map(|p| {
+                if p.as_os_str() == "-" {
+                    StatsTarget::Stdout
+                } else {
+                    StatsTarget::File(p)
+                }
+            });
+            let args = commands::render::RenderArgs {
+                out: cmd.out,
+                size: cmd.size,
+                camera,
+                options,
+                thickness_out: cmd.thickness_out,
+                stats,
+                engine: cmd.view.engine,
+            };
+            commands::render::run(&args, &scene)
+        }
+        Command::Recalc(cmd) => commands::recalc::run(&commands::recalc::RecalcArgs {
+            input: cmd.input,
+            out: cmd.out,
+            strict: cmd.strict,
+        }),
         Command::Classify(_) => Err(missing("classification", 8)),
         Command::Voxelize(_) => Err(missing("voxelization", 8)),
-        Command::ExportMesh(_) => Err(missing("mesh export", 4)),
+        Command::ExportMesh(cmd) => {
+            let scene = load_scene(&cmd.scene)?;
+            commands::export_mesh::run(
+                &commands::export_mesh::ExportMeshArgs {
+                    out: cmd.out,
+                    max_error: cmd.max_error,
+                },
+                &scene,
+            )
+        }
         Command::FitPattern(_) => Err(missing("pattern fitting", 4)),
         Command::Bench(_) => Err(missing("the bench", 9)),
     }
@@ -288,4 +333,82 @@ fn run(cli: Cli) -> anyhow::Result<()> {
 
 fn missing(part: &str, issue: u32) -> anyhow::Error {
     UsageError(format!("{part} is not in this build yet (issue {issue})")).into()
+}
+
+/// The scene the SCENE arguments name; load warnings go to stderr.
+fn load_scene(args: &SceneArgs) -> anyhow::Result<Scene> {
+    Ok(load_scene_with_tables(args)?.scene)
+}
+
+fn load_scene_with_tables(args: &SceneArgs) -> anyhow::Result<scene::LoadedScene> {
+    if !(args.coverage > 0.0 && args.coverage <= 1.0) {
+        return Err(UsageError(format!("--coverage {} must be in (0, 1]", args.coverage)).into());
+    }
+    if !(args.margin > 0.0 && args.margin.is_finite()) {
+        return Err(UsageError(format!("--margin {} must be positive", args.margin)).into());
+    }
+    let source = SceneSource {
+        patterns: args.patterns.clone(),
+        samples: args.samples.clone(),
+        meshes: args.meshes.clone(),
+        sample_solid: SampleSolidOptions {
+            domain: match args.domain {
+                DomainArg::Principal => Domain::PrincipalAxes,
+                DomainArg::Base => Domain::Base,
+            },
+            coverage: args.coverage,
+            margin: args.margin,
+            ..SampleSolidOptions::default()
+        },
+        ..SceneSource::default()
+    };
+    let loaded = scene::load(&source)?;
+    report_warnings(&loaded.warnings);
+    Ok(loaded)
+}
+
+/// Prints load warnings, at most a screenful, then a count of the rest.
+fn report_warnings(warnings: &[String]) {
+    const SHOWN: usize = 20;
+    for w in warnings.iter().take(SHOWN) {
+        eprintln!("prismview: warning: {w}");
+    }
+    if warnings.len() > SHOWN {
+        eprintln!("prismview: … and {} more warnings", warnings.len() - SHOWN);
+    }
+}
+
+/// The camera (at `size`) and render options that the VIEW arguments describe.
+fn view_of(args: &ViewArgs, size: (u32, u32)) -> anyhow::Result<(Camera, RenderOptions)> {
+    let camera = match &args.camera {
+        Some(path) => Camera::from_json_file(path)?.with_size(size.0, size.1),
+        None => orbit_of(args)?.camera(size.0, size.1),
+    };
+    if let Some(e) = args.max_error {
+        if !(e > 0.0 && e.is_finite()) {
+            return Err(UsageError(format!("--max-error {e} must be positive")).into());
+        }
+    }
+    let options = RenderOptions {
+        mode: args.mode,
+        specular: args.specular,
+        max_error: args.max_error,
+        ..RenderOptions::default()
+    };
+    Ok((camera, options))
+}
+
+fn orbit_of(args: &ViewArgs) -> anyhow::Result<OrbitView> {
+    let finite = args.yaw.is_finite() && args.pitch.is_finite();
+    if !finite || !(args.zoom > 0.0 && args.zoom.is_finite()) {
+        return Err(
+            UsageError("--yaw and --pitch must be finite and --zoom positive".into()).into(),
+        );
+    }
+    Ok(OrbitView {
+        yaw_deg: args.yaw,
+        pitch_deg: args.pitch,
+        zoom: args.zoom,
+        orthographic: args.ortho,
+    })
 }

@@ -1,6 +1,7 @@
 //! The scene: solids with their styles, the sample points shown as icons, and how to view them.
 
 pub mod camera;
+pub mod load;
 
 use std::sync::Arc;
 
@@ -9,6 +10,7 @@ use glam::DVec3;
 use crate::solid::{Surface, TessellationLevels};
 
 pub use camera::{Camera, OrbitView, Projection};
+pub use load::{load, LoadedScene, SceneSource};
 
 /// Which side of the comparison a solid is on; the overlap modes of DESIGN.md §7 are defined
 /// between the pattern group and the samples group.
