@@ -7,7 +7,6 @@
 use std::fmt::Write as _;
 use std::fs::File;
 use std::hint::black_box;
-use std::io::BufReader;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use prismview::commands::recalc::recalculate;
@@ -133,7 +132,7 @@ fn file_on_disk(c: &mut Criterion) {
     group.sample_size(10);
     group.bench_function("file_on_disk_1e6_rows", |b| {
         b.iter(|| {
-            let file = BufReader::new(File::open(&input).unwrap());
+            let file = File::open(&input).unwrap();
             let mut reader = SampleReader::new("bench.csv", file, &ReadOptions::default()).unwrap();
             let out = File::create(&output).unwrap();
             let summary = recalculate(&mut reader, out, false, |_| {}).unwrap();

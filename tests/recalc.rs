@@ -236,3 +236,100 @@ fn bad_usage_and_unreadable_inputs_name_the_file() {
         "{err:#}"
     );
 }
+
+/// A file of `rows` analyses with a bad row every `bad_every` rows (0: none).
+fn many_rows(rows: usize, bad_every: usize) -> String {
+    let mut text = String::from("Sample,MgO,Al2O3,Cr2O3,FeO,TiO2\n");
+    for i in 0..rows {
+        let f = (i % 97) as f64 / 97.0;
+        if bad_every > 0 && i % bad_every == bad_every - 1 {
+            text.push_str(&format!("s{i},{},x,1,1,1\n", 10.0 * f));
+        } else {
+            text.push_str(&format!(
+                "\"s{i}, grain\",{},{},{},{},{}\n",
+                5.0 + 10.0 * f,
+                50.0 * (1.0 - f),
+                50.0 * f,
+                20.0 + 10.0 * f,
+                0.01 * i as f64 % 1.0
+            ));
+        }
+    }
+    text
+}
+
+fn recalc_with_threads(text: &str, threads: usize, strict: bool) -> (Vec<u8>, Vec<String>, bool) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut reader =
+            SampleReader::new("many.csv", text.as_bytes(), &ReadOptions::default()).unwrap();
+        let mut out = Vec::new();
+        let mut skipped = Vec::new();
+        let ok = recalculate(&mut reader, &mut out, strict, |i| {
+            skipped.push(i.to_string())
+        })
+        .is_ok();
+        (out, skipped, ok)
+    })
+}
+
+#[test]
+fn output_does_not_depend_on_the_thread_count_and_keeps_file_order() {
+    // More rows than one batch, so batches and pieces are stitched together.
+    let text = many_rows(40_000, 7_919);
+    let (one, skipped_one, _) = recalc_with_threads(&text, 1, false);
+    let (four, skipped_four, _) = recalc_with_threads(&text, 4, false);
+    assert_eq!(one, four);
+    assert_eq!(skipped_one, skipped_four);
+    let table = read_samples_str("many.csv", &text, &ReadOptions::default()).unwrap();
+    assert_eq!(skipped_one.len(), table.skipped.len());
+    assert_eq!(skipped_one.len(), 5);
+    let (_, rows) = parse_csv(std::str::from_utf8(&one).unwrap());
+    assert_eq!(rows.len(), table.rows.len());
+    for (out, row) in rows.iter().zip(&table.rows) {
+        assert_eq!(out[0], row.line.to_string());
+        assert_eq!(out[1], row.text[0]);
+        assert_eq!(out[out.len() - 1].parse::<f64>().unwrap(), row.prism.z);
+    }
+}
+
+#[test]
+fn strict_output_stops_right_before_the_first_bad_row() {
+    let text = many_rows(40_000, 20_000);
+    for threads in [1, 3] {
+        let (out, skipped, ok) = recalc_with_threads(&text, threads, true);
+        assert!(!ok && skipped.is_empty());
+        let (_, rows) = parse_csv(std::str::from_utf8(&out).unwrap());
+        // Row 19 999 (0-based) is bad and sits on line 20 001.
+        assert_eq!(rows.len(), 19_999);
+        assert_eq!(rows.last().unwrap()[0], "20000");
+    }
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+
+    #[test]
+    fn recalc_of_any_bytes_never_panics_and_writes_rectangular_csv(
+        bytes in proptest::collection::vec(proptest::prelude::any::<u8>(), 0..300),
+        prefix in proptest::sample::select(vec!["", "MgO,Al2O3,Name\n", "Cr#;Fe3#;Mg#\n"]),
+    ) {
+        let mut input = prefix.as_bytes().to_vec();
+        input.extend_from_slice(&bytes);
+        let Ok(mut reader) = SampleReader::new("p.csv", &input[..], &ReadOptions::default()) else {
+            return Ok(());
+        };
+        let mut out = Vec::new();
+        let summary = recalculate(&mut reader, &mut out, false, |_| {}).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        let (header, rows) = parse_csv(&text);
+        proptest::prop_assert_eq!(rows.len() as u64, summary.written);
+        for row in &rows {
+            proptest::prop_assert_eq!(row.len(), header.len());
+        }
+        proptest::prop_assert!(!text.chars().any(|c| c.is_control() && c != '\n'));
+    }
+}

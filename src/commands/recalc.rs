@@ -4,20 +4,26 @@
 //!
 //! Decisions: `--out` replaces an existing file, as CLI tools do, but atomically (a temporary
 //! file beside it is renamed over it when everything is written, so a failed or `--strict`
-//! run leaves the old file as it was); `--out` naming the input file is bad usage. Standard
-//! output is streamed, so a `--strict` failure there leaves the rows before it. A closed pipe on
-//! standard output (`| head`) ends the run quietly.
+//! run leaves the old file as it was); `--out` naming the input file, or a directory, is bad
+//! usage. Standard output is streamed, so a `--strict` failure there leaves the rows before it.
+//! A closed pipe on standard output (`| head`) ends the run quietly.
+//!
+//! Speed: records are read in batches; each batch is parsed and formatted in parallel pieces
+//! (rayon) while the previous batch is written and the next one read, and the pieces are written
+//! in file order, so the output bytes do not depend on the thread count.
 
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, Read, Write};
+use std::mem;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use rayon::prelude::*;
 
 use super::UsageError;
-use crate::composition::cells::sanitize_text;
+use crate::composition::output::{write_header, LineFormatter};
 use crate::composition::{
-    Cation, CompositionError, ParsedRow, ReadOptions, RowIssue, SampleReader,
+    CompositionError, ReadOptions, Record, RowIssue, RowParser, SampleReader,
 };
 
 /// Options of `prismview recalc`.
@@ -29,22 +35,6 @@ pub struct RecalcArgs {
     pub out: Option<PathBuf>,
     /// Stop at the first bad row (exit 1) instead of skipping it.
     pub strict: bool,
-}
-
-/// The output columns after `line` and the text columns, in order.
-pub fn computed_columns() -> Vec<&'static str> {
-    let mut names: Vec<&str> = Cation::ALL.iter().map(|c| c.apfu_column()).collect();
-    names.extend([
-        "fe3_unclamped",
-        "cr_num",
-        "fe3_num",
-        "fe2_num",
-        "mg_num",
-        "x",
-        "y",
-        "z",
-    ]);
-    names
 }
 
 /// Counts of one recalculation.
@@ -61,13 +51,6 @@ pub enum RecalcError {
     Read(#[from] CompositionError),
     #[error("{0}")]
     Write(io::Error),
-}
-
-fn write_error(e: csv::Error) -> RecalcError {
-    match e.into_kind() {
-        csv::ErrorKind::Io(e) => RecalcError::Write(e),
-        other => RecalcError::Write(io::Error::other(format!("{other:?}"))),
-    }
 }
 
 /// Runs `prismview recalc`: writes the output CSV, lists skipped rows on standard error and
@@ -92,7 +75,7 @@ pub fn run(args: &RecalcArgs) -> anyhow::Result<()> {
         let _ = writeln!(stderr, "{}", issue.in_file(&source));
     };
     let summary = match &args.out {
-        None => match recalculate(&mut reader, io::stdout().lock(), args.strict, &mut report) {
+        None => match recalculate(&mut reader, io::stdout(), args.strict, &mut report) {
             Err(RecalcError::Write(e)) if e.kind() == io::ErrorKind::BrokenPipe => return Ok(()),
             other => other.context("writing to standard output")?,
         },
@@ -115,111 +98,125 @@ pub fn run(args: &RecalcArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Recalculates every row of `reader` into `out` as CSV; each skipped row goes to `on_skip`,
-/// or, with `strict`, ends the run as [`CompositionError::Strict`].
-pub fn recalculate<R: Read, W: Write>(
+/// Records per batch, and per piece formatted by one task.
+const BATCH: usize = 16_384;
+const PIECE: usize = 512;
+
+/// Recalculates every row of `reader` into `out` as CSV; each skipped row goes to `on_skip`
+/// in file order, or, with `strict`, ends the run as [`CompositionError::Strict`] after the
+/// rows before it have been written.
+pub fn recalculate<R: Read + Send, W: Write + Send>(
     reader: &mut SampleReader<R>,
-    out: W,
+    mut out: W,
     strict: bool,
     mut on_skip: impl FnMut(&RowIssue),
 ) -> Result<Summary, RecalcError> {
-    let mut writer = RowWriter::new(out);
-    writer.header(&reader.plan().text_headers)?;
+    let parser = reader.parser().clone();
+    let mut header = Vec::new();
+    write_header(&mut header, &parser.plan().text_headers);
+    out.write_all(&header).map_err(RecalcError::Write)?;
+    let new_records = || vec![Record::default(); BATCH];
+    let new_pieces = || {
+        (0..BATCH / PIECE)
+            .map(|_| Piece::default())
+            .collect::<Vec<_>>()
+    };
+    let (mut current, mut next) = (new_records(), new_records());
+    let (mut formatted, mut writing) = (new_pieces(), new_pieces());
+    let mut n = read_batch(reader, &mut current)?;
+    let mut to_write = 0;
     let mut summary = Summary::default();
-    while let Some(row) = reader.next_row()? {
-        match row {
-            Ok(parsed) => {
-                writer.row(&parsed, reader.text_fields())?;
-                summary.written += 1;
-            }
-            Err(issue) if strict => {
-                return Err(CompositionError::Strict {
-                    path: reader.source().to_string(),
-                    issue,
+    while n > 0 {
+        // Format this batch on the pool while this thread writes the last one and reads the next.
+        let (io, ()) = rayon::join(
+            || -> Result<usize, RecalcError> {
+                write_pieces(&mut out, &writing[..to_write])?;
+                read_batch(reader, &mut next)
+            },
+            || {
+                current[..n]
+                    .par_chunks(PIECE)
+                    .zip(formatted.par_iter_mut())
+                    .for_each(|(records, piece)| piece.format(&parser, records, strict));
+            },
+        );
+        let n_next = io?;
+        to_write = n.div_ceil(PIECE);
+        for (k, piece) in formatted[..to_write].iter().enumerate() {
+            summary.written += piece.written;
+            for issue in &piece.issues {
+                if strict {
+                    write_pieces(&mut out, &formatted[..=k])?;
+                    out.flush().map_err(RecalcError::Write)?;
+                    return Err(CompositionError::Strict {
+                        path: reader.source().to_string(),
+                        issue: issue.clone(),
+                    }
+                    .into());
                 }
-                .into())
-            }
-            Err(issue) => {
-                on_skip(&issue);
+                on_skip(issue);
                 summary.skipped += 1;
             }
         }
+        mem::swap(&mut current, &mut next);
+        mem::swap(&mut formatted, &mut writing);
+        n = n_next;
     }
-    writer.csv.flush().map_err(RecalcError::Write)?;
+    write_pieces(&mut out, &writing[..to_write])?;
+    out.flush().map_err(RecalcError::Write)?;
     Ok(summary)
 }
 
-/// CSV output with reused buffers: no allocation per row.
-struct RowWriter<W: Write> {
-    csv: csv::Writer<W>,
-    number: ryu::Buffer,
-    text: String,
+/// Reads up to `records.len()` records; returns how many.
+fn read_batch<R: Read>(
+    reader: &mut SampleReader<R>,
+    records: &mut [Record],
+) -> Result<usize, RecalcError> {
+    for (n, record) in records.iter_mut().enumerate() {
+        if !reader.read_record(record)? {
+            return Ok(n);
+        }
+    }
+    Ok(records.len())
 }
 
-impl<W: Write> RowWriter<W> {
-    fn new(out: W) -> Self {
-        RowWriter {
-            csv: csv::WriterBuilder::new()
-                .buffer_capacity(1 << 16)
-                .from_writer(out),
-            number: ryu::Buffer::new(),
-            text: String::new(),
-        }
+fn write_pieces(out: &mut impl Write, pieces: &[Piece]) -> Result<(), RecalcError> {
+    for piece in pieces {
+        out.write_all(&piece.bytes).map_err(RecalcError::Write)?;
     }
+    Ok(())
+}
 
-    fn header(&mut self, text_headers: &[String]) -> Result<(), RecalcError> {
-        let computed = computed_columns();
-        let clashes = |name: &str| {
-            name.eq_ignore_ascii_case("line")
-                || computed.iter().any(|c| c.eq_ignore_ascii_case(name))
-        };
-        let mut names = vec!["line".to_string()];
-        names.extend(text_headers.iter().map(|h| {
-            if clashes(h) {
-                format!("input_{h}")
-            } else {
-                h.clone()
+/// The output of consecutive records: CSV lines for the good rows, the issues of the others.
+/// Reused from batch to batch, so its buffer is allocated once.
+#[derive(Default)]
+struct Piece {
+    bytes: Vec<u8>,
+    written: u64,
+    issues: Vec<RowIssue>,
+}
+
+impl Piece {
+    /// Formats `records`; with `strict`, stops at the first bad one.
+    fn format(&mut self, parser: &RowParser, records: &[Record], strict: bool) {
+        self.bytes.clear();
+        self.written = 0;
+        self.issues.clear();
+        let mut line = LineFormatter::default();
+        for record in records {
+            match parser.parse(record) {
+                Ok(row) => {
+                    line.row(&mut self.bytes, &row, parser.text_fields(record));
+                    self.written += 1;
+                }
+                Err(issue) => {
+                    self.issues.push(issue);
+                    if strict {
+                        break;
+                    }
+                }
             }
-        }));
-        names.extend(computed.iter().map(|c| c.to_string()));
-        self.csv.write_record(&names).map_err(write_error)
-    }
-
-    fn field(&mut self, value: Option<f64>) -> Result<(), RecalcError> {
-        let text = match value {
-            Some(v) => self.number.format(v),
-            None => "",
-        };
-        self.csv.write_field(text).map_err(write_error)
-    }
-
-    fn row<'a>(
-        &mut self,
-        row: &ParsedRow,
-        text: impl Iterator<Item = &'a [u8]>,
-    ) -> Result<(), RecalcError> {
-        self.text.clear();
-        use std::fmt::Write as _;
-        let _ = write!(self.text, "{}", row.line);
-        self.csv.write_field(&self.text).map_err(write_error)?;
-        for cell in text {
-            self.text.clear();
-            sanitize_text(cell, &mut self.text);
-            self.csv.write_field(&self.text).map_err(write_error)?;
         }
-        for c in Cation::ALL {
-            self.field(row.formula.map(|f| f[c]))?;
-        }
-        self.field(row.formula.and_then(|f| f.fe3_unclamped))?;
-        let p = &row.placement;
-        self.field(p.cr_num_defined.then_some(p.ratios.cr_num))?;
-        for v in [p.ratios.fe3_num, p.ratios.fe2_num, p.mg_num] {
-            self.field(Some(v))?;
-        }
-        for v in p.prism.to_array() {
-            self.field(Some(v))?;
-        }
-        self.csv.write_record(None::<&[u8]>).map_err(write_error)
     }
 }
 

@@ -31,10 +31,15 @@ const BLANK_MARKERS: [&str; 17] = [
 /// the cell has exactly one comma and no point (`0,25`), as in semicolon-separated European files.
 pub fn parse_number(cell: &[u8]) -> Result<Number, CellError> {
     let cell = cell.trim_ascii();
-    if cell.is_empty() || cell[0] == b'<' || is_blank_marker(cell) {
+    if cell.is_empty() {
         return Ok(Number::Blank);
     }
-    let value = parse_f64(cell).ok_or_else(|| CellError::NotNumber(quote_cell(cell)))?;
+    // Numbers first: they are nearly every cell, and no marker parses as one.
+    let value = match parse_f64(cell) {
+        Some(v) => v,
+        None if cell[0] == b'<' || is_blank_marker(cell) => return Ok(Number::Blank),
+        None => return Err(CellError::NotNumber(quote_cell(cell))),
+    };
     if value.is_finite() {
         Ok(Number::Value(value))
     } else {
@@ -49,9 +54,7 @@ fn is_blank_marker(cell: &[u8]) -> bool {
 }
 
 fn parse_f64(cell: &[u8]) -> Option<f64> {
-    // std's parser (Eisel–Lemire) is fast enough: see benches/recalc.rs.
-    let text = std::str::from_utf8(cell).ok()?;
-    if let Ok(v) = text.parse::<f64>() {
+    if let Ok(v) = fast_float2::parse::<f64, _>(cell) {
         return Some(v);
     }
     let mut commas = cell.iter().filter(|&&b| b == b',');
@@ -65,7 +68,7 @@ fn parse_f64(cell: &[u8]) -> Option<f64> {
         buf[..n].copy_from_slice(cell);
         let comma = buf[..n].iter().position(|&b| b == b',')?;
         buf[comma] = b'.';
-        return std::str::from_utf8(&buf[..n]).ok()?.parse().ok();
+        return fast_float2::parse(&buf[..n]).ok();
     }
     None
 }

@@ -1,9 +1,11 @@
 //! Spinel compositions: from oxide weight percent (or ratios) to the three ratios and to prism
 //! coordinates (DESIGN.md §2), and the sample CSV reader every command uses.
 //!
-//! Pipeline: [`cells`] reads one cell, [`columns`] decides what each header means,
-//! [`reader::SampleReader`] streams rows through the Droop (1987) recalculation of [`formula`]
-//! to [`prism`] coordinates, and [`table`] collects a whole file ([`read_samples`]).
+//! Pipeline: [`records`] splits CSV into records with their physical lines, [`columns`]
+//! decides once per file what each header means, [`rows`] turns a record into a composition
+//! (cells read by [`cells`], the Droop (1987) recalculation of [`formula`], [`prism`]
+//! coordinates), [`reader::SampleReader`] streams a file, [`table`] collects a whole file
+//! ([`read_samples`]), and [`output`] writes compositions as `recalc` CSV lines.
 //!
 //! # Sample files (README text)
 //!
@@ -86,23 +88,27 @@
 //! | `cr_num fe3_num fe2_num mg_num` | Cr/(Cr+Al), Fe³⁺/(Fe³⁺+Cr+Al), Fe²⁺/(Fe²⁺+Mg), Mg/(Mg+Fe²⁺), fractions; `cr_num` empty where Cr+Al = 0 |
 //! | `x y z` | prism coordinates: Al (0,0), Cr (1,0), Fe³⁺ (½, √3⁄2) in the base, z = Fe2# |
 //!
-//! Numbers are written as the shortest decimal that reads back to the same double (`ryu`),
-//! which may use an exponent (`1e-7`). Skipped rows are listed on standard error with a summary
+//! Numbers are written as the shortest decimal that reads back to the same double (the digits
+//! ryu or zmij give), which may use an exponent (`1e-7`). Skipped rows are listed on standard error with a summary
 //! line; `--strict` stops at the first bad row with exit code 1.
 
 pub mod cells;
 pub mod columns;
 pub mod error;
 pub mod formula;
+pub mod output;
 pub mod oxides;
 pub mod prism;
 pub mod reader;
 pub mod records;
+pub mod rows;
 pub mod table;
 
 pub use error::{CompositionError, RowIssue};
 pub use formula::{Analysis, Formula, FormulaError, Placement};
 pub use oxides::{Cation, Oxide};
 pub use prism::{Ratios, PRISM};
-pub use reader::{ParsedRow, ReadOptions, SampleReader};
+pub use reader::{ReadOptions, SampleReader};
+pub use records::Record;
+pub use rows::{ParsedRow, RowParser};
 pub use table::{read_samples, read_samples_from_reader, read_samples_str, SampleRow, SampleTable};

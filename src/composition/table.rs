@@ -10,7 +10,8 @@ use super::cells::sanitized;
 use super::error::{CompositionError, RowIssue};
 use super::formula::Formula;
 use super::prism::Ratios;
-use super::reader::{ParsedRow, ReadOptions, SampleReader};
+use super::reader::{ReadOptions, SampleReader};
+use super::rows::ParsedRow;
 
 /// One good row of a sample file.
 ///
