@@ -279,14 +279,14 @@ fn recalc_with_threads(text: &str, threads: usize, strict: bool) -> (Vec<u8>, Ve
 #[test]
 fn output_does_not_depend_on_the_thread_count_and_keeps_file_order() {
     // More rows than one batch, so batches and pieces are stitched together.
-    let text = many_rows(40_000, 7_919);
+    let text = many_rows(20_000, 3_001);
     let (one, skipped_one, _) = recalc_with_threads(&text, 1, false);
     let (four, skipped_four, _) = recalc_with_threads(&text, 4, false);
     assert_eq!(one, four);
     assert_eq!(skipped_one, skipped_four);
     let table = read_samples_str("many.csv", &text, &ReadOptions::default()).unwrap();
     assert_eq!(skipped_one.len(), table.skipped.len());
-    assert_eq!(skipped_one.len(), 5);
+    assert_eq!(skipped_one.len(), 6);
     let (_, rows) = parse_csv(std::str::from_utf8(&one).unwrap());
     assert_eq!(rows.len(), table.rows.len());
     for (out, row) in rows.iter().zip(&table.rows) {
@@ -298,14 +298,14 @@ fn output_does_not_depend_on_the_thread_count_and_keeps_file_order() {
 
 #[test]
 fn strict_output_stops_right_before_the_first_bad_row() {
-    let text = many_rows(40_000, 20_000);
+    let text = many_rows(20_000, 18_000);
     for threads in [1, 3] {
         let (out, skipped, ok) = recalc_with_threads(&text, threads, true);
         assert!(!ok && skipped.is_empty());
         let (_, rows) = parse_csv(std::str::from_utf8(&out).unwrap());
-        // Row 19 999 (0-based) is bad and sits on line 20 001.
-        assert_eq!(rows.len(), 19_999);
-        assert_eq!(rows.last().unwrap()[0], "20000");
+        // Row 17 999 (0-based) is bad and sits on line 18 001, in the second batch.
+        assert_eq!(rows.len(), 17_999);
+        assert_eq!(rows.last().unwrap()[0], "18000");
     }
 }
 

@@ -18,7 +18,7 @@
 //!
 //! Column names are matched ignoring case, spaces, the separators `_ - . ( ) [ ]`, sub- and
 //! superscript digits (`Al₂O₃` = `Al2O3`), and unit or phase suffixes: `_pct`, `_wt`, `wt%`,
-//! `wt.%`, `(wt%)`, `%`, `_Sp`, `_spinel`. So `MgO`, `mgo`, `MgO_pct`, `MgO (wt%)` and `MgO_Sp`
+//! `wt.%`, `(wt%)`, `percent`, `mass%`, `%`, `_Sp`, `_spinel`. So `MgO`, `mgo`, `MgO_pct`, `MgO (wt%)` and `MgO_Sp`
 //! are all MgO.
 //!
 //! Oxides, in weight percent:
@@ -89,8 +89,11 @@
 //! | `x y z` | prism coordinates: Al (0,0), Cr (1,0), Fe³⁺ (½, √3⁄2) in the base, z = Fe2# |
 //!
 //! Numbers are written as the shortest decimal that reads back to the same double (the digits
-//! ryu or zmij give), which may use an exponent (`1e-7`). Skipped rows are listed on standard error with a summary
-//! line; `--strict` stops at the first bad row with exit code 1.
+//! ryu or zmij give), which may use an exponent (`1e-7`). Fields are quoted only when they hold
+//! a comma or a quote. Skipped rows are listed on standard error, then a summary line
+//! (`FILE: N rows recalculated, M skipped`); `--strict` stops at the first bad row with exit
+//! code 1. `--out` naming the input file, or a directory, is bad usage (exit 2); a missing or
+//! unreadable input is exit 1 with a message naming it.
 
 pub mod cells;
 pub mod columns;

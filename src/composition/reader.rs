@@ -132,7 +132,7 @@ impl<R: Read> SampleReader<R> {
                     *max = max.max(v);
                 }
             }
-            rows.push(record.clone());
+            rows.push(record.compact());
         }
         let percent = largest.map(|m| m > PERCENT_THRESHOLD);
         self.parser = RowParser::new(self.parser.plan().clone(), percent);

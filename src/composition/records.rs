@@ -49,6 +49,21 @@ impl Record {
         Some(&self.data[start..self.ends[i]])
     }
 
+    /// A copy holding only the bytes in use, for keeping many records in memory.
+    pub fn compact(&self) -> Record {
+        let used = if self.fields == 0 {
+            0
+        } else {
+            self.ends[self.fields - 1]
+        };
+        Record {
+            data: self.data[..used].to_vec(),
+            ends: self.ends[..self.fields].to_vec(),
+            fields: self.fields,
+            line: self.line,
+        }
+    }
+
     /// The fields in order.
     pub fn iter(&self) -> impl Iterator<Item = &[u8]> + '_ {
         (0..self.fields).filter_map(|i| self.get(i))
@@ -91,8 +106,10 @@ impl<R: Read> RecordReader<R> {
     pub fn read(&mut self, record: &mut Record) -> io::Result<bool> {
         self.skip_line_ends()?;
         record.line = self.newlines + 1;
-        if record.data.is_empty() {
+        if record.data.len() < 256 {
             record.data.resize(256, 0);
+        }
+        if record.ends.len() < 32 {
             record.ends.resize(32, 0);
         }
         let (mut out, mut ends) = (0, 0);
@@ -187,6 +204,19 @@ mod tests {
         assert_eq!(got[1].0, 2);
         assert_eq!(got[1].1.len(), 100);
         assert_eq!(got[1].1[99], "99");
+    }
+
+    #[test]
+    fn compact_records_keep_their_fields_and_can_be_reused() {
+        let mut reader = RecordReader::new(BufReader::new(&b"a,bc,\n\"x\"\"y\",z\n"[..]), b',');
+        let mut record = Record::default();
+        assert!(reader.read(&mut record).unwrap());
+        let mut small = record.compact();
+        assert_eq!(small.data.len(), 3);
+        assert_eq!(small.iter().collect::<Vec<_>>(), [&b"a"[..], b"bc", b""]);
+        assert!(reader.read(&mut small).unwrap());
+        assert_eq!(small.iter().collect::<Vec<_>>(), [&b"x\"y"[..], b"z"]);
+        assert_eq!(small.line(), 2);
     }
 
     #[test]
