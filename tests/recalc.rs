@@ -160,10 +160,9 @@ fn out_replaces_a_file_only_when_everything_is_written() {
         strict: true,
     };
     let err = run(&args).unwrap_err();
-    assert!(
-        format!("{err:#}").contains("in.csv:3:2: Al2O3: 'x' is not a number"),
-        "{err:#}"
-    );
+    let message = format!("{err:#}");
+    let expected = format!("{}:3:2: Al2O3: 'x' is not a number", input.display());
+    assert!(message.starts_with(&expected), "{message}");
     assert_eq!(fs::read_to_string(&out).unwrap(), "old");
     let listing = || -> Vec<String> {
         let mut v: Vec<String> = fs::read_dir(dir.path())

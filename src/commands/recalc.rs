@@ -53,6 +53,19 @@ pub enum RecalcError {
     Write(io::Error),
 }
 
+impl RecalcError {
+    /// As an error for the command line: read errors name the input already; write errors get
+    /// the output's name.
+    fn located(self, output: &str) -> anyhow::Error {
+        match self {
+            RecalcError::Read(e) => e.into(),
+            RecalcError::Write(e) => {
+                anyhow::Error::new(e).context(format!("{output}: cannot write"))
+            }
+        }
+    }
+}
+
 /// Runs `prismview recalc`: writes the output CSV, lists skipped rows on standard error and
 /// ends with a summary line there.
 pub fn run(args: &RecalcArgs) -> anyhow::Result<()> {
@@ -77,11 +90,11 @@ pub fn run(args: &RecalcArgs) -> anyhow::Result<()> {
     let summary = match &args.out {
         None => match recalculate(&mut reader, io::stdout(), args.strict, &mut report) {
             Err(RecalcError::Write(e)) if e.kind() == io::ErrorKind::BrokenPipe => return Ok(()),
-            other => other.context("writing to standard output")?,
+            other => other.map_err(|e| e.located("standard output"))?,
         },
         Some(out) => write_replacing(out, |file| {
             recalculate(&mut reader, file, args.strict, &mut report)
-                .with_context(|| format!("writing {}", out.display()))
+                .map_err(|e| e.located(&out.display().to_string()))
         })?,
     };
     let target = args
