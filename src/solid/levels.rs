@@ -30,7 +30,7 @@ impl TessellationLevels {
 
     /// The coarsest level whose requested error is at most `max_error`.
     pub fn level_for(max_error: f64) -> u32 {
-        if !(max_error > 0.0) {
+        if max_error.is_nan() || max_error <= 0.0 {
             return MAX_LEVEL;
         }
         let k = (COARSEST_ERROR / max_error).log2().ceil();

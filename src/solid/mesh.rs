@@ -190,7 +190,7 @@ impl TriangleMesh {
             });
         }
         let volume = self.volume();
-        if !(volume > 0.0) {
+        if volume.is_nan() || volume <= 0.0 {
             return Err(MeshDefect::InsideOut { volume });
         }
         let used = {
