@@ -212,7 +212,9 @@ fn demo_pattern_loads_and_covers_its_data() {
     assert!(meta.source.contains("doi:10.5382/econgeo.4747"));
     let r = solid.tessellate(1e-3).mesh.check().unwrap();
     assert_eq!(r.euler_characteristic, 2);
-    let Some(points) = schoneveld_points() else { return };
+    let Some(points) = schoneveld_points() else {
+        return;
+    };
     let inside = points.iter().filter(|&&p| solid.contains(p)).count() as f64;
     let got = inside / points.len() as f64;
     assert!((got - 0.9).abs() <= 0.018, "{got}");

@@ -249,7 +249,7 @@ impl PatternSolid {
         };
         loop {
             let g = GridPositions::new(&self.surface, self.poles, grid);
-            let e = g.error(&self.surface, max_error);
+            let e = g.error(&self.surface, max_error, false);
             if e.max <= max_error {
                 return (g, e.max);
             }
@@ -279,6 +279,8 @@ impl PatternSolid {
                 }
             }
             if next == grid {
+                // The finest allowed: measure it all, so its error is reported in full.
+                let e = g.error(&self.surface, max_error, true);
                 return (g, e.max);
             }
             grid = next;

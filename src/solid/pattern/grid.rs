@@ -232,35 +232,54 @@ impl GridPositions {
     /// The deviation of this grid's mesh from the exact surface, on a lattice of
     /// [`LATTICE`]² points per cell, evaluated row by row through precomputed bases;
     /// distances above `threshold` are tightened by projecting onto the surface.
-    pub fn error(&self, surface: &TensorSurface, threshold: f64) -> GridError {
+    ///
+    /// Unless `full`, a row stops projecting once it has a point that stays above the
+    /// threshold (the grid fails anyway; `max` is then only known to exceed it), except at
+    /// edge midpoints, which steer the refinement.
+    pub fn error(&self, surface: &TensorSurface, threshold: f64, full: bool) -> GridError {
         let g = self.grid;
         let k = LATTICE;
         let us: Vec<f64> = (0..g.nu * k)
             .map(|s| s as f64 / (g.nu * k) as f64)
             .collect();
-        let tu = surface.u_basis().table(&us, 0);
+        let tu = surface.u_basis().table(&us, 1);
         (0..g.nv)
             .into_par_iter()
             .map(|j| {
                 let mut e = GridError::default();
-                let mut row = Vec::new();
+                let (mut row, mut row_dv) = (Vec::new(), Vec::new());
+                let mut failed = false;
                 for b in 0..=k {
                     let v = (j * k + b) as f64 / (g.nv * k) as f64;
-                    surface.row_curve(&surface.v_basis().eval(v, 0), 0, &mut row);
+                    let bv = surface.v_basis().eval(v, 1);
+                    surface.row_curve(&bv, 0, &mut row);
+                    surface.row_curve(&bv, 1, &mut row_dv);
                     let beta = b as f64 / k as f64;
                     for (s, bu) in tu.iter().enumerate() {
                         let exact = surface.finish(&row, bu, 0);
                         let (i, a) = (s / k, s % k);
                         let m = self.mesh_point(i, j, a as f64 / k as f64, beta);
                         let mut d = exact.distance(m);
-                        if d > threshold {
-                            d = d.min(project(surface, m, us[s], v));
+                        let (mid_u, mid_v) = (b == 0 && 2 * a == k, a == 0 && 2 * b == k);
+                        if d > threshold && (full || !failed || mid_u || mid_v) {
+                            // One Gauss–Newton step from the tables' derivatives, then the
+                            // full projection only if that is not enough.
+                            let du = surface.finish(&row, bu, 1);
+                            let dv = surface.finish(&row_dv, bu, 0);
+                            if let Some((su, sv)) = foot_step(m - exact, du, dv) {
+                                let q = surface.eval(us[s] + su, (v + sv).clamp(0.0, 1.0));
+                                d = d.min(q.distance(m));
+                            }
+                            if d > threshold {
+                                d = d.min(project(surface, m, us[s], v));
+                            }
+                            failed |= d > threshold;
                         }
                         e.max = e.max.max(d);
-                        if b == 0 && 2 * a == k {
+                        if mid_u {
                             e.along_u = e.along_u.max(d);
                         }
-                        if a == 0 && 2 * b == k {
+                        if mid_v {
                             e.along_v = e.along_v.max(d);
                         }
                     }
@@ -283,14 +302,23 @@ fn project(surface: &TensorSurface, m: DVec3, mut u: f64, mut v: f64) -> f64 {
         let s = surface.eval_derivs(u, v);
         let r = m - s.position;
         best = best.min(r.length());
-        let (a, b, c) = (s.du.dot(s.du), s.du.dot(s.dv), s.dv.dot(s.dv));
-        let det = a * c - b * b;
-        if det.is_nan() || det <= 1e-300 {
+        let Some((su, sv)) = foot_step(r, s.du, s.dv) else {
             break;
-        }
-        let (ru, rv) = (s.du.dot(r), s.dv.dot(r));
-        u += (c * ru - b * rv) / det;
-        v = (v + (a * rv - b * ru) / det).clamp(0.0, 1.0);
+        };
+        u += su;
+        v = (v + sv).clamp(0.0, 1.0);
     }
     best
+}
+
+/// The parameter step that removes the tangential part of the residual `r` (least squares
+/// on the tangent plane spanned by `du`, `dv`); `None` where they are degenerate.
+fn foot_step(r: DVec3, du: DVec3, dv: DVec3) -> Option<(f64, f64)> {
+    let (a, b, c) = (du.dot(du), du.dot(dv), dv.dot(dv));
+    let det = a * c - b * b;
+    if det.is_nan() || det <= 1e-300 * (a * c).max(1e-300) {
+        return None;
+    }
+    let (ru, rv) = (du.dot(r), dv.dot(r));
+    Some(((c * ru - b * rv) / det, (a * rv - b * ru) / det))
 }
