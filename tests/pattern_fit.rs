@@ -219,3 +219,29 @@ fn demo_pattern_loads_and_covers_its_data() {
     let got = inside / points.len() as f64;
     assert!((got - 0.9).abs() <= 0.018, "{got}");
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 12, ..Default::default() })]
+
+    /// Small, clustered, duplicated clouds: an error or a closed solid, never a panic or NaN.
+    #[test]
+    fn small_clouds_never_panic(
+        raw in proptest::collection::vec((0u8..4, 0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0), 0..40),
+        coverage in 0.05f64..1.0,
+    ) {
+        // Snap some coordinates to a coarse lattice so duplicates and flat sets occur.
+        let pts: Vec<DVec3> = raw
+            .iter()
+            .map(|&(snap, x, y, z)| {
+                let q = |v: f64| if snap == 0 { (v * 2.0).round() / 2.0 } else { v };
+                DVec3::new(q(x) * 0.5 + 0.2, q(y) * 0.4 + 0.05, if snap == 1 { 0.5 } else { q(z) })
+            })
+            .collect();
+        let opts = FitOptions { coverage, ..FitOptions::default() };
+        if let Ok((spec, report)) = fit_pattern_report(&pts, &opts) {
+            proptest::prop_assert!(spec.rings.iter().flatten().flatten().all(|x| x.is_finite()));
+            let inside = check_solid(&spec, &pts);
+            proptest::prop_assert_eq!(inside, report.inside);
+        }
+    }
+}

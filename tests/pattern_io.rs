@@ -245,3 +245,12 @@ fn obj_errors_name_the_line() {
     let e = read_obj_str("e.obj", "v nan 0 0\n").unwrap_err();
     assert!(e.message.contains("finite"), "{e}");
 }
+
+#[test]
+fn huge_counts_without_data_end_quickly() {
+    let text = "ply\nformat binary_little_endian 1.0\nelement nothing 999999999999\n\
+        element vertex 99999999999\nproperty float x\nproperty float y\nproperty float z\nend_header\n\
+        \x00\x00\x00\x00";
+    let e = read_ply_bytes("huge.ply", text.as_bytes()).unwrap_err();
+    assert!(e.message.contains("ends"), "{e}");
+}

@@ -341,3 +341,35 @@ fn flat_nets_are_rejected() {
         Err(prismview::solid::pattern::PatternGeometryError::NoVolume { .. })
     ));
 }
+
+/// Vertex normals vary smoothly over the mesh: across the seam (shared by index) and around
+/// the poles as elsewhere, the largest angle between the normals at an edge's ends shrinks
+/// with the grid spacing.
+#[test]
+fn mesh_normals_are_continuous_everywhere() {
+    let solid = egg(3, 3, 8);
+    let mut last = f64::INFINITY;
+    for e in [1e-3, 2.5e-4, 6.25e-5] {
+        let m = solid.tessellate(e).mesh;
+        let worst = m
+            .triangles
+            .iter()
+            .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+            .map(|(a, b)| m.normals[a as usize].angle_between(m.normals[b as usize]))
+            .fold(0.0, f64::max);
+        println!("error {e:.2e}: largest normal jump along an edge {worst:.4} rad");
+        assert!(worst < last * 0.75, "{worst} vs {last}");
+        last = worst;
+    }
+    assert!(last < 0.05);
+}
+
+#[test]
+fn cached_levels_meet_their_errors() {
+    let levels = prismview::solid::TessellationLevels::new(std::sync::Arc::new(egg(3, 3, 8)));
+    for k in [0, 3, 6] {
+        let t = levels.get(k);
+        assert!(t.chordal_error <= prismview::solid::TessellationLevels::level_error(k));
+        assert!(std::sync::Arc::ptr_eq(&t, &levels.get(k)), "cached");
+    }
+}

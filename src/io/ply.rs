@@ -457,7 +457,9 @@ pub fn read_ply_bytes(file: &str, bytes: &[u8]) -> Result<Vec<NamedMesh>, MeshFi
             ));
         }
         let mut row = vec![0.0; el.props.len()];
-        for item in 0..el.count {
+        // An element without properties takes no room, whatever its count says.
+        let count = if el.props.is_empty() { 0 } else { el.count };
+        for item in 0..count {
             body.skip_space();
             let at = body.location();
             let mut face = None;
