@@ -80,10 +80,20 @@ struct ViewArgs {
     #[arg(long, value_name = "FILE.json")]
     camera: Option<PathBuf>,
     /// Turn about the prism's z axis, degrees (0: looking at the Al–Cr face).
-    #[arg(long, value_name = "DEG", default_value_t = 30.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "DEG",
+        default_value_t = 30.0,
+        allow_negative_numbers = true
+    )]
     yaw: f64,
     /// Raise the eye above the base, degrees (−89 … 89).
-    #[arg(long, value_name = "DEG", default_value_t = 20.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "DEG",
+        default_value_t = 20.0,
+        allow_negative_numbers = true
+    )]
     pitch: f64,
     /// Zoom factor; 1 fits the whole prism.
     #[arg(long, value_name = "Z", default_value_t = 1.0)]
@@ -251,10 +261,17 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s
         .split_once(['x', 'X'])
         .ok_or_else(|| format!("`{s}` is not WxH, such as 1600x1200"))?;
-    let parse = |v: &str| v.trim().parse::<u32>().ok().filter(|&n| (1..=16384).contains(&n));
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|&n| (1..=16384).contains(&n))
+    };
     match (parse(w), parse(h)) {
         (Some(w), Some(h)) => Ok((w, h)),
-        _ => Err(format!("`{s}`: width and height must be whole numbers from 1 to 16384")),
+        _ => Err(format!(
+            "`{s}`: width and height must be whole numbers from 1 to 16384"
+        )),
     }
 }
 

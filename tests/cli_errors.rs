@@ -41,13 +41,33 @@ const COMMANDS: &[&[&str]] = &[
     &["recalc", "{}"],
     &["recalc", "--strict", "{}"],
     &["fit-pattern", "{}", "--out", "out.toml"],
-    &["render", "--pattern", "{}", "--out", "out.png", "--size", "16x16"],
-    &["render", "--samples", "{}", "--out", "out.png", "--size", "16x16"],
-    &["render", "--mesh", "{}", "--out", "out.png", "--size", "16x16"],
+    &[
+        "render",
+        "--pattern",
+        "{}",
+        "--out",
+        "out.png",
+        "--size",
+        "16x16",
+    ],
+    &[
+        "render",
+        "--samples",
+        "{}",
+        "--out",
+        "out.png",
+        "--size",
+        "16x16",
+    ],
+    &[
+        "render", "--mesh", "{}", "--out", "out.png", "--size", "16x16",
+    ],
     &["render", "--camera", "{}", "--out", "out.png"],
     &["classify", "--pattern", "{}"],
     &["classify", "--samples", "{}"],
-    &["voxelize", "--mesh", "{}", "--res", "8", "--out", "out.nrrd"],
+    &[
+        "voxelize", "--mesh", "{}", "--res", "8", "--out", "out.nrrd",
+    ],
     &["export-mesh", "--pattern", "{}", "--out", "out.ply"],
     &["export-mesh", "--samples", "{}", "--out", "out.obj"],
     &["view", "--pattern", "{}"],
@@ -74,7 +94,10 @@ fn every_subcommand_names_the_bad_file_and_exits_1() {
         }
     }
     for out in ["out.toml", "out.png", "out.nrrd", "out.ply", "out.obj"] {
-        assert!(!dir.path().join(out).exists(), "{out} written despite the error");
+        assert!(
+            !dir.path().join(out).exists(),
+            "{out} written despite the error"
+        );
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use glam::DVec3;
-use prismview::composition::Ratios;
+use prismview::composition::{read_samples, Ratios, ReadOptions};
 use prismview::solid::fit::{fit_pattern, fit_pattern_report, FitError, FitOptions};
 use prismview::solid::pattern_file::PatternSpec;
 use prismview::solid::{PatternSolid, Surface};
@@ -182,19 +182,30 @@ fn coplanar_points_give_a_flat_solid() {
 
 const DEMO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/demo-pattern.toml");
 
-/// Regenerates data/demo-pattern.toml from the real data:
-/// `cargo test --test pattern_fit regenerate_demo_pattern -- --ignored`.
+/// Prism points of Schoneveld2020.csv through the composition reader (Droop recalculation of
+/// the oxide wt%), as `prismview fit-pattern` sees them.
+fn schoneveld_recalculated() -> Option<Vec<DVec3>> {
+    if !Path::new(SCHONEVELD).exists() {
+        println!("skipped: {SCHONEVELD} is absent");
+        return None;
+    }
+    let table = read_samples(Path::new(SCHONEVELD), &ReadOptions::default()).unwrap();
+    Some(table.rows.iter().map(|r| r.prism).collect())
+}
+
+/// Regenerates data/demo-pattern.toml from the real data, exactly as
+/// `prismview fit-pattern ../shared/data/Schoneveld2020.csv --coverage 0.9` fits it, with a
+/// name, colour and citation: `cargo test --test pattern_fit regenerate_demo_pattern -- --ignored`.
 #[test]
 #[ignore = "writes data/demo-pattern.toml"]
 fn regenerate_demo_pattern() {
-    let points = schoneveld_points().expect("the Schoneveld 2020 data");
+    let points = schoneveld_recalculated().expect("the Schoneveld 2020 data");
     let (mut spec, report) = fit_pattern_report(&points, &FitOptions::default()).unwrap();
     spec.name = "Norilsk-Talnakh spinel trend (90 %)".to_string();
     spec.source = format!(
         "Schoneveld, Barnes, Williams, Le Vaillant & Paterson (2020), Economic Geology, \
-         doi:10.5382/econgeo.4747: the {} analyses with complete published apfu \
-         (Cr#, Fe3#, Fe2# from the authors' cation columns); fit-pattern coverage 0.9, \
-         {} inside",
+         doi:10.5382/econgeo.4747: {} spinel analyses (oxide wt%, Fe3+ by Droop 1987); \
+         fit-pattern coverage 0.9, {} inside",
         points.len(),
         report.inside
     );
@@ -212,7 +223,7 @@ fn demo_pattern_loads_and_covers_its_data() {
     assert!(meta.source.contains("doi:10.5382/econgeo.4747"));
     let r = solid.tessellate(1e-3).mesh.check().unwrap();
     assert_eq!(r.euler_characteristic, 2);
-    let Some(points) = schoneveld_points() else {
+    let Some(points) = schoneveld_recalculated() else {
         return;
     };
     let inside = points.iter().filter(|&&p| solid.contains(p)).count() as f64;

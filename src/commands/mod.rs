@@ -11,4 +11,5 @@ pub mod render;
 #[error("{0}")]
 pub struct UsageError(pub String);
 
+pub mod fit_pattern;
 pub mod recalc;

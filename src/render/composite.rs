@@ -161,7 +161,11 @@ impl CompositeSink<'_> {
                     overlay.next();
                 }
                 if let Some((_, o)) = overlay.peek().filter(|o| o.0 == p) {
-                    let k = if o.distance <= front { 1.0 } else { BEHIND_FALSE_COLOR };
+                    let k = if o.distance <= front {
+                        1.0
+                    } else {
+                        BEHIND_FALSE_COLOR
+                    };
                     let a = f64::from(o.alpha) * k;
                     for j in 0..3 {
                         c[j] = f64::from(o.color[j]) * k + (1.0 - a) * c[j];

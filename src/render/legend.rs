@@ -1,8 +1,8 @@
 //! The legend: a 2-D panel over the finished sRGB image naming the mode, each visible solid
 //! with its colour, the icon colours, and in the thickness mode a scale bar of the colormap.
 
-use super::color::viridis;
 use super::color::linear_to_srgb;
+use super::color::viridis;
 use super::optics::HIGHLIGHT_COLOR;
 use super::overlay::{icon_color, style};
 use super::text;
@@ -46,7 +46,9 @@ impl Canvas<'_> {
     }
 
     fn text(&mut self, s: &str, px: f64, x: f64, baseline: f64, c: [u8; 3]) {
-        text::draw(s, px, x, baseline, |x, y, cov| self.blend(x, y, c, cov as f64));
+        text::draw(s, px, x, baseline, |x, y, cov| {
+            self.blend(x, y, c, cov as f64)
+        });
     }
 }
 
@@ -85,7 +87,13 @@ fn format_tick(v: f64) -> String {
 
 /// Draws the legend of `scene` under `mode` in the top-left corner. `thickness_scale` is the
 /// top of the colormap's range in the thickness mode.
-pub fn draw(canvas: &mut Canvas<'_>, scene: &Scene, mode: Mode, specular: bool, thickness_scale: f64) {
+pub fn draw(
+    canvas: &mut Canvas<'_>,
+    scene: &Scene,
+    mode: Mode,
+    specular: bool,
+    thickness_scale: f64,
+) {
     let px = (canvas.height as f64 / 42.0).clamp(10.0, 30.0);
     let mut entries = vec![Entry::Title(format!(
         "mode: {}{}",
@@ -121,16 +129,27 @@ pub fn draw(canvas: &mut Canvas<'_>, scene: &Scene, mode: Mode, specular: bool, 
         .iter()
         .map(|e| match e {
             Entry::Title(t) => text::measure(t, px).width,
-            Entry::Swatch(_, t) | Entry::Icon(_, t) => swatch + 0.5 * px + text::measure(t, px).width,
+            Entry::Swatch(_, t) | Entry::Icon(_, t) => {
+                swatch + 0.5 * px + text::measure(t, px).width
+            }
             Entry::ScaleBar { .. } => bar_width + px,
         })
         .fold(0.0, f64::max);
     let rows: f64 = entries
         .iter()
-        .map(|e| if matches!(e, Entry::ScaleBar { .. }) { 2.0 } else { 1.0 })
+        .map(|e| {
+            if matches!(e, Entry::ScaleBar { .. }) {
+                2.0
+            } else {
+                1.0
+            }
+        })
         .sum();
     let (x0, y0) = (pad, pad);
-    let (x1, y1) = (x0 + width + 2.0 * pad, y0 + rows * line + 2.0 * pad - 0.3 * px);
+    let (x1, y1) = (
+        x0 + width + 2.0 * pad,
+        y0 + rows * line + 2.0 * pad - 0.3 * px,
+    );
     canvas.rect(x0, y0, x1, y1, style::HALO.0, 0.82);
     let ink = style::LABEL.0;
     let mut y = y0 + pad;
@@ -146,7 +165,12 @@ pub fn draw(canvas: &mut Canvas<'_>, scene: &Scene, mode: Mode, specular: bool, 
             }
             Entry::Icon(c, t) => {
                 let r = 0.32 * px;
-                canvas.disc(x + 0.5 * swatch, y + 0.55 * px, r + 0.15 * px, style::HALO.0);
+                canvas.disc(
+                    x + 0.5 * swatch,
+                    y + 0.55 * px,
+                    r + 0.15 * px,
+                    style::HALO.0,
+                );
                 canvas.disc(x + 0.5 * swatch, y + 0.55 * px, r, c.0);
                 canvas.text(t, px, x + swatch + 0.5 * px, base, ink);
             }

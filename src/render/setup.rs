@@ -82,12 +82,7 @@ pub struct Viewport {
 
 /// Sets up a triangle of snapped vertices; `None` when its snapped area is zero or it covers
 /// no pixel centre of the viewport (by its bounds).
-pub fn setup(
-    v: [ScreenVertex; 3],
-    solid: u32,
-    tag: u32,
-    viewport: Viewport,
-) -> Option<TriSetup> {
+pub fn setup(v: [ScreenVertex; 3], solid: u32, tag: u32, viewport: Viewport) -> Option<TriSetup> {
     let area2 = (v[1].x - v[0].x) * (v[2].y - v[0].y) - (v[1].y - v[0].y) * (v[2].x - v[0].x);
     if area2 == 0 {
         return None;

@@ -6,8 +6,8 @@
 
 pub mod fit;
 pub mod levels;
-pub mod mesh_solid;
 pub mod mesh;
+pub mod mesh_solid;
 pub mod pattern;
 pub mod pattern_file;
 pub mod samples;
