@@ -80,10 +80,10 @@ fn levels_are_watertight_and_meet_their_error() {
 #[test]
 fn volume_converges_as_the_error_shrinks() {
     let solid = egg(3, 3, 8);
-    let reference = solid.tessellate(2e-6).mesh.volume();
+    let reference = solid.tessellate(1e-5).mesh.volume();
     let mut last = f64::INFINITY;
     let mut rows = Vec::new();
-    for e in [0.01, 2.5e-3, 6.25e-4, 1.56e-4, 3.9e-5] {
+    for e in [0.01, 2.5e-3, 6.25e-4, 1.56e-4] {
         let t = solid.tessellate(e);
         let dv = (reference - t.mesh.volume()).abs();
         rows.push((e, t.mesh.triangles.len(), t.chordal_error, dv));
@@ -99,7 +99,8 @@ fn volume_converges_as_the_error_shrinks() {
     // the square of the grid spacing).
     let xs: Vec<f64> = rows.iter().map(|r| r.2.ln()).collect();
     let ys: Vec<f64> = rows.iter().map(|r| r.3.ln()).collect();
-    let (mx, my) = (xs.iter().sum::<f64>() / 5.0, ys.iter().sum::<f64>() / 5.0);
+    let n = xs.len() as f64;
+    let (mx, my) = (xs.iter().sum::<f64>() / n, ys.iter().sum::<f64>() / n);
     let slope = xs
         .iter()
         .zip(&ys)

@@ -203,28 +203,6 @@ impl PatternSolid {
         self.poles
     }
 
-    /// The same solid with its control net mapped by an affine `f` (exact for the surface).
-    pub fn map_net(
-        &self,
-        f: impl Fn(DVec3) -> DVec3,
-    ) -> Result<PatternSolid, PatternGeometryError> {
-        let m = self.surface.u_basis().count();
-        let degree = [
-            self.surface.u_basis().degree(),
-            self.surface.v_basis().degree(),
-        ];
-        let net = self.surface.net();
-        let n = net.len() / m;
-        let rings: Vec<Vec<DVec3>> = (0..n)
-            .map(|j| {
-                let ring = &net[j * m..(j + 1) * m];
-                let take = if j == 0 || j + 1 == n { 1 } else { m };
-                ring[..take].iter().map(|&p| f(p)).collect()
-            })
-            .collect();
-        PatternSolid::new(degree, &rings)
-    }
-
     /// Outward unit normal at (u, v): from the derivatives, or the pole's limit normal.
     pub fn normal(&self, u: f64, v: f64) -> DVec3 {
         let s = self.surface.eval_derivs(u, v);
@@ -253,12 +231,14 @@ impl PatternSolid {
             if e.max <= max_error {
                 return (g, e.max);
             }
-            // Error falls as the square of the spacing: double as often as that predicts
-            // in each direction (at least once somewhere), then measure again.
+            // Error falls about as the square of the spacing: double one time fewer than
+            // that predicts in each direction (coarse grids are not yet in that regime, and
+            // overshooting would double the triangles for good), at least once somewhere,
+            // then measure again.
             let doublings = |err: f64| {
                 let f = (err / max_error).sqrt();
                 if f > 1.0 {
-                    f.log2().ceil().clamp(1.0, 8.0) as u32
+                    (f.log2().ceil() as u32).clamp(2, 9) - 1
                 } else {
                     0
                 }

@@ -107,10 +107,6 @@ impl Basis {
         self.kind
     }
 
-    pub fn knots(&self) -> &[f64] {
-        &self.knots
-    }
-
     /// Number of basis functions over the knot vector (with wrapped ones for periodic).
     fn extended_count(&self) -> usize {
         match self.kind {

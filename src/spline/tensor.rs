@@ -127,16 +127,6 @@ impl TensorSurface {
         }
         out
     }
-
-    /// The same surface with every control point mapped by `f` (B-splines are affinely
-    /// invariant: an affine `f` maps the surface exactly).
-    pub fn map_net(&self, f: impl Fn(DVec3) -> DVec3) -> TensorSurface {
-        TensorSurface {
-            u: self.u.clone(),
-            v: self.v.clone(),
-            net: self.net.iter().map(|&p| f(p)).collect(),
-        }
-    }
 }
 
 #[cfg(test)]
