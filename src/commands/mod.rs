@@ -12,4 +12,5 @@ pub mod render;
 pub struct UsageError(pub String);
 
 pub mod export_mesh;
+pub mod fit_pattern;
 pub mod recalc;
