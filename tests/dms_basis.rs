@@ -44,3 +44,129 @@ fn gradients_match_finite_differences() {
         assert!(worst < 1e-4, "degree {degree}: {worst:e}");
     }
 }
+
+/// A space whose vertices and cloud knots are dyadic (multiples of 2⁻²⁰), so midpoints of
+/// knot pairs are exactly on their knot line.
+fn dyadic_space(degree: usize) -> prismview::spline::dms::DmsSpace {
+    use prismview::spline::dms::{delaunay, DmsSpace};
+    use prismview::spline::knots::KnotClouds;
+    let round = |p: DVec2| (p * 1048576.0).round() / 1048576.0;
+    let vertices: Vec<DVec2> = common::scattered_vertices(30, 19)
+        .into_iter()
+        .map(round)
+        .collect();
+    let triangles = delaunay(&vertices).unwrap();
+    let golden = KnotClouds::golden(&vertices, &triangles, degree);
+    let clouds = KnotClouds::from_knots(degree, golden.knots().iter().map(|&k| round(k)).collect());
+    assert_eq!(clouds.validate(&triangles), vec![]);
+    DmsSpace::with_clouds(vertices, triangles, clouds, None).unwrap()
+}
+
+#[test]
+fn partition_of_unity_on_knot_lines_at_knots_and_vertices() {
+    for degree in 1..=3 {
+        let s = dyadic_space(degree);
+        let inside = |p: DVec2| p.x >= 0.0 && p.y >= 0.0 && p.x <= 1.0 && p.y <= 1.0;
+        let mut points: Vec<DVec2> = s
+            .clouds()
+            .knots()
+            .iter()
+            .copied()
+            .filter(|p| inside(*p))
+            .collect();
+        let vertex_count = points.len();
+        // Midpoints and quarter points of knot pairs of each triangle: exactly on knot lines.
+        for t in s.triangles() {
+            let knots: Vec<DVec2> = t
+                .iter()
+                .flat_map(|&i| s.clouds().cloud(i as usize).to_vec())
+                .collect();
+            for a in 0..knots.len() {
+                for b in a + 1..knots.len() {
+                    for f in [0.5, 0.25] {
+                        let p = knots[a] + (knots[b] - knots[a]) * f;
+                        if inside(p) {
+                            points.push(p);
+                        }
+                    }
+                }
+            }
+        }
+        let worst = points
+            .iter()
+            .map(|&p| (basis_sum(&s, p) - 1.0).abs())
+            .fold(0.0, f64::max);
+        println!(
+            "degree {degree}: {} points ({vertex_count} knots), max |ΣN − 1| = {worst:e}",
+            points.len()
+        );
+        assert!(points.len() > 1000);
+        assert!(worst < 1e-13, "degree {degree}: {worst:e}");
+    }
+}
+
+/// The blossom of x^a y^b with n arguments: the average over ways to give a arguments to x
+/// and b to y of the product.
+fn blossom(args: &[DVec2], a: usize, b: usize) -> f64 {
+    fn rec(args: &[DVec2], a: usize, b: usize) -> (f64, f64) {
+        let Some((first, rest)) = args.split_first() else {
+            return if a == 0 && b == 0 {
+                (1.0, 1.0)
+            } else {
+                (0.0, 0.0)
+            };
+        };
+        let mut sum = 0.0;
+        let mut count = 0.0;
+        if a > 0 {
+            let (s, c) = rec(rest, a - 1, b);
+            sum += first.x * s;
+            count += c;
+        }
+        if b > 0 {
+            let (s, c) = rec(rest, a, b - 1);
+            sum += first.y * s;
+            count += c;
+        }
+        if rest.len() >= a + b {
+            let (s, c) = rec(rest, a, b);
+            sum += s;
+            count += c;
+        }
+        (sum, count)
+    }
+    let (s, c) = rec(args, a, b);
+    s / c
+}
+
+#[test]
+fn reproduces_polynomials_from_blossoms() {
+    for degree in 1..=3usize {
+        let s = space(degree, 40, 23);
+        let mut rng = Rng(99);
+        let mut points: Vec<DVec2> = (0..200).map(|_| rng.point(0.0, 1.0)).collect();
+        points.extend(
+            s.vertices()
+                .iter()
+                .copied()
+                .filter(|p| p.x >= 0.0 && p.x <= 1.0 && p.y >= 0.0 && p.y <= 1.0),
+        );
+        let mut scratch = Default::default();
+        for a in 0..=degree {
+            for b in 0..=(degree - a) {
+                let coeffs: Vec<f64> = (0..s.len())
+                    .map(|k| blossom(&s.blossom_arguments(k), a, b))
+                    .collect();
+                let worst = points
+                    .iter()
+                    .map(|&p| {
+                        let [(v, _)] = s.evaluate(p, [&coeffs], &mut scratch);
+                        (v - p.x.powi(a as i32) * p.y.powi(b as i32)).abs()
+                    })
+                    .fold(0.0, f64::max);
+                println!("degree {degree}: x^{a} y^{b} reproduced to {worst:e}");
+                assert!(worst < 1e-12, "degree {degree}, x^{a} y^{b}: {worst:e}");
+            }
+        }
+    }
+}

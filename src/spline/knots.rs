@@ -143,6 +143,23 @@ impl KnotClouds {
         }
     }
 
+    /// Clouds given knot by knot: vertex i's cloud is `knots[i(n+1)..(i+1)(n+1)]`, vertex first
+    /// (the length must be a multiple of n + 1). Used as they are; call
+    /// [`KnotClouds::validate`].
+    pub fn from_knots(degree: usize, knots: Vec<DVec2>) -> KnotClouds {
+        let count = knots.len() / (degree + 1);
+        KnotClouds {
+            degree,
+            knots,
+            scale: vec![0.0; count],
+        }
+    }
+
+    /// Every knot, vertex by vertex.
+    pub fn knots(&self) -> &[DVec2] {
+        &self.knots
+    }
+
     pub fn degree(&self) -> usize {
         self.degree
     }
