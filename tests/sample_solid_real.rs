@@ -1,78 +1,168 @@
-//! The sample solid of the Norilsk–Talnakh spinels (Schoneveld et al. 2020).
+//! The sample solid of the Norilsk–Talnakh spinels (Schoneveld et al. 2020): closed, outward,
+//! watertight, containing every sample, tight against the samples' convex hull; and exact
+//! ray crossings.
 
 mod common;
 
+use common::hull::convex_hull_volume;
 use common::real::schoneveld_points;
+use glam::DVec3;
 use prismview::solid::samples::{SampleSolid, SampleSolidOptions};
-use prismview::solid::Surface;
+use prismview::solid::{Surface, TriangleMesh};
+
+/// Euler characteristic of each connected component (by shared vertices).
+fn component_euler(mesh: &TriangleMesh) -> Vec<i64> {
+    let n = mesh.positions.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    for t in &mesh.triangles {
+        for k in 1..3 {
+            let (a, b) = (
+                find(&mut parent, t[0] as usize),
+                find(&mut parent, t[k] as usize),
+            );
+            parent[a] = b;
+        }
+    }
+    let mut chi: std::collections::BTreeMap<
+        usize,
+        (i64, std::collections::HashSet<(u32, u32)>, i64),
+    > = Default::default();
+    let mut used = vec![false; n];
+    for t in &mesh.triangles {
+        let root = find(&mut parent, t[0] as usize);
+        let e = chi.entry(root).or_default();
+        e.2 += 1;
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            e.1.insert((a.min(b), a.max(b)));
+            if !used[a as usize] {
+                used[a as usize] = true;
+                e.0 += 1;
+            }
+        }
+    }
+    chi.values()
+        .map(|(v, e, f)| v - e.len() as i64 + f)
+        .collect()
+}
 
 #[test]
 fn schoneveld_gives_a_closed_tight_solid() {
     let Some(points) = schoneveld_points() else {
         return;
     };
-    let t = std::time::Instant::now();
+    let t0 = std::time::Instant::now();
     let solid = SampleSolid::build(&points, &SampleSolidOptions::default()).unwrap();
-    println!("build {:?}: {:#?}", t.elapsed(), solid.report());
-    let t = std::time::Instant::now();
-    let tess = solid.tessellate(2e-2);
-    println!("tessellate {:?} error {}", t.elapsed(), tess.chordal_error);
-    let r = tess.mesh.check().unwrap();
-    println!("{r:?}");
-    let inside = points.iter().filter(|p| solid.contains(**p)).count();
-    println!("inside {inside} of {}", points.len());
-}
-
-#[test]
-fn debug_knots() {
-    use prismview::solid::samples::{Domain, DomainFrame};
-    use prismview::spline::dms::*;
-    use prismview::spline::knots::*;
-    use prismview::spline::placement::*;
-    let Some(points) = schoneveld_points() else {
-        return;
-    };
-    let frame = DomainFrame::new(&points, Domain::PrincipalAxes);
-    let us: Vec<_> = points.iter().map(|p| frame.to_domain(*p).0).collect();
-    let (knots, h) = thin_to_cap(&us, 0.05, 400);
-    let mut v = knots.clone();
-    v.extend(ghost_ring(&knots, 2.0 * h, 2.0 * h, 0.0));
-    v.extend(ghost_ring(&knots, 5.0 * h, 3.5 * h, 0.5));
-    let t = delaunay(&v).unwrap();
-    let c = KnotClouds::golden(&v, &t, 2);
+    let build = t0.elapsed();
+    let report = solid.report().clone();
+    let t1 = std::time::Instant::now();
+    let tess = solid.tessellate(0.02);
+    let r = tess.mesh.check().expect("closed, outward, watertight");
+    let chis = component_euler(&tess.mesh);
+    let hull = convex_hull_volume(&points);
     println!(
-        "knots {} h {h} verts {} tris {}",
-        knots.len(),
-        v.len(),
-        t.len()
+        "{} samples: {} knots + {} ghosts, h = {}, {} rounds, build {build:?}; \
+         tessellation {:?}: {} triangles, error {:.2e}, χ = {}, components' χ {chis:?}; \
+         volume {:.5} = {:.3} of the hull ({hull:.5}); warnings {:?}",
+        points.len(),
+        report.knots,
+        report.ghost_knots,
+        report.spacing,
+        report.rounds,
+        t1.elapsed(),
+        r.triangles,
+        tess.chordal_error,
+        r.euler_characteristic,
+        r.volume,
+        r.volume / hull,
+        report.warnings
     );
-    println!("v80 {:?} cloud {:?}", v[80], c.cloud(80));
-    for tri in &t {
-        if tri.contains(&80) {
-            println!("{tri:?} {:?}", tri.map(|i| v[i as usize]));
-        }
-    }
+    assert_eq!(report.inside, points.len());
+    let outside: Vec<_> = points.iter().filter(|p| !solid.contains(**p)).collect();
+    assert!(outside.is_empty(), "{} samples outside", outside.len());
+    assert!(tess.chordal_error <= 0.02);
+    // Each component is a closed orientable surface: χ = 2 − 2·genus.
+    assert!(chis.iter().all(|&c| c <= 2 && c % 2 == 0), "{chis:?}");
+    // Tight, not a balloon: well under the samples' convex hull.
+    assert!(
+        r.volume < 0.5 * hull,
+        "volume {} against hull {hull}",
+        r.volume
+    );
 }
 
 #[test]
-fn debug_levels() {
+fn coverage_below_one_stops_early() {
+    let Some(points) = schoneveld_points() else {
+        return;
+    };
+    let opts = SampleSolidOptions {
+        coverage: 0.9,
+        ..Default::default()
+    };
+    let solid = SampleSolid::build(&points, &opts).unwrap();
+    let inside = points.iter().filter(|p| solid.contains(**p)).count();
+    assert_eq!(inside, solid.report().inside);
+    assert!(inside as f64 >= 0.9 * points.len() as f64, "{inside}");
+    assert!(
+        solid.report().rounds
+            <= SampleSolid::build(&points, &SampleSolidOptions::default())
+                .unwrap()
+                .report()
+                .rounds
+    );
+}
+
+#[test]
+fn ray_crossings_are_exact_and_consistent() {
     let Some(points) = schoneveld_points() else {
         return;
     };
     let solid = SampleSolid::build(&points, &SampleSolidOptions::default()).unwrap();
-    for e in [0.02, 0.005] {
-        let t = std::time::Instant::now();
-        let tess = solid.tessellate(e);
-        let r = tess.mesh.check().unwrap();
-        let hull = common::hull::convex_hull_volume(&points);
-        println!("hull {hull:.5} ratio {:.3}", r.volume / hull);
-        println!(
-            "req {e} got {:.2e} tris {} chi {} vol {:.5} in {:?}",
-            tess.chordal_error,
-            r.triangles,
-            r.euler_characteristic,
-            r.volume,
-            t.elapsed()
+    let mut rng = common::Rng(8);
+    let mut crossings = 0;
+    for k in 0..200 {
+        // Rays through a sample from random directions, starting outside the prism.
+        let target = points[(k * 7) % points.len()];
+        let dir = DVec3::new(
+            rng.range(-1.0, 1.0),
+            rng.range(-1.0, 1.0),
+            rng.range(-1.0, 1.0),
+        )
+        .normalize();
+        let origin = target - dir * 2.0;
+        let xs = solid.crossings(origin, dir);
+        assert!(
+            !xs.is_empty(),
+            "the ray through sample {k} misses the solid"
         );
+        assert!(xs.len() % 2 == 0, "odd crossings from outside: {xs:?}");
+        for (i, &(t, entering)) in xs.iter().enumerate() {
+            // Entering and leaving alternate, starting with an entry.
+            assert_eq!(entering, i % 2 == 0, "{xs:?}");
+            // The implicit function changes sign within 1e-9 of the root.
+            let before = solid.implicit(origin + dir * (t - 1e-9));
+            let after = solid.implicit(origin + dir * (t + 1e-9));
+            assert!(
+                (before <= 0.0) == entering && (after >= 0.0) == entering,
+                "t {t}: {before:e} {after:e}"
+            );
+        }
+        // The sample lies in an entered stretch.
+        let ts = 2.0;
+        let depth = xs.iter().filter(|(t, _)| *t < ts).count();
+        assert!(
+            depth % 2 == 1 || xs.iter().any(|(t, _)| (t - ts).abs() < 1e-9),
+            "{xs:?}"
+        );
+        crossings += xs.len();
     }
+    println!("{crossings} crossings on 200 rays");
 }
