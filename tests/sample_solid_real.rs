@@ -10,6 +10,9 @@ use glam::DVec3;
 use prismview::solid::samples::{SampleSolid, SampleSolidOptions};
 use prismview::solid::{Surface, TriangleMesh};
 
+/// Vertices, edges and faces of one component.
+type Counts = (i64, std::collections::HashSet<(u32, u32)>, i64);
+
 /// Euler characteristic of each connected component (by shared vertices).
 fn component_euler(mesh: &TriangleMesh) -> Vec<i64> {
     let n = mesh.positions.len();
@@ -30,10 +33,7 @@ fn component_euler(mesh: &TriangleMesh) -> Vec<i64> {
             parent[a] = b;
         }
     }
-    let mut chi: std::collections::BTreeMap<
-        usize,
-        (i64, std::collections::HashSet<(u32, u32)>, i64),
-    > = Default::default();
+    let mut chi: std::collections::BTreeMap<usize, Counts> = Default::default();
     let mut used = vec![false; n];
     for t in &mesh.triangles {
         let root = find(&mut parent, t[0] as usize);

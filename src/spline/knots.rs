@@ -330,10 +330,10 @@ mod tests {
         for n in 1..=3 {
             let c = KnotClouds::golden(&v, &t, n);
             assert_eq!(c.validate(&t), vec![], "degree {n}");
-            for i in 0..4 {
-                assert_eq!(c.cloud(i)[0], v[i]);
+            for (i, &vi) in v.iter().enumerate() {
+                assert_eq!(c.cloud(i)[0], vi);
                 for k in &c.cloud(i)[1..] {
-                    let r = k.distance(v[i]);
+                    let r = k.distance(vi);
                     assert!((0.125 - 1e-12..=0.25 + 1e-12).contains(&r), "{r}");
                 }
             }

@@ -283,7 +283,7 @@ impl SpdSolver {
                 diag -= lki * lki;
                 columns[i].push((k as u32, lki));
             }
-            if !(diag > 0.0) {
+            if diag.is_nan() || diag <= 0.0 {
                 return Err(NotPositiveDefinite {
                     unknown: perm[k] as usize,
                     pivot: diag,

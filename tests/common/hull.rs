@@ -43,8 +43,8 @@ pub fn convex_hull_volume(points: &[DVec3]) -> f64 {
         let [x, y, z] = f.map(|i| points[i]);
         (y - x).cross(z - x).dot(p - x) > 1e-15
     };
-    for p in 0..n {
-        let visible: Vec<bool> = faces.iter().map(|f| above(f, points[p])).collect();
+    for (p, &point) in points.iter().enumerate() {
+        let visible: Vec<bool> = faces.iter().map(|f| above(f, point)).collect();
         if !visible.iter().any(|&v| v) {
             continue;
         }

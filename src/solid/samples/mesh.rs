@@ -365,7 +365,7 @@ impl Mesher<'_> {
             let f = field.f(s);
             let (gu, gs) = field.grad_f(s);
             let g = (gu.length_squared() + gs * gs).sqrt();
-            if !(g > 0.0) {
+            if g.is_nan() || g <= 0.0 {
                 return None;
             }
             let left = f.abs() / g;

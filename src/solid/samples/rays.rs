@@ -20,7 +20,7 @@ pub(super) fn crossings(solid: &SampleSolid, origin: DVec3, direction: DVec3) ->
     let (u0, s0) = frame.to_domain(origin);
     let (du, ds) = frame.vector_to_domain(direction);
     let len = direction.length();
-    if !(len > 0.0) || !origin.is_finite() || !direction.is_finite() {
+    if len.is_nan() || len <= 0.0 || !origin.is_finite() || !direction.is_finite() {
         return vec![];
     }
     let f = |t: f64| solid.field(u0 + du * t).f(s0 + ds * t);
@@ -38,7 +38,7 @@ pub(super) fn crossings(solid: &SampleSolid, origin: DVec3, direction: DVec3) ->
             hi = lo - 1.0;
         }
         lo = lo.max(0.0);
-        if !(hi > lo) {
+        if hi.is_nan() || lo.is_nan() || hi <= lo {
             previous = None;
             continue;
         }
@@ -96,7 +96,7 @@ fn cell_spans(solid: &SampleSolid, u0: DVec2, du: DVec2) -> Vec<(f64, f64, f64, 
             t1 = t1.min(a.max(b));
         }
     }
-    if !(t1 >= t0) {
+    if t1.is_nan() || t0.is_nan() || t1 < t0 {
         return vec![];
     }
     let mut out = Vec::new();
