@@ -332,8 +332,11 @@ mod tests {
             assert_eq!(c.validate(&t), vec![], "degree {n}");
             for (i, &vi) in v.iter().enumerate() {
                 assert_eq!(c.cloud(i)[0], vi);
+                // Right isosceles triangles with unit legs: twice the inradius, 2 − √2, is
+                // shorter than any edge.
+                let scale = 2.0 - 2f64.sqrt();
                 for k in &c.cloud(i)[1..] {
-                    let r = k.distance(vi);
+                    let r = k.distance(vi) / scale;
                     assert!((0.125 - 1e-12..=0.25 + 1e-12).contains(&r), "{r}");
                 }
             }
