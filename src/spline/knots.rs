@@ -143,6 +143,23 @@ impl KnotClouds {
         }
     }
 
+    /// Clouds given knot by knot: vertex i's cloud is `knots[i(n+1)..(i+1)(n+1)]`, vertex first
+    /// (the length must be a multiple of n + 1). Used as they are; call
+    /// [`KnotClouds::validate`].
+    pub fn from_knots(degree: usize, knots: Vec<DVec2>) -> KnotClouds {
+        let count = knots.len() / (degree + 1);
+        KnotClouds {
+            degree,
+            knots,
+            scale: vec![0.0; count],
+        }
+    }
+
+    /// Every knot, vertex by vertex.
+    pub fn knots(&self) -> &[DVec2] {
+        &self.knots
+    }
+
     pub fn degree(&self) -> usize {
         self.degree
     }
@@ -313,10 +330,13 @@ mod tests {
         for n in 1..=3 {
             let c = KnotClouds::golden(&v, &t, n);
             assert_eq!(c.validate(&t), vec![], "degree {n}");
-            for i in 0..4 {
-                assert_eq!(c.cloud(i)[0], v[i]);
+            for (i, &vi) in v.iter().enumerate() {
+                assert_eq!(c.cloud(i)[0], vi);
+                // Right isosceles triangles with unit legs: twice the inradius, 2 − √2, is
+                // shorter than any edge.
+                let scale = 2.0 - 2f64.sqrt();
                 for k in &c.cloud(i)[1..] {
-                    let r = k.distance(v[i]);
+                    let r = k.distance(vi) / scale;
                     assert!((0.125 - 1e-12..=0.25 + 1e-12).contains(&r), "{r}");
                 }
             }
