@@ -234,7 +234,7 @@ struct FitPatternCmd {
     /// Fraction of the samples the pattern's surface must enclose.
     #[arg(long, value_name = "F", default_value_t = 0.9)]
     coverage: f64,
-    /// Rings of control points along the principal axis (poles included).
+    /// Rings of control points along the principal axis, poles and cap rings included (≥ 5).
     #[arg(long, default_value_t = 8)]
     rings: usize,
     /// Control points around each ring.
@@ -326,7 +326,15 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 &scene,
             )
         }
-        Command::FitPattern(_) => Err(missing("pattern fitting", 4)),
+        Command::FitPattern(cmd) => {
+            commands::fit_pattern::run(&commands::fit_pattern::FitPatternArgs {
+                input: cmd.input,
+                out: cmd.out,
+                coverage: cmd.coverage,
+                rings: cmd.rings,
+                around: cmd.around,
+            })
+        }
         Command::Bench(_) => Err(missing("the bench", 9)),
     }
 }
