@@ -17,7 +17,13 @@ impl Bins {
     /// Bins `setups` into bands of `band_rows` rows; `bands` is the number of bands.
     pub fn new(setups: &[TriSetup], bands: usize, band_rows: u32) -> Bins {
         let mut offsets = vec![0u32; bands + 1];
-        let range = |s: &TriSetup| (s.y0 / band_rows) as usize..=(s.y1 / band_rows) as usize;
+        let range = |s: &TriSetup| {
+            if s.is_culled() {
+                // An empty range: culled setups go to no band.
+                return 1..=0;
+            }
+            (u32::from(s.y0) / band_rows) as usize..=(u32::from(s.y1) / band_rows) as usize
+        };
         for s in setups {
             for b in range(s) {
                 offsets[b + 1] += 1;

@@ -61,6 +61,17 @@ impl<'a> CompositeSink<'a> {
         }
     }
 
+    /// The overlay sample of pixel `p`; pixels come in increasing order.
+    fn overlay_at(&mut self, p: u32) -> Option<OverlaySample> {
+        while self.cursor < self.overlay.len() && self.overlay[self.cursor].0 < p {
+            self.cursor += 1;
+        }
+        self.overlay
+            .get(self.cursor)
+            .filter(|o| o.0 == p)
+            .map(|o| o.1)
+    }
+
     /// Lays the overlay down if it lies in front of `distance`.
     fn overlay_before(&mut self, distance: f64) {
         if let Some(o) = self.pending.filter(|o| f64::from(o.distance) <= distance) {
@@ -79,15 +90,7 @@ impl RaySink for CompositeSink<'_> {
         self.acc = Accumulator::default();
         self.union_length = 0.0;
         self.first_surface = f64::INFINITY;
-        let p = y * self.look.width + x;
-        while self.cursor < self.overlay.len() && self.overlay[self.cursor].0 < p {
-            self.cursor += 1;
-        }
-        self.pending = self
-            .overlay
-            .get(self.cursor)
-            .filter(|o| o.0 == p)
-            .map(|o| o.1);
+        self.pending = self.overlay_at(y * self.look.width + x);
     }
 
     fn segment(&mut self, start: f64, end: f64, inside: &[u32]) {
@@ -126,6 +129,24 @@ impl RaySink for CompositeSink<'_> {
     fn invalid(&mut self) {
         self.thickness.invalid();
         self.acc.color = [f64::NAN; 3];
+    }
+
+    fn empty(&mut self, x: u32, y: u32, n: u32, _: &mut [f32]) {
+        let row = y * self.look.width;
+        let background = self.look.background.map(|v| v as f32);
+        for x in x..x + n {
+            let pending = self.overlay_at(row + x);
+            self.pixels.push(match pending {
+                None if self.look.false_color => [0.0, f32::INFINITY, 0.0],
+                None => background,
+                Some(_) if self.look.false_color => [0.0, f32::INFINITY, 0.0],
+                Some(o) => {
+                    let mut acc = Accumulator::default();
+                    acc.layer(o.color.map(f64::from), f64::from(o.alpha));
+                    acc.over(self.look.background).map(|v| v as f32)
+                }
+            });
+        }
     }
 
     fn finish(&mut self, out: &mut [f32]) {

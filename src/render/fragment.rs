@@ -12,6 +12,8 @@ pub struct Fragment {
     pub key: u64,
     /// Index of the source triangle in the concatenation of all meshes (for normals).
     pub tag: u32,
+    /// The pixel, row-major from the first row of its band.
+    pub pixel: u32,
 }
 
 /// The largest solid index a fragment can carry.
@@ -19,12 +21,13 @@ pub const MAX_SOLID: u32 = (1 << 31) - 1;
 
 impl Fragment {
     #[inline]
-    pub fn new(depth: f64, solid: u32, entering: bool, tag: u32) -> Fragment {
+    pub fn new(depth: f64, solid: u32, entering: bool, tag: u32, pixel: u32) -> Fragment {
         Fragment {
             key: (u64::from(depth_bits(depth)) << 32)
                 | (u64::from(solid & MAX_SOLID) << 1)
                 | u64::from(entering),
             tag,
+            pixel,
         }
     }
 
@@ -70,14 +73,70 @@ fn depth_bits(depth: f64) -> u32 {
 /// The fragments of a band of rows, grouped by pixel and sorted within each pixel.
 ///
 /// # Guarantees
-/// `offsets.len() == rows · width + 1`; the fragments of the band's pixel p (row-major from the
-/// band's first row) are `fragments[offsets[p]..offsets[p + 1]]`, sorted by (key, tag).
+/// `fragments` is sorted by (pixel, key, tag): each pixel's list is one run, in pixel order,
+/// sorted by depth, then solid, then facing (then tag).
 #[derive(Debug, Clone, Default)]
 pub struct Band {
     pub y0: u32,
     pub rows: u32,
-    pub offsets: Vec<u32>,
     pub fragments: Vec<Fragment>,
+}
+
+impl Band {
+    /// Groups a band's fragments by pixel and sorts each pixel's list: an LSD radix sort on the
+    /// pixel index (stable, two passes of 9 bits, so up to 2¹⁸ pixels a band), then an
+    /// insertion sort of each run.
+    pub fn new(y0: u32, rows: u32, mut fragments: Vec<Fragment>) -> Band {
+        const BITS: u32 = 9;
+        const BUCKETS: usize = 1 << BITS;
+        let mut spare = vec![
+            Fragment {
+                key: 0,
+                tag: 0,
+                pixel: 0
+            };
+            fragments.len()
+        ];
+        for pass in 0..2 {
+            let digit = |f: &Fragment| ((f.pixel >> (pass * BITS)) as usize) & (BUCKETS - 1);
+            let mut start = [0usize; BUCKETS + 1];
+            for f in &fragments {
+                start[digit(f) + 1] += 1;
+            }
+            for b in 0..BUCKETS {
+                start[b + 1] += start[b];
+            }
+            for f in &fragments {
+                let d = digit(f);
+                spare[start[d]] = *f;
+                start[d] += 1;
+            }
+            std::mem::swap(&mut fragments, &mut spare);
+        }
+        let mut a = 0;
+        while a < fragments.len() {
+            let mut b = a + 1;
+            while b < fragments.len() && fragments[b].pixel == fragments[a].pixel {
+                b += 1;
+            }
+            if b - a > 1 {
+                sort_pixel(&mut fragments[a..b]);
+            }
+            a = b;
+        }
+        Band {
+            y0,
+            rows,
+            fragments,
+        }
+    }
+
+    /// The sorted fragments of the band's pixel `p`.
+    pub fn pixel(&self, p: u32) -> &[Fragment] {
+        let a = self.fragments.partition_point(|f| f.pixel < p);
+        let b = self.fragments.partition_point(|f| f.pixel <= p);
+        &self.fragments[a..b]
+    }
 }
 
 /// Every pixel's fragment list for one view.
@@ -94,8 +153,7 @@ impl FragmentLists {
     /// The sorted fragments at pixel (x, y).
     pub fn at(&self, x: u32, y: u32) -> &[Fragment] {
         let band = &self.bands[(y / self.band_rows) as usize];
-        let p = ((y - band.y0) * self.width + x) as usize;
-        &band.fragments[band.offsets[p] as usize..band.offsets[p + 1] as usize]
+        band.pixel((y - band.y0) * self.width + x)
     }
 
     /// Total number of fragments.
@@ -108,7 +166,8 @@ impl FragmentLists {
     }
 }
 
-/// Sorts one pixel's fragments: insertion sort, as lists are short (a few per solid).
+/// Sorts one pixel's fragments by (key, tag): insertion sort, as lists are short (a few per
+/// solid). All fragments of the list share their pixel.
 #[inline]
 pub fn sort_pixel(f: &mut [Fragment]) {
     if f.len() > 24 {
@@ -118,7 +177,7 @@ pub fn sort_pixel(f: &mut [Fragment]) {
     for i in 1..f.len() {
         let x = f[i];
         let mut j = i;
-        while j > 0 && f[j - 1] > x {
+        while j > 0 && (f[j - 1].key, f[j - 1].tag) > (x.key, x.tag) {
             f[j] = f[j - 1];
             j -= 1;
         }
@@ -132,16 +191,32 @@ mod tests {
 
     #[test]
     fn keys_order_by_depth_then_solid() {
-        let a = Fragment::new(1.0, 7, true, 0);
-        let b = Fragment::new(1.5, 0, false, 0);
-        let c = Fragment::new(1.5, 1, false, 0);
+        let a = Fragment::new(1.0, 7, true, 0, 0);
+        let b = Fragment::new(1.5, 0, false, 0, 0);
+        let c = Fragment::new(1.5, 1, false, 0, 0);
         assert!(a < b && b < c);
         assert_eq!((b.solid(), b.entering(), b.depth()), (0, false, 1.5));
         assert_eq!((a.solid(), a.entering()), (7, true));
-        assert_eq!(Fragment::new(-1e-9, 0, true, 0).depth(), 0.0);
-        assert!(Fragment::new(f64::NAN, 0, true, 0) > Fragment::new(f64::INFINITY, 0, true, 0));
+        assert_eq!(Fragment::new(-1e-9, 0, true, 0, 0).depth(), 0.0);
+        let nan = Fragment::new(f64::NAN, 0, true, 0, 0);
+        assert!(nan > Fragment::new(f64::INFINITY, 0, true, 0, 0));
         let mut v = vec![c, a, b, a];
         sort_pixel(&mut v);
         assert_eq!(v, vec![a, a, b, c]);
+    }
+
+    #[test]
+    fn bands_group_by_pixel_and_sort() {
+        let mut v = Vec::new();
+        for k in 0..2000u32 {
+            let pixel = (k * 7919) % 300_000 % 262_144;
+            v.push(Fragment::new(f64::from(k % 13), k % 3, k % 2 == 0, k, pixel));
+        }
+        let band = Band::new(0, 16, v.clone());
+        let mut expected = v;
+        expected.sort_by_key(|f| (f.pixel, f.key, f.tag));
+        assert_eq!(band.fragments, expected);
+        let p = expected[100].pixel;
+        assert!(band.pixel(p).iter().all(|f| f.pixel == p) && !band.pixel(p).is_empty());
     }
 }

@@ -83,9 +83,18 @@ fn format_tick(v: f64) -> String {
     s.to_string()
 }
 
-/// Draws the legend of `scene` under `mode` in the top-left corner. `thickness_scale` is the
-/// top of the colormap's range in the thickness mode.
-pub fn draw(canvas: &mut Canvas<'_>, scene: &Scene, mode: Mode, specular: bool, thickness_scale: f64) {
+/// Draws the legend of `scene` under `mode` in the image corner where it hides least:
+/// `busy(x0, y0, x1, y1)` says how much of the picture a rectangle would cover (the first
+/// corner of top-left, top-right, bottom-left, bottom-right with the least wins).
+/// `thickness_scale` is the top of the colormap's range in the thickness mode.
+pub fn draw(
+    canvas: &mut Canvas<'_>,
+    scene: &Scene,
+    mode: Mode,
+    specular: bool,
+    thickness_scale: f64,
+    busy: impl Fn(f64, f64, f64, f64) -> f64,
+) {
     let px = (canvas.height as f64 / 42.0).clamp(10.0, 30.0);
     let mut entries = vec![Entry::Title(format!(
         "mode: {}{}",
@@ -129,8 +138,18 @@ pub fn draw(canvas: &mut Canvas<'_>, scene: &Scene, mode: Mode, specular: bool, 
         .iter()
         .map(|e| if matches!(e, Entry::ScaleBar { .. }) { 2.0 } else { 1.0 })
         .sum();
-    let (x0, y0) = (pad, pad);
-    let (x1, y1) = (x0 + width + 2.0 * pad, y0 + rows * line + 2.0 * pad - 0.3 * px);
+    let (pw, ph) = (width + 2.0 * pad, rows * line + 2.0 * pad - 0.3 * px);
+    let (far_x, far_y) = (canvas.width as f64 - pad - pw, canvas.height as f64 - pad - ph);
+    let corners = [(pad, pad), (far_x, pad), (pad, far_y), (far_x, far_y)];
+    let (mut x0, mut y0) = corners[0];
+    let mut least = f64::INFINITY;
+    for (x, y) in corners {
+        let b = busy(x, y, x + pw, y + ph);
+        if b < least {
+            (least, x0, y0) = (b, x, y);
+        }
+    }
+    let (x1, y1) = (x0 + pw, y0 + ph);
     canvas.rect(x0, y0, x1, y1, style::HALO.0, 0.82);
     let ink = style::LABEL.0;
     let mut y = y0 + pad;

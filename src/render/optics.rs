@@ -9,17 +9,17 @@
 use super::color::linear;
 use crate::scene::{Group, Mode, Rgb, Scene};
 
-/// Extinction per prism unit of a solid of density 1: a 0.25-thick solid lets through
-/// e^(−1) ≈ 37 % of the light behind it, so the 0.1–0.5 thick solids of a scene are clearly
-/// translucent and their thickness reads as opacity.
-pub const TAU: f64 = 4.0;
+/// Extinction per prism unit of a solid of density 1: a 0.1-thick solid lets through
+/// e^(−0.6) ≈ 55 % of the light behind it and a 0.4-thick one 9 %, so the 0.1–0.5 thick
+/// solids of a scene are clearly translucent and their thickness reads as opacity.
+pub const TAU: f64 = 6.0;
 
 /// The medium shown where pattern and samples overlap in the intersection mode.
-pub const HIGHLIGHT_COLOR: Rgb = Rgb([0xdc, 0x14, 0x3c]);
+pub const HIGHLIGHT_COLOR: Rgb = Rgb([0xc0, 0x26, 0xd3]);
 /// Its density (relative, like [`crate::scene::SceneSolid::density`]).
-pub const HIGHLIGHT_DENSITY: f64 = 2.5;
+pub const HIGHLIGHT_DENSITY: f64 = 4.0;
 /// The factor on every other density in the intersection mode.
-pub const DIMMED: f64 = 0.25;
+pub const DIMMED: f64 = 0.35;
 
 /// A solid's medium: extinction per prism unit (τ · density · scale) and linear colour.
 #[derive(Debug, Clone, Copy)]

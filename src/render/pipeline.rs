@@ -140,7 +140,23 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
             width: w,
             height: h,
         };
-        legend::draw(&mut canvas, scene, opts.mode, opts.specular, scale);
+        // What a panel would hide: overlay strokes, and pixels that see a solid.
+        let busy = |x0: f64, y0: f64, x1: f64, y1: f64| {
+            let (x0, x1) = (x0.max(0.0) as u32, (x1.max(0.0) as u32).min(w));
+            let (y0, y1) = (y0.max(0.0) as u32, (y1.max(0.0) as u32).min(h));
+            let channels = solids + 1;
+            let mut sum = 0.0;
+            for y in y0..y1 {
+                let row = overlay.range(y * w + x0, y * w + x1);
+                sum += row.iter().map(|o| f64::from(o.1.alpha)).sum::<f64>();
+                let t = &thickness[(y * w) as usize * channels..((y + 1) * w) as usize * channels];
+                sum += (x0..x1)
+                    .filter(|&x| t[x as usize * channels..][..solids].iter().any(|&v| v > 0.0))
+                    .count() as f64;
+            }
+            sum
+        };
+        legend::draw(&mut canvas, scene, opts.mode, opts.specular, scale, busy);
     }
     let composite_s = t2.elapsed().as_secs_f64();
 

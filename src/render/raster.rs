@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use super::bin::Bins;
 use super::clip::ClipSpace;
 use super::fixed;
-use super::fragment::{sort_pixel, Band, Fragment, FragmentLists};
+use super::fragment::{Band, Fragment, FragmentLists};
 use super::setup::{setup_mesh, TriSetup, Viewport};
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
@@ -61,11 +61,10 @@ pub fn scan(meshes: &[MeshRef<'_>], camera: &Camera) -> Scan {
         tag_base.push(next);
         next = next.saturating_add(m.mesh.triangles.len() as u32);
     }
-    let setups: Vec<TriSetup> = meshes
-        .iter()
-        .zip(&tag_base)
-        .flat_map(|(m, &base)| setup_mesh(&clip, m.mesh, m.solid, base, viewport))
-        .collect();
+    let mut setups: Vec<TriSetup> = Vec::with_capacity(next as usize);
+    for (m, &base) in meshes.iter().zip(&tag_base) {
+        setup_mesh(&clip, m.mesh, m.solid, base, viewport, &mut setups);
+    }
     let lists = rasterize(&clip, &setups, viewport);
     Scan {
         clip,
@@ -91,13 +90,7 @@ pub fn rasterize(clip: &ClipSpace, setups: &[TriSetup], viewport: Viewport) -> F
     }
 }
 
-/// A fragment before grouping: its pixel within the band.
-#[derive(Clone, Copy)]
-struct Raw {
-    pixel: u32,
-    fragment: Fragment,
-}
-
+#[inline(never)]
 fn raster_band(
     clip: &ClipSpace,
     setups: &[TriSetup],
@@ -108,37 +101,46 @@ fn raster_band(
     let y_lo = band * BAND_ROWS;
     let y_hi = (y_lo + BAND_ROWS).min(viewport.height) - 1;
     let width = viewport.width;
-    let mut raw: Vec<Raw> = Vec::with_capacity(items.len() * 8);
+    let mut raw: Vec<Fragment> = Vec::with_capacity(items.len() * 8);
     for &i in items {
         let t = &setups[i as usize];
-        let (ya, yb) = (t.y0.max(y_lo), t.y1.min(y_hi));
+        let (ya, yb) = (u32::from(t.y0).max(y_lo), u32::from(t.y1).min(y_hi));
         cover(t, ya, yb, |x, y, e| {
             let depth = clip.depth_of(t.interpolant(e));
-            raw.push(Raw {
-                pixel: (y - y_lo) * width + x,
-                fragment: Fragment::new(depth, t.solid, t.entering, t.tag),
-            });
+            let pixel = (y - y_lo) * width + x;
+            raw.push(Fragment::new(depth, t.solid, t.entering, t.tag, pixel));
         });
     }
-    group(raw, y_lo, y_hi + 1 - y_lo, width)
+    Band::new(y_lo, y_hi + 1 - y_lo, raw)
 }
 
 /// Calls `hit(x, y, e)` for every pixel centre of rows `ya..=yb` that `t` covers, with the
 /// exact (unbiased) edge functions `e` there.
 #[inline]
 fn cover(t: &TriSetup, ya: u32, yb: u32, mut hit: impl FnMut(u32, u32, [i64; 3])) {
-    if ya > yb {
+    if ya > yb || t.is_culled() {
         return;
     }
-    let (px, py) = (fixed::centre(t.x0 as i64), fixed::centre(ya as i64));
+    let (x0, x_end) = (u32::from(t.x0), u32::from(t.x1) + 1);
+    let (px, py) = (fixed::centre(i64::from(x0)), fixed::centre(i64::from(ya)));
     let steps = [t.steps(0), t.steps(1), t.steps(2)];
+    let bias = [t.bias(0), t.bias(1), t.bias(2)];
     // Biased edge functions: covered exactly when all three are ≥ 0.
-    let mut row = [0, 1, 2].map(|k| t.edge(k, px, py) - t.bias[k]);
-    for y in ya..=yb {
+    let mut row = [
+        t.edge(0, px, py) - bias[0],
+        t.edge(1, px, py) - bias[1],
+        t.edge(2, px, py) - bias[2],
+    ];
+    for y in ya..yb + 1 {
         let mut e = row;
-        for x in t.x0..=t.x1 {
+        let mut inside = false;
+        for x in x0..x_end {
             if (e[0] | e[1] | e[2]) >= 0 {
-                hit(x, y, [e[0] + t.bias[0], e[1] + t.bias[1], e[2] + t.bias[2]]);
+                inside = true;
+                hit(x, y, [e[0] + bias[0], e[1] + bias[1], e[2] + bias[2]]);
+            } else if inside {
+                // A triangle is convex: once a row leaves it, it does not come back.
+                break;
             }
             for k in 0..3 {
                 e[k] += steps[k].0;
@@ -147,34 +149,6 @@ fn cover(t: &TriSetup, ya: u32, yb: u32, mut hit: impl FnMut(u32, u32, [i64; 3])
         for k in 0..3 {
             row[k] += steps[k].1;
         }
-    }
-}
-
-/// Groups a band's fragments by pixel (counting sort, stable) and sorts each pixel's list.
-fn group(raw: Vec<Raw>, y0: u32, rows: u32, width: u32) -> Band {
-    let pixels = (rows * width) as usize;
-    let mut offsets = vec![0u32; pixels + 1];
-    for r in &raw {
-        offsets[r.pixel as usize + 1] += 1;
-    }
-    for p in 0..pixels {
-        offsets[p + 1] += offsets[p];
-    }
-    let mut fill = offsets.clone();
-    let mut fragments = vec![Fragment { key: 0, tag: 0 }; raw.len()];
-    for r in &raw {
-        let slot = &mut fill[r.pixel as usize];
-        fragments[*slot as usize] = r.fragment;
-        *slot += 1;
-    }
-    for p in 0..pixels {
-        sort_pixel(&mut fragments[offsets[p] as usize..offsets[p + 1] as usize]);
-    }
-    Band {
-        y0,
-        rows,
-        offsets,
-        fragments,
     }
 }
 
@@ -200,7 +174,7 @@ mod tests {
         };
         let mut n = vec![0; (w * h) as usize];
         for t in tris.iter().filter_map(|&t| setup(t, 0, 0, vp)) {
-            cover(&t, t.y0, t.y1, |x, y, _| n[(y * w + x) as usize] += 1);
+            cover(&t, t.y0.into(), t.y1.into(), |x, y, _| n[(y * w + x) as usize] += 1);
         }
         n
     }

@@ -20,39 +20,70 @@ use crate::solid::TriangleMesh;
 /// A triangle ready for coverage.
 ///
 /// # Guarantees
-/// `area2 > 0` with `v` in positive order, rotated so the vertex least by (y, x) comes first
-/// (the same triangle from any solid or vertex rotation has the same setup, bit for bit);
-/// `x0..=x1`, `y0..=y1` is non-empty and inside the viewport.
+/// Unless [`TriSetup::is_culled`]: `area2 > 0` with the vertices in positive order, rotated so
+/// the vertex least by (y, x) comes first (the same triangle from any solid or vertex rotation
+/// has the same setup, bit for bit); `x0..=x1`, `y0..=y1` is non-empty and inside the viewport.
 #[derive(Debug, Clone, Copy)]
 pub struct TriSetup {
-    pub x: [Fx8; 3],
-    pub y: [Fx8; 3],
-    /// Depth interpolants of the vertices (see [`ScreenVertex::z`]).
-    pub z: [f64; 3],
+    /// Snapped vertices ([`Fx8`] values, which fit in 30 bits).
+    pub x: [i32; 3],
+    pub y: [i32; 3],
+    /// Depth interpolants of the vertices (see [`ScreenVertex::z`]) divided by `area2`, so the
+    /// interpolant at a point is Σ E_k·w_k.
+    pub w: [f64; 3],
     /// Twice the snapped area, in Fx8² units.
     pub area2: i64,
-    /// 1 where edge k does not own the centres on it (they need E_k > 0), else 0.
-    pub bias: [i64; 3],
     /// Pixel columns and rows whose centres may be covered (inclusive).
-    pub x0: u32,
-    pub x1: u32,
-    pub y0: u32,
-    pub y1: u32,
-    /// Which solid (its channel), and whether the ray enters it here (the triangle faces the
-    /// viewer, counter-clockwise as seen).
-    pub solid: u32,
+    pub x0: u16,
+    pub x1: u16,
+    pub y0: u16,
+    pub y1: u16,
+    /// Bit k set where edge k does not own the centres on it (they need E_k > 0).
+    pub bias: u8,
+    /// Whether the ray enters the solid here (the triangle faces the viewer, counter-clockwise
+    /// as seen).
     pub entering: bool,
+    /// Which solid (its channel).
+    pub solid: u32,
     /// The source triangle: its index in the concatenation of all meshes.
     pub tag: u32,
 }
 
 impl TriSetup {
+    /// A setup that covers nothing; `clip` marks a triangle left for the clipping pass.
+    fn culled(clip: bool) -> TriSetup {
+        TriSetup {
+            x: [0; 3],
+            y: [0; 3],
+            w: [0.0; 3],
+            area2: 0,
+            x0: 1,
+            x1: 0,
+            y0: u16::from(clip),
+            y1: 0,
+            bias: 0,
+            entering: false,
+            solid: 0,
+            tag: 0,
+        }
+    }
+
+    /// Whether it covers nothing (zero snapped area, outside the viewport, or replaced by the
+    /// fan of its clipped polygon).
+    #[inline]
+    pub fn is_culled(&self) -> bool {
+        self.x0 > self.x1
+    }
+
     /// Edge function k at the snapped point (px, py); exact.
     #[inline]
     pub fn edge(&self, k: usize, px: Fx8, py: Fx8) -> i64 {
         let (a, b) = ((k + 1) % 3, (k + 2) % 3);
-        let (dx, dy) = (self.x[b] - self.x[a], self.y[b] - self.y[a]);
-        dx * (py - self.y[a]) - dy * (px - self.x[a])
+        let (dx, dy) = (
+            i64::from(self.x[b] - self.x[a]),
+            i64::from(self.y[b] - self.y[a]),
+        );
+        dx * (py - i64::from(self.y[a])) - dy * (px - i64::from(self.x[a]))
     }
 
     /// The edge-function steps (per pixel to the right, per pixel down) of edge k.
@@ -60,20 +91,25 @@ impl TriSetup {
     pub fn steps(&self, k: usize) -> (i64, i64) {
         let (a, b) = ((k + 1) % 3, (k + 2) % 3);
         (
-            -(self.y[b] - self.y[a]) * fixed::ONE,
-            (self.x[b] - self.x[a]) * fixed::ONE,
+            -i64::from(self.y[b] - self.y[a]) * fixed::ONE,
+            i64::from(self.x[b] - self.x[a]) * fixed::ONE,
         )
     }
 
-    /// The depth interpolant at a point with edge functions `e` (barycentric weights × area2).
+    /// 1 if edge k needs E_k > 0 at a covered centre, 0 if E_k ≥ 0 will do.
+    #[inline]
+    pub fn bias(&self, k: usize) -> i64 {
+        i64::from((self.bias >> k) & 1)
+    }
+
+    /// The depth interpolant at a point with exact edge functions `e`.
     #[inline]
     pub fn interpolant(&self, e: [i64; 3]) -> f64 {
-        (e[0] as f64 * self.z[0] + e[1] as f64 * self.z[1] + e[2] as f64 * self.z[2])
-            / self.area2 as f64
+        e[0] as f64 * self.w[0] + e[1] as f64 * self.w[1] + e[2] as f64 * self.w[2]
     }
 }
 
-/// Pixel size of the target image.
+/// Pixel size of the target image (each side at most 16384).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Viewport {
     pub width: u32,
@@ -98,96 +134,136 @@ pub fn setup(
     if entering {
         v.swap(1, 2);
     }
-    let first = (0..3).min_by_key(|&i| (v[i].y, v[i].x)).unwrap_or(0);
+    let first = if (v[1].y, v[1].x) < (v[0].y, v[0].x) { 1 } else { 0 };
+    let first = if (v[2].y, v[2].x) < (v[first].y, v[first].x) { 2 } else { first };
     v.rotate_left(first);
-    let (minx, maxx) = (v.iter().map(|p| p.x).min()?, v.iter().map(|p| p.x).max()?);
-    let (miny, maxy) = (v.iter().map(|p| p.y).min()?, v.iter().map(|p| p.y).max()?);
+    let minx = v[0].x.min(v[1].x).min(v[2].x);
+    let maxx = v[0].x.max(v[1].x).max(v[2].x);
+    let maxy = v[1].y.max(v[2].y);
     let x0 = fixed::first_centre_at_or_after(minx).max(0);
     let x1 = fixed::last_centre_at_or_before(maxx).min(viewport.width as i64 - 1);
-    let y0 = fixed::first_centre_at_or_after(miny).max(0);
+    let y0 = fixed::first_centre_at_or_after(v[0].y).max(0);
     let y1 = fixed::last_centre_at_or_before(maxy).min(viewport.height as i64 - 1);
     if x0 > x1 || y0 > y1 {
         return None;
     }
-    let bias = [0, 1, 2].map(|k| {
+    let mut bias = 0u8;
+    for k in 0..3 {
         let (a, b) = ((k + 1) % 3, (k + 2) % 3);
         let (dx, dy) = (v[b].x - v[a].x, v[b].y - v[a].y);
-        i64::from(!(dy > 0 || (dy == 0 && dx > 0)))
-    });
+        if !(dy > 0 || (dy == 0 && dx > 0)) {
+            bias |= 1 << k;
+        }
+    }
+    let area2 = area2.abs();
+    let inv = 1.0 / area2 as f64;
     Some(TriSetup {
-        x: v.map(|p| p.x),
-        y: v.map(|p| p.y),
-        z: v.map(|p| p.z),
-        area2: area2.abs(),
+        x: v.map(|p| p.x as i32),
+        y: v.map(|p| p.y as i32),
+        w: v.map(|p| p.z * inv),
+        area2,
+        x0: x0 as u16,
+        x1: x1 as u16,
+        y0: y0 as u16,
+        y1: y1 as u16,
         bias,
-        x0: x0 as u32,
-        x1: x1 as u32,
-        y0: y0 as u32,
-        y1: y1 as u32,
-        solid,
         entering,
+        solid,
         tag,
     })
 }
 
-/// Sets up every triangle of `mesh` for solid `solid`; tags start at `tag_base`. Vertices are
-/// transformed and snapped once each (shared vertices are bit-identical); triangles that
-/// leave the clip planes are clipped and fanned. The order of the output follows the mesh's
-/// triangle order.
+/// A vertex after the per-vertex pass: snapped, or marked for clipping (`x == i32::MIN`).
+#[derive(Debug, Clone, Copy)]
+struct Projected {
+    x: i32,
+    y: i32,
+    z: f64,
+}
+
+impl Projected {
+    const CLIP: Projected = Projected {
+        x: i32::MIN,
+        y: 0,
+        z: 0.0,
+    };
+
+    #[inline]
+    fn screen(self) -> ScreenVertex {
+        ScreenVertex {
+            x: Fx8::from(self.x),
+            y: Fx8::from(self.y),
+            z: self.z,
+        }
+    }
+}
+
+/// Appends the setups of every triangle of `mesh` for solid `solid` to `out`; tags start at
+/// `tag_base`. Vertices are transformed and snapped once each (shared vertices are
+/// bit-identical). Each triangle gets one slot in mesh order (culled ones marked); triangles
+/// that leave the clip planes are clipped, and their fans appended after the mesh's slots.
 pub fn setup_mesh(
     clip: &ClipSpace,
     mesh: &TriangleMesh,
     solid: u32,
     tag_base: u32,
     viewport: Viewport,
-) -> Vec<TriSetup> {
-    let screen: Vec<Option<ScreenVertex>> = mesh
+    out: &mut Vec<TriSetup>,
+) {
+    let vertices: Vec<Projected> = mesh
         .positions
         .par_iter()
         .with_min_len(4096)
         .map(|&p| {
             let h = clip.to_clip(p);
-            clip.inside(h).then(|| clip.project(h))
+            if !clip.inside(h) {
+                return Projected::CLIP;
+            }
+            let s = clip.project(h);
+            Projected {
+                x: s.x as i32,
+                y: s.y as i32,
+                z: s.z,
+            }
         })
         .collect();
-    let nv = mesh.positions.len();
-    mesh.triangles
-        .par_iter()
-        .with_min_len(2048)
-        .enumerate()
-        .flat_map_iter(|(t, tri)| {
-            let tag = tag_base + t as u32;
-            if tri.iter().any(|&i| i as usize >= nv) {
-                return Setups::One(None);
-            }
-            if let [Some(a), Some(b), Some(c)] = tri.map(|i| screen[i as usize]) {
-                return Setups::One(setup([a, b, c], solid, tag, viewport));
-            }
-            let h: [DVec4; 3] = tri.map(|i| clip.to_clip(mesh.positions[i as usize]));
-            let poly = clip.clip(h);
-            let p: Vec<ScreenVertex> = poly.vertices().iter().map(|&h| clip.project(h)).collect();
-            let fan: Vec<TriSetup> = (1..p.len().saturating_sub(1))
-                .filter_map(|i| setup([p[0], p[i], p[i + 1]], solid, tag, viewport))
-                .collect();
-            Setups::Many(fan.into_iter())
-        })
-        .collect()
-}
-
-/// The setups one triangle yields: one, or a fan after clipping.
-enum Setups {
-    One(Option<TriSetup>),
-    Many(std::vec::IntoIter<TriSetup>),
-}
-
-impl Iterator for Setups {
-    type Item = TriSetup;
-    fn next(&mut self) -> Option<TriSetup> {
-        match self {
-            Setups::One(s) => s.take(),
-            Setups::Many(v) => v.next(),
+    let nv = vertices.len();
+    let first = out.len();
+    out.par_extend(
+        mesh.triangles
+            .par_iter()
+            .with_min_len(4096)
+            .enumerate()
+            .map(|(t, tri)| {
+                if tri.iter().any(|&i| i as usize >= nv) {
+                    return TriSetup::culled(false);
+                }
+                let v = tri.map(|i| vertices[i as usize]);
+                if v.iter().any(|p| p.x == i32::MIN) {
+                    return TriSetup::culled(true);
+                }
+                let tag = tag_base + t as u32;
+                setup(v.map(Projected::screen), solid, tag, viewport)
+                    .unwrap_or(TriSetup::culled(false))
+            }),
+    );
+    // The few triangles that cross the near plane or the guard band: clip and fan them.
+    let mut fans = Vec::new();
+    for (t, s) in out[first..].iter().enumerate() {
+        if !(s.is_culled() && s.y0 == 1) {
+            continue;
         }
+        let tri = mesh.triangles[t];
+        let h: [DVec4; 3] = tri.map(|i| clip.to_clip(mesh.positions[i as usize]));
+        let poly = clip.clip(h);
+        let p: Vec<ScreenVertex> = poly.vertices().iter().map(|&h| clip.project(h)).collect();
+        let tag = tag_base + t as u32;
+        fans.extend(
+            (1..p.len().saturating_sub(1))
+                .filter_map(|i| setup([p[0], p[i], p[i + 1]], solid, tag, viewport)),
+        );
     }
+    out.extend(fans);
 }
 
 #[cfg(test)]
@@ -229,7 +305,9 @@ mod tests {
         assert!(s1.area2 > 0);
         for k in 0..3 {
             // Each edge function is the area at its own vertex.
-            assert_eq!(s1.edge(k, s1.x[k], s1.y[k]), s1.area2);
+            let (x, y) = (i64::from(s1.x[k]), i64::from(s1.y[k]));
+            assert_eq!(s1.edge(k, x, y), s1.area2);
+            assert!((s1.interpolant([0, 1, 2].map(|j| s1.edge(j, x, y))) - 1.0).abs() < 1e-15);
         }
     }
 }

@@ -8,9 +8,9 @@ use crate::scene::Camera;
 use crate::solid::TriangleMesh;
 
 /// Strength of the highlight (of a unit-intensity white light).
-pub const STRENGTH: f64 = 0.55;
+pub const STRENGTH: f64 = 0.8;
 /// Blinn–Phong exponent.
-pub const SHININESS: f64 = 60.0;
+pub const SHININESS: f64 = 40.0;
 
 /// A distant white light fixed to the camera: from the upper left, behind the viewer.
 pub struct Specular<'a> {

@@ -11,7 +11,7 @@
 use rayon::prelude::*;
 
 use super::clip::ClipSpace;
-use super::fragment::{Fragment, FragmentLists};
+use super::fragment::{Band, Fragment, FragmentLists};
 
 /// What a pixel's sweep reports, in the order along the ray.
 pub trait RaySink {
@@ -34,6 +34,16 @@ pub trait RaySink {
 
     /// The pixel is done: write its values.
     fn finish(&mut self, out: &mut [Self::Value]);
+
+    /// Pixels `x..x + n` of row `y` have no fragments (most of an image). `out` holds their
+    /// values, zero on entry; by default each is a pixel with nothing in it.
+    fn empty(&mut self, x: u32, y: u32, n: u32, out: &mut [Self::Value]) {
+        let per_pixel = out.len() / n.max(1) as usize;
+        for (k, out) in out.chunks_exact_mut(per_pixel.max(1)).enumerate() {
+            self.begin(x + k as u32, y);
+            self.finish(out);
+        }
+    }
 }
 
 /// What the sweep found at one pixel.
@@ -59,7 +69,6 @@ pub struct Sweeper {
     generation: u32,
     touched: Vec<u32>,
     inside: Vec<u32>,
-    group: Vec<(u32, i32, u32)>,
 }
 
 impl Sweeper {
@@ -70,7 +79,6 @@ impl Sweeper {
             generation: 0,
             touched: Vec::new(),
             inside: Vec::new(),
-            group: Vec::new(),
         }
     }
 
@@ -78,6 +86,7 @@ impl Sweeper {
     /// plane and `factor` turns view depth into distance along the ray. Fragments of solids
     /// beyond the sweeper's count are ignored; a NaN depth (they sort last) ends the sweep and
     /// calls [`RaySink::invalid`].
+    #[inline(never)]
     pub fn sweep(
         &mut self,
         fragments: &[Fragment],
@@ -91,6 +100,10 @@ impl Sweeper {
         };
         if fragments.is_empty() {
             return status;
+        }
+        let first = fragments[0].solid();
+        if fragments.iter().all(|f| f.solid() == first) {
+            return self.sweep_one(fragments, first, near, factor, sink);
         }
         self.generation = self.generation.wrapping_add(1);
         if self.generation == 0 {
@@ -123,10 +136,6 @@ impl Sweeper {
         let mut i = 0;
         while i < fragments.len() {
             let bits = fragments[i].depth_bits();
-            let mut j = i;
-            while j < fragments.len() && fragments[j].depth_bits() == bits {
-                j += 1;
-            }
             let depth = f64::from(fragments[i].depth());
             if depth.is_nan() {
                 status.nan = true;
@@ -137,41 +146,99 @@ impl Sweeper {
             if !self.inside.is_empty() && at > from {
                 sink.segment(from, at, &self.inside);
             }
-            // Apply every event of this depth together.
-            self.group.clear();
-            for f in &fragments[i..j] {
-                let s = f.solid() as usize;
-                if s >= n {
-                    continue;
-                }
-                match self.group.iter_mut().find(|g| g.0 == s as u32) {
-                    Some(g) if f.entering() && g.2 == u32::MAX => g.2 = f.tag,
-                    Some(_) => {}
-                    None => self.group.push((
-                        s as u32,
-                        self.winding[s],
-                        if f.entering() { f.tag } else { u32::MAX },
-                    )),
-                }
-                self.winding[s] += if f.entering() { 1 } else { -1 };
-            }
+            // Apply every event of this depth together. Fragments are sorted by (depth, solid,
+            // facing), so each solid's events of this depth are one run, leaving before entering.
             let mut changed = false;
-            self.group.sort_unstable();
-            for &(s, before, tag) in &self.group {
-                let after = self.winding[s as usize];
-                status.balanced &= after >= 0;
-                if (before > 0) != (after > 0) {
-                    changed = true;
-                    if after > 0 && tag != u32::MAX {
-                        sink.enter(s, at, tag);
+            while i < fragments.len() && fragments[i].depth_bits() == bits {
+                let s = fragments[i].solid();
+                let mut j = i;
+                let mut entry_tag = None;
+                let before = self.winding.get(s as usize).copied().unwrap_or(0);
+                let mut w = before;
+                while j < fragments.len()
+                    && fragments[j].depth_bits() == bits
+                    && fragments[j].solid() == s
+                {
+                    if fragments[j].entering() {
+                        w += 1;
+                        entry_tag.get_or_insert(fragments[j].tag);
+                    } else {
+                        w -= 1;
+                    }
+                    j += 1;
+                }
+                if let Some(slot) = self.winding.get_mut(s as usize) {
+                    *slot = w;
+                    status.balanced &= w >= 0;
+                    if (before > 0) != (w > 0) {
+                        changed = true;
+                        if let (true, Some(tag)) = (w > 0, entry_tag) {
+                            sink.enter(s, at, tag);
+                        }
                     }
                 }
+                i = j;
             }
             if changed {
                 self.refresh_inside();
             }
             from = at;
-            i = j;
+        }
+        status
+    }
+
+    /// [`Sweeper::sweep`] for a pixel whose fragments all belong to `solid` (most pixels).
+    fn sweep_one(
+        &mut self,
+        fragments: &[Fragment],
+        solid: u32,
+        near: f64,
+        factor: f64,
+        sink: &mut impl RaySink,
+    ) -> PixelStatus {
+        let net: i32 = fragments
+            .iter()
+            .map(|f| if f.entering() { 1 } else { -1 })
+            .sum();
+        let mut status = PixelStatus {
+            balanced: net == 0 || net == -1,
+            nan: false,
+        };
+        if solid as usize >= self.winding.len() {
+            return status;
+        }
+        let inside = [solid];
+        let mut w = -net;
+        let mut from = near;
+        let mut i = 0;
+        while i < fragments.len() {
+            let bits = fragments[i].depth_bits();
+            let depth = f64::from(fragments[i].depth());
+            if depth.is_nan() {
+                status.nan = true;
+                sink.invalid();
+                break;
+            }
+            let at = (depth * factor).max(near);
+            if w > 0 && at > from {
+                sink.segment(from, at, &inside);
+            }
+            let before = w;
+            let mut entry_tag = None;
+            while i < fragments.len() && fragments[i].depth_bits() == bits {
+                if fragments[i].entering() {
+                    w += 1;
+                    entry_tag.get_or_insert(fragments[i].tag);
+                } else {
+                    w -= 1;
+                }
+                i += 1;
+            }
+            status.balanced &= w >= 0;
+            if let (true, Some(tag)) = (before <= 0 && w > 0, entry_tag) {
+                sink.enter(solid, at, tag);
+            }
+            from = at;
         }
         status
     }
@@ -185,7 +252,8 @@ impl Sweeper {
 }
 
 /// Sweeps every pixel of `lists` on all cores: a sink per band from `make(first row, rows)`, writing
-/// `per_pixel` values a pixel into `out` (row-major, `out.len() == per_pixel · width · height`).
+/// `per_pixel` values a pixel into `out` (row-major, `out.len() == per_pixel · width · height`,
+/// zero-filled: sinks may leave empty pixels alone).
 /// Returns the sinks in band order and the counts of unbalanced and NaN pixels.
 pub fn sweep_image<S, F>(
     lists: &FragmentLists,
@@ -208,21 +276,7 @@ where
         .zip(out.par_chunks_mut(chunk))
         .map(|(band, out)| {
             let mut sink = make(band.y0, band.rows);
-            let mut sweeper = Sweeper::new(solids);
-            let mut counts = SweepCounts::default();
-            for row in 0..band.rows {
-                let y = band.y0 + row;
-                for x in 0..width {
-                    let p = (row * width + x) as usize;
-                    let f = &band.fragments[band.offsets[p] as usize..band.offsets[p + 1] as usize];
-                    let factor = clip.ray_factor(x, y);
-                    sink.begin(x, y);
-                    let status = sweeper.sweep(f, clip.near() * factor, factor, &mut sink);
-                    counts.unbalanced += usize::from(!status.balanced);
-                    counts.nan += usize::from(status.nan);
-                    sink.finish(&mut out[p * per_pixel..(p + 1) * per_pixel]);
-                }
-            }
+            let counts = sweep_band(band, width, clip, solids, out, per_pixel, &mut sink);
             (sink, counts)
         })
         .collect();
@@ -231,6 +285,54 @@ where
         nan: results.iter().map(|r| r.1.nan).sum(),
     };
     (results.into_iter().map(|r| r.0).collect(), counts)
+}
+
+/// Sweeps the pixels of one band into its rows of the output.
+#[inline(never)]
+fn sweep_band<S: RaySink>(
+    band: &Band,
+    width: u32,
+    clip: &ClipSpace,
+    solids: usize,
+    out: &mut [S::Value],
+    per_pixel: usize,
+    sink: &mut S,
+) -> SweepCounts {
+    let mut sweeper = Sweeper::new(solids);
+    let mut counts = SweepCounts::default();
+    let pixels = band.rows * width;
+    // The empty pixels from `from` up to `to` (band pixel indices), split at row ends.
+    let gap = |sink: &mut S, out: &mut [S::Value], from: u32, to: u32| {
+        let mut p = from;
+        while p < to {
+            let (row, x) = (p / width, p % width);
+            let n = (width - x).min(to - p);
+            let span = &mut out[p as usize * per_pixel..(p + n) as usize * per_pixel];
+            sink.empty(x, band.y0 + row, n, span);
+            p += n;
+        }
+    };
+    let f = &band.fragments;
+    let (mut a, mut next) = (0usize, 0u32);
+    while a < f.len() {
+        let p = f[a].pixel;
+        let mut b = a + 1;
+        while b < f.len() && f[b].pixel == p {
+            b += 1;
+        }
+        gap(sink, out, next, p);
+        let (x, y) = (p % width, band.y0 + p / width);
+        let factor = clip.ray_factor(x, y);
+        sink.begin(x, y);
+        let status = sweeper.sweep(&f[a..b], clip.near() * factor, factor, sink);
+        counts.unbalanced += usize::from(!status.balanced);
+        counts.nan += usize::from(status.nan);
+        sink.finish(&mut out[p as usize * per_pixel..(p as usize + 1) * per_pixel]);
+        next = p + 1;
+        a = b;
+    }
+    gap(sink, out, next, pixels);
+    counts
 }
 
 #[cfg(test)]
@@ -257,7 +359,7 @@ mod tests {
     }
 
     fn run(f: &[(f64, u32, bool)]) -> (Log, bool) {
-        let mut v: Vec<Fragment> = f.iter().map(|&(d, s, e)| Fragment::new(d, s, e, 0)).collect();
+        let mut v: Vec<Fragment> = f.iter().map(|&(d, s, e)| Fragment::new(d, s, e, 0, 0)).collect();
         v.sort();
         let mut log = Log::default();
         let status = Sweeper::new(3).sweep(&v, 0.5, 1.0, &mut log);
@@ -309,7 +411,7 @@ mod tests {
 
     #[test]
     fn nan_depths_are_reported() {
-        let mut v = vec![Fragment::new(1.0, 0, true, 0), Fragment::new(f64::NAN, 0, false, 0)];
+        let mut v = vec![Fragment::new(1.0, 0, true, 0, 0), Fragment::new(f64::NAN, 0, false, 0, 0)];
         v.sort();
         let s = Sweeper::new(1).sweep(&v, 0.0, 1.0, &mut Log::default());
         assert!(s.nan);

@@ -48,6 +48,10 @@ impl RaySink for ThicknessSink {
             *o = l as f32;
         }
     }
+
+    fn empty(&mut self, _: u32, _: u32, _: u32, _: &mut [f32]) {
+        // Nothing inside: the zeros already there are the answer.
+    }
 }
 
 /// Sweeps a scan into a thickness image of `solids + 1` channels.
