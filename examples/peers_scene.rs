@@ -29,7 +29,10 @@ const SPHERES: [(f64, f64); 2] = [(-0.45, 1.0), (0.45, 0.8)];
 
 fn main() -> anyhow::Result<()> {
     let mut args = std::env::args().skip(1);
-    let dir = PathBuf::from(args.next().context("usage: peers_scene OUT_DIR [--repeat N] [--size WxH]")?);
+    let dir = PathBuf::from(
+        args.next()
+            .context("usage: peers_scene OUT_DIR [--repeat N] [--size WxH]")?,
+    );
     let (mut repeat, mut size) = (7usize, (1920u32, 1080u32));
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -61,7 +64,12 @@ fn main() -> anyhow::Result<()> {
     std::fs::write(dir.join("camera.json"), camera.to_json())?;
     let analytic = analytic_thickness(&camera);
     let shape = [size.1 as usize, size.0 as usize, 3];
-    npy::write_f32(&dir.join("analytic.npy"), &shape, &analytic, Existing::Overwrite)?;
+    npy::write_f32(
+        &dir.join("analytic.npy"),
+        &shape,
+        &analytic,
+        Existing::Overwrite,
+    )?;
 
     let refs: Vec<&TriangleMesh> = meshes.iter().collect();
     let mut thick_s = Vec::new();
@@ -83,7 +91,11 @@ fn main() -> anyhow::Result<()> {
             .enumerate()
             .map(|(k, m)| {
                 let solid = MeshSolid::new(m.clone())?;
-                Ok(SceneSolid::new(format!("sphere {k}"), SolidKind::Mesh, Arc::new(solid)))
+                Ok(SceneSolid::new(
+                    format!("sphere {k}"),
+                    SolidKind::Mesh,
+                    Arc::new(solid),
+                ))
             })
             .collect::<anyhow::Result<_>>()?,
         samples: vec![],
@@ -101,7 +113,13 @@ fn main() -> anyhow::Result<()> {
         frame_s.push(t.elapsed().as_secs_f64());
         raster_composite_s.push(frame.stats.raster_s + frame.stats.composite_s);
     }
-    write_rgba(&dir.join("ours.png"), size.0, size.1, &frame.rgba, Existing::Overwrite)?;
+    write_rgba(
+        &dir.join("ours.png"),
+        size.0,
+        size.1,
+        &frame.rgba,
+        Existing::Overwrite,
+    )?;
 
     let err = error_outside_band(&ours, &analytic, size.0 as usize, size.1 as usize);
     let json = serde_json::json!({
@@ -140,9 +158,15 @@ fn write_ply(path: &Path, meshes: &[TriangleMesh]) -> anyhow::Result<()> {
         writeln!(out, "comment solid {k} mesh sphere-{k}")?;
     }
     writeln!(out, "element vertex {vertices}")?;
-    writeln!(out, "property double x\nproperty double y\nproperty double z")?;
+    writeln!(
+        out,
+        "property double x\nproperty double y\nproperty double z"
+    )?;
     writeln!(out, "element face {faces}")?;
-    writeln!(out, "property list uchar int vertex_indices\nproperty int solid\nend_header")?;
+    writeln!(
+        out,
+        "property list uchar int vertex_indices\nproperty int solid\nend_header"
+    )?;
     for m in meshes {
         for p in &m.positions {
             for c in p.to_array() {

@@ -36,7 +36,11 @@ fn main() -> anyhow::Result<()> {
     let samples = ellipsoid(
         5,
         s_centre,
-        [DVec3::new(0.14, 0.03, 0.0), DVec3::new(-0.02, 0.1, 0.02), DVec3::new(0.0, -0.02, 0.12)],
+        [
+            DVec3::new(0.14, 0.03, 0.0),
+            DVec3::new(-0.02, 0.1, 0.02),
+            DVec3::new(0.0, -0.02, 0.12),
+        ],
     );
     let inside_pattern = |p: DVec3| {
         let d = p - centre;
@@ -45,15 +49,27 @@ fn main() -> anyhow::Result<()> {
     };
     let mut scene = Scene {
         solids: vec![
-            SceneSolid::new("Talnakh trend (synthetic)", SolidKind::Pattern, Arc::new(MeshSolid::new(pattern)?)),
-            SceneSolid::new("new samples (synthetic)", SolidKind::Samples, Arc::new(MeshSolid::new(samples)?)),
+            SceneSolid::new(
+                "Talnakh trend (synthetic)",
+                SolidKind::Pattern,
+                Arc::new(MeshSolid::new(pattern)?),
+            ),
+            SceneSolid::new(
+                "new samples (synthetic)",
+                SolidKind::Samples,
+                Arc::new(MeshSolid::new(samples)?),
+            ),
         ],
         samples: vec![],
     };
     // Scattered samples around the sample solid (a fixed low-discrepancy pattern).
     for k in 0..60 {
         let t = k as f64;
-        let d = DVec3::new((t * 0.618_034).fract() - 0.5, (t * 0.754_878).fract() - 0.5, (t * 0.569_840).fract() - 0.5);
+        let d = DVec3::new(
+            (t * 0.618_034).fract() - 0.5,
+            (t * 0.754_878).fract() - 0.5,
+            (t * 0.569_840).fract() - 0.5,
+        );
         let p = s_centre + DVec3::new(d.x * 0.26, d.y * 0.2, d.z * 0.24);
         scene.samples.push(SampleMark {
             position: p,
@@ -71,7 +87,11 @@ fn main() -> anyhow::Result<()> {
                 ..Default::default()
             };
             let f = render(&scene, &cam, &opts);
-            let name = format!("{}{}.png", mode.name(), if specular { "-specular" } else { "" });
+            let name = format!(
+                "{}{}.png",
+                mode.name(),
+                if specular { "-specular" } else { "" }
+            );
             write_rgba(&dir.join(&name), w, h, &f.rgba, Existing::Overwrite)?;
             println!("{name}: {:?}", f.stats);
         }

@@ -162,8 +162,16 @@ fn coincident_faces_of_two_solids_give_no_overlap() {
         };
         let (t, stats) = thickness_image(&[&a, &b, &c], &cam);
         assert_eq!(stats.unbalanced_pixels, 0);
-        assert!(t.chunks(4).all(|p| p[3] == 0.0), "overlap where faces coincide");
-        assert!(t.chunks(4).filter(|p| p[0] > 0.0 && (p[1] > 0.0 || p[2] > 0.0)).count() > 0);
+        assert!(
+            t.chunks(4).all(|p| p[3] == 0.0),
+            "overlap where faces coincide"
+        );
+        assert!(
+            t.chunks(4)
+                .filter(|p| p[0] > 0.0 && (p[1] > 0.0 || p[2] > 0.0))
+                .count()
+                > 0
+        );
     }
 }
 
@@ -186,7 +194,11 @@ impl Rng {
     }
     fn dir(&mut self) -> DVec3 {
         loop {
-            let v = DVec3::new(self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0));
+            let v = DVec3::new(
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+            );
             if v.length() > 0.1 && v.length() <= 1.0 {
                 return v.normalize();
             }
@@ -281,7 +293,11 @@ fn ten_thousand_random_closed_meshes_and_cameras_balance() {
     let mut pixels = 0u64;
     let mut covered = 0u64;
     for case in 0..10_000 {
-        let centre = DVec3::new(rng.range(-2.0, 2.0), rng.range(-2.0, 2.0), rng.range(-2.0, 2.0));
+        let centre = DVec3::new(
+            rng.range(-2.0, 2.0),
+            rng.range(-2.0, 2.0),
+            rng.range(-2.0, 2.0),
+        );
         let meshes = if case % 3 == 2 {
             // Lattice boxes seen straight down an axis put vertices and edges on centres.
             vec![random_grid_box(&mut rng, [3, 2, 4], 0.5, centre)]
@@ -312,5 +328,8 @@ fn ten_thousand_random_closed_meshes_and_cameras_balance() {
         covered += iv.all().len() as u64;
     }
     // The cases are not vacuous: most pixels see a solid.
-    assert!(covered * 2 > pixels, "{covered} intervals over {pixels} pixels");
+    assert!(
+        covered * 2 > pixels,
+        "{covered} intervals over {pixels} pixels"
+    );
 }

@@ -27,7 +27,12 @@ fn header(shape: &[usize]) -> Vec<u8> {
 }
 
 /// Writes `data` (C order) as a float32 array of `shape`.
-pub fn write_f32(path: &Path, shape: &[usize], data: &[f32], existing: Existing) -> anyhow::Result<()> {
+pub fn write_f32(
+    path: &Path,
+    shape: &[usize],
+    data: &[f32],
+    existing: Existing,
+) -> anyhow::Result<()> {
     if shape.iter().product::<usize>() != data.len() {
         bail!(
             "{}: shape {shape:?} does not hold {} values",

@@ -75,8 +75,14 @@ mod tests {
         let e = write_rgba(&p, 3, 2, &img, Existing::Refuse).unwrap_err();
         assert!(e.to_string().contains("a.png: file exists"), "{e}");
         write_rgba(&p, 3, 2, &img, Existing::Overwrite).unwrap();
-        let e = write_rgba(&dir.path().join("no/such/dir.png"), 3, 2, &img, Existing::Overwrite)
-            .unwrap_err();
+        let e = write_rgba(
+            &dir.path().join("no/such/dir.png"),
+            3,
+            2,
+            &img,
+            Existing::Overwrite,
+        )
+        .unwrap_err();
         assert!(format!("{e:#}").contains("dir.png"), "{e:#}");
         assert!(write_rgba(&p, 4, 2, &img, Existing::Overwrite).is_err());
     }

@@ -19,10 +19,10 @@ impl Bins {
         let mut offsets = vec![0u32; bands + 1];
         let range = |s: &TriSetup| {
             if s.is_culled() {
-                // An empty range: culled setups go to no band.
-                return 1..=0;
+                // Culled setups go to no band.
+                return 0..0;
             }
-            (u32::from(s.y0) / band_rows) as usize..=(u32::from(s.y1) / band_rows) as usize
+            (u32::from(s.y0) / band_rows) as usize..(u32::from(s.y1) / band_rows) as usize + 1
         };
         for s in setups {
             for b in range(s) {

@@ -294,7 +294,10 @@ mod tests {
             .filter(|v| on_plane(&p2).contains(v))
             .collect();
         assert_eq!(shared.len(), 1, "{:?} {:?}", p1.vertices(), p2.vertices());
-        assert!(p1.vertices().iter().all(|v| v.z >= cs.near() * (1.0 - 1e-12)));
+        assert!(p1
+            .vertices()
+            .iter()
+            .all(|v| v.z >= cs.near() * (1.0 - 1e-12)));
     }
 
     #[test]

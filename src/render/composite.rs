@@ -182,10 +182,14 @@ impl CompositeSink<'_> {
                     overlay.next();
                 }
                 if let Some((_, o)) = overlay.peek().filter(|o| o.0 == p) {
-                    let k = if o.distance <= front { 1.0 } else { BEHIND_FALSE_COLOR };
+                    let k = if o.distance <= front {
+                        1.0
+                    } else {
+                        BEHIND_FALSE_COLOR
+                    };
                     let a = f64::from(o.alpha) * k;
-                    for j in 0..3 {
-                        c[j] = f64::from(o.color[j]) * k + (1.0 - a) * c[j];
+                    for (c, &o) in c.iter_mut().zip(&o.color) {
+                        *c = f64::from(o) * k + (1.0 - a) * *c;
                     }
                 }
                 c.map(|v| v as f32)

@@ -210,7 +210,13 @@ mod tests {
         let mut v = Vec::new();
         for k in 0..2000u32 {
             let pixel = (k * 7919) % 300_000 % 262_144;
-            v.push(Fragment::new(f64::from(k % 13), k % 3, k % 2 == 0, k, pixel));
+            v.push(Fragment::new(
+                f64::from(k % 13),
+                k % 3,
+                k % 2 == 0,
+                k,
+                pixel,
+            ));
         }
         let band = Band::new(0, 16, v.clone());
         let mut expected = v;

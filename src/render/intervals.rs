@@ -105,13 +105,14 @@ pub fn segments(meshes: &[&TriangleMesh], camera: &Camera) -> (PixelIntervals, R
     let t1 = Instant::now();
     let (w, h) = (camera.width, camera.height);
     let mut counts = vec![0u32; (w * h) as usize];
-    let (sinks, sweep_counts) = sweep_image(&s.lists, &s.clip, meshes.len(), &mut counts, 1, |_, _| {
-        IntervalSink {
-            intervals: Vec::new(),
-            open: vec![usize::MAX; meshes.len()],
-            pixel_start: 0,
-        }
-    });
+    let (sinks, sweep_counts) =
+        sweep_image(&s.lists, &s.clip, meshes.len(), &mut counts, 1, |_, _| {
+            IntervalSink {
+                intervals: Vec::new(),
+                open: vec![usize::MAX; meshes.len()],
+                pixel_start: 0,
+            }
+        });
     let mut offsets = Vec::with_capacity(counts.len() + 1);
     offsets.push(0);
     for c in &counts {

@@ -1,8 +1,8 @@
 //! The legend: a 2-D panel over the finished sRGB image naming the mode, each visible solid
 //! with its colour, the icon colours, and in the thickness mode a scale bar of the colormap.
 
-use super::color::viridis;
 use super::color::linear_to_srgb;
+use super::color::viridis;
 use super::optics::HIGHLIGHT_COLOR;
 use super::overlay::{icon_color, style};
 use super::text;
@@ -22,9 +22,8 @@ impl Canvas<'_> {
         }
         let a = alpha.clamp(0.0, 1.0);
         let i = 4 * (y as usize * self.width as usize + x as usize);
-        for k in 0..3 {
-            let d = self.rgba[i + k] as f64;
-            self.rgba[i + k] = (d + (c[k] as f64 - d) * a).round() as u8;
+        for (d, &c) in self.rgba[i..i + 3].iter_mut().zip(&c) {
+            *d = (*d as f64 + (c as f64 - *d as f64) * a).round() as u8;
         }
     }
 
@@ -46,7 +45,9 @@ impl Canvas<'_> {
     }
 
     fn text(&mut self, s: &str, px: f64, x: f64, baseline: f64, c: [u8; 3]) {
-        text::draw(s, px, x, baseline, |x, y, cov| self.blend(x, y, c, cov as f64));
+        text::draw(s, px, x, baseline, |x, y, cov| {
+            self.blend(x, y, c, cov as f64)
+        });
     }
 }
 
@@ -61,7 +62,7 @@ enum Entry {
 /// Shortest "nice" number (1, 2, 2.5 or 5 × 10ᵏ) at or above `x` (> 0), the top of the
 /// thickness scale.
 pub fn nice_ceiling(x: f64) -> f64 {
-    if !(x > 0.0) || !x.is_finite() {
+    if x.is_nan() || x <= 0.0 || !x.is_finite() {
         return 1.0;
     }
     let p = 10f64.powf(x.log10().floor());
@@ -130,16 +131,27 @@ pub fn draw(
         .iter()
         .map(|e| match e {
             Entry::Title(t) => text::measure(t, px).width,
-            Entry::Swatch(_, t) | Entry::Icon(_, t) => swatch + 0.5 * px + text::measure(t, px).width,
+            Entry::Swatch(_, t) | Entry::Icon(_, t) => {
+                swatch + 0.5 * px + text::measure(t, px).width
+            }
             Entry::ScaleBar { .. } => bar_width + px,
         })
         .fold(0.0, f64::max);
     let rows: f64 = entries
         .iter()
-        .map(|e| if matches!(e, Entry::ScaleBar { .. }) { 2.0 } else { 1.0 })
+        .map(|e| {
+            if matches!(e, Entry::ScaleBar { .. }) {
+                2.0
+            } else {
+                1.0
+            }
+        })
         .sum();
     let (pw, ph) = (width + 2.0 * pad, rows * line + 2.0 * pad - 0.3 * px);
-    let (far_x, far_y) = (canvas.width as f64 - pad - pw, canvas.height as f64 - pad - ph);
+    let (far_x, far_y) = (
+        canvas.width as f64 - pad - pw,
+        canvas.height as f64 - pad - ph,
+    );
     let corners = [(pad, pad), (far_x, pad), (pad, far_y), (far_x, far_y)];
     let (mut x0, mut y0) = corners[0];
     let mut least = f64::INFINITY;
@@ -165,7 +177,12 @@ pub fn draw(
             }
             Entry::Icon(c, t) => {
                 let r = 0.32 * px;
-                canvas.disc(x + 0.5 * swatch, y + 0.55 * px, r + 0.15 * px, style::HALO.0);
+                canvas.disc(
+                    x + 0.5 * swatch,
+                    y + 0.55 * px,
+                    r + 0.15 * px,
+                    style::HALO.0,
+                );
                 canvas.disc(x + 0.5 * swatch, y + 0.55 * px, r, c.0);
                 canvas.text(t, px, x + swatch + 0.5 * px, base, ink);
             }

@@ -100,8 +100,8 @@ impl Media {
                 continue;
             }
             sigma += m.sigma;
-            for k in 0..3 {
-                color[k] += m.sigma * m.color[k];
+            for (c, &mc) in color.iter_mut().zip(&m.color) {
+                *c += m.sigma * mc;
             }
         }
         (sigma > 0.0).then(|| (sigma * factor, color.map(|c| c / sigma)))
@@ -131,12 +131,13 @@ impl Accumulator {
     #[inline]
     pub fn medium(&mut self, sigma: f64, e: [f64; 3], length: f64) {
         let x = sigma * length;
-        if !(x > 0.0) {
+        // Nothing to absorb (also a NaN, which must not poison the pixel silently).
+        if x.is_nan() || x <= 0.0 {
             return;
         }
         let opacity = -(-x).exp_m1();
-        for k in 0..3 {
-            self.color[k] += self.transmittance * e[k] * opacity;
+        for (c, &e) in self.color.iter_mut().zip(&e) {
+            *c += self.transmittance * e * opacity;
         }
         self.transmittance *= (-x).exp();
     }
@@ -144,17 +145,15 @@ impl Accumulator {
     /// A thin layer of premultiplied colour `c` and coverage `alpha` (an overlay stroke).
     #[inline]
     pub fn layer(&mut self, c: [f64; 3], alpha: f64) {
-        for k in 0..3 {
-            self.color[k] += self.transmittance * c[k];
-        }
+        self.reflect(c);
         self.transmittance *= 1.0 - alpha.clamp(0.0, 1.0);
     }
 
     /// Light reflected at a surface (a highlight), seen through what is in front.
     #[inline]
     pub fn reflect(&mut self, c: [f64; 3]) {
-        for k in 0..3 {
-            self.color[k] += self.transmittance * c[k];
+        for (s, &c) in self.color.iter_mut().zip(&c) {
+            *s += self.transmittance * c;
         }
     }
 

@@ -117,7 +117,13 @@ impl<'a> Painter<'a> {
     /// Adds straight (not premultiplied) colour `rgb` with coverage `alpha` at pixel (x, y),
     /// `depth` along the view axis.
     fn stamp(&mut self, x: i64, y: i64, depth: f64, rgb: [f64; 3], alpha: f64) {
-        if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 || !(alpha > 0.0) {
+        if x < 0
+            || y < 0
+            || x >= self.width as i64
+            || y >= self.height as i64
+            || alpha.is_nan()
+            || alpha <= 0.0
+        {
             return;
         }
         let (x, y) = (x as u32, y as u32);
@@ -139,8 +145,7 @@ impl<'a> Painter<'a> {
     /// Screen position (pixels) and view depth of a world point, if in front of the near plane.
     fn project(&self, p: DVec3) -> Option<(DVec2, f64)> {
         let h = self.clip.to_clip(p);
-        (h.z > self.clip.near() && h.is_finite())
-            .then(|| (DVec2::new(h.x / h.w, h.y / h.w), h.z))
+        (h.z > self.clip.near() && h.is_finite()).then(|| (DVec2::new(h.x / h.w, h.y / h.w), h.z))
     }
 
     /// An anti-aliased segment between world points, `width` pixels wide, its depth
@@ -157,7 +162,10 @@ impl<'a> Painter<'a> {
         } else if hb.z < near {
             hb = cut(hb, ha);
         }
-        let (pa, pb) = (ha.truncate().truncate() / ha.w, hb.truncate().truncate() / hb.w);
+        let (pa, pb) = (
+            ha.truncate().truncate() / ha.w,
+            hb.truncate().truncate() / hb.w,
+        );
         if !(pa.is_finite() && pb.is_finite()) {
             return;
         }
@@ -205,7 +213,8 @@ impl<'a> Painter<'a> {
                 if all > 0.0 {
                     // Fill over rim, premultiplied, then turned back to straight colour.
                     let alpha = inner + (1.0 - inner) * all;
-                    let rgb = [0, 1, 2].map(|k| (fill[k] * inner + halo[k] * (alpha - inner)) / alpha);
+                    let rgb =
+                        [0, 1, 2].map(|k| (fill[k] * inner + halo[k] * (alpha - inner)) / alpha);
                     self.stamp(x, y, depth, rgb, alpha);
                 }
             }
@@ -225,8 +234,14 @@ impl<'a> Painter<'a> {
         let (x0, base) = (centre.x - e.width * 0.5, centre.y - h * 0.5 + e.ascent);
         // Rasterize into a small grid first, so the halo is the dilated glyph coverage.
         let r = (px / 9.0).max(1.0).ceil() as i64;
-        let (gx, gy) = (x0.floor() as i64 - r - 1, (base - e.ascent).floor() as i64 - r - 1);
-        let (gw, gh) = (e.width.ceil() as i64 + 2 * r + 4, h.ceil() as i64 + 2 * r + 4);
+        let (gx, gy) = (
+            x0.floor() as i64 - r - 1,
+            (base - e.ascent).floor() as i64 - r - 1,
+        );
+        let (gw, gh) = (
+            e.width.ceil() as i64 + 2 * r + 4,
+            h.ceil() as i64 + 2 * r + 4,
+        );
         let mut ink = vec![0f32; (gw * gh) as usize];
         text::draw(text, px, x0, base, |x, y, c| {
             let (i, j) = (x - gx, y - gy);
@@ -242,7 +257,9 @@ impl<'a> Painter<'a> {
                 for dj in -r..=r {
                     for di in -r..=r {
                         let (a, b) = (i + di, j + dj);
-                        if (0..gw).contains(&a) && (0..gh).contains(&b) && di * di + dj * dj <= r * r + 1
+                        if (0..gw).contains(&a)
+                            && (0..gh).contains(&b)
+                            && di * di + dj * dj <= r * r + 1
                         {
                             glow = glow.max(ink[(b * gw + a) as usize]);
                         }
@@ -277,7 +294,13 @@ impl<'a> Painter<'a> {
                 .map(|c| p - c)
                 .filter(|d| d.length() > 1e-9)
                 .map_or(DVec2::new(0.0, -1.0), |d| d.normalize());
-            self.label(corner.position, corner.formula, sizes.label_px, away, 0.5 * sizes.label_px);
+            self.label(
+                corner.position,
+                corner.formula,
+                sizes.label_px,
+                away,
+                0.5 * sizes.label_px,
+            );
         }
     }
 
@@ -309,7 +332,10 @@ mod tests {
             .iter()
             .map(|c| (c.position - cam.eye).length())
             .collect();
-        let (lo, hi) = (d.iter().cloned().fold(9e9, f64::min), d.iter().cloned().fold(0.0, f64::max));
+        let (lo, hi) = (
+            d.iter().cloned().fold(9e9, f64::min),
+            d.iter().cloned().fold(0.0, f64::max),
+        );
         for (_, s) in &o.samples {
             assert!(s.alpha > 0.0 && s.alpha <= 1.0);
             assert!(f64::from(s.distance) > lo * 0.95 && f64::from(s.distance) < hi * 1.05);

@@ -151,7 +151,11 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
                 sum += row.iter().map(|o| f64::from(o.1.alpha)).sum::<f64>();
                 let t = &thickness[(y * w) as usize * channels..((y + 1) * w) as usize * channels];
                 sum += (x0..x1)
-                    .filter(|&x| t[x as usize * channels..][..solids].iter().any(|&v| v > 0.0))
+                    .filter(|&x| {
+                        t[x as usize * channels..][..solids]
+                            .iter()
+                            .any(|&v| v > 0.0)
+                    })
                     .count() as f64;
             }
             sum

@@ -174,7 +174,9 @@ mod tests {
         };
         let mut n = vec![0; (w * h) as usize];
         for t in tris.iter().filter_map(|&t| setup(t, 0, 0, vp)) {
-            cover(&t, t.y0.into(), t.y1.into(), |x, y, _| n[(y * w + x) as usize] += 1);
+            cover(&t, t.y0.into(), t.y1.into(), |x, y, _| {
+                n[(y * w + x) as usize] += 1
+            });
         }
         n
     }
@@ -183,7 +185,11 @@ mod tests {
     fn a_square_split_any_way_covers_each_centre_once() {
         // Corners on pixel centres, so the square's edges and diagonals run through centres.
         let (a, b, c, d) = (sv(1.5, 1.5), sv(6.5, 1.5), sv(6.5, 6.5), sv(1.5, 6.5));
-        for tris in [[[a, b, c], [a, c, d]], [[a, b, d], [b, c, d]], [[a, c, b], [a, d, c]]] {
+        for tris in [
+            [[a, b, c], [a, c, d]],
+            [[a, b, d], [b, c, d]],
+            [[a, c, b], [a, d, c]],
+        ] {
             let n = counts(&tris, 8, 8);
             for y in 0..8 {
                 for x in 0..8 {

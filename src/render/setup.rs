@@ -118,12 +118,7 @@ pub struct Viewport {
 
 /// Sets up a triangle of snapped vertices; `None` when its snapped area is zero or it covers
 /// no pixel centre of the viewport (by its bounds).
-pub fn setup(
-    v: [ScreenVertex; 3],
-    solid: u32,
-    tag: u32,
-    viewport: Viewport,
-) -> Option<TriSetup> {
+pub fn setup(v: [ScreenVertex; 3], solid: u32, tag: u32, viewport: Viewport) -> Option<TriSetup> {
     let area2 = (v[1].x - v[0].x) * (v[2].y - v[0].y) - (v[1].y - v[0].y) * (v[2].x - v[0].x);
     if area2 == 0 {
         return None;
@@ -134,8 +129,16 @@ pub fn setup(
     if entering {
         v.swap(1, 2);
     }
-    let first = if (v[1].y, v[1].x) < (v[0].y, v[0].x) { 1 } else { 0 };
-    let first = if (v[2].y, v[2].x) < (v[first].y, v[first].x) { 2 } else { first };
+    let first = if (v[1].y, v[1].x) < (v[0].y, v[0].x) {
+        1
+    } else {
+        0
+    };
+    let first = if (v[2].y, v[2].x) < (v[first].y, v[first].x) {
+        2
+    } else {
+        first
+    };
     v.rotate_left(first);
     let minx = v[0].x.min(v[1].x).min(v[2].x);
     let maxx = v[0].x.max(v[1].x).max(v[2].x);

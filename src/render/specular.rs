@@ -34,7 +34,10 @@ impl<'a> Specular<'a> {
 
     /// The highlight where pixel (x, y)'s ray enters through triangle `tag`.
     pub fn highlight(&self, tag: u32, x: u32, y: u32) -> f64 {
-        let k = self.tag_base.partition_point(|&b| b <= tag).saturating_sub(1);
+        let k = self
+            .tag_base
+            .partition_point(|&b| b <= tag)
+            .saturating_sub(1);
         let Some(mesh) = self.meshes.get(k) else {
             return 0.0;
         };

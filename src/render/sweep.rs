@@ -359,7 +359,10 @@ mod tests {
     }
 
     fn run(f: &[(f64, u32, bool)]) -> (Log, bool) {
-        let mut v: Vec<Fragment> = f.iter().map(|&(d, s, e)| Fragment::new(d, s, e, 0, 0)).collect();
+        let mut v: Vec<Fragment> = f
+            .iter()
+            .map(|&(d, s, e)| Fragment::new(d, s, e, 0, 0))
+            .collect();
         v.sort();
         let mut log = Log::default();
         let status = Sweeper::new(3).sweep(&v, 0.5, 1.0, &mut log);
@@ -368,7 +371,12 @@ mod tests {
 
     #[test]
     fn overlapping_solids() {
-        let (log, ok) = run(&[(1.0, 0, true), (3.0, 0, false), (2.0, 1, true), (4.0, 1, false)]);
+        let (log, ok) = run(&[
+            (1.0, 0, true),
+            (3.0, 0, false),
+            (2.0, 1, true),
+            (4.0, 1, false),
+        ]);
         assert!(ok);
         assert_eq!(
             log.segments,
@@ -384,9 +392,18 @@ mod tests {
     #[test]
     fn coincident_faces_do_not_overlap() {
         // Solid 0 ends where solid 1 begins, at the same depth.
-        let (log, ok) = run(&[(1.0, 0, true), (2.0, 0, false), (2.0, 1, true), (3.0, 1, false)]);
+        let (log, ok) = run(&[
+            (1.0, 0, true),
+            (2.0, 0, false),
+            (2.0, 1, true),
+            (3.0, 1, false),
+        ]);
         assert!(ok);
-        assert!(log.segments.iter().all(|s| s.2.len() == 1), "{:?}", log.segments);
+        assert!(
+            log.segments.iter().all(|s| s.2.len() == 1),
+            "{:?}",
+            log.segments
+        );
     }
 
     #[test]
@@ -411,7 +428,10 @@ mod tests {
 
     #[test]
     fn nan_depths_are_reported() {
-        let mut v = vec![Fragment::new(1.0, 0, true, 0, 0), Fragment::new(f64::NAN, 0, false, 0, 0)];
+        let mut v = vec![
+            Fragment::new(1.0, 0, true, 0, 0),
+            Fragment::new(f64::NAN, 0, false, 0, 0),
+        ];
         v.sort();
         let s = Sweeper::new(1).sweep(&v, 0.0, 1.0, &mut Log::default());
         assert!(s.nan);

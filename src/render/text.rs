@@ -72,7 +72,11 @@ pub fn draw(text: &str, px: f64, x: f64, y: f64, mut plot: impl FnMut(i64, i64, 
             let b = outline.px_bounds();
             outline.draw(|gx, gy, cov| {
                 if cov > 0.0 {
-                    plot(b.min.x as i64 + gx as i64, b.min.y as i64 + gy as i64, cov.min(1.0));
+                    plot(
+                        b.min.x as i64 + gx as i64,
+                        b.min.y as i64 + gy as i64,
+                        cov.min(1.0),
+                    );
                 }
             });
         }
@@ -92,7 +96,10 @@ mod tests {
             assert_ne!(f.glyph_id(c).0, 0, "no glyph for {c:?}");
         }
         let e = measure("FeCr₂O₄", 20.0);
-        assert!(e.width > 40.0 && e.width < 120.0 && e.ascent > 10.0, "{e:?}");
+        assert!(
+            e.width > 40.0 && e.width < 120.0 && e.ascent > 10.0,
+            "{e:?}"
+        );
         let mut ink = 0.0;
         draw("FeCr₂O₄", 20.0, 2.0, 20.0, |x, y, c| {
             assert!((0..130).contains(&x) && (0..30).contains(&y), "{x} {y}");

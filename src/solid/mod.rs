@@ -5,8 +5,8 @@
 //! point of the mesh and the exact surface. Every `max_error` in the crate means this.
 
 pub mod levels;
-pub mod mesh_solid;
 pub mod mesh;
+pub mod mesh_solid;
 pub mod shapes;
 
 use glam::DVec3;

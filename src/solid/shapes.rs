@@ -161,11 +161,21 @@ mod tests {
 
     #[test]
     fn ellipsoids_are_closed_with_exact_normals() {
-        let axes = [DVec3::new(0.3, 0.1, 0.0), DVec3::new(0.0, 0.1, 0.0), DVec3::Z * 0.05];
+        let axes = [
+            DVec3::new(0.3, 0.1, 0.0),
+            DVec3::new(0.0, 0.1, 0.0),
+            DVec3::Z * 0.05,
+        ];
         let m = ellipsoid(3, DVec3::splat(0.5), axes);
         let r = m.check().unwrap();
-        let exact = 4.0 / 3.0 * std::f64::consts::PI * glam::DMat3::from_cols(axes[0], axes[1], axes[2]).determinant();
-        assert!(r.volume < exact && r.volume > 0.98 * exact, "{} {exact}", r.volume);
+        let exact = 4.0 / 3.0
+            * std::f64::consts::PI
+            * glam::DMat3::from_cols(axes[0], axes[1], axes[2]).determinant();
+        assert!(
+            r.volume < exact && r.volume > 0.98 * exact,
+            "{} {exact}",
+            r.volume
+        );
         // The normal is the gradient of |M⁻¹(p − c)|², so it is perpendicular to the surface.
         let inv = glam::DMat3::from_cols(axes[0], axes[1], axes[2]).inverse();
         for (p, n) in m.positions.iter().zip(&m.normals) {
