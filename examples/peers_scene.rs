@@ -3,7 +3,7 @@
 //!     cargo run --release --example peers_scene -- OUT_DIR [--repeat N] [--size WxH]
 //!
 //! Writes OUT_DIR/scene.ply (binary PLY of DESIGN.md §11), camera.json, analytic.npy (exact
-//! chord lengths of the true spheres), ours.npy and ours.png, and prints one JSON line: the
+//! chord lengths of the true spheres), prismview.npy and prismview.png, and prints one JSON line: the
 //! seconds of prismview's thickness image and of a finished translucent frame (best and median
 //! of N), and the thickness error against the analytic spheres outside a one-pixel band around
 //! the silhouettes.
@@ -83,7 +83,12 @@ fn main() -> anyhow::Result<()> {
         stats = Some(s);
     }
     let stats = stats.context("no run")?;
-    npy::write_f32(&dir.join("ours.npy"), &shape, &ours, Existing::Overwrite)?;
+    npy::write_f32(
+        &dir.join("prismview.npy"),
+        &shape,
+        &ours,
+        Existing::Overwrite,
+    )?;
 
     let scene = Scene {
         solids: meshes
@@ -114,7 +119,7 @@ fn main() -> anyhow::Result<()> {
         raster_composite_s.push(frame.stats.raster_s + frame.stats.composite_s);
     }
     write_rgba(
-        &dir.join("ours.png"),
+        &dir.join("prismview.png"),
         size.0,
         size.1,
         &frame.rgba,

@@ -36,6 +36,8 @@ pub struct ClipSpace {
     projection: Projection,
     /// Pixels per unit of `xv / depth` (perspective) or of `xv` (orthographic); square pixels.
     scale: f64,
+    /// 1 / scale².
+    inv_scale2: f64,
     width: f64,
     height: f64,
     /// View depth of the near plane (0 for orthographic: the eye's plane).
@@ -96,6 +98,7 @@ impl ClipSpace {
             forward,
             projection: camera.projection,
             scale,
+            inv_scale2: 1.0 / (scale * scale),
             width: camera.width as f64,
             height,
             near,
@@ -207,9 +210,10 @@ impl ClipSpace {
     pub fn ray_factor(&self, i: u32, j: u32) -> f64 {
         match self.projection {
             Projection::Perspective => {
-                let sx = (i as f64 + 0.5 - 0.5 * self.width) / self.scale;
-                let sy = (0.5 * self.height - (j as f64 + 0.5)) / self.scale;
-                (1.0 + sx * sx + sy * sy).sqrt()
+                // Tangents of the pixel centre off the view axis, times the pixel size.
+                let sx = i as f64 + 0.5 - 0.5 * self.width;
+                let sy = j as f64 + 0.5 - 0.5 * self.height;
+                (1.0 + (sx * sx + sy * sy) * self.inv_scale2).sqrt()
             }
             Projection::Orthographic => 1.0,
         }

@@ -39,26 +39,27 @@ pub fn linear(c: Rgb) -> [f64; 3] {
 
 /// A table from linear light (quantised to 1/4095) to sRGB, for the final pass.
 pub struct SrgbEncoder {
-    table: Vec<u8>,
+    table: Box<[u8; SrgbEncoder::STEPS]>,
 }
 
 impl SrgbEncoder {
     const STEPS: usize = 4096;
 
     pub fn new() -> Self {
-        SrgbEncoder {
-            table: (0..Self::STEPS)
-                .map(|i| linear_to_srgb(i as f64 / (Self::STEPS - 1) as f64))
-                .collect(),
+        let mut table = Box::new([0u8; Self::STEPS]);
+        for (i, t) in table.iter_mut().enumerate() {
+            *t = linear_to_srgb(i as f64 / (Self::STEPS - 1) as f64);
         }
+        SrgbEncoder { table }
     }
 
     /// sRGB of linear light `l` (its nearest table step; at most one level off the exact
     /// conversion in the darkest shades).
     #[inline]
     pub fn encode(&self, l: f32) -> u8 {
-        let l = if l.is_nan() { 0.0 } else { l.clamp(0.0, 1.0) };
-        self.table[(l * (Self::STEPS - 1) as f32 + 0.5) as usize]
+        // The float-to-int cast saturates: NaN and negatives give 0, the min clamps the top.
+        let i = ((l * (Self::STEPS - 1) as f32 + 0.5) as usize).min(Self::STEPS - 1);
+        self.table[i]
     }
 }
 

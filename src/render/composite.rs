@@ -20,6 +20,7 @@ pub(crate) struct Look<'a> {
     pub overlay: &'a Overlay,
     /// Linear background colour, composited last.
     pub background: [f64; 3],
+    pub encoder: SrgbEncoder,
     pub width: u32,
     /// The thickness mode: record union thickness and first surface instead of light.
     pub false_color: bool,
@@ -38,9 +39,11 @@ pub(crate) struct CompositeSink<'a> {
     at: (u32, u32),
     union_length: f64,
     first_surface: f64,
-    /// Per pixel of the band: linear colour, or in the thickness mode
-    /// [union thickness, distance of the first surface, 0].
-    pub pixels: Vec<[f32; 3]>,
+    /// Per pixel of the band: the sRGB colour (RGBA), except in the thickness mode.
+    pub rgba: Vec<[u8; 4]>,
+    /// Per pixel of the band in the thickness mode: [union thickness, distance of the first
+    /// surface].
+    pub lengths: Vec<[f32; 2]>,
 }
 
 impl<'a> CompositeSink<'a> {
@@ -57,7 +60,16 @@ impl<'a> CompositeSink<'a> {
             at: (0, 0),
             union_length: 0.0,
             first_surface: f64::INFINITY,
-            pixels: Vec::with_capacity((rows * look.width) as usize),
+            rgba: Vec::with_capacity(if look.false_color {
+                0
+            } else {
+                (rows * look.width) as usize
+            }),
+            lengths: Vec::with_capacity(if look.false_color {
+                (rows * look.width) as usize
+            } else {
+                0
+            }),
         }
     }
 
@@ -133,73 +145,84 @@ impl RaySink for CompositeSink<'_> {
 
     fn empty(&mut self, x: u32, y: u32, n: u32, _: &mut [f32]) {
         let row = y * self.look.width;
-        let background = self.look.background.map(|v| v as f32);
+        if self.look.false_color {
+            self.lengths
+                .extend(std::iter::repeat_n([0.0, f32::INFINITY], n as usize));
+            return;
+        }
+        let background = self.encode_light(self.look.background);
         for x in x..x + n {
-            let pending = self.overlay_at(row + x);
-            self.pixels.push(match pending {
-                None if self.look.false_color => [0.0, f32::INFINITY, 0.0],
+            let c = match self.overlay_at(row + x) {
                 None => background,
-                Some(_) if self.look.false_color => [0.0, f32::INFINITY, 0.0],
                 Some(o) => {
                     let mut acc = Accumulator::default();
                     acc.layer(o.color.map(f64::from), f64::from(o.alpha));
-                    acc.over(self.look.background).map(|v| v as f32)
+                    self.encode_light(acc.over(self.look.background))
                 }
-            });
+            };
+            self.rgba.push(c);
         }
     }
 
     fn finish(&mut self, out: &mut [f32]) {
         self.thickness.finish(out);
         if self.look.false_color {
-            self.pixels
-                .push([self.union_length as f32, self.first_surface as f32, 0.0]);
+            self.lengths
+                .push([self.union_length as f32, self.first_surface as f32]);
             return;
         }
         self.overlay_before(f64::INFINITY);
-        let c = self.acc.over(self.look.background);
-        self.pixels.push(c.map(|v| v as f32));
+        let c = self.encode_light(self.acc.over(self.look.background));
+        self.rgba.push(c);
     }
 }
 
 impl CompositeSink<'_> {
+    fn encode_light(&self, c: [f64; 3]) -> [u8; 4] {
+        let e = &self.look.encoder;
+        [
+            e.encode(c[0] as f32),
+            e.encode(c[1] as f32),
+            e.encode(c[2] as f32),
+            255,
+        ]
+    }
+
     /// Writes this band's pixels as sRGB RGBA into `out` (the band's rows of the frame). In the
     /// thickness mode, `scale` is the thickness at the top of the colormap; the overlay is laid
     /// over the false colour, faint where it lies behind the first surface.
-    pub fn encode(&self, scale: f64, encoder: &SrgbEncoder, out: &mut [u8]) {
+    pub fn encode(&self, scale: f64, out: &mut [u8]) {
         let look = self.look;
-        let mut overlay = self.overlay.iter().peekable();
-        for (i, (px, rgba)) in self.pixels.iter().zip(out.chunks_exact_mut(4)).enumerate() {
-            let c = if look.false_color {
-                let [length, front, _] = *px;
-                let mut c = if length > 0.0 {
-                    viridis(f64::from(length) / scale)
-                } else {
-                    look.background
-                };
-                let p = self.band_first_pixel + i as u32;
-                while overlay.peek().is_some_and(|o| o.0 < p) {
-                    overlay.next();
-                }
-                if let Some((_, o)) = overlay.peek().filter(|o| o.0 == p) {
-                    let k = if o.distance <= front {
-                        1.0
-                    } else {
-                        BEHIND_FALSE_COLOR
-                    };
-                    let a = f64::from(o.alpha) * k;
-                    for (c, &o) in c.iter_mut().zip(&o.color) {
-                        *c = f64::from(o) * k + (1.0 - a) * *c;
-                    }
-                }
-                c.map(|v| v as f32)
-            } else {
-                *px
-            };
-            for k in 0..3 {
-                rgba[k] = encoder.encode(c[k]);
+        if !look.false_color {
+            for (o, c) in out.chunks_exact_mut(4).zip(&self.rgba) {
+                o.copy_from_slice(c);
             }
-            rgba[3] = 255;
+            return;
+        }
+        let mut overlay = self.overlay.iter().peekable();
+        for (i, (px, rgba)) in self.lengths.iter().zip(out.chunks_exact_mut(4)).enumerate() {
+            let [length, front] = *px;
+            let mut c = if length > 0.0 {
+                viridis(f64::from(length) / scale)
+            } else {
+                look.background
+            };
+            let p = self.band_first_pixel + i as u32;
+            while overlay.peek().is_some_and(|o| o.0 < p) {
+                overlay.next();
+            }
+            if let Some((_, o)) = overlay.peek().filter(|o| o.0 == p) {
+                let k = if o.distance <= front {
+                    1.0
+                } else {
+                    BEHIND_FALSE_COLOR
+                };
+                let a = f64::from(o.alpha) * k;
+                for (c, &o) in c.iter_mut().zip(&o.color) {
+                    *c = f64::from(o) * k + (1.0 - a) * *c;
+                }
+            }
+            rgba.copy_from_slice(&self.encode_light(c));
         }
     }
 }

@@ -5,6 +5,23 @@
 //! it never reorders two depths, and it merges the two copies of a face that two solids share
 //! into one depth, so their events are applied together.
 
+use std::cell::RefCell;
+
+use super::pool::Pool;
+
+/// Fragment buffers of finished frames, for the next one.
+static BUFFERS: Pool<Fragment> = Pool::new();
+
+thread_local! {
+    /// The radix sort's second buffer, one per thread.
+    static SPARE: RefCell<Vec<Fragment>> = const { RefCell::new(Vec::new()) };
+}
+
+/// An empty fragment buffer (recycled when possible).
+pub fn buffer() -> Vec<Fragment> {
+    BUFFERS.take()
+}
+
 /// One fragment, packed for sorting: the sort key orders by depth, then solid, then facing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub struct Fragment {
@@ -82,6 +99,12 @@ pub struct Band {
     pub fragments: Vec<Fragment>,
 }
 
+impl Drop for Band {
+    fn drop(&mut self) {
+        BUFFERS.give(std::mem::take(&mut self.fragments));
+    }
+}
+
 impl Band {
     /// Groups a band's fragments by pixel and sorts each pixel's list: an LSD radix sort on the
     /// pixel index (stable, two passes of 9 bits, so up to 2¹⁸ pixels a band), then an
@@ -89,14 +112,15 @@ impl Band {
     pub fn new(y0: u32, rows: u32, mut fragments: Vec<Fragment>) -> Band {
         const BITS: u32 = 9;
         const BUCKETS: usize = 1 << BITS;
-        let mut spare = vec![
-            Fragment {
-                key: 0,
-                tag: 0,
-                pixel: 0
-            };
-            fragments.len()
-        ];
+        let mut spare = SPARE.with(|s| std::mem::take(&mut *s.borrow_mut()));
+        let zero = Fragment {
+            key: 0,
+            tag: 0,
+            pixel: 0,
+        };
+        spare.clear();
+        spare.resize(fragments.len(), zero);
+        // An even number of passes: the result ends in `fragments`, the scratch in `spare`.
         for pass in 0..2 {
             let digit = |f: &Fragment| ((f.pixel >> (pass * BITS)) as usize) & (BUCKETS - 1);
             let mut start = [0usize; BUCKETS + 1];
@@ -113,6 +137,7 @@ impl Band {
             }
             std::mem::swap(&mut fragments, &mut spare);
         }
+        SPARE.with(|s| *s.borrow_mut() = spare);
         let mut a = 0;
         while a < fragments.len() {
             let mut b = a + 1;

@@ -26,6 +26,7 @@ pub mod lod;
 pub mod optics;
 pub mod overlay;
 pub mod pipeline;
+mod pool;
 pub mod raster;
 pub mod setup;
 pub mod specular;

@@ -38,6 +38,8 @@ pub struct Media {
     /// mode highlights where any two solids overlap.
     both_groups: bool,
     highlight: Medium,
+    /// [`Media::medium`] of each solid alone, the common case.
+    alone: Vec<Option<(f64, [f64; 3])>>,
 }
 
 impl Media {
@@ -57,7 +59,7 @@ impl Media {
             })
             .collect();
         let visible = |g: Group| scene.solids.iter().any(|s| s.visible && s.group == g);
-        Media {
+        let mut media = Media {
             solids,
             mode,
             both_groups: visible(Group::Pattern) && visible(Group::Samples),
@@ -66,7 +68,12 @@ impl Media {
                 color: linear(HIGHLIGHT_COLOR),
                 group: Group::Pattern,
             },
-        }
+            alone: Vec::new(),
+        };
+        media.alone = (0..media.solids.len() as u32)
+            .map(|s| media.mix(&[s]))
+            .collect();
+        media
     }
 
     /// Whether the solids `inside` overlap in the sense of the modes: pattern and samples
@@ -81,7 +88,15 @@ impl Media {
 
     /// Extinction σ (per prism unit) and colour e of a stretch inside `inside`, after the mode;
     /// `None` where nothing absorbs (no density).
+    #[inline]
     pub fn medium(&self, inside: &[u32]) -> Option<(f64, [f64; 3])> {
+        match inside {
+            [s] => self.alone.get(*s as usize).copied().flatten(),
+            _ => self.mix(inside),
+        }
+    }
+
+    fn mix(&self, inside: &[u32]) -> Option<(f64, [f64; 3])> {
         let overlap = self.overlap(inside);
         let (keep, factor): (Option<Group>, f64) = match self.mode {
             Mode::Physical | Mode::Thickness => (None, 1.0),
@@ -139,7 +154,8 @@ impl Accumulator {
         for (c, &e) in self.color.iter_mut().zip(&e) {
             *c += self.transmittance * e * opacity;
         }
-        self.transmittance *= (-x).exp();
+        // e^(−x) = 1 − opacity: one transcendental a stretch.
+        self.transmittance *= 1.0 - opacity;
     }
 
     /// A thin layer of premultiplied colour `c` and coverage `alpha` (an overlay stroke).

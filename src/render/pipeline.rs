@@ -106,6 +106,7 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
         }),
         overlay: &overlay,
         background: linear(BACKGROUND),
+        encoder: SrgbEncoder::new(),
         width: w,
         false_color: opts.mode == Mode::Thickness,
         solids,
@@ -122,18 +123,17 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
     let scale = if look.false_color {
         let top = sinks
             .iter()
-            .flat_map(|s| s.pixels.iter().map(|p| p[0]))
+            .flat_map(|s| s.lengths.iter().map(|p| p[0]))
             .filter(|v| v.is_finite())
             .fold(0f32, f32::max);
         nice_ceiling(f64::from(top))
     } else {
         1.0
     };
-    let encoder = SrgbEncoder::new();
     let mut rgba = vec![0u8; 4 * pixels];
     rgba.par_chunks_mut(4 * (w * BAND_ROWS) as usize)
         .zip(sinks.par_iter())
-        .for_each(|(out, sink)| sink.encode(scale, &encoder, out));
+        .for_each(|(out, sink)| sink.encode(scale, out));
     if opts.legend && w >= MIN_LEGEND_SIZE.0 && h >= MIN_LEGEND_SIZE.1 {
         let mut canvas = Canvas {
             rgba: &mut rgba,

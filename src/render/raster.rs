@@ -12,10 +12,14 @@ use rayon::prelude::*;
 use super::bin::Bins;
 use super::clip::ClipSpace;
 use super::fixed;
-use super::fragment::{Band, Fragment, FragmentLists};
+use super::fragment::{self, Band, Fragment, FragmentLists};
+use super::pool::Pool;
 use super::setup::{setup_mesh, TriSetup, Viewport};
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
+
+/// Setup buffers of finished frames, for the next one.
+static SETUPS: Pool<TriSetup> = Pool::new();
 
 /// Rows per band: small enough for many bands per core, large enough that few triangles
 /// straddle two.
@@ -61,11 +65,13 @@ pub fn scan(meshes: &[MeshRef<'_>], camera: &Camera) -> Scan {
         tag_base.push(next);
         next = next.saturating_add(m.mesh.triangles.len() as u32);
     }
-    let mut setups: Vec<TriSetup> = Vec::with_capacity(next as usize);
+    let mut setups = SETUPS.take();
+    setups.reserve(next as usize);
     for (m, &base) in meshes.iter().zip(&tag_base) {
         setup_mesh(&clip, m.mesh, m.solid, base, viewport, &mut setups);
     }
     let lists = rasterize(&clip, &setups, viewport);
+    SETUPS.give(setups);
     Scan {
         clip,
         lists,
@@ -101,7 +107,7 @@ fn raster_band(
     let y_lo = band * BAND_ROWS;
     let y_hi = (y_lo + BAND_ROWS).min(viewport.height) - 1;
     let width = viewport.width;
-    let mut raw: Vec<Fragment> = Vec::with_capacity(items.len() * 8);
+    let mut raw = fragment::buffer();
     for &i in items {
         let t = &setups[i as usize];
         let (ya, yb) = (u32::from(t.y0).max(y_lo), u32::from(t.y1).min(y_hi));

@@ -86,7 +86,6 @@ impl Sweeper {
     /// plane and `factor` turns view depth into distance along the ray. Fragments of solids
     /// beyond the sweeper's count are ignored; a NaN depth (they sort last) ends the sweep and
     /// calls [`RaySink::invalid`].
-    #[inline(never)]
     pub fn sweep(
         &mut self,
         fragments: &[Fragment],
@@ -102,6 +101,24 @@ impl Sweeper {
             return status;
         }
         let first = fragments[0].solid();
+        // The commonest pixel: one solid, entered once and left once.
+        if let [a, b] = fragments {
+            if b.solid() == first
+                && a.entering()
+                && !b.entering()
+                && a.depth_bits() < b.depth_bits()
+                && (first as usize) < self.winding.len()
+                && !b.depth().is_nan()
+            {
+                let enter = (f64::from(a.depth()) * factor).max(near);
+                let exit = (f64::from(b.depth()) * factor).max(near);
+                if exit > enter {
+                    sink.segment(enter, exit, &[first]);
+                }
+                sink.enter(first, enter, a.tag);
+                return status;
+            }
+        }
         if fragments.iter().all(|f| f.solid() == first) {
             return self.sweep_one(fragments, first, near, factor, sink);
         }

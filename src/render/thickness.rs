@@ -10,6 +10,9 @@ use crate::scene::Camera;
 use crate::solid::TriangleMesh;
 
 /// Accumulates per-solid and overlap lengths of one pixel.
+///
+/// # Guarantees
+/// `lengths` is all zeros between pixels: `finish` writes and clears it.
 pub(crate) struct ThicknessSink {
     lengths: Vec<f64>,
 }
@@ -25,9 +28,7 @@ impl ThicknessSink {
 impl RaySink for ThicknessSink {
     type Value = f32;
 
-    fn begin(&mut self, _: u32, _: u32) {
-        self.lengths.iter_mut().for_each(|l| *l = 0.0);
-    }
+    fn begin(&mut self, _: u32, _: u32) {}
 
     fn segment(&mut self, start: f64, end: f64, inside: &[u32]) {
         let len = end - start;
@@ -44,8 +45,9 @@ impl RaySink for ThicknessSink {
     }
 
     fn finish(&mut self, out: &mut [f32]) {
-        for (o, &l) in out.iter_mut().zip(&self.lengths) {
-            *o = l as f32;
+        for (o, l) in out.iter_mut().zip(&mut self.lengths) {
+            *o = *l as f32;
+            *l = 0.0;
         }
     }
 

@@ -1,0 +1,97 @@
+//! Criterion benches of the thickness renderer (DESIGN.md §14).
+//!
+//! - the two-sphere scene of ../shared/peers (two icospheres of 81,920 triangles, radius 1 and
+//!   0.8, centres 0.9 apart, eye 5 units away, 35° fov) at 1920×1080: the thickness image
+//!   alone (`thickness_image`), and a finished translucent frame (`render`, physical mode);
+//! - a terminal-sized frame (200×120 pixels: a 200×60 half-block view) of two solids in the
+//!   prism, with the prism's edges.
+//!
+//! `scripts/bench-peers.sh` runs the same scene side by side with Open3D and VTK.
+
+use std::sync::Arc;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use glam::DVec3;
+use prismview::render::{render, thickness_image, RenderOptions};
+use prismview::scene::{Camera, OrbitView, Projection, Scene, SceneSolid, SolidKind};
+use prismview::solid::shapes::{ellipsoid, icosphere};
+use prismview::solid::{MeshSolid, TriangleMesh};
+
+fn spheres() -> Vec<TriangleMesh> {
+    [(-0.45, 1.0), (0.45, 0.8)]
+        .iter()
+        .map(|&(x, r)| icosphere(6, DVec3::new(x, 0.0, 0.0), r))
+        .collect()
+}
+
+fn scene(meshes: Vec<TriangleMesh>) -> Scene {
+    Scene {
+        solids: meshes
+            .into_iter()
+            .enumerate()
+            .map(|(k, m)| {
+                let kind = if k == 0 {
+                    SolidKind::Pattern
+                } else {
+                    SolidKind::Samples
+                };
+                let solid = MeshSolid::new(m).expect("closed mesh");
+                SceneSolid::new(format!("solid {k}"), kind, Arc::new(solid))
+            })
+            .collect(),
+        samples: vec![],
+    }
+}
+
+fn peers(c: &mut Criterion) {
+    let meshes = spheres();
+    let camera = Camera {
+        eye: DVec3::new(0.0, -5.0, 0.0),
+        target: DVec3::ZERO,
+        up: DVec3::Z,
+        fov_y_deg: 35.0,
+        width: 1920,
+        height: 1080,
+        projection: Projection::Perspective,
+        ortho_height: 2.0,
+    };
+    let mut g = c.benchmark_group("two_spheres_1920x1080");
+    g.sample_size(10);
+    let refs: Vec<&TriangleMesh> = meshes.iter().collect();
+    g.bench_function("thickness_image", |b| {
+        b.iter(|| thickness_image(&refs, &camera))
+    });
+    let scene = scene(meshes.clone());
+    let opts = RenderOptions {
+        prism: false,
+        ..Default::default()
+    };
+    render(&scene, &camera, &opts); // tessellation levels are cached from here on
+    g.bench_function("frame_physical", |b| {
+        b.iter(|| render(&scene, &camera, &opts))
+    });
+    g.finish();
+}
+
+fn terminal(c: &mut Criterion) {
+    let pattern = ellipsoid(
+        4,
+        DVec3::new(0.55, 0.25, 0.45),
+        [
+            DVec3::new(0.15, 0.02, 0.0),
+            DVec3::new(0.0, 0.12, 0.03),
+            DVec3::new(0.0, 0.0, 0.3),
+        ],
+    );
+    let samples = icosphere(3, DVec3::new(0.62, 0.3, 0.62), 0.14);
+    let scene = scene(vec![pattern, samples]);
+    let camera = OrbitView::default().camera(200, 120);
+    let opts = RenderOptions::default();
+    render(&scene, &camera, &opts);
+    c.bench_function("terminal_200x120_frame", |b| {
+        b.iter(|| render(&scene, &camera, &opts))
+    });
+}
+
+criterion_group!(benches, peers, terminal);
+criterion_main!(benches);
