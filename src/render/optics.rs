@@ -9,17 +9,17 @@
 use super::color::linear;
 use crate::scene::{Group, Mode, Rgb, Scene};
 
-/// Extinction per prism unit of a solid of density 1: a 0.25-thick solid lets through
-/// e^(−1) ≈ 37 % of the light behind it, so the 0.1–0.5 thick solids of a scene are clearly
-/// translucent and their thickness reads as opacity.
-pub const TAU: f64 = 4.0;
+/// Extinction per prism unit of a solid of density 1: a 0.1-thick solid lets through
+/// e^(−0.6) ≈ 55 % of the light behind it and a 0.4-thick one 9 %, so the 0.1–0.5 thick
+/// solids of a scene are clearly translucent and their thickness reads as opacity.
+pub const TAU: f64 = 6.0;
 
 /// The medium shown where pattern and samples overlap in the intersection mode.
-pub const HIGHLIGHT_COLOR: Rgb = Rgb([0xdc, 0x14, 0x3c]);
+pub const HIGHLIGHT_COLOR: Rgb = Rgb([0xc0, 0x26, 0xd3]);
 /// Its density (relative, like [`crate::scene::SceneSolid::density`]).
-pub const HIGHLIGHT_DENSITY: f64 = 2.5;
+pub const HIGHLIGHT_DENSITY: f64 = 4.0;
 /// The factor on every other density in the intersection mode.
-pub const DIMMED: f64 = 0.25;
+pub const DIMMED: f64 = 0.35;
 
 /// A solid's medium: extinction per prism unit (τ · density · scale) and linear colour.
 #[derive(Debug, Clone, Copy)]
@@ -38,6 +38,8 @@ pub struct Media {
     /// mode highlights where any two solids overlap.
     both_groups: bool,
     highlight: Medium,
+    /// [`Media::medium`] of each solid alone, the common case.
+    alone: Vec<Option<(f64, [f64; 3])>>,
 }
 
 impl Media {
@@ -57,7 +59,7 @@ impl Media {
             })
             .collect();
         let visible = |g: Group| scene.solids.iter().any(|s| s.visible && s.group == g);
-        Media {
+        let mut media = Media {
             solids,
             mode,
             both_groups: visible(Group::Pattern) && visible(Group::Samples),
@@ -66,7 +68,12 @@ impl Media {
                 color: linear(HIGHLIGHT_COLOR),
                 group: Group::Pattern,
             },
-        }
+            alone: Vec::new(),
+        };
+        media.alone = (0..media.solids.len() as u32)
+            .map(|s| media.mix(&[s]))
+            .collect();
+        media
     }
 
     /// Whether the solids `inside` overlap in the sense of the modes: pattern and samples
@@ -81,7 +88,15 @@ impl Media {
 
     /// Extinction σ (per prism unit) and colour e of a stretch inside `inside`, after the mode;
     /// `None` where nothing absorbs (no density).
+    #[inline]
     pub fn medium(&self, inside: &[u32]) -> Option<(f64, [f64; 3])> {
+        match inside {
+            [s] => self.alone.get(*s as usize).copied().flatten(),
+            _ => self.mix(inside),
+        }
+    }
+
+    fn mix(&self, inside: &[u32]) -> Option<(f64, [f64; 3])> {
         let overlap = self.overlap(inside);
         let (keep, factor): (Option<Group>, f64) = match self.mode {
             Mode::Physical | Mode::Thickness => (None, 1.0),
@@ -100,8 +115,8 @@ impl Media {
                 continue;
             }
             sigma += m.sigma;
-            for k in 0..3 {
-                color[k] += m.sigma * m.color[k];
+            for (c, &mc) in color.iter_mut().zip(&m.color) {
+                *c += m.sigma * mc;
             }
         }
         (sigma > 0.0).then(|| (sigma * factor, color.map(|c| c / sigma)))
@@ -131,30 +146,30 @@ impl Accumulator {
     #[inline]
     pub fn medium(&mut self, sigma: f64, e: [f64; 3], length: f64) {
         let x = sigma * length;
-        if !(x > 0.0) {
+        // Nothing to absorb (also a NaN, which must not poison the pixel silently).
+        if x.is_nan() || x <= 0.0 {
             return;
         }
         let opacity = -(-x).exp_m1();
-        for k in 0..3 {
-            self.color[k] += self.transmittance * e[k] * opacity;
+        for (c, &e) in self.color.iter_mut().zip(&e) {
+            *c += self.transmittance * e * opacity;
         }
-        self.transmittance *= (-x).exp();
+        // e^(−x) = 1 − opacity: one transcendental a stretch.
+        self.transmittance *= 1.0 - opacity;
     }
 
     /// A thin layer of premultiplied colour `c` and coverage `alpha` (an overlay stroke).
     #[inline]
     pub fn layer(&mut self, c: [f64; 3], alpha: f64) {
-        for k in 0..3 {
-            self.color[k] += self.transmittance * c[k];
-        }
+        self.reflect(c);
         self.transmittance *= 1.0 - alpha.clamp(0.0, 1.0);
     }
 
     /// Light reflected at a surface (a highlight), seen through what is in front.
     #[inline]
     pub fn reflect(&mut self, c: [f64; 3]) {
-        for k in 0..3 {
-            self.color[k] += self.transmittance * c[k];
+        for (s, &c) in self.color.iter_mut().zip(&c) {
+            *s += self.transmittance * c;
         }
     }
 

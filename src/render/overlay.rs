@@ -117,7 +117,13 @@ impl<'a> Painter<'a> {
     /// Adds straight (not premultiplied) colour `rgb` with coverage `alpha` at pixel (x, y),
     /// `depth` along the view axis.
     fn stamp(&mut self, x: i64, y: i64, depth: f64, rgb: [f64; 3], alpha: f64) {
-        if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 || !(alpha > 0.0) {
+        if x < 0
+            || y < 0
+            || x >= self.width as i64
+            || y >= self.height as i64
+            || alpha.is_nan()
+            || alpha <= 0.0
+        {
             return;
         }
         let (x, y) = (x as u32, y as u32);

@@ -106,6 +106,7 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
         }),
         overlay: &overlay,
         background: linear(BACKGROUND),
+        encoder: SrgbEncoder::new(),
         width: w,
         false_color: opts.mode == Mode::Thickness,
         solids,
@@ -122,25 +123,44 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
     let scale = if look.false_color {
         let top = sinks
             .iter()
-            .flat_map(|s| s.pixels.iter().map(|p| p[0]))
+            .flat_map(|s| s.lengths.iter().map(|p| p[0]))
             .filter(|v| v.is_finite())
             .fold(0f32, f32::max);
         nice_ceiling(f64::from(top))
     } else {
         1.0
     };
-    let encoder = SrgbEncoder::new();
     let mut rgba = vec![0u8; 4 * pixels];
     rgba.par_chunks_mut(4 * (w * BAND_ROWS) as usize)
         .zip(sinks.par_iter())
-        .for_each(|(out, sink)| sink.encode(scale, &encoder, out));
+        .for_each(|(out, sink)| sink.encode(scale, out));
     if opts.legend && w >= MIN_LEGEND_SIZE.0 && h >= MIN_LEGEND_SIZE.1 {
         let mut canvas = Canvas {
             rgba: &mut rgba,
             width: w,
             height: h,
         };
-        legend::draw(&mut canvas, scene, opts.mode, opts.specular, scale);
+        // What a panel would hide: overlay strokes, and pixels that see a solid.
+        let busy = |x0: f64, y0: f64, x1: f64, y1: f64| {
+            let (x0, x1) = (x0.max(0.0) as u32, (x1.max(0.0) as u32).min(w));
+            let (y0, y1) = (y0.max(0.0) as u32, (y1.max(0.0) as u32).min(h));
+            let channels = solids + 1;
+            let mut sum = 0.0;
+            for y in y0..y1 {
+                let row = overlay.range(y * w + x0, y * w + x1);
+                sum += row.iter().map(|o| f64::from(o.1.alpha)).sum::<f64>();
+                let t = &thickness[(y * w) as usize * channels..((y + 1) * w) as usize * channels];
+                sum += (x0..x1)
+                    .filter(|&x| {
+                        t[x as usize * channels..][..solids]
+                            .iter()
+                            .any(|&v| v > 0.0)
+                    })
+                    .count() as f64;
+            }
+            sum
+        };
+        legend::draw(&mut canvas, scene, opts.mode, opts.specular, scale, busy);
     }
     let composite_s = t2.elapsed().as_secs_f64();
 
