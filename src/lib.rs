@@ -11,6 +11,7 @@
 //! Each module knows only the stages before it; the terminal app (`tui`) is one consumer among
 //! `render`, `analysis` and `io`, and nothing else depends on it.
 
+pub mod analysis;
 pub mod commands;
 pub mod composition;
 pub mod render;

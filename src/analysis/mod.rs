@@ -1,0 +1,14 @@
+//! Analysis (DESIGN.md §8): which samples lie inside which pattern, how much the solids
+//! overlap, the voxelization that falls out of the scan converter, and the voxel ray caster.
+//!
+//! ```text
+//! TriangleMesh ──► bvh ──► winding (exact inside test), distance ──► classify
+//! render segments ──► columns (z intervals per column) ──► volumes, overlap, IoU
+//!                                                    └──► voxel_grid ──► NRRD | voxel_caster
+//! ```
+
+pub mod bvh;
+pub mod winding;
+
+pub use bvh::TriangleBvh;
+pub use winding::{locate, winding_number, Location};
