@@ -8,7 +8,14 @@
 //! ```
 
 pub mod bvh;
+pub mod classify;
+pub mod columns;
+pub mod voxel_dda;
+pub mod voxel_grid;
 pub mod winding;
 
 pub use bvh::TriangleBvh;
+pub use classify::{ClassifyInput, PatternIndex, SampleRow, Verdict};
+pub use columns::{ColumnGrid, Columns, ZInterval};
+pub use voxel_grid::VoxelGrid;
 pub use winding::{locate, winding_number, Location};
