@@ -14,6 +14,7 @@
 pub mod analysis;
 pub mod commands;
 pub mod composition;
+pub mod io;
 pub mod render;
 pub mod scene;
 pub mod solid;

@@ -1,0 +1,3 @@
+//! Interchange formats (DESIGN.md §11).
+
+pub mod nrrd;
