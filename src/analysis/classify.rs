@@ -106,7 +106,10 @@ impl PatternIndex {
     /// Inside or outside, and the signed distance.
     pub fn classify(&self, p: DVec3) -> Verdict {
         let d = self.bvh.distance(p);
-        let (inside, decided_by) = if d <= self.band() && self.chordal_error > 0.0 {
+        let (inside, decided_by) = if d == 0.0 {
+            // On the mesh: the closed solid holds its surface.
+            (true, DecidedBy::Mesh)
+        } else if d <= self.band() && self.chordal_error > 0.0 {
             (self.surface.contains(p), DecidedBy::Surface)
         } else {
             match locate(&self.bvh, p) {

@@ -10,6 +10,7 @@
 pub mod bvh;
 pub mod classify;
 pub mod columns;
+pub mod summary;
 pub mod voxel_dda;
 pub mod voxel_grid;
 pub mod winding;
@@ -17,5 +18,6 @@ pub mod winding;
 pub use bvh::TriangleBvh;
 pub use classify::{ClassifyInput, PatternIndex, SampleRow, Verdict};
 pub use columns::{ColumnGrid, Columns, ZInterval};
+pub use summary::ClassifySummary;
 pub use voxel_grid::VoxelGrid;
 pub use winding::{locate, winding_number, Location};
