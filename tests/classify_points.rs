@@ -43,11 +43,21 @@ fn sphere_inside_outside_and_on_the_surface() {
     assert!(v.inside && v.decided_by == DecidedBy::Mesh);
     assert!((v.distance + 0.2).abs() <= e, "{}", v.distance);
     for u in directions(400) {
-        for (r, inside) in [(0.0, true), (0.1, true), (0.199, true), (0.201, false), (0.5, false)] {
+        for (r, inside) in [
+            (0.0, true),
+            (0.1, true),
+            (0.199, true),
+            (0.201, false),
+            (0.5, false),
+        ] {
             let p = c + u * r;
             let v = idx.classify(p);
             assert_eq!(v.inside, inside, "{p} at radius {r}");
-            assert!((v.distance - (r - 0.2)).abs() <= e + 1e-12, "{p}: {}", v.distance);
+            assert!(
+                (v.distance - (r - 0.2)).abs() <= e + 1e-12,
+                "{p}: {}",
+                v.distance
+            );
         }
         // On the surface: within the tolerance of the mesh, decided by the exact solid.
         let p = c + u * 0.2;
@@ -128,5 +138,8 @@ fn a_blob_agrees_with_its_exact_inside_test() {
             DecidedBy::Surface => by_surface += 1,
         }
     }
-    assert!(by_mesh > 12_000 && by_surface > 1000, "{by_mesh} by the mesh, {by_surface} by the surface");
+    assert!(
+        by_mesh > 12_000 && by_surface > 1000,
+        "{by_mesh} by the mesh, {by_surface} by the surface"
+    );
 }

@@ -45,7 +45,10 @@ fn sphere_voxel_volume_converges() {
         let (ev, ei) = sphere_errors(n);
         println!("N = {n:4}: voxels {ev:.2e}, thickness integral {ei:.2e}");
         if let Some(&(last, _)) = errors.last() {
-            assert!(ev < last, "the voxel error falls: {ev} at N = {n}, {last} before");
+            assert!(
+                ev < last,
+                "the voxel error falls: {ev} at N = {n}, {last} before"
+            );
         }
         errors.push((ev, ei));
     }
@@ -53,7 +56,11 @@ fn sphere_voxel_volume_converges() {
     assert!(fine.0 < 5e-4, "voxel volume error {} at N = 128", fine.0);
     // The midpoint rule's error wobbles with the rim's position; over N = 16 … 128 it falls
     // by far more than 10×.
-    assert!(fine.1 < 2e-4 && fine.1 < coarse.1 / 10.0, "thickness integral {:?}", errors);
+    assert!(
+        fine.1 < 2e-4 && fine.1 < coarse.1 / 10.0,
+        "thickness integral {:?}",
+        errors
+    );
 }
 
 #[test]

@@ -202,7 +202,7 @@ pub fn closest_point_on_triangle(p: DVec3, t: &[DVec3; 3]) -> DVec3 {
         return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
     }
     let denom = va + vb + vc;
-    if !(denom.abs() > 0.0) {
+    if denom.abs() <= 0.0 || denom.is_nan() {
         // Degenerate triangle: the nearest of its edges.
         let seg = |u: DVec3, v: DVec3| {
             let d = v - u;
@@ -216,7 +216,11 @@ pub fn closest_point_on_triangle(p: DVec3, t: &[DVec3; 3]) -> DVec3 {
         };
         return [seg(a, b), seg(b, c), seg(c, a)]
             .into_iter()
-            .min_by(|x, y| (*x - p).length_squared().total_cmp(&(*y - p).length_squared()))
+            .min_by(|x, y| {
+                (*x - p)
+                    .length_squared()
+                    .total_cmp(&(*y - p).length_squared())
+            })
             .unwrap_or(a);
     }
     let (v, w) = (vb / denom, vc / denom);
@@ -260,7 +264,9 @@ mod tests {
         let mut s = 1u64;
         for _ in 0..500 {
             let mut r = || {
-                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 (s >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 1.0
             };
             let p = DVec3::new(r(), r(), r());

@@ -128,7 +128,10 @@ impl PatternIndex {
 /// Verdicts of every row of every input against every pattern:
 /// `result[set][row][pattern]`. Rows are classified in parallel; the result does not depend on
 /// the thread count.
-pub fn classify_inputs(patterns: &[PatternIndex], inputs: &[ClassifyInput]) -> Vec<Vec<Vec<Verdict>>> {
+pub fn classify_inputs(
+    patterns: &[PatternIndex],
+    inputs: &[ClassifyInput],
+) -> Vec<Vec<Vec<Verdict>>> {
     inputs
         .iter()
         .map(|input| {
@@ -190,7 +193,13 @@ mod tests {
         let taken = vec!["x".to_string(), "norilsk_trend_2".to_string()];
         assert_eq!(
             slugs(names, &taken),
-            ["norilsk_trend", "norilsk_trend_3", "pattern", "fe___rich", "x_2"]
+            [
+                "norilsk_trend",
+                "norilsk_trend_3",
+                "pattern",
+                "fe___rich",
+                "x_2"
+            ]
         );
     }
 }

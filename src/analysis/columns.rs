@@ -40,7 +40,11 @@ impl ColumnGrid {
         let side = extent.x.max(extent.y).max(tiny);
         let height = extent.z.max(tiny);
         let centre = (lo + hi) * 0.5;
-        let min = DVec3::new(centre.x - side * 0.5, centre.y - side * 0.5, centre.z - height * 0.5);
+        let min = DVec3::new(
+            centre.x - side * 0.5,
+            centre.y - side * 0.5,
+            centre.z - height * 0.5,
+        );
         let nf = n as f64;
         ColumnGrid {
             min,
@@ -61,7 +65,11 @@ impl ColumnGrid {
     pub fn max(&self) -> DVec3 {
         self.min
             + self.spacing
-                * DVec3::new(self.dims[0] as f64, self.dims[1] as f64, self.dims[2] as f64)
+                * DVec3::new(
+                    self.dims[0] as f64,
+                    self.dims[1] as f64,
+                    self.dims[2] as f64,
+                )
     }
 
     /// Centre of cell (i, j, k).
@@ -206,7 +214,9 @@ impl Columns {
 /// Sorts by (solid, z0), merges overlapping or touching intervals of a solid, drops empty,
 /// non-finite and out-of-range ones.
 fn normalize(mut v: Vec<ZInterval>, solids: usize) -> Vec<ZInterval> {
-    v.retain(|s| (s.solid as usize) < solids && s.z0.is_finite() && s.z1.is_finite() && s.z0 < s.z1);
+    v.retain(|s| {
+        (s.solid as usize) < solids && s.z0.is_finite() && s.z1.is_finite() && s.z0 < s.z1
+    });
     v.sort_by(|a, b| a.solid.cmp(&b.solid).then(a.z0.total_cmp(&b.z0)));
     let mut out: Vec<ZInterval> = Vec::with_capacity(v.len());
     for s in v {
@@ -277,7 +287,10 @@ mod tests {
         for (i, j) in [(0, 0), (6, 0), (3, 5), (6, 6)] {
             let (o, d) = cam.pixel_ray(i as f64, (6 - j) as f64);
             let c = g.centre(i, j, 0);
-            assert!((o.x - c.x).abs() < 1e-12 && (o.y - c.y).abs() < 1e-12, "{i} {j}");
+            assert!(
+                (o.x - c.x).abs() < 1e-12 && (o.y - c.y).abs() < 1e-12,
+                "{i} {j}"
+            );
             assert_eq!(d, -DVec3::Z);
         }
     }
@@ -307,9 +320,20 @@ mod tests {
         };
         let iv = |solid, z0, z1| ZInterval { solid, z0, z1 };
         let c = Columns::from_fn(g, 3, |_, _| {
-            vec![iv(0, 0.5, 0.9), iv(0, 0.1, 0.3), iv(1, 0.2, 0.6), iv(2, 0.1, 0.3), iv(0, 0.3, 0.4), iv(7, 0.0, 1.0)]
+            vec![
+                iv(0, 0.5, 0.9),
+                iv(0, 0.1, 0.3),
+                iv(1, 0.2, 0.6),
+                iv(2, 0.1, 0.3),
+                iv(0, 0.3, 0.4),
+                iv(7, 0.0, 1.0),
+            ]
         });
-        assert_eq!(c.column(0, 0).len(), 4, "solid 0 merged to two, the bad solid dropped");
+        assert_eq!(
+            c.column(0, 0).len(),
+            4,
+            "solid 0 merged to two, the bad solid dropped"
+        );
         let area = 0.25;
         assert!((c.union_volume(&[0]) - 0.7 * area).abs() < 1e-15);
         assert!((c.union_volume(&[0, 1]) - 0.8 * area).abs() < 1e-15);

@@ -117,7 +117,10 @@ pub fn summarize(
         .map(|(p, pat)| {
             let rows = verdicts.iter().flatten();
             let n = rows.clone().count();
-            let inside = rows.clone().filter(|r| r.get(p).is_some_and(|v| v.inside)).count();
+            let inside = rows
+                .clone()
+                .filter(|r| r.get(p).is_some_and(|v| v.inside))
+                .count();
             let by_surface = rows
                 .filter(|r| {
                     r.get(p)
@@ -131,9 +134,8 @@ pub fn summarize(
                     let ss = s.solid;
                     let volume = |c: &Columns| c.union_volume(&[ss]);
                     let overlap = |c: &Columns| c.overlap_volume(&[ps], &[ss]);
-                    let iou_at = |c: &Columns| {
-                        iou(c.union_volume(&[ps]), c.union_volume(&[ss]), overlap(c))
-                    };
+                    let iou_at =
+                        |c: &Columns| iou(c.union_volume(&[ps]), c.union_volume(&[ss]), overlap(c));
                     OverlapSummary {
                         samples_solid: s.name.clone(),
                         samples_volume_mesh: s.volume_mesh,

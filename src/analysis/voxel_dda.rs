@@ -16,7 +16,12 @@ pub struct MaskSegment {
 /// The stretches of `origin + t·direction`, `t ≥ t_min`, through occupied voxels of `grid`,
 /// sorted and merged where neighbouring voxels hold the same solids. `direction` should be a
 /// unit vector for `t` to be a distance.
-pub fn ray_segments(grid: &VoxelGrid, origin: DVec3, direction: DVec3, t_min: f64) -> Vec<MaskSegment> {
+pub fn ray_segments(
+    grid: &VoxelGrid,
+    origin: DVec3,
+    direction: DVec3,
+    t_min: f64,
+) -> Vec<MaskSegment> {
     let g = &grid.grid;
     let (lo, hi) = (g.min, g.max());
     // Slab test against the grid's box.
@@ -35,7 +40,7 @@ pub fn ray_segments(grid: &VoxelGrid, origin: DVec3, direction: DVec3, t_min: f6
             t_exit = t_exit.min(ta.max(tb));
         }
     }
-    if !(t_enter < t_exit) {
+    if t_enter >= t_exit || t_enter.is_nan() || t_exit.is_nan() {
         return Vec::new();
     }
     let dims = g.dims.map(|n| n as i64);
@@ -46,7 +51,11 @@ pub fn ray_segments(grid: &VoxelGrid, origin: DVec3, direction: DVec3, t_min: f6
     let mut t_delta = [f64::INFINITY; 3];
     for a in 0..3 {
         let u = ((start[a] - lo[a]) / g.spacing[a]).floor();
-        cell[a] = if u.is_nan() { 0 } else { (u as i64).clamp(0, dims[a] - 1) };
+        cell[a] = if u.is_nan() {
+            0
+        } else {
+            (u as i64).clamp(0, dims[a] - 1)
+        };
         if direction[a] != 0.0 {
             step[a] = if direction[a] > 0.0 { 1 } else { -1 };
             let boundary = lo[a] + (cell[a] + (step[a] > 0) as i64) as f64 * g.spacing[a];
@@ -104,9 +113,17 @@ mod tests {
             dims: [4, 4, 4],
         };
         let cols = Columns::from_fn(grid, 2, |i, _| {
-            let mut v = vec![ZInterval { solid: 1, z0: 0.5, z1: 1.0 }];
+            let mut v = vec![ZInterval {
+                solid: 1,
+                z0: 0.5,
+                z1: 1.0,
+            }];
             if i < 2 {
-                v.push(ZInterval { solid: 0, z0: 0.0, z1: 1.0 });
+                v.push(ZInterval {
+                    solid: 0,
+                    z0: 0.0,
+                    z1: 1.0,
+                });
             }
             v
         });
@@ -120,8 +137,16 @@ mod tests {
         assert_eq!(
             s,
             [
-                MaskSegment { t0: 1.0, t1: 1.5, mask: 3 },
-                MaskSegment { t0: 1.5, t1: 2.0, mask: 2 },
+                MaskSegment {
+                    t0: 1.0,
+                    t1: 1.5,
+                    mask: 3
+                },
+                MaskSegment {
+                    t0: 1.5,
+                    t1: 2.0,
+                    mask: 2
+                },
             ]
         );
         // Starting inside the grid, the ray counts from t_min.
@@ -129,8 +154,16 @@ mod tests {
         assert_eq!(
             s,
             [
-                MaskSegment { t0: 1.25, t1: 1.5, mask: 3 },
-                MaskSegment { t0: 1.5, t1: 2.0, mask: 1 },
+                MaskSegment {
+                    t0: 1.25,
+                    t1: 1.5,
+                    mask: 3
+                },
+                MaskSegment {
+                    t0: 1.5,
+                    t1: 2.0,
+                    mask: 1
+                },
             ]
         );
         assert!(ray_segments(&g, DVec3::new(-1.0, 2.0, 0.5), DVec3::X, 0.0).is_empty());

@@ -74,7 +74,9 @@ impl VoxelGrid {
                     mask ^= events[e].1;
                     e += 1;
                 }
-                let last = runs[*starts.last().unwrap_or(&0)..].last().map_or(0, |r: &Run| r.mask);
+                let last = runs[*starts.last().unwrap_or(&0)..]
+                    .last()
+                    .map_or(0, |r: &Run| r.mask);
                 if mask != last && k < grid.dims[2] {
                     runs.push(Run { k: k as u32, mask });
                 }

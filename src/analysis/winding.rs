@@ -127,7 +127,14 @@ mod tests {
         // p.y, p.z on the cube's face diagonals, edges and corners: the +x ray runs through
         // shared edges and vertices of the projection. The perturbation (y + ε, z + ε²) puts
         // a ray on the cube's y = 0 or z = 0 boundary inside, on y = 1 or z = 1 outside.
-        for (y, z) in [(0.5, 0.5), (0.25, 0.25), (0.0, 0.5), (0.5, 0.0), (0.0, 0.0), (1.0, 1.0)] {
+        for (y, z) in [
+            (0.5, 0.5),
+            (0.25, 0.25),
+            (0.0, 0.5),
+            (0.5, 0.0),
+            (0.0, 0.0),
+            (1.0, 1.0),
+        ] {
             let perturbed_inside = (0.0..1.0).contains(&y) && (0.0..1.0).contains(&z);
             for x in [-3.0, 0.5, 4.0] {
                 let p = DVec3::new(x, y, z);
@@ -141,7 +148,11 @@ mod tests {
     fn points_on_the_surface() {
         let bvh = unit_cube_bvh();
         // On faces the ray crosses: exactly on the mesh.
-        for p in [DVec3::new(0.0, 0.5, 0.5), DVec3::new(1.0, 0.3, 0.7), DVec3::new(1.0, 0.5, 0.5)] {
+        for p in [
+            DVec3::new(0.0, 0.5, 0.5),
+            DVec3::new(1.0, 0.3, 0.7),
+            DVec3::new(1.0, 0.5, 0.5),
+        ] {
             assert_eq!(locate(&bvh, p), Location::Boundary, "{p}");
         }
         // On faces parallel to the ray: the side of the perturbed point.
@@ -190,7 +201,11 @@ mod tests {
             for (sy, y) in [(1.0, 2u32), (-1.0, 3)] {
                 for (sz, z) in [(1.0, 4u32), (-1.0, 5)] {
                     // Counter-clockwise seen from outside: flip when the octant is odd.
-                    let t = if sx * sy * sz > 0.0 { [x, y, z] } else { [x, z, y] };
+                    let t = if sx * sy * sz > 0.0 {
+                        [x, y, z]
+                    } else {
+                        [x, z, y]
+                    };
                     triangles.push(t);
                 }
             }
@@ -206,7 +221,10 @@ mod tests {
         assert_eq!(locate(&bvh, DVec3::new(-2.0, 0.0, 0.0)), Location::Outside);
         assert_eq!(locate(&bvh, DVec3::new(0.0, 0.5, 0.0)), Location::Inside);
         // On the face x + y + z = 1, which the ray crosses.
-        assert_eq!(locate(&bvh, DVec3::new(0.5, 0.25, 0.25)), Location::Boundary);
+        assert_eq!(
+            locate(&bvh, DVec3::new(0.5, 0.25, 0.25)),
+            Location::Boundary
+        );
         assert_eq!(locate(&bvh, DVec3::new(-0.2, 0.0, 0.5)), Location::Inside);
     }
 }

@@ -1,0 +1,85 @@
+//! Voxelization as a by-product of the scan converter (DESIGN.md §8): an orthographic view
+//! straight down the prism's z axis at N × N pixels gives, per pixel, the exact inside
+//! intervals of each solid's mesh along its column; a voxel is set where its centre lies in
+//! one.
+
+use std::sync::Arc;
+
+use crate::render;
+use crate::scene::Scene;
+use crate::solid::{Aabb, Tessellation, TessellationLevels};
+
+use super::columns::{ColumnGrid, Columns, ZInterval};
+use super::voxel_grid::{TooManySolids, VoxelGrid};
+
+/// A voxelized scene.
+#[derive(Debug, Clone)]
+pub struct Voxelization {
+    /// The columns the voxels were read from (their thickness integrals are the second
+    /// volume estimate).
+    pub columns: Columns,
+    pub voxels: VoxelGrid,
+    /// Each solid's mesh volume by the divergence theorem, prism units³.
+    pub mesh_volumes: Vec<f64>,
+    /// The chordal error the meshes were asked for, prism units.
+    pub max_error: f64,
+}
+
+/// Bounds of every solid of the scene (visible or not).
+pub fn scene_bounds(scene: &Scene) -> Aabb {
+    scene
+        .solids
+        .iter()
+        .fold(Aabb::EMPTY, |b, s| b.union(s.surface().bounds()))
+}
+
+/// The chordal error a grid needs: a quarter of its smallest spacing, but no finer than the
+/// finest cached level.
+pub fn error_for(grid: &ColumnGrid) -> f64 {
+    let finest = TessellationLevels::level_error(crate::solid::levels::MAX_LEVEL);
+    (grid.spacing.min_element() * 0.25).max(finest)
+}
+
+/// The columns of `grid` through every solid of `scene`, from the scan converter on meshes
+/// at `max_error`; also the meshes' volumes.
+pub fn scene_columns(scene: &Scene, grid: ColumnGrid, max_error: f64) -> (Columns, Vec<f64>) {
+    let tess: Vec<Arc<Tessellation>> = scene
+        .solids
+        .iter()
+        .map(|s| s.levels.for_error(max_error))
+        .collect();
+    let volumes = tess.iter().map(|t| t.mesh.volume()).collect();
+    let meshes: Vec<_> = tess.iter().map(|t| &t.mesh).collect();
+    let camera = grid.camera();
+    let pixels = render::segments(&camera, &meshes);
+    // Orthographic distances run from the eye's plane: z = eye − t.
+    let eye_z = camera.eye.z;
+    let ny = grid.dims[1];
+    let columns = Columns::from_fn(grid, tess.len(), |i, j| {
+        pixels
+            .at(i as u32, (ny - 1 - j) as u32)
+            .iter()
+            .map(|iv| ZInterval {
+                solid: iv.solid,
+                z0: eye_z - iv.exit,
+                z1: eye_z - iv.enter,
+            })
+            .collect()
+    });
+    (columns, volumes)
+}
+
+/// Voxelizes every solid of `scene` on an N × N × N grid around them.
+pub fn voxelize_scene(scene: &Scene, n: usize) -> Result<Voxelization, TooManySolids> {
+    let grid = ColumnGrid::around(scene_bounds(scene), n);
+    let max_error = error_for(&grid);
+    let (columns, mesh_volumes) = scene_columns(scene, grid, max_error);
+    let groups = scene.solids.iter().map(|s| s.group).collect();
+    let voxels = VoxelGrid::from_columns(&columns, groups)?;
+    Ok(Voxelization {
+        columns,
+        voxels,
+        mesh_volumes,
+        max_error,
+    })
+}
