@@ -13,6 +13,7 @@ pub mod columns;
 pub mod summary;
 pub mod voxel_dda;
 pub mod voxel_grid;
+pub mod voxelize;
 pub mod winding;
 
 pub use bvh::TriangleBvh;

@@ -9,6 +9,7 @@ use crate::render;
 use crate::scene::Scene;
 use crate::solid::{Aabb, Tessellation, TessellationLevels};
 
+use super::classify::CLASSIFY_MAX_ERROR;
 use super::columns::{ColumnGrid, Columns, ZInterval};
 use super::voxel_grid::{TooManySolids, VoxelGrid};
 
@@ -33,11 +34,15 @@ pub fn scene_bounds(scene: &Scene) -> Aabb {
         .fold(Aabb::EMPTY, |b, s| b.union(s.surface().bounds()))
 }
 
-/// The chordal error a grid needs: a quarter of its smallest spacing, but no finer than the
+/// The chordal error a grid asks of the meshes: a quarter of its smallest spacing, and no more
+/// than [`CLASSIFY_MAX_ERROR`] — a mesh inside its surface by e loses about 1.5·e/r of a
+/// sphere's volume, which must stay below what the voxels resolve — but no finer than the
 /// finest cached level.
 pub fn error_for(grid: &ColumnGrid) -> f64 {
     let finest = TessellationLevels::level_error(crate::solid::levels::MAX_LEVEL);
-    (grid.spacing.min_element() * 0.25).max(finest)
+    (grid.spacing.min_element() * 0.25)
+        .min(CLASSIFY_MAX_ERROR)
+        .max(finest)
 }
 
 /// The columns of `grid` through every solid of `scene`, from the scan converter on meshes
@@ -51,7 +56,7 @@ pub fn scene_columns(scene: &Scene, grid: ColumnGrid, max_error: f64) -> (Column
     let volumes = tess.iter().map(|t| t.mesh.volume()).collect();
     let meshes: Vec<_> = tess.iter().map(|t| &t.mesh).collect();
     let camera = grid.camera();
-    let pixels = render::segments(&camera, &meshes);
+    let (pixels, _) = render::segments(&meshes, &camera);
     // Orthographic distances run from the eye's plane: z = eye − t.
     let eye_z = camera.eye.z;
     let ny = grid.dims[1];

@@ -3,6 +3,9 @@
 //! column). `main.rs` only parses the command line into these structs and maps errors to exit
 //! codes.
 
+pub mod classify;
+pub mod voxelize;
+
 /// A mistake in how the command was called (exit code 2), as opposed to a failure while
 /// doing the work (exit code 1).
 #[derive(Debug, thiserror::Error)]

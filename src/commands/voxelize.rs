@@ -1,0 +1,178 @@
+//! `prismview voxelize [SCENE] --res N --out FILE.nrrd` (DESIGN.md §8, §11): the scene's
+//! solids voxelized through the scan converter, written as NRRD labels (bit 1 pattern, bit 2
+//! samples), with each solid's volume three ways on stdout.
+
+use std::fs::File;
+use std::io::{BufWriter, IsTerminal, Write};
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::UsageError;
+use crate::analysis::voxel_grid::{LABEL_PATTERN, LABEL_SAMPLES};
+use crate::analysis::voxelize::{voxelize_scene, Voxelization};
+use crate::analysis::VoxelGrid;
+use crate::io::nrrd::{write_u8_volume, NrrdEncoding, NrrdHeader};
+use crate::scene::{Group, Scene};
+
+/// Largest `--res`: 2048³ voxels are 8 GiB raw, written slice by slice.
+pub const MAX_RES: u32 = 2048;
+
+/// Grids with more voxels than this show a progress bar (when stderr is a terminal).
+const PROGRESS_CELLS: usize = 1 << 24;
+
+/// Options of `voxelize`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VoxelizeArgs {
+    /// Voxels along each axis, 1..=[`MAX_RES`].
+    pub res: u32,
+    /// The NRRD file to write (gzip-encoded).
+    pub out: PathBuf,
+}
+
+/// The NRRD header of a voxel grid: sizes, voxel-centre origin and spacing in prism units,
+/// and which solids each label bit stands for.
+pub fn nrrd_header(grid: &VoxelGrid, names: &[String]) -> NrrdHeader {
+    let g = grid.grid;
+    let s = g.spacing;
+    let members = |group: Group| {
+        grid.groups
+            .iter()
+            .zip(names)
+            .filter(|(&gr, _)| gr == group)
+            .map(|(_, n)| n.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    NrrdHeader {
+        sizes: g.dims,
+        space_origin: g.min + s * 0.5,
+        space_directions: [
+            glam::DVec3::new(s.x, 0.0, 0.0),
+            glam::DVec3::new(0.0, s.y, 0.0),
+            glam::DVec3::new(0.0, 0.0, s.z),
+        ],
+        content: "prismview labels: bit 1 pattern, bit 2 samples".into(),
+        key_values: vec![
+            (
+                "units".into(),
+                "prism units (Al-Cr edge = 1, z = Fe2#)".into(),
+            ),
+            (
+                format!("label_bit_{LABEL_PATTERN}"),
+                format!("pattern: {}", members(Group::Pattern)),
+            ),
+            (
+                format!("label_bit_{LABEL_SAMPLES}"),
+                format!("samples: {}", members(Group::Samples)),
+            ),
+        ],
+    }
+}
+
+/// Runs the command.
+pub fn run(args: &VoxelizeArgs, scene: &Scene) -> anyhow::Result<()> {
+    if !(1..=MAX_RES).contains(&args.res) {
+        return Err(UsageError(format!("--res {} is outside 1 … {MAX_RES}", args.res)).into());
+    }
+    if scene.solids.is_empty() {
+        anyhow::bail!("the scene has no solids to voxelize");
+    }
+    let n = args.res as usize;
+    let v = voxelize_scene(scene, n)?;
+    let names: Vec<String> = scene.solids.iter().map(|s| s.name.clone()).collect();
+    let header = nrrd_header(&v.voxels, &names);
+    let bar = progress(&v, n);
+    write_atomically(&args.out, |w| {
+        write_u8_volume(w, &header, NrrdEncoding::Gzip, |k, buf| {
+            v.voxels.fill_z_slice(k, buf);
+            bar.inc(1);
+        })
+        .map(|_| ())
+    })?;
+    bar.finish_and_clear();
+    print!("{}", volume_report(scene, &v, &args.out));
+    Ok(())
+}
+
+fn progress(v: &Voxelization, n: usize) -> ProgressBar {
+    if v.voxels.grid.cells() <= PROGRESS_CELLS || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(n as u64);
+    if let Ok(style) = ProgressStyle::with_template("writing slices {bar:40} {pos}/{len} {eta}") {
+        bar.set_style(style);
+    }
+    bar
+}
+
+/// Writes through `write` into a temporary file beside `path`, renamed over `path` only when
+/// everything was written: a failed run leaves no output.
+fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
+) -> anyhow::Result<()> {
+    let shown = path.display();
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".partial");
+    let tmp = PathBuf::from(tmp);
+    let result = (|| {
+        let mut w = BufWriter::new(File::create(&tmp)?);
+        write(&mut w)?;
+        w.flush()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e).with_context(|| format!("{shown}: cannot write the NRRD"));
+    }
+    Ok(())
+}
+
+/// The table of volumes: per solid from the mesh (divergence theorem), the thickness
+/// integral and the voxel count; then the voxels per label.
+pub fn volume_report(scene: &Scene, v: &Voxelization, out: &Path) -> String {
+    let g = v.voxels.grid;
+    let [nx, ny, nz] = g.dims;
+    let mut s = format!(
+        "{}: {nx}×{ny}×{nz} voxels of {:.4e} × {:.4e} × {:.4e} prism units, origin (voxel centre) ({:.6}, {:.6}, {:.6}), gzip\n",
+        out.display(),
+        g.spacing.x,
+        g.spacing.y,
+        g.spacing.z,
+        g.min.x + g.spacing.x * 0.5,
+        g.min.y + g.spacing.y * 0.5,
+        g.min.z + g.spacing.z * 0.5,
+    );
+    s += &format!(
+        "volumes, prism units³ (mesh at chordal error {:.2e}):\n",
+        v.max_error
+    );
+    s += &format!(
+        "  {:<24} {:<8} {:>14} {:>14} {:>14} {:>12}\n",
+        "solid", "group", "mesh", "thickness", "voxels", "count"
+    );
+    for (k, solid) in scene.solids.iter().enumerate() {
+        let count = v.voxels.solid_voxels(k);
+        let group = match solid.group {
+            Group::Pattern => "pattern",
+            Group::Samples => "samples",
+        };
+        s += &format!(
+            "  {:<24} {:<8} {:>14.6e} {:>14.6e} {:>14.6e} {:>12}\n",
+            super::classify::printable(&solid.name),
+            group,
+            v.mesh_volumes[k],
+            v.columns.union_volume(&[k]),
+            count as f64 * g.cell_volume(),
+            count
+        );
+    }
+    let c = v.voxels.label_counts();
+    s += &format!(
+        "labels: 0 empty {}, 1 pattern {}, 2 samples {}, 3 both {}\n",
+        c[0], c[1], c[2], c[3]
+    );
+    s
+}

@@ -1,0 +1,175 @@
+//! The `classify` command end to end on a scene of analytic solids: the CSV's columns and
+//! values, and the JSON summary (fractions, volumes, overlap and IoU).
+
+mod analysis_fixtures;
+
+use std::sync::Arc;
+
+use analysis_fixtures::{Cuboid, Sphere};
+use glam::DVec3;
+use prismview::analysis::{ClassifyInput, SampleRow};
+use prismview::commands::classify::{run, ClassifyArgs};
+use prismview::commands::UsageError;
+use prismview::scene::{Scene, SceneSolid, SolidKind};
+use serde_json::Value;
+
+const PATTERN: Sphere = Sphere {
+    centre: DVec3::new(0.5, 0.3, 0.5),
+    radius: 0.2,
+};
+
+fn scene(samples_solid: Arc<dyn prismview::solid::Surface>) -> Scene {
+    Scene {
+        solids: vec![
+            SceneSolid::new(
+                "Norilsk trend (test)",
+                SolidKind::Pattern,
+                Arc::new(PATTERN),
+            ),
+            SceneSolid::new(
+                "Norilsk-Trend test",
+                SolidKind::Pattern,
+                Arc::new(Cuboid {
+                    min: DVec3::new(0.1, 0.1, 0.1),
+                    max: DVec3::new(0.4, 0.4, 0.4),
+                }),
+            ),
+            SceneSolid::new("grains", SolidKind::Samples, samples_solid),
+        ],
+        samples: vec![],
+    }
+}
+
+fn rows(points: &[(&str, DVec3)]) -> Vec<SampleRow> {
+    points
+        .iter()
+        .enumerate()
+        .map(|(k, (name, p))| SampleRow {
+            line: k as u64 + 2,
+            text: vec![name.to_string(), "Talnakh, \"NW\"".into()],
+            position: *p,
+        })
+        .collect()
+}
+
+#[test]
+fn csv_rows_and_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, summary) = (dir.path().join("c.csv"), dir.path().join("s.json"));
+    let points = [
+        ("centre", DVec3::new(0.5, 0.3, 0.5)),
+        ("in both", DVec3::new(0.35, 0.3, 0.38)),
+        ("box only", DVec3::new(0.15, 0.15, 0.15)),
+        ("far", DVec3::new(0.9, 0.8, 0.9)),
+    ];
+    let inputs = [ClassifyInput {
+        name: "new.csv".into(),
+        headers: vec!["sample".into(), "x".into()],
+        rows: rows(&points),
+    }];
+    let args = ClassifyArgs {
+        out: Some(out.clone()),
+        summary: Some(summary.clone()),
+    };
+    run(&args, &scene(Arc::new(PATTERN)), &inputs).unwrap();
+
+    let mut csv = csv::Reader::from_path(&out).unwrap();
+    let header: Vec<String> = csv.headers().unwrap().iter().map(String::from).collect();
+    assert_eq!(
+        header,
+        [
+            "line",
+            "sample",
+            "input_x",
+            "x",
+            "y",
+            "z",
+            "inside_norilsk_trend__test_",
+            "distance_norilsk_trend__test_",
+            "inside_norilsk_trend_test",
+            "distance_norilsk_trend_test",
+        ]
+    );
+    let records: Vec<csv::StringRecord> = csv.records().map(Result::unwrap).collect();
+    assert_eq!(records.len(), 4);
+    let want = [("1", "0"), ("1", "1"), ("0", "1"), ("0", "0")];
+    for (r, ((name, p), (a, b))) in records.iter().zip(points.iter().zip(want)) {
+        assert_eq!(&r[1], *name);
+        assert_eq!(&r[2], "Talnakh, \"NW\"", "text survives quoting");
+        assert_eq!(r[3].parse::<f64>().unwrap(), p.x);
+        assert_eq!((&r[6], &r[8]), (a, b), "{name}");
+        let d: f64 = r[7].parse().unwrap();
+        assert_eq!(d <= 0.0, a == "1");
+        let exact = (*p - PATTERN.centre).length() - PATTERN.radius;
+        assert!((d - exact).abs() < 1e-4, "{name}: {d} vs {exact}");
+    }
+    assert_eq!(&records[0][0], "2");
+
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let p = &s["patterns"][0];
+    assert_eq!(p["samples"], 4);
+    assert_eq!(p["inside"], 2);
+    assert_eq!(p["fraction_inside"], 0.5);
+    let v = p["volume_mesh"].as_f64().unwrap();
+    assert!((v / PATTERN.volume() - 1.0).abs() < 1e-3, "{v}");
+    let o = &p["overlaps"][0];
+    assert_eq!(o["samples_solid"], "grains");
+    // The sample solid is the pattern's sphere: IoU exactly 1.
+    assert_eq!(o["iou"]["value"], 1.0);
+    let overlap = o["overlap"]["value"].as_f64().unwrap();
+    assert!((overlap / PATTERN.volume() - 1.0).abs() < 2e-3, "{overlap}");
+    let err = o["overlap"]["error_estimate"].as_f64().unwrap();
+    assert!(err < 1e-3 * overlap, "{err}");
+    assert_eq!(s["integration_res"], 512);
+}
+
+#[test]
+fn disjoint_sample_solid_has_iou_0_and_errors_are_usage_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let far = Sphere {
+        centre: DVec3::new(0.5, 0.3, 0.95),
+        radius: 0.2,
+    };
+    let summary = dir.path().join("s.json");
+    let inputs = |n: &str| ClassifyInput {
+        name: n.into(),
+        headers: vec!["sample".into()],
+        rows: vec![SampleRow {
+            line: 2,
+            text: vec![n.into()],
+            position: DVec3::new(0.5, 0.3, 0.5),
+        }],
+    };
+    let args = ClassifyArgs {
+        out: Some(dir.path().join("c.csv")),
+        summary: Some(summary.clone()),
+    };
+    // Two sample files: a `set` column comes first.
+    run(
+        &args,
+        &scene(Arc::new(far)),
+        &[inputs("a.csv"), inputs("b.csv")],
+    )
+    .unwrap();
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    assert_eq!(s["patterns"][0]["overlaps"][0]["iou"]["value"], 0.0);
+    assert_eq!(s["patterns"][0]["inside"], 2);
+    let text = std::fs::read_to_string(dir.path().join("c.csv")).unwrap();
+    assert!(text.starts_with("set,line,sample,x,y,z,"), "{text}");
+    assert!(text.contains("\nb.csv,2,b.csv,"), "{text}");
+
+    let no_pattern = Scene {
+        solids: vec![SceneSolid::new("s", SolidKind::Samples, Arc::new(far))],
+        samples: vec![],
+    };
+    let e = run(&args, &no_pattern, &[inputs("a.csv")]).unwrap_err();
+    assert!(e.downcast_ref::<UsageError>().is_some(), "{e}");
+    let e = run(&args, &scene(Arc::new(far)), &[]).unwrap_err();
+    assert!(e.downcast_ref::<UsageError>().is_some(), "{e}");
+    let bad = ClassifyArgs {
+        out: Some(dir.path().join("missing/dir/c.csv")),
+        summary: None,
+    };
+    let e = run(&bad, &scene(Arc::new(far)), &[inputs("a.csv")]).unwrap_err();
+    assert!(format!("{e:#}").contains("c.csv"), "{e:#}");
+}
