@@ -11,6 +11,7 @@ pub mod bvh;
 pub mod classify;
 pub mod columns;
 pub mod summary;
+pub mod voxel_caster;
 pub mod voxel_dda;
 pub mod voxel_grid;
 pub mod voxelize;
