@@ -65,7 +65,7 @@ pub fn cast_image<S, F>(
 /// `total_s` (the cast); no triangles or fragments.
 pub fn voxel_thickness_image(grid: &VoxelGrid, camera: &Camera) -> (Vec<f32>, RenderStats) {
     let t0 = Instant::now();
-    let solids = grid.groups.len();
+    let solids = grid.groups().len();
     let (w, h) = (camera.width as usize, camera.height as usize);
     let mut out = vec![0f32; w * h * (solids + 1)];
     cast_image(grid, camera, &mut out, solids + 1, || {

@@ -4,6 +4,8 @@
 //! Labels are stored per column as runs along z, so memory follows the solids' surface area
 //! rather than the grid's volume (a 2048³ grid of a few solids fits in memory).
 
+use rayon::prelude::*;
+
 use crate::scene::Group;
 
 use super::columns::{ColumnGrid, Columns};
@@ -38,7 +40,10 @@ struct Run {
 pub struct VoxelGrid {
     pub grid: ColumnGrid,
     /// Group of each solid; bit s of a mask is solid s.
-    pub groups: Vec<Group>,
+    groups: Vec<Group>,
+    /// The mask bits of the pattern group's solids, and of the samples group's.
+    pattern_bits: u64,
+    samples_bits: u64,
     starts: Vec<usize>,
     runs: Vec<Run>,
 }
@@ -83,8 +88,17 @@ impl VoxelGrid {
             }
             starts.push(runs.len());
         }
+        let bits = |group: Group| {
+            groups
+                .iter()
+                .enumerate()
+                .filter(|(_, &g)| g == group)
+                .fold(0u64, |m, (s, _)| m | 1 << s)
+        };
         Ok(VoxelGrid {
             grid,
+            pattern_bits: bits(Group::Pattern),
+            samples_bits: bits(Group::Samples),
             groups,
             starts,
             runs,
@@ -114,25 +128,33 @@ impl VoxelGrid {
     /// The NRRD label of a mask: [`LABEL_PATTERN`] if it holds a pattern solid, plus
     /// [`LABEL_SAMPLES`] if it holds a samples solid.
     pub fn label(&self, mask: u64) -> u8 {
-        let mut label = 0;
-        for (s, g) in self.groups.iter().enumerate() {
-            if mask & (1 << s) != 0 {
-                label |= match g {
-                    Group::Pattern => LABEL_PATTERN,
-                    Group::Samples => LABEL_SAMPLES,
-                };
-            }
-        }
-        label
+        let has = |bits: u64| (mask & bits != 0) as u8;
+        has(self.pattern_bits) * LABEL_PATTERN + has(self.samples_bits) * LABEL_SAMPLES
+    }
+
+    /// Group of each solid; bit s of a mask is solid s.
+    pub fn groups(&self) -> &[Group] {
+        &self.groups
     }
 
     /// The labels of z-slice `k`, x fastest: `out[i + dims[0]·j]`. `out` must hold
     /// `dims[0]·dims[1]` bytes.
     pub fn fill_z_slice(&self, k: usize, out: &mut [u8]) {
         let nx = self.grid.dims[0];
-        for (c, v) in out.iter_mut().enumerate().take(self.grid.columns()) {
-            *v = self.label(self.mask(c % nx, c / nx, k));
-        }
+        let n = out.len().min(self.grid.columns());
+        // Rows in parallel: each byte depends only on its own column.
+        out[..n]
+            .par_chunks_mut(nx)
+            .enumerate()
+            .for_each(|(j, row)| {
+                for (i, v) in row.iter_mut().enumerate() {
+                    let runs = self.column_runs(i, j);
+                    *v = match runs.partition_point(|r| r.k as usize <= k) {
+                        0 => 0,
+                        r => self.label(runs[r - 1].mask),
+                    };
+                }
+            });
     }
 
     /// For each column, each stretch of equal mask: (mask, number of cells).

@@ -37,7 +37,7 @@ pub fn nrrd_header(grid: &VoxelGrid, names: &[String]) -> NrrdHeader {
     let g = grid.grid;
     let s = g.spacing;
     let members = |group: Group| {
-        grid.groups
+        grid.groups()
             .iter()
             .zip(names)
             .filter(|(&gr, _)| gr == group)
@@ -56,15 +56,15 @@ pub fn nrrd_header(grid: &VoxelGrid, names: &[String]) -> NrrdHeader {
         content: "prismview labels: bit 1 pattern, bit 2 samples".into(),
         key_values: vec![
             (
-                "units".into(),
+                "prismview_units".into(),
                 "prism units (Al-Cr edge = 1, z = Fe2#)".into(),
             ),
             (
-                format!("label_bit_{LABEL_PATTERN}"),
+                format!("prismview_label_bit_{LABEL_PATTERN}"),
                 format!("pattern: {}", members(Group::Pattern)),
             ),
             (
-                format!("label_bit_{LABEL_SAMPLES}"),
+                format!("prismview_label_bit_{LABEL_SAMPLES}"),
                 format!("samples: {}", members(Group::Samples)),
             ),
         ],
