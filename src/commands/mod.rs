@@ -11,3 +11,5 @@ pub mod voxelize;
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
 pub struct UsageError(pub String);
+
+pub mod recalc;
