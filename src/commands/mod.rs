@@ -4,6 +4,7 @@
 //! codes.
 
 pub mod classify;
+pub mod render;
 pub mod voxelize;
 
 /// A mistake in how the command was called (exit code 2), as opposed to a failure while

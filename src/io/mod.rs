@@ -1,12 +1,14 @@
 //! Interchange files (DESIGN.md §11): the PLY scene and OBJ meshes, written and read back;
-//! NRRD label volumes ([`nrrd`]).
+//! NRRD label volumes ([`nrrd`]); PNG images and NPY thickness arrays.
 //!
 //! A scene file holds several closed solids; each keeps a name and a [`SolidKind`]. Reading
 //! returns one `(name, kind, mesh)` per solid with its vertices renumbered from 0.
 
+pub mod npy;
 pub mod nrrd;
 pub mod obj;
 pub mod ply;
+pub mod png;
 
 use std::fmt;
 

@@ -48,13 +48,17 @@ impl RaySink for ThicknessSink {
             *o = l as f32;
         }
     }
+
+    fn empty(&mut self, _: u32, _: u32, _: u32, _: &mut [f32]) {
+        // Nothing inside: the zeros already there are the answer.
+    }
 }
 
 /// Sweeps a scan into a thickness image of `solids + 1` channels.
 pub(crate) fn thickness_of_scan(s: &Scan, solids: usize) -> (Vec<f32>, SweepCounts) {
     let (w, h) = (s.lists.width as usize, s.lists.height as usize);
     let mut out = vec![0f32; w * h * (solids + 1)];
-    let (_, counts) = sweep_image(&s.lists, &s.clip, solids, &mut out, solids + 1, || {
+    let (_, counts) = sweep_image(&s.lists, &s.clip, solids, &mut out, solids + 1, |_, _| {
         ThicknessSink::new(solids)
     });
     (out, counts)
