@@ -7,9 +7,9 @@ use std::sync::Arc;
 
 use analysis_fixtures::Sphere;
 use glam::DVec3;
-use prismview::analysis::voxel_caster::voxel_thickness_image;
+use prismview::analysis::voxel_caster::render_voxels;
 use prismview::analysis::voxelize::voxelize_scene;
-use prismview::render::thickness_image;
+use prismview::render::{render, RenderOptions};
 use prismview::scene::{Camera, OrbitView, Scene, SceneSolid, SolidKind};
 use prismview::solid::Surface;
 
@@ -76,9 +76,13 @@ fn voxel_thickness_converges_to_the_sphere_and_the_raster_engine() {
             }
         })
         .collect();
+    let opts = RenderOptions {
+        max_error: Some(1e-4),
+        ..RenderOptions::default()
+    };
     let mesh = scene.solids[0].levels.for_error(1e-4);
-    let (raster, _) = thickness_image(&[&mesh.mesh], &camera);
-    let r = compare(&camera, &truth, &raster, 2);
+    let raster = render(&scene, &camera, &opts);
+    let r = compare(&camera, &truth, &raster.thickness, 2);
     println!(
         "raster (mesh at {:.1e}): mean {:.2e} p99 {:.2e} max {:.2e} silhouette {} px",
         mesh.chordal_error, r.mean, r.p99, r.max, r.mismatch
@@ -86,17 +90,31 @@ fn voxel_thickness_converges_to_the_sphere_and_the_raster_engine() {
     let mut last = f64::INFINITY;
     for n in [64, 128, 256] {
         let v = voxelize_scene(&scene, n).unwrap();
-        let (image, stats) = voxel_thickness_image(&v.voxels, &camera);
-        let e = compare(&camera, &truth, &image, 2);
-        // Against the raster engine on the same pixels.
+        let frame = render_voxels(&v.voxels, &scene, &camera, &opts);
+        let image = &frame.thickness;
+        let e = compare(&camera, &truth, image, 2);
+        // Against the raster engine on the same pixels: thickness, and colour (same optics).
         let vs_raster: f64 = (0..w * h)
-            .map(|p| (image[2 * p] - raster[2 * p]).abs() as f64)
+            .map(|p| (image[2 * p] - raster.thickness[2 * p]).abs() as f64)
             .sum::<f64>()
             / (w * h) as f64;
+        let colour: f64 = frame
+            .rgba
+            .iter()
+            .zip(&raster.rgba)
+            .map(|(a, b)| (*a as f64 - *b as f64).abs())
+            .sum::<f64>()
+            / frame.rgba.len() as f64;
         println!(
-            "voxels N = {n:3}: mean {:.2e} p99 {:.2e} max {:.2e} silhouette {} px; mean |voxels − raster| {vs_raster:.2e}; cast {:.1} ms",
-            e.mean, e.p99, e.max, e.mismatch, stats.total_s * 1e3
+            "voxels N = {n:3}: mean {:.2e} p99 {:.2e} max {:.2e} silhouette {} px; mean |voxels − raster| {vs_raster:.2e}, colour {colour:.2} levels; frame {:.1} ms",
+            e.mean, e.p99, e.max, e.mismatch, frame.stats.total_s * 1e3
         );
+        if n == 256 {
+            assert!(
+                colour < 1.0,
+                "mean sRGB difference {colour} from the raster frame"
+            );
+        }
         assert!(
             e.mean < last,
             "the mean error falls with N: {} at {n}",

@@ -1,12 +1,12 @@
 //! The voxel ray caster (DESIGN.md §8, the paper's future work): every pixel's ray walks the
-//! voxel grid (a 3-D DDA), and the stretches of constant solid set go to the same per-ray
-//! sinks as the scan converter's sweep — thickness channels and optics alike — so the two
-//! engines differ only in where the stretches come from.
+//! voxel grid (a 3-D DDA), and the stretches of constant solid set go to the renderer's own
+//! compositor ([`crate::render::pipeline::compose`]) — the same optics, modes, overlay and legend as
+//! the thickness renderer — so the two engines differ only in where the stretches come from.
 //!
 //! A ray starts where the scan converter's does (the near plane, along the pixel's ray) and
 //! distances are measured the same way (from the eye, or the eye's plane for orthographic
-//! cameras). Voxels have no smooth normals, so the caster reports no surface entries and the
-//! optics draw no highlights on it.
+//! cameras). Voxels have no smooth normals, so the caster reports no surface entries and
+//! draws no highlights (`opts.specular` is ignored).
 
 use std::time::Instant;
 
@@ -15,69 +15,222 @@ use rayon::prelude::*;
 use super::voxel_dda::ray_segments;
 use super::voxel_grid::VoxelGrid;
 use crate::render::clip::ClipSpace;
-use crate::render::sweep::RaySink;
-use crate::render::thickness::ThicknessSink;
-use crate::render::RenderStats;
-use crate::scene::Camera;
+use crate::render::pipeline::{compose, invalid_frame, StretchSource};
+use crate::render::raster::BAND_ROWS;
+use crate::render::sweep::{RaySink, SweepCounts};
+use crate::render::{Frame, RenderOptions};
+use crate::scene::{Camera, Scene};
 
-/// Sends the voxel stretches of every pixel of `camera` to sinks from `make`, one sink per row
-/// (rows in parallel), writing `per_pixel` values a pixel into `out` (row-major, row 0 at the
-/// top). The output does not depend on the thread count.
-pub fn cast_image<S, F>(
-    grid: &VoxelGrid,
-    camera: &Camera,
-    out: &mut [S::Value],
-    per_pixel: usize,
-    make: F,
-) where
-    S: RaySink,
-    F: Fn() -> S + Sync,
-{
-    let clip = ClipSpace::new(camera);
-    let width = camera.width as usize;
-    out.par_chunks_mut(per_pixel * width)
-        .enumerate()
-        .for_each(|(y, row)| {
-            let mut sink = make();
-            let mut inside: Vec<u32> = Vec::with_capacity(8);
-            for (x, px) in row.chunks_mut(per_pixel).enumerate() {
-                let (x, y) = (x as u32, y as u32);
-                let (origin, direction) = camera.pixel_ray(x as f64, y as f64);
-                let t_min = clip.near() * clip.ray_factor(x, y);
-                sink.begin(x, y);
-                for s in ray_segments(grid, origin, direction, t_min) {
-                    inside.clear();
-                    let mut m = s.mask;
-                    while m != 0 {
-                        inside.push(m.trailing_zeros());
-                        m &= m - 1;
-                    }
-                    sink.segment(s.t0, s.t1, &inside);
-                }
-                sink.finish(px);
-            }
-        });
+/// The stretches of a camera's pixel rays through a voxel grid.
+struct VoxelSource<'a> {
+    grid: &'a VoxelGrid,
+    camera: &'a Camera,
+    clip: ClipSpace,
+    /// Solids drawn: the bits of the visible ones.
+    visible: u64,
 }
 
-/// The thickness image of the grid's solids seen by `camera`, in the layout of
-/// [`crate::render::thickness_image`]: (row, column, channel), channel k the length inside
-/// solid k, the last the length inside two or more. Stats: width, height, `composite_s` and
-/// `total_s` (the cast); no triangles or fragments.
-pub fn voxel_thickness_image(grid: &VoxelGrid, camera: &Camera) -> (Vec<f32>, RenderStats) {
+impl VoxelSource<'_> {
+    /// Sends pixel (x, y)'s stretches to `sink`.
+    fn cast<S: RaySink>(&self, x: u32, y: u32, sink: &mut S, inside: &mut Vec<u32>) {
+        let (origin, direction) = self.camera.pixel_ray(x as f64, y as f64);
+        let t_min = self.clip.near() * self.clip.ray_factor(x, y);
+        // Neighbouring stretches that differ only in hidden solids join into one.
+        let mut pending: Option<(f64, f64, u64)> = None;
+        let mut emit = |sink: &mut S, (t0, t1, mask): (f64, f64, u64)| {
+            inside.clear();
+            let mut m = mask;
+            while m != 0 {
+                inside.push(m.trailing_zeros());
+                m &= m - 1;
+            }
+            sink.segment(t0, t1, inside);
+        };
+        for s in ray_segments(self.grid, origin, direction, t_min) {
+            let mask = s.mask & self.visible;
+            if mask == 0 {
+                continue;
+            }
+            pending = match pending {
+                Some((t0, t1, m)) if m == mask && t1 >= s.t0 => Some((t0, s.t1, m)),
+                Some(p) => {
+                    emit(sink, p);
+                    Some((s.t0, s.t1, mask))
+                }
+                None => Some((s.t0, s.t1, mask)),
+            };
+        }
+        if let Some(p) = pending {
+            emit(sink, p);
+        }
+    }
+}
+
+impl StretchSource for VoxelSource<'_> {
+    fn drive<S, F>(&self, out: &mut [S::Value], per_pixel: usize, make: F) -> (Vec<S>, SweepCounts)
+    where
+        S: RaySink + Send,
+        F: Fn(u32, u32) -> S + Sync,
+    {
+        let (w, h) = (self.camera.width, self.camera.height);
+        let chunk = per_pixel * (w * BAND_ROWS) as usize;
+        let sinks = out
+            .par_chunks_mut(chunk)
+            .enumerate()
+            .map(|(band, out)| {
+                let y0 = band as u32 * BAND_ROWS;
+                let rows = BAND_ROWS.min(h - y0);
+                let mut sink = make(y0, rows);
+                let mut inside = Vec::with_capacity(8);
+                for (p, px) in out.chunks_mut(per_pixel).enumerate() {
+                    let (x, y) = (p as u32 % w, y0 + p as u32 / w);
+                    sink.begin(x, y);
+                    self.cast(x, y, &mut sink, &mut inside);
+                    sink.finish(px);
+                }
+                sink
+            })
+            .collect();
+        // Voxel stretches are balanced by construction and their distances finite.
+        (sinks, SweepCounts::default())
+    }
+}
+
+/// Renders the voxel grid's solids as `camera` sees them, with the optics, mode, overlay and
+/// legend of `opts` — the frame [`crate::render::render`] would give if the solids were their voxels.
+/// Bit s of the grid is `scene.solids[s]`; hidden solids are not drawn (their thickness
+/// channels stay 0). Stats: width, height, NaN pixels, `composite_s` (cast and compositing)
+/// and `total_s`; no triangles or fragments. An invalid camera gives the renderer's
+/// background frame of NaN pixels.
+pub fn render_voxels(
+    grid: &VoxelGrid,
+    scene: &Scene,
+    camera: &Camera,
+    opts: &RenderOptions,
+) -> Frame {
     let t0 = Instant::now();
-    let solids = grid.groups().len();
-    let (w, h) = (camera.width as usize, camera.height as usize);
-    let mut out = vec![0f32; w * h * (solids + 1)];
-    cast_image(grid, camera, &mut out, solids + 1, || {
-        ThicknessSink::new(solids)
-    });
-    let t = t0.elapsed().as_secs_f64();
-    let stats = RenderStats {
-        width: camera.width,
-        height: camera.height,
-        composite_s: t,
-        total_s: t,
-        ..RenderStats::default()
+    if camera.validate().is_err() {
+        return invalid_frame(scene, camera, t0);
+    }
+    let visible = scene
+        .solids
+        .iter()
+        .take(grid.groups().len())
+        .enumerate()
+        .filter(|(_, s)| s.visible)
+        .fold(0u64, |m, (k, _)| m | 1 << k);
+    let source = VoxelSource {
+        grid,
+        camera,
+        clip: ClipSpace::new(camera),
+        visible,
     };
-    (out, stats)
+    let mut frame = compose(scene, camera, opts, &source.clip, None, &source);
+    frame.stats.total_s = t0.elapsed().as_secs_f64();
+    frame
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::columns::{ColumnGrid, Columns, ZInterval};
+    use crate::scene::{Group, OrbitView, SceneSolid, SolidKind};
+    use crate::solid::MeshSolid;
+    use glam::DVec3;
+    use std::sync::Arc;
+
+    /// Records every stretch.
+    #[derive(Default)]
+    struct Log(Vec<(u32, u32, f64, f64, Vec<u32>)>, (u32, u32));
+
+    impl RaySink for Log {
+        type Value = u8;
+        fn begin(&mut self, x: u32, y: u32) {
+            self.1 = (x, y);
+        }
+        fn segment(&mut self, a: f64, b: f64, inside: &[u32]) {
+            self.0.push((self.1 .0, self.1 .1, a, b, inside.to_vec()));
+        }
+        fn finish(&mut self, out: &mut [u8]) {
+            out[0] = 1;
+        }
+    }
+
+    #[test]
+    fn hidden_solids_join_their_neighbours_and_every_pixel_finishes() {
+        // Solid 0 fills the lower half of the unit cube, solid 1 all of it.
+        let g = ColumnGrid {
+            min: DVec3::ZERO,
+            spacing: DVec3::splat(0.25),
+            dims: [4, 4, 4],
+        };
+        let cols = Columns::from_fn(g, 2, |_, _| {
+            vec![
+                ZInterval {
+                    solid: 0,
+                    z0: 0.0,
+                    z1: 0.5,
+                },
+                ZInterval {
+                    solid: 1,
+                    z0: 0.0,
+                    z1: 1.0,
+                },
+            ]
+        });
+        let grid = VoxelGrid::from_columns(&cols, vec![Group::Pattern, Group::Samples]).unwrap();
+        let mut camera = OrbitView::default().camera(9, 20);
+        camera.eye = DVec3::new(0.5, 0.5, 3.0);
+        camera.target = DVec3::new(0.5, 0.5, 0.0);
+        camera.up = DVec3::Y;
+        let run = |visible: u64| {
+            let src = VoxelSource {
+                grid: &grid,
+                camera: &camera,
+                clip: ClipSpace::new(&camera),
+                visible,
+            };
+            let mut out = vec![0u8; 9 * 20];
+            let (logs, _) = src.drive(&mut out, 1, |_, _| Log::default());
+            assert!(out.iter().all(|&v| v == 1), "every pixel finished");
+            assert_eq!(logs.len(), 2, "20 rows in bands of {BAND_ROWS}");
+            logs.into_iter().flat_map(|l| l.0).collect::<Vec<_>>()
+        };
+        let centre = |log: &[(u32, u32, f64, f64, Vec<u32>)]| -> Vec<Vec<u32>> {
+            log.iter()
+                .filter(|s| (s.0, s.1) == (4, 10))
+                .map(|s| s.4.clone())
+                .collect()
+        };
+        assert_eq!(centre(&run(0b11)), [vec![1], vec![0, 1]]);
+        // With solid 0 hidden the two stretches are one.
+        let only1 = run(0b10);
+        assert_eq!(centre(&only1), [vec![1]]);
+        let s = only1.iter().find(|s| (s.0, s.1) == (4, 10)).unwrap();
+        // The ray is within a degree of vertical: the whole unit height, to 1e-3.
+        assert!((s.3 - s.2 - 1.0).abs() < 1e-3, "{s:?}");
+    }
+
+    #[test]
+    fn an_invalid_camera_gives_the_renderers_nan_frame() {
+        let mesh = crate::solid::shapes::cuboid(DVec3::ZERO, DVec3::ONE);
+        let scene = Scene {
+            solids: vec![SceneSolid::new(
+                "box",
+                SolidKind::Mesh,
+                Arc::new(MeshSolid::new(mesh).unwrap()),
+            )],
+            samples: vec![],
+        };
+        let grid = crate::analysis::voxelize::voxelize_scene(&scene, 8).unwrap();
+        let mut camera = OrbitView::default().camera(8, 8);
+        camera.target = camera.eye;
+        let f = render_voxels(&grid.voxels, &scene, &camera, &RenderOptions::default());
+        assert_eq!(f.stats.nan_pixels, 64);
+        assert!(f.thickness.iter().all(|t| t.is_nan()));
+        assert_eq!(
+            f.rgba,
+            crate::render::render(&scene, &camera, &RenderOptions::default()).rgba
+        );
+    }
 }

@@ -6,8 +6,10 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use super::clip::ClipSpace;
 use super::color::{linear, SrgbEncoder};
 use super::composite::{CompositeSink, Look};
+use super::fragment::FragmentLists;
 use super::frame::{Frame, RenderOptions, RenderStats};
 use super::legend::{self, nice_ceiling, Canvas};
 use super::lod;
@@ -15,7 +17,7 @@ use super::optics::Media;
 use super::overlay::{Painter, Sizes};
 use super::raster::{scan, MeshRef, BAND_ROWS};
 use super::specular::Specular;
-use super::sweep::sweep_image;
+use super::sweep::{sweep_image, RaySink, SweepCounts};
 use crate::scene::{Camera, Mode, Rgb, Scene};
 use crate::solid::Tessellation;
 
@@ -35,28 +37,9 @@ pub const MIN_LEGEND_SIZE: (u32, u32) = (240, 160);
 /// (see [`Camera::validate`]) gives a background frame whose every pixel counts as NaN.
 pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
     let t0 = Instant::now();
-    let (w, h) = (camera.width, camera.height);
     let solids = scene.solids.len();
-    let pixels = w as usize * h as usize;
     if camera.validate().is_err() {
-        let mut rgba = vec![255u8; 4 * pixels];
-        for p in rgba.chunks_exact_mut(4) {
-            p[..3].copy_from_slice(&BACKGROUND.0);
-        }
-        return Frame {
-            width: w,
-            height: h,
-            rgba,
-            solids,
-            thickness: vec![f32::NAN; pixels * (solids + 1)],
-            stats: RenderStats {
-                width: w,
-                height: h,
-                nan_pixels: pixels,
-                total_s: t0.elapsed().as_secs_f64(),
-                ..RenderStats::default()
-            },
-        };
+        return invalid_frame(scene, camera, t0);
     }
 
     let meshes: Vec<(u32, Arc<Tessellation>)> = scene
@@ -85,9 +68,75 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
     let scanned = scan(&refs, camera);
     let raster_s = t1.elapsed().as_secs_f64();
 
+    let specular = opts.specular.then(|| {
+        Specular::new(
+            camera,
+            meshes.iter().map(|(_, t)| &t.mesh).collect(),
+            &scanned.tag_base,
+        )
+    });
+    let source = ScanSource {
+        lists: &scanned.lists,
+        clip: &scanned.clip,
+        solids,
+    };
+    let mut frame = compose(scene, camera, opts, &scanned.clip, specular, &source);
+    frame.stats.triangles = scanned.triangles;
+    frame.stats.fragments = scanned.lists.len();
+    frame.stats.tessellate_s = tessellate_s;
+    frame.stats.raster_s = raster_s;
+    frame.stats.total_s = t0.elapsed().as_secs_f64();
+    frame
+}
+
+/// Where the stretches of a frame's pixel rays come from: the scan converter's fragment lists
+/// ([`render`]) or another engine (the voxel ray caster of `analysis`).
+pub trait StretchSource: Sync {
+    /// Sends every pixel of the image to a sink made by `make(first_row, rows)` for each band
+    /// of [`BAND_ROWS`] rows (the last may be shorter), writing `per_pixel` values a pixel
+    /// into `out` (row-major). Returns the sinks in band order and the counts of unbalanced
+    /// and NaN pixels. The result must not depend on the thread count.
+    fn drive<S, F>(&self, out: &mut [S::Value], per_pixel: usize, make: F) -> (Vec<S>, SweepCounts)
+    where
+        S: RaySink + Send,
+        F: Fn(u32, u32) -> S + Sync;
+}
+
+/// The scan converter's fragment lists, swept.
+struct ScanSource<'a> {
+    lists: &'a FragmentLists,
+    clip: &'a ClipSpace,
+    solids: usize,
+}
+
+impl StretchSource for ScanSource<'_> {
+    fn drive<S, F>(&self, out: &mut [S::Value], per_pixel: usize, make: F) -> (Vec<S>, SweepCounts)
+    where
+        S: RaySink + Send,
+        F: Fn(u32, u32) -> S + Sync,
+    {
+        sweep_image(self.lists, self.clip, self.solids, out, per_pixel, make)
+    }
+}
+
+/// The frame of `scene` seen by a valid `camera` whose rays' stretches come from `source`:
+/// overlay at depth, optics of `opts.mode` (with `specular` highlights where given), sRGB and
+/// the legend. Stats give width, height, unbalanced and NaN pixels and `composite_s`; the
+/// caller fills in the rest.
+pub fn compose(
+    scene: &Scene,
+    camera: &Camera,
+    opts: &RenderOptions,
+    clip: &ClipSpace,
+    specular: Option<Specular<'_>>,
+    source: &impl StretchSource,
+) -> Frame {
+    let (w, h) = (camera.width, camera.height);
+    let solids = scene.solids.len();
+    let pixels = w as usize * h as usize;
     let t2 = Instant::now();
     let sizes = Sizes::for_height(h);
-    let mut painter = Painter::new(&scanned.clip, w, h);
+    let mut painter = Painter::new(clip, w, h);
     if opts.prism {
         painter.prism(sizes, h >= MIN_LABEL_HEIGHT);
     }
@@ -97,13 +146,7 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
     let overlay = painter.finish();
     let look = Look {
         media: Media::new(scene, opts.mode, opts.density_scale),
-        specular: opts.specular.then(|| {
-            Specular::new(
-                camera,
-                meshes.iter().map(|(_, t)| &t.mesh).collect(),
-                &scanned.tag_base,
-            )
-        }),
+        specular,
         overlay: &overlay,
         background: linear(BACKGROUND),
         width: w,
@@ -111,14 +154,9 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
         solids,
     };
     let mut thickness = vec![0f32; pixels * (solids + 1)];
-    let (sinks, counts) = sweep_image(
-        &scanned.lists,
-        &scanned.clip,
-        solids,
-        &mut thickness,
-        solids + 1,
-        |y0, rows| CompositeSink::new(&look, y0, rows),
-    );
+    let (sinks, counts) = source.drive(&mut thickness, solids + 1, |y0, rows| {
+        CompositeSink::new(&look, y0, rows)
+    });
     let scale = if look.false_color {
         let top = sinks
             .iter()
@@ -151,7 +189,11 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
                 sum += row.iter().map(|o| f64::from(o.1.alpha)).sum::<f64>();
                 let t = &thickness[(y * w) as usize * channels..((y + 1) * w) as usize * channels];
                 sum += (x0..x1)
-                    .filter(|&x| t[x as usize * channels..][..solids].iter().any(|&v| v > 0.0))
+                    .filter(|&x| {
+                        t[x as usize * channels..][..solids]
+                            .iter()
+                            .any(|&v| v > 0.0)
+                    })
                     .count() as f64;
             }
             sum
@@ -169,14 +211,35 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
         stats: RenderStats {
             width: w,
             height: h,
-            triangles: scanned.triangles,
-            fragments: scanned.lists.len(),
             unbalanced_pixels: counts.unbalanced,
             nan_pixels: counts.nan,
-            tessellate_s,
-            raster_s,
             composite_s,
+            ..RenderStats::default()
+        },
+    }
+}
+
+/// The frame of an invalid camera: background, every pixel NaN.
+pub fn invalid_frame(scene: &Scene, camera: &Camera, t0: Instant) -> Frame {
+    let (w, h) = (camera.width, camera.height);
+    let solids = scene.solids.len();
+    let pixels = w as usize * h as usize;
+    let mut rgba = vec![255u8; 4 * pixels];
+    for p in rgba.chunks_exact_mut(4) {
+        p[..3].copy_from_slice(&BACKGROUND.0);
+    }
+    Frame {
+        width: w,
+        height: h,
+        rgba,
+        solids,
+        thickness: vec![f32::NAN; pixels * (solids + 1)],
+        stats: RenderStats {
+            width: w,
+            height: h,
+            nan_pixels: pixels,
             total_s: t0.elapsed().as_secs_f64(),
+            ..RenderStats::default()
         },
     }
 }
