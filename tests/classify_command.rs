@@ -173,3 +173,46 @@ fn disjoint_sample_solid_has_iou_0_and_errors_are_usage_errors() {
     let e = run(&bad, &scene(Arc::new(far)), &[inputs("a.csv")]).unwrap_err();
     assert!(format!("{e:#}").contains("c.csv"), "{e:#}");
 }
+
+#[test]
+fn the_csv_and_summary_do_not_depend_on_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let points: Vec<(&str, DVec3)> = (0..200)
+        .map(|k| {
+            let t = k as f64 / 200.0;
+            (
+                "p",
+                DVec3::new(0.2 + 0.6 * t, 0.3 + 0.1 * (9.0 * t).sin(), 0.5),
+            )
+        })
+        .collect();
+    let inputs = [ClassifyInput {
+        name: "a.csv".into(),
+        headers: vec!["sample".into(), "site".into()],
+        rows: rows(&points),
+    }];
+    let outputs: Vec<(String, String)> = [1, 3]
+        .iter()
+        .map(|&threads| {
+            let (out, summary) = (
+                dir.path().join(format!("c{threads}.csv")),
+                dir.path().join(format!("s{threads}.json")),
+            );
+            let args = ClassifyArgs {
+                out: Some(out.clone()),
+                summary: Some(summary.clone()),
+            };
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| run(&args, &scene(Arc::new(PATTERN)), &inputs))
+                .unwrap();
+            (
+                std::fs::read_to_string(out).unwrap(),
+                std::fs::read_to_string(summary).unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(outputs[0], outputs[1]);
+}

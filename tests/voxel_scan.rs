@@ -185,3 +185,40 @@ fn the_command_writes_nrrd_and_checks_its_resolution() {
     let e = run(&VoxelizeArgs { res: 8, out: bad }, &sc).unwrap_err();
     assert!(format!("{e:#}").contains("x.nrrd"), "{e:#}");
 }
+
+#[test]
+fn outputs_do_not_depend_on_the_thread_count() {
+    let sc = scene(vec![
+        (SolidKind::Pattern, Arc::new(SPHERE)),
+        (
+            SolidKind::Samples,
+            Arc::new(Cuboid {
+                min: DVec3::new(0.3, 0.2, 0.2),
+                max: DVec3::new(0.6, 0.4, 0.5),
+            }),
+        ),
+    ]);
+    let dir = tempfile::tempdir().unwrap();
+    let bytes: Vec<Vec<u8>> = [1, 3]
+        .iter()
+        .map(|&threads| {
+            let out = dir.path().join(format!("t{threads}.nrrd"));
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                run(
+                    &VoxelizeArgs {
+                        res: 48,
+                        out: out.clone(),
+                    },
+                    &sc,
+                )
+            })
+            .unwrap();
+            std::fs::read(out).unwrap()
+        })
+        .collect();
+    assert_eq!(bytes[0], bytes[1]);
+}
