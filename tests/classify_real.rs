@@ -9,7 +9,10 @@ use prismview::analysis::{ClassifyInput, PatternIndex, SampleRow};
 use prismview::composition::{read_samples, ReadOptions};
 use prismview::solid::{PatternSolid, Surface};
 
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/Schoneveld2020.csv");
+const DATA: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../shared/data/Schoneveld2020.csv"
+);
 const DEMO: &str = include_str!("../data/demo-pattern.toml");
 
 #[test]
@@ -39,7 +42,10 @@ fn schoneveld_against_the_pattern_fitted_from_it() {
     let verdicts = classify_inputs(std::slice::from_ref(&idx), std::slice::from_ref(&input));
     let rows = &verdicts[0];
     let inside = rows.iter().filter(|v| v[0].inside).count();
-    let by_surface = rows.iter().filter(|v| v[0].decided_by == DecidedBy::Surface).count();
+    let by_surface = rows
+        .iter()
+        .filter(|v| v[0].decided_by == DecidedBy::Surface)
+        .count();
     println!(
         "{} rows read ({} skipped): {inside} inside ({:.1} %), {by_surface} decided on the spline",
         input.rows.len(),
@@ -50,7 +56,12 @@ fn schoneveld_against_the_pattern_fitted_from_it() {
     for (row, v) in input.rows.iter().zip(rows) {
         // The spline's own test, where it is reliable (clear of the surface).
         if v[0].distance.abs() > 1e-3 {
-            assert_eq!(v[0].inside, solid.contains(row.position), "line {}", row.line);
+            assert_eq!(
+                v[0].inside,
+                solid.contains(row.position),
+                "line {}",
+                row.line
+            );
         }
     }
     // The pattern encloses 90 % of the published-apfu compositions; recalculated from the

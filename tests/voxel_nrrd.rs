@@ -105,7 +105,10 @@ fn header_fields_and_byte_counts() {
         // The origin is the first voxel's centre.
         let o = vectors(&f["space origin"])[0];
         assert_eq!(o, grid.centre(0, 0, 0));
-        assert!(f["=prismview_label_bit_1"].contains("trend") && f["=prismview_label_bit_2"].contains("new grains"));
+        assert!(
+            f["=prismview_label_bit_1"].contains("trend")
+                && f["=prismview_label_bit_2"].contains("new grains")
+        );
 
         let raw = match encoding {
             NrrdEncoding::Raw => data.to_vec(),
