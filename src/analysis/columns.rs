@@ -188,11 +188,6 @@ impl Columns {
             .map(move |w| &self.intervals[w[0]..w[1]])
     }
 
-    /// Total number of intervals.
-    pub fn interval_count(&self) -> usize {
-        self.intervals.len()
-    }
-
     /// The thickness integral of the union of `solids`: Σ over columns of the length inside
     /// any of them × the column's area (prism units³).
     pub fn union_volume(&self, solids: &[usize]) -> f64 {

@@ -2,9 +2,11 @@
 //! overlap, the voxelization that falls out of the scan converter, and the voxel ray caster.
 //!
 //! ```text
-//! TriangleMesh ──► bvh ──► winding (exact inside test), distance ──► classify
-//! render segments ──► columns (z intervals per column) ──► volumes, overlap, IoU
-//!                                                    └──► voxel_grid ──► NRRD | voxel_caster
+//! fine mesh ──► bvh ──► winding (exact inside test) + distance ──► classify ──► summary
+//! scene ──► voxelize: render::segments down z ──► columns (z intervals) ──► volumes, overlap
+//!                                                       └──► voxel_grid ──► NRRD
+//!                                                                └──► voxel_dda ──► voxel_caster
+//!                                                                   (render's compositor)
 //! ```
 
 pub mod bvh;
@@ -21,5 +23,7 @@ pub use bvh::TriangleBvh;
 pub use classify::{ClassifyInput, PatternIndex, SampleRow, Verdict};
 pub use columns::{ColumnGrid, Columns, ZInterval};
 pub use summary::ClassifySummary;
+pub use voxel_caster::render_voxels;
 pub use voxel_grid::VoxelGrid;
+pub use voxelize::{voxelize_scene, Voxelization};
 pub use winding::{locate, winding_number, Location};

@@ -13,6 +13,11 @@ use super::classify::CLASSIFY_MAX_ERROR;
 use super::columns::{ColumnGrid, Columns, ZInterval};
 use super::voxel_grid::{TooManySolids, VoxelGrid};
 
+/// Voxels a side of the grid `render --engine voxels` casts rays through: a voxel is then
+/// about 1/256 of the scene, and the thickness error at N = 256 is under 1e-3 of the prism
+/// height on average (tests/voxel_caster.rs).
+pub const VOXEL_ENGINE_RES: usize = 256;
+
 /// A voxelized scene.
 #[derive(Debug, Clone)]
 pub struct Voxelization {

@@ -11,6 +11,8 @@ use std::path::PathBuf;
 use anyhow::Context;
 
 use super::UsageError;
+use crate::analysis::render_voxels;
+use crate::analysis::voxelize::{voxelize_scene, VOXEL_ENGINE_RES};
 use crate::io::npy;
 use crate::io::png::{self, Existing};
 use crate::render::{render, RenderOptions};
@@ -30,7 +32,8 @@ pub enum Engine {
     /// The thickness renderer (scan conversion of the tessellated surfaces).
     #[default]
     Raster,
-    /// The voxel ray caster over the voxelized solids.
+    /// The voxel ray caster over the solids voxelized at
+    /// [`VOXEL_ENGINE_RES`](crate::analysis::voxelize::VOXEL_ENGINE_RES) voxels a side.
     Voxels,
     /// Exact ray intersection with the true surfaces.
     Reference,
@@ -59,27 +62,24 @@ pub struct RenderArgs {
 /// Errors: [`UsageError`] (exit 2) for an engine whose issue has not landed, an invalid size or
 /// camera; file errors name the file.
 pub fn run(args: &RenderArgs, scene: &Scene) -> anyhow::Result<()> {
-    match args.engine {
-        Engine::Raster => {}
-        Engine::Voxels => {
-            return Err(UsageError(
-                "--engine voxels needs the voxelizer and voxel ray caster (issue 8), which are not in this build yet; use --engine raster".into(),
-            )
-            .into())
-        }
-        Engine::Reference => {
-            return Err(UsageError(
-                "--engine reference needs the exact reference engine (issue 9), which is not in this build yet; use --engine raster".into(),
-            )
-            .into())
-        }
+    if args.engine == Engine::Reference {
+        return Err(UsageError(
+            "--engine reference needs the exact reference engine (issue 9), which is not in this build yet; use --engine raster".into(),
+        )
+        .into());
     }
     let (w, h) = args.size;
     let camera = args.camera.with_size(w, h);
     camera
         .validate()
         .map_err(|m| UsageError(format!("render: {m}")))?;
-    let frame = render(scene, &camera, &args.options);
+    let frame = match args.engine {
+        Engine::Voxels => {
+            let v = voxelize_scene(scene, VOXEL_ENGINE_RES)?;
+            render_voxels(&v.voxels, scene, &camera, &args.options)
+        }
+        _ => render(scene, &camera, &args.options),
+    };
     png::write_rgba(&args.out, w, h, &frame.rgba, Existing::Overwrite)?;
     if let Some(path) = &args.thickness_out {
         let shape = [h as usize, w as usize, frame.solids + 1];
