@@ -13,4 +13,6 @@ pub mod voxelize;
 #[error("{0}")]
 pub struct UsageError(pub String);
 
+pub mod export_mesh;
+pub mod fit_pattern;
 pub mod recalc;

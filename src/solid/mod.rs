@@ -6,10 +6,11 @@
 
 pub mod fit;
 pub mod levels;
-pub mod mesh_solid;
 pub mod mesh;
+pub mod mesh_solid;
 pub mod pattern;
 pub mod pattern_file;
+pub mod samples;
 pub mod shapes;
 
 use glam::DVec3;
