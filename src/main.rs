@@ -314,8 +314,23 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             out: cmd.out,
             strict: cmd.strict,
         }),
-        Command::Classify(_) => Err(missing("classification", 8)),
-        Command::Voxelize(_) => Err(missing("voxelization", 8)),
+        Command::Classify(cmd) => {
+            let loaded = load_scene_with_tables(&cmd.scene)?;
+            let inputs = commands::classify::inputs_from_tables(&loaded.sample_tables);
+            let args = commands::classify::ClassifyArgs {
+                out: cmd.out,
+                summary: cmd.summary,
+            };
+            commands::classify::run(&args, &loaded.scene, &inputs)
+        }
+        Command::Voxelize(cmd) => {
+            let scene = load_scene(&cmd.scene)?;
+            let args = commands::voxelize::VoxelizeArgs {
+                res: cmd.res,
+                out: cmd.out,
+            };
+            commands::voxelize::run(&args, &scene)
+        }
         Command::ExportMesh(cmd) => {
             let scene = load_scene(&cmd.scene)?;
             commands::export_mesh::run(

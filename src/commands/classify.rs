@@ -265,3 +265,23 @@ pub fn in_words(s: &ClassifySummary) -> String {
     }
     out
 }
+
+/// The sample files of a loaded scene as classification inputs.
+pub fn inputs_from_tables(tables: &[crate::composition::SampleTable]) -> Vec<ClassifyInput> {
+    tables
+        .iter()
+        .map(|t| ClassifyInput {
+            name: t.source.clone(),
+            headers: t.text_headers.clone(),
+            rows: t
+                .rows
+                .iter()
+                .map(|r| crate::analysis::classify::SampleRow {
+                    line: r.line,
+                    text: r.text.clone(),
+                    position: r.prism,
+                })
+                .collect(),
+        })
+        .collect()
+}

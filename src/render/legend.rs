@@ -1,8 +1,8 @@
 //! The legend: a 2-D panel over the finished sRGB image naming the mode, each visible solid
 //! with its colour, the icon colours, and in the thickness mode a scale bar of the colormap.
 
-use super::color::viridis;
 use super::color::linear_to_srgb;
+use super::color::viridis;
 use super::optics::HIGHLIGHT_COLOR;
 use super::overlay::{icon_color, style};
 use super::text;
@@ -45,7 +45,9 @@ impl Canvas<'_> {
     }
 
     fn text(&mut self, s: &str, px: f64, x: f64, baseline: f64, c: [u8; 3]) {
-        text::draw(s, px, x, baseline, |x, y, cov| self.blend(x, y, c, cov as f64));
+        text::draw(s, px, x, baseline, |x, y, cov| {
+            self.blend(x, y, c, cov as f64)
+        });
     }
 }
 
@@ -129,13 +131,21 @@ pub fn draw(
         .iter()
         .map(|e| match e {
             Entry::Title(t) => text::measure(t, px).width,
-            Entry::Swatch(_, t) | Entry::Icon(_, t) => swatch + 0.5 * px + text::measure(t, px).width,
+            Entry::Swatch(_, t) | Entry::Icon(_, t) => {
+                swatch + 0.5 * px + text::measure(t, px).width
+            }
             Entry::ScaleBar { .. } => bar_width + px,
         })
         .fold(0.0, f64::max);
     let rows: f64 = entries
         .iter()
-        .map(|e| if matches!(e, Entry::ScaleBar { .. }) { 2.0 } else { 1.0 })
+        .map(|e| {
+            if matches!(e, Entry::ScaleBar { .. }) {
+                2.0
+            } else {
+                1.0
+            }
+        })
         .sum();
     let (pw, ph) = (width + 2.0 * pad, rows * line + 2.0 * pad - 0.3 * px);
     let (far_x, far_y) = (
@@ -167,7 +177,12 @@ pub fn draw(
             }
             Entry::Icon(c, t) => {
                 let r = 0.32 * px;
-                canvas.disc(x + 0.5 * swatch, y + 0.55 * px, r + 0.15 * px, style::HALO.0);
+                canvas.disc(
+                    x + 0.5 * swatch,
+                    y + 0.55 * px,
+                    r + 0.15 * px,
+                    style::HALO.0,
+                );
                 canvas.disc(x + 0.5 * swatch, y + 0.55 * px, r, c.0);
                 canvas.text(t, px, x + swatch + 0.5 * px, base, ink);
             }

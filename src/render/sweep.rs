@@ -388,7 +388,12 @@ mod tests {
 
     #[test]
     fn overlapping_solids() {
-        let (log, ok) = run(&[(1.0, 0, true), (3.0, 0, false), (2.0, 1, true), (4.0, 1, false)]);
+        let (log, ok) = run(&[
+            (1.0, 0, true),
+            (3.0, 0, false),
+            (2.0, 1, true),
+            (4.0, 1, false),
+        ]);
         assert!(ok);
         assert_eq!(
             log.segments,
@@ -404,9 +409,18 @@ mod tests {
     #[test]
     fn coincident_faces_do_not_overlap() {
         // Solid 0 ends where solid 1 begins, at the same depth.
-        let (log, ok) = run(&[(1.0, 0, true), (2.0, 0, false), (2.0, 1, true), (3.0, 1, false)]);
+        let (log, ok) = run(&[
+            (1.0, 0, true),
+            (2.0, 0, false),
+            (2.0, 1, true),
+            (3.0, 1, false),
+        ]);
         assert!(ok);
-        assert!(log.segments.iter().all(|s| s.2.len() == 1), "{:?}", log.segments);
+        assert!(
+            log.segments.iter().all(|s| s.2.len() == 1),
+            "{:?}",
+            log.segments
+        );
     }
 
     #[test]
