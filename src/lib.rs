@@ -17,3 +17,4 @@ pub mod render;
 pub mod scene;
 pub mod solid;
 pub mod spline;
+pub mod tui;

@@ -1,0 +1,305 @@
+//! DEC sixel graphics with a fixed palette and ordered dithering.
+//!
+//! The palette is a 6×7×6 grid (red, green, blue levels; 252 registers, within the 256 that
+//! sixel terminals offer). Its levels are whole percents, as sixel colour definitions are, so
+//! the colours the terminal shows are exactly the ones dithered against. Each channel is
+//! dithered independently with a 4×4 Bayer matrix: a value between two levels becomes the
+//! upper one where its fraction exceeds the threshold, so every pixel is within one level step
+//! of the input and a flat area's mean is kept to 1/16 of a step.
+//!
+//! Output: `ESC P 0;1;0 q`, raster attributes `"1;1;W;H`, the registers the image uses, then one
+//! band of six rows at a time, one line per colour present in the band (from column 0 to the
+//! colour's last column, runs of four or more as `!n`), `$` between colours, `-` between
+//! bands, `ESC \`.
+
+/// Green has the most levels: the eye is most sensitive to it.
+const LEVELS_R: usize = 6;
+const LEVELS_G: usize = 7;
+const LEVELS_B: usize = 6;
+/// Number of palette registers.
+pub const PALETTE_SIZE: usize = LEVELS_R * LEVELS_G * LEVELS_B;
+
+const BAYER4: [u8; 16] = [0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5];
+
+/// The channel levels of `n` evenly spaced whole percents, as (percent, 8-bit value); the
+/// 8-bit value is what terminals make of the percent, `(p·255 + 50) / 100`.
+fn levels(n: usize) -> Vec<(u8, u8)> {
+    (0..n)
+        .map(|k| {
+            let p = ((k * 100 + (n - 1) / 2) / (n - 1)) as u32;
+            (p as u8, ((p * 255 + 50) / 100) as u8)
+        })
+        .collect()
+}
+
+/// Per channel: for each Bayer threshold and 8-bit value, the level index times the channel's
+/// stride in the palette index.
+fn dither_table(n: usize, stride: usize) -> Vec<u8> {
+    let lv = levels(n);
+    let mut t = vec![0u8; 16 * 256];
+    for (b, &bayer) in BAYER4.iter().enumerate() {
+        let threshold = (bayer as f64 + 0.5) / 16.0;
+        for v in 0..256usize {
+            let k = lv.iter().rposition(|&(_, l)| l as usize <= v).unwrap_or(0);
+            let k = if k + 1 < n {
+                let (lo, hi) = (lv[k].1 as f64, lv[k + 1].1 as f64);
+                if (v as f64 - lo) / (hi - lo) > threshold {
+                    k + 1
+                } else {
+                    k
+                }
+            } else {
+                k
+            };
+            t[b * 256 + v] = (k * stride) as u8;
+        }
+    }
+    t
+}
+
+/// The sRGB colour of register `index`.
+pub fn palette_rgb(index: u8) -> [u8; 3] {
+    let i = index as usize;
+    let (r, g, b) = (
+        i / (LEVELS_G * LEVELS_B),
+        i / LEVELS_B % LEVELS_G,
+        i % LEVELS_B,
+    );
+    [
+        levels(LEVELS_R)[r].1,
+        levels(LEVELS_G)[g].1,
+        levels(LEVELS_B)[b].1,
+    ]
+}
+
+/// The largest difference, per channel, between an input value and the register it dithers
+/// to: one level step.
+pub fn max_channel_error() -> [u8; 3] {
+    let step = |n: usize| {
+        let lv = levels(n);
+        lv.windows(2).map(|w| w[1].1 - w[0].1).max().unwrap_or(0)
+    };
+    [step(LEVELS_R), step(LEVELS_G), step(LEVELS_B)]
+}
+
+/// A sixel encoder; it keeps its tables and buffers between frames.
+pub struct SixelEncoder {
+    red: Vec<u8>,
+    green: Vec<u8>,
+    blue: Vec<u8>,
+    /// Register definitions, `#i;2;r;g;b` with percents, by register.
+    definitions: Vec<Vec<u8>>,
+    indices: Vec<u8>,
+    /// Sixel bits of the current band, `PALETTE_SIZE` rows of `width`.
+    bits: Vec<u8>,
+    /// Columns of the current band where each register appears first and last.
+    first: Vec<u32>,
+    last: Vec<u32>,
+    in_band: Vec<u8>,
+    out: Vec<u8>,
+}
+
+impl Default for SixelEncoder {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl SixelEncoder {
+    pub fn new() -> Self {
+        let (lr, lg, lb) = (levels(LEVELS_R), levels(LEVELS_G), levels(LEVELS_B));
+        let definitions = (0..PALETTE_SIZE)
+            .map(|i| {
+                let r = lr[i / (LEVELS_G * LEVELS_B)].0;
+                let g = lg[i / LEVELS_B % LEVELS_G].0;
+                let b = lb[i % LEVELS_B].0;
+                format!("#{i};2;{r};{g};{b}").into_bytes()
+            })
+            .collect();
+        SixelEncoder {
+            red: dither_table(LEVELS_R, LEVELS_G * LEVELS_B),
+            green: dither_table(LEVELS_G, LEVELS_B),
+            blue: dither_table(LEVELS_B, 1),
+            definitions,
+            indices: Vec::new(),
+            bits: Vec::new(),
+            first: vec![u32::MAX; PALETTE_SIZE],
+            last: vec![0; PALETTE_SIZE],
+            in_band: Vec::with_capacity(PALETTE_SIZE),
+            out: Vec::new(),
+        }
+    }
+
+    /// The register of every pixel after dithering, row by row (valid after [`encode`]).
+    ///
+    /// [`encode`]: SixelEncoder::encode
+    pub fn indices(&self) -> &[u8] {
+        &self.indices
+    }
+
+    /// The complete sixel sequence for `image`. An empty image gives an empty sequence.
+    pub fn encode(&mut self, image: super::RgbaImage) -> &[u8] {
+        self.out.clear();
+        let (w, h) = (image.width() as usize, image.height() as usize);
+        if w == 0 || h == 0 {
+            return &self.out;
+        }
+        self.quantize(image);
+        self.out.extend_from_slice(b"\x1bP0;1;0q\"1;1;");
+        push_number(&mut self.out, w as u32);
+        self.out.push(b';');
+        push_number(&mut self.out, h as u32);
+        let mut used = [false; PALETTE_SIZE];
+        for &i in &self.indices {
+            used[i as usize] = true;
+        }
+        for (i, _) in used.iter().enumerate().filter(|(_, &u)| u) {
+            self.out.extend_from_slice(&self.definitions[i]);
+        }
+        // The bands clear the bits they use, so the buffer is all zeros between frames.
+        if self.bits.len() != PALETTE_SIZE * w {
+            self.bits.clear();
+            self.bits.resize(PALETTE_SIZE * w, 0);
+        }
+        for band in (0..h).step_by(6) {
+            if band > 0 {
+                self.out.push(b'-');
+            }
+            self.encode_band(band, w, h);
+        }
+        self.out.extend_from_slice(b"\x1b\\");
+        &self.out
+    }
+
+    fn quantize(&mut self, image: super::RgbaImage) {
+        let (w, h) = (image.width() as usize, image.height() as usize);
+        self.indices.clear();
+        self.indices.reserve(w * h);
+        for (y, row) in image.data().chunks_exact(4 * w).enumerate() {
+            let by = (y & 3) * 4;
+            for (x, p) in row.chunks_exact(4).enumerate() {
+                let t = (by + (x & 3)) * 256;
+                self.indices.push(
+                    self.red[t + p[0] as usize]
+                        + self.green[t + p[1] as usize]
+                        + self.blue[t + p[2] as usize],
+                );
+            }
+        }
+    }
+
+    fn encode_band(&mut self, band: usize, w: usize, h: usize) {
+        self.in_band.clear();
+        for dy in 0..6.min(h - band) {
+            let row = &self.indices[(band + dy) * w..(band + dy + 1) * w];
+            for (x, &c) in row.iter().enumerate() {
+                let c = c as usize;
+                self.bits[c * w + x] |= 1 << dy;
+                if self.first[c] == u32::MAX {
+                    self.first[c] = x as u32;
+                    self.in_band.push(c as u8);
+                }
+                self.last[c] = x as u32;
+            }
+        }
+        for (n, &c) in self.in_band.iter().enumerate() {
+            let c = c as usize;
+            if n > 0 {
+                self.out.push(b'$');
+            }
+            self.out.push(b'#');
+            push_number(&mut self.out, c as u32);
+            let (first, last) = (self.first[c] as usize, self.last[c] as usize);
+            push_run(&mut self.out, b'?', first as u32);
+            let row = &mut self.bits[c * w + first..=c * w + last];
+            let mut run = (row[0], 0u32);
+            for b in row.iter_mut() {
+                if *b != run.0 {
+                    push_run(&mut self.out, 63 + run.0, run.1);
+                    run = (*b, 0);
+                }
+                run.1 += 1;
+                *b = 0;
+            }
+            push_run(&mut self.out, 63 + run.0, run.1);
+            self.first[c] = u32::MAX;
+        }
+    }
+}
+
+/// `count` copies of `ch`, as `!count ch` from four on.
+#[inline]
+fn push_run(out: &mut Vec<u8>, ch: u8, count: u32) {
+    if count >= 4 {
+        out.push(b'!');
+        push_number(out, count);
+        out.push(ch);
+    } else {
+        for _ in 0..count {
+            out.push(ch);
+        }
+    }
+}
+
+#[inline]
+fn push_number(out: &mut Vec<u8>, mut n: u32) {
+    let mut digits = [0u8; 10];
+    let mut k = digits.len();
+    loop {
+        k -= 1;
+        digits[k] = b'0' + (n % 10) as u8;
+        n /= 10;
+        if n == 0 {
+            break;
+        }
+    }
+    out.extend_from_slice(&digits[k..]);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn levels_are_whole_percents_and_span_the_range() {
+        assert_eq!(
+            levels(7),
+            vec![
+                (0, 0),
+                (17, 43),
+                (33, 84),
+                (50, 128),
+                (67, 171),
+                (83, 212),
+                (100, 255)
+            ]
+        );
+        assert_eq!(levels(6)[5], (100, 255));
+        assert_eq!(palette_rgb(PALETTE_SIZE as u8 - 1), [255, 255, 255]);
+        assert_eq!(max_channel_error(), [51, 44, 51]);
+    }
+
+    #[test]
+    fn palette_colours_are_kept_exactly() {
+        let data: Vec<u8> = (0..PALETTE_SIZE as u8)
+            .flat_map(|i| {
+                let c = palette_rgb(i);
+                [c[0], c[1], c[2], 255]
+            })
+            .collect();
+        let mut e = SixelEncoder::new();
+        e.encode(super::super::RgbaImage::new(PALETTE_SIZE as u32, 1, &data).unwrap());
+        let expected: Vec<u8> = (0..PALETTE_SIZE as u8).collect();
+        assert_eq!(e.indices(), &expected[..]);
+    }
+
+    #[test]
+    fn runs_and_numbers() {
+        let mut v = Vec::new();
+        push_run(&mut v, b'~', 3);
+        push_run(&mut v, b'?', 12);
+        push_number(&mut v, 0);
+        push_number(&mut v, 4096);
+        assert_eq!(v, b"~~~!12?04096");
+    }
+}

@@ -1,0 +1,2 @@
+//! The terminal app (DESIGN.md §9).
+pub mod encode;
