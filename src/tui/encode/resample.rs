@@ -54,13 +54,13 @@ impl Resampler {
                 let o = 4 * (y * width as usize + x as usize);
                 let mut s = [0u32; 4];
                 for p in row[4 * a as usize..4 * b as usize].chunks_exact(4) {
-                    for c in 0..4 {
-                        s[c] += p[c] as u32;
+                    for (sum, &v) in s.iter_mut().zip(p) {
+                        *sum += v as u32;
                     }
                 }
                 let k = b - a;
-                for c in 0..4 {
-                    self.rows[o + c] = (s[c] + k / 2) / k;
+                for (out, sum) in self.rows[o..o + 4].iter_mut().zip(s) {
+                    *out = (sum + k / 2) / k;
                 }
             }
         }

@@ -195,11 +195,16 @@ impl SixelEncoder {
             for (x, &c) in row.iter().enumerate() {
                 let c = c as usize;
                 self.bits[c * w + x] |= 1 << dy;
+                let x = x as u32;
                 if self.first[c] == u32::MAX {
-                    self.first[c] = x as u32;
+                    self.first[c] = x;
+                    self.last[c] = x;
                     self.in_band.push(c as u8);
+                } else {
+                    // Later rows of the band may start further left.
+                    self.first[c] = self.first[c].min(x);
+                    self.last[c] = self.last[c].max(x);
                 }
-                self.last[c] = x as u32;
             }
         }
         for (n, &c) in self.in_band.iter().enumerate() {

@@ -1,0 +1,223 @@
+//! The view's picture: a render fitted to the encoder's pixel grid, and for the image
+//! protocols the escape sequence that shows it.
+//!
+//! The renderer draws square pixels: the render is as wide as the encoder's grid and as tall
+//! as the area's shape in terminal pixels asks (cells are not square, nor are sextants), then
+//! divided by the preview factor while the view moves. Cell encoders get it resampled to their
+//! grid; kitty gets it as rendered and scales it to the cells itself.
+
+use std::cell::Cell;
+use std::io::{self, Write};
+use std::time::{Duration, Instant};
+
+use crossterm::cursor::{MoveTo, RestorePosition, SavePosition};
+use crossterm::queue;
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+
+use super::encode::kitty::KittyEncoder;
+use super::encode::resample::Resampler;
+use super::encode::sixel::SixelEncoder;
+use super::encode::{halfblock, sextant, ColorDepth, Graphics, RgbaImage};
+use crate::render::{Frame, RenderOptions, RenderStats};
+use crate::scene::{Camera, Scene};
+
+/// The renderer as the app sees it: the crate's `render::render`, or a test double.
+pub type RenderFn = fn(&Scene, &Camera, &RenderOptions) -> Frame;
+
+/// What to paint: everything a picture depends on.
+pub struct PaintRequest<'a> {
+    pub scene: &'a Scene,
+    pub render: RenderFn,
+    pub options: &'a RenderOptions,
+    /// The camera at a pixel size.
+    pub camera: &'a dyn Fn(u32, u32) -> Camera,
+    pub graphics: Graphics,
+    pub area: Rect,
+    /// Cell size in terminal pixels (width, height).
+    pub cell_px: (u16, u16),
+    /// Render at 1/factor of the resolution in each direction (1 = full).
+    pub factor: u32,
+}
+
+/// The render size (square pixels) for an area, before the preview factor.
+pub fn render_size(graphics: Graphics, area: Rect, cell_px: (u16, u16)) -> (u32, u32) {
+    let (gw, gh) = graphics.pixel_grid(area.width, area.height, cell_px);
+    let (cw, ch) = (cell_px.0.max(1) as f64, cell_px.1.max(1) as f64);
+    // Terminal pixels the grid covers: the whole area, except sixel's whole bands.
+    let (pw, ph) = match graphics {
+        Graphics::Sixel => (gw as f64, gh as f64),
+        _ => (area.width as f64 * cw, area.height as f64 * ch),
+    };
+    let h = (gw as f64 * ph / pw.max(1.0)).round() as u32;
+    (gw, h.min(4 * gh.max(1)))
+}
+
+/// The last picture and the encoders' state.
+#[derive(Default)]
+pub struct Canvas {
+    area: Rect,
+    graphics: Option<Graphics>,
+    /// RGBA in the encoder's grid (cell graphics) or as rendered (image graphics).
+    pixels: Vec<u8>,
+    pixels_size: (u32, u32),
+    camera: Option<Camera>,
+    stats: RenderStats,
+    factor: u32,
+    render_time: Duration,
+    encode_time: Cell<Duration>,
+    resampler: Resampler,
+    sixel: Option<SixelEncoder>,
+    kitty: Option<KittyEncoder>,
+    /// Image-protocol bytes not yet written.
+    escape: Vec<u8>,
+    pending: bool,
+    kitty_shown: bool,
+}
+
+impl Canvas {
+    /// Renders and, for the image protocols, encodes.
+    pub fn paint(&mut self, req: &PaintRequest) {
+        let (w, h) = render_size(req.graphics, req.area, req.cell_px);
+        let f = req.factor.max(1);
+        let (rw, rh) = ((w / f).max(1), (h / f).max(1));
+        let camera = (req.camera)(rw, rh);
+        let t0 = Instant::now();
+        let frame = (req.render)(req.scene, &camera, req.options);
+        self.render_time = t0.elapsed();
+        let t1 = Instant::now();
+        self.area = req.area;
+        self.graphics = Some(req.graphics);
+        self.stats = frame.stats.clone();
+        self.factor = f;
+        self.camera = Some(camera);
+        self.escape.clear();
+        self.pending = false;
+        let Some(image) = RgbaImage::new(frame.width, frame.height, &frame.rgba) else {
+            self.pixels_size = (0, 0);
+            return;
+        };
+        let (gw, gh) = match req.graphics {
+            Graphics::Kitty => (frame.width, frame.height),
+            g => g.pixel_grid(req.area.width, req.area.height, req.cell_px),
+        };
+        let fitted = self.resampler.resample(image, gw, gh);
+        self.pixels.clear();
+        self.pixels.extend_from_slice(fitted.data());
+        self.pixels_size = (fitted.width(), fitted.height());
+        let image = RgbaImage::new(gw, gh, &self.pixels);
+        match (req.graphics, image) {
+            (Graphics::Sixel, Some(image)) => {
+                let sixel = self.sixel.get_or_insert_with(SixelEncoder::new);
+                self.escape.extend_from_slice(sixel.encode(image));
+                self.pending = true;
+            }
+            (Graphics::Kitty, Some(image)) => {
+                let kitty = self
+                    .kitty
+                    .get_or_insert_with(|| KittyEncoder::new(image_id()));
+                let bytes = kitty.encode(image, req.area.width, req.area.height);
+                self.escape.extend_from_slice(bytes);
+                self.kitty_shown = true;
+                self.pending = true;
+            }
+            _ => {}
+        }
+        self.encode_time.set(t1.elapsed());
+    }
+
+    /// Writes the picture into `buf` for the cell encoders, or marks the area's cells as
+    /// drawn by the image protocol so ratatui leaves them alone. A picture for another area
+    /// or graphics is not drawn.
+    pub fn draw_cells(&self, area: Rect, graphics: Graphics, color: ColorDepth, buf: &mut Buffer) {
+        if self.area != area || self.graphics != Some(graphics) {
+            return;
+        }
+        let t0 = Instant::now();
+        let Some(image) = RgbaImage::new(self.pixels_size.0, self.pixels_size.1, &self.pixels)
+        else {
+            return;
+        };
+        match graphics {
+            Graphics::Halfblock => halfblock::encode(image, color, area, buf),
+            Graphics::Sextant => sextant::encode(image, color, area, buf),
+            Graphics::Sixel | Graphics::Kitty => {
+                for y in area.top()..area.bottom() {
+                    for x in area.left()..area.right() {
+                        if let Some(cell) = buf.cell_mut((x, y)) {
+                            cell.set_diff_option(ratatui::buffer::CellDiffOption::Skip);
+                        }
+                    }
+                }
+                return;
+            }
+        }
+        self.encode_time.set(t0.elapsed());
+    }
+
+    /// Writes the pending image-protocol bytes (the picture at the area's top-left cell, or
+    /// the removal of a kitty image) and flushes. Returns whether anything was written.
+    pub fn write_pending(&mut self, out: &mut impl Write) -> io::Result<bool> {
+        if !self.pending {
+            return Ok(false);
+        }
+        self.pending = false;
+        queue!(out, SavePosition, MoveTo(self.area.x, self.area.y))?;
+        out.write_all(&self.escape)?;
+        queue!(out, RestorePosition)?;
+        out.flush()?;
+        Ok(true)
+    }
+
+    /// Removes a kitty image from the screen (with the next [`write_pending`]): when the help
+    /// covers the view, the graphics change, or the app ends.
+    ///
+    /// [`write_pending`]: Canvas::write_pending
+    pub fn hide_image(&mut self) {
+        if let (true, Some(kitty)) = (self.kitty_shown, &self.kitty) {
+            self.escape.clear();
+            self.escape.extend_from_slice(&kitty.delete());
+            self.pending = true;
+            self.kitty_shown = false;
+        }
+        // A sixel picture is pixels on the screen: clearing the screen removes it.
+        self.graphics = None;
+    }
+
+    /// Counts and timings of the last render.
+    pub fn stats(&self) -> &RenderStats {
+        &self.stats
+    }
+
+    /// Render plus encode time of the last picture.
+    pub fn frame_time(&self) -> Duration {
+        self.render_time + self.encode_time.get()
+    }
+
+    pub fn factor(&self) -> u32 {
+        self.factor
+    }
+
+    /// Whether there is a picture for `area` in `graphics`.
+    pub fn shows(&self, area: Rect, graphics: Graphics) -> bool {
+        self.area == area && self.graphics == Some(graphics)
+    }
+
+    /// Where a prism-space point falls in the area's cells (column, row, fractional), with its
+    /// view depth; `None` before the first picture.
+    pub fn cell_of(&self, p: glam::DVec3) -> Option<(f64, f64, f64)> {
+        let c = self.camera.as_ref()?;
+        let (x, y, depth) = c.project(p);
+        Some((
+            self.area.x as f64 + x / c.width as f64 * self.area.width as f64,
+            self.area.y as f64 + y / c.height as f64 * self.area.height as f64,
+            depth,
+        ))
+    }
+}
+
+/// A kitty image id that stays the same for this process and differs between processes
+/// sharing a terminal.
+fn image_id() -> u32 {
+    0x0050_0000 | (std::process::id() & 0xFFFF)
+}

@@ -1,0 +1,430 @@
+//! What the terminal can show: graphics protocol, colour depth and cell size in pixels.
+//!
+//! `auto` sends one probe — a kitty graphics query, a cell-size report request (`CSI 16 t`)
+//! and the primary device attributes request (`CSI c`), which every terminal answers, last —
+//! and reads the answers for at most [`PROBE_TIMEOUT`]. Terminals answer in order, so the
+//! device attributes mark the end: a `4` among them means sixel. When nothing comes back in
+//! time (a slow link), the environment decides: TERM, COLORTERM, TERM_PROGRAM and TMUX
+//! (inside tmux the kitty protocol does not pass). The fallback is `halfblock`.
+
+use std::time::Duration;
+
+use super::encode::{ColorDepth, Graphics};
+
+/// Longest wait for the probe's answers.
+pub const PROBE_TIMEOUT: Duration = Duration::from_millis(100);
+
+/// The kitty query (a 1×1 image that is checked, not stored), then `CSI 16 t`, then `CSI c`.
+pub const PROBE_QUERY: &[u8] = b"\x1b_Gi=31,s=1,v=1,a=q,t=d,f=24;AAAA\x1b\\\x1b[16t\x1b[c";
+
+/// `--graphics`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum GraphicsChoice {
+    /// Probe the terminal; half blocks when nothing better answers.
+    #[default]
+    Auto,
+    Halfblock,
+    Sextant,
+    Sixel,
+    Kitty,
+}
+
+/// `--color`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum ColorChoice {
+    /// Truecolor when the environment or the probe says so, else 256 colours.
+    #[default]
+    Auto,
+    Truecolor,
+    #[value(name = "256")]
+    Ansi256,
+}
+
+/// The environment variables that hint at the terminal.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct EnvHints {
+    pub term: String,
+    pub colorterm: String,
+    pub term_program: String,
+    pub in_tmux: bool,
+    pub kitty_window: bool,
+}
+
+impl EnvHints {
+    pub fn from_env() -> Self {
+        let var = |k: &str| std::env::var(k).unwrap_or_default();
+        EnvHints {
+            term: var("TERM"),
+            colorterm: var("COLORTERM"),
+            term_program: var("TERM_PROGRAM"),
+            in_tmux: std::env::var_os("TMUX").is_some(),
+            kitty_window: std::env::var_os("KITTY_WINDOW_ID").is_some(),
+        }
+    }
+
+    fn kitty_like(&self) -> bool {
+        !self.in_tmux
+            && (self.kitty_window
+                || self.term.contains("kitty")
+                || self.term.contains("ghostty")
+                || self.term_program.eq_ignore_ascii_case("ghostty"))
+    }
+
+    fn sixel_like(&self) -> bool {
+        ["foot", "mlterm", "contour", "yaft", "sixel"]
+            .iter()
+            .any(|t| self.term.contains(t))
+            || self.term_program == "WezTerm"
+    }
+
+    fn truecolor(&self) -> bool {
+        let ct = self.colorterm.to_ascii_lowercase();
+        ct == "truecolor"
+            || ct == "24bit"
+            || self.term.ends_with("-direct")
+            || [
+                "kitty",
+                "ghostty",
+                "alacritty",
+                "foot",
+                "wezterm",
+                "contour",
+            ]
+            .iter()
+            .any(|t| self.term.contains(t))
+            || ["iTerm.app", "WezTerm", "vscode", "ghostty", "Hyper"]
+                .contains(&self.term_program.as_str())
+    }
+}
+
+/// What the probe's answers said.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ProbeReply {
+    /// The device attributes arrived (so every earlier answer did too).
+    pub complete: bool,
+    pub sixel: bool,
+    pub kitty: bool,
+    /// Cell size in pixels (width, height) from `CSI 6 ; h ; w t`.
+    pub cell_px: Option<(u16, u16)>,
+}
+
+/// Reads the answers in `bytes` (anything else, such as typed keys, is skipped).
+pub fn parse_reply(bytes: &[u8]) -> ProbeReply {
+    let mut reply = ProbeReply::default();
+    let mut i = 0;
+    while i < bytes.len() {
+        let rest = &bytes[i..];
+        if let Some(body) = rest.strip_prefix(b"\x1b_G") {
+            let end = find(body, b"\x1b\\").unwrap_or(body.len());
+            let text = &body[..end];
+            if text.starts_with(b"i=31") && text.ends_with(b";OK") {
+                reply.kitty = true;
+            }
+            i += 3 + end;
+        } else if let Some(body) = rest.strip_prefix(b"\x1b[") {
+            let end = body
+                .iter()
+                .position(|b| b.is_ascii_alphabetic())
+                .unwrap_or(body.len());
+            let params = &body[..end];
+            match body.get(end) {
+                Some(b'c') if params.first() == Some(&b'?') => {
+                    reply.complete = true;
+                    reply.sixel = numbers(&params[1..]).any(|n| n == 4);
+                }
+                Some(b't') => {
+                    let n: Vec<u32> = numbers(params).collect();
+                    if let [6, h, w] = n[..] {
+                        if (1..=1024).contains(&w) && (1..=1024).contains(&h) {
+                            reply.cell_px = Some((w as u16, h as u16));
+                        }
+                    }
+                }
+                _ => {}
+            }
+            i += 2 + end;
+        } else {
+            i += 1;
+        }
+    }
+    reply
+}
+
+fn numbers(params: &[u8]) -> impl Iterator<Item = u32> + '_ {
+    params
+        .split(|&b| b == b';')
+        .filter_map(|p| std::str::from_utf8(p).ok()?.parse().ok())
+}
+
+fn find(hay: &[u8], needle: &[u8]) -> Option<usize> {
+    hay.windows(needle.len()).position(|w| w == needle)
+}
+
+/// What the app will use.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Capabilities {
+    pub graphics: Graphics,
+    /// What `g` cycles through: the cell encoders always, the image protocols when detected
+    /// or asked for.
+    pub available: Vec<Graphics>,
+    pub color: ColorDepth,
+    /// Cell size in pixels (width, height); a guess of 8×16 when unknown, small enough that
+    /// an image never spills over the status line.
+    pub cell_px: (u16, u16),
+}
+
+/// Whether [`decide`] needs the probe: for `auto`, or for an image protocol whose cell size
+/// the OS did not report.
+pub fn needs_probe(graphics: GraphicsChoice, cell_px_known: bool) -> bool {
+    graphics == GraphicsChoice::Auto
+        || (matches!(graphics, GraphicsChoice::Sixel | GraphicsChoice::Kitty) && !cell_px_known)
+}
+
+/// Decides from the choices, the environment, the probe (if sent) and the cell size the OS
+/// reported (if any).
+pub fn decide(
+    graphics: GraphicsChoice,
+    color: ColorChoice,
+    env: &EnvHints,
+    reply: Option<&ProbeReply>,
+    os_cell_px: Option<(u16, u16)>,
+) -> Capabilities {
+    let answered = reply.filter(|r| r.complete);
+    let kitty = match answered {
+        Some(r) => r.kitty && !env.in_tmux,
+        None => env.kitty_like(),
+    };
+    let sixel = match answered {
+        Some(r) => r.sixel,
+        None => env.sixel_like(),
+    };
+    let chosen = match graphics {
+        GraphicsChoice::Auto if kitty => Graphics::Kitty,
+        GraphicsChoice::Auto if sixel => Graphics::Sixel,
+        GraphicsChoice::Auto | GraphicsChoice::Halfblock => Graphics::Halfblock,
+        GraphicsChoice::Sextant => Graphics::Sextant,
+        GraphicsChoice::Sixel => Graphics::Sixel,
+        GraphicsChoice::Kitty => Graphics::Kitty,
+    };
+    let available = Graphics::ALL
+        .into_iter()
+        .filter(|&g| {
+            g.is_cells()
+                || g == chosen
+                || (g == Graphics::Sixel && sixel)
+                || (g == Graphics::Kitty && kitty)
+        })
+        .collect();
+    let color = match color {
+        ColorChoice::Truecolor => ColorDepth::Truecolor,
+        ColorChoice::Ansi256 => ColorDepth::Ansi256,
+        ColorChoice::Auto if env.truecolor() || kitty => ColorDepth::Truecolor,
+        ColorChoice::Auto => ColorDepth::Ansi256,
+    };
+    let cell_px = os_cell_px
+        .or(reply.and_then(|r| r.cell_px))
+        .unwrap_or((8, 16));
+    Capabilities {
+        graphics: chosen,
+        available,
+        color,
+        cell_px,
+    }
+}
+
+/// Sends [`PROBE_QUERY`] and collects the answers until the device attributes arrive or
+/// `timeout` passes. The terminal must be in raw mode.
+#[cfg(unix)]
+pub fn probe(timeout: Duration) -> std::io::Result<ProbeReply> {
+    use std::io::{IsTerminal, Write};
+    use std::os::fd::AsRawFd;
+    use std::time::Instant;
+
+    // Read where crossterm will read: stdin when it is the terminal, else /dev/tty.
+    let tty;
+    let fd = if std::io::stdin().is_terminal() {
+        std::io::stdin().as_raw_fd()
+    } else {
+        tty = std::fs::File::open("/dev/tty")?;
+        tty.as_raw_fd()
+    };
+    let mut out = std::io::stdout();
+    out.write_all(PROBE_QUERY)?;
+    out.flush()?;
+    let deadline = Instant::now() + timeout;
+    let mut bytes = Vec::with_capacity(256);
+    let mut chunk = [0u8; 256];
+    loop {
+        let left = deadline.saturating_duration_since(Instant::now());
+        if left.is_zero() {
+            break;
+        }
+        let mut pfd = libc::pollfd {
+            fd,
+            events: libc::POLLIN,
+            revents: 0,
+        };
+        let ms = left.as_millis().clamp(1, i32::MAX as u128) as libc::c_int;
+        // SAFETY: one valid pollfd for the duration of the call.
+        let ready = unsafe { libc::poll(&mut pfd, 1, ms) };
+        if ready < 0 {
+            let e = std::io::Error::last_os_error();
+            if e.kind() == std::io::ErrorKind::Interrupted {
+                continue;
+            }
+            return Err(e);
+        }
+        if ready == 0 {
+            break;
+        }
+        // SAFETY: reads at most chunk.len() bytes into chunk.
+        let n = unsafe { libc::read(fd, chunk.as_mut_ptr().cast(), chunk.len()) };
+        if n <= 0 {
+            break;
+        }
+        bytes.extend_from_slice(&chunk[..n as usize]);
+        if parse_reply(&bytes).complete {
+            break;
+        }
+    }
+    Ok(parse_reply(&bytes))
+}
+
+/// Without poll(2) there is no bounded read: the environment decides.
+#[cfg(not(unix))]
+pub fn probe(_timeout: Duration) -> std::io::Result<ProbeReply> {
+    Ok(ProbeReply::default())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn replies_are_read_in_any_company() {
+        let r = parse_reply(b"\x1b_Gi=31;OK\x1b\\\x1b[6;20;10t\x1b[?62;4;22c");
+        assert_eq!(
+            r,
+            ProbeReply {
+                complete: true,
+                sixel: true,
+                kitty: true,
+                cell_px: Some((10, 20))
+            }
+        );
+        let r = parse_reply(b"q\x1b[?1;2c");
+        assert!(r.complete && !r.sixel && !r.kitty && r.cell_px.is_none());
+        let r = parse_reply(b"\x1b_Gi=31;ENOTSUPPORTED:x\x1b\\\x1b[?64;14c");
+        assert!(r.complete && !r.kitty && !r.sixel);
+        assert!(!parse_reply(b"\x1b[6;20;10t").complete);
+        assert_eq!(parse_reply(b"\x1b[").cell_px, None);
+    }
+
+    #[test]
+    fn auto_prefers_kitty_then_sixel_then_half_blocks() {
+        let env = EnvHints::default();
+        let both = ProbeReply {
+            complete: true,
+            sixel: true,
+            kitty: true,
+            cell_px: Some((9, 18)),
+        };
+        let c = decide(
+            GraphicsChoice::Auto,
+            ColorChoice::Auto,
+            &env,
+            Some(&both),
+            None,
+        );
+        assert_eq!(c.graphics, Graphics::Kitty);
+        assert_eq!(c.available, Graphics::ALL.to_vec());
+        assert_eq!((c.color, c.cell_px), (ColorDepth::Truecolor, (9, 18)));
+        let tmux = EnvHints {
+            in_tmux: true,
+            ..env.clone()
+        };
+        let c = decide(
+            GraphicsChoice::Auto,
+            ColorChoice::Auto,
+            &tmux,
+            Some(&both),
+            None,
+        );
+        assert_eq!(c.graphics, Graphics::Sixel);
+        let plain = ProbeReply {
+            complete: true,
+            ..Default::default()
+        };
+        let c = decide(
+            GraphicsChoice::Auto,
+            ColorChoice::Auto,
+            &env,
+            Some(&plain),
+            None,
+        );
+        assert_eq!(c.graphics, Graphics::Halfblock);
+        assert_eq!(c.available, vec![Graphics::Halfblock, Graphics::Sextant]);
+        assert_eq!((c.color, c.cell_px), (ColorDepth::Ansi256, (8, 16)));
+    }
+
+    #[test]
+    fn without_an_answer_the_environment_decides() {
+        let env = EnvHints {
+            term: "xterm-kitty".into(),
+            ..Default::default()
+        };
+        let c = decide(
+            GraphicsChoice::Auto,
+            ColorChoice::Auto,
+            &env,
+            None,
+            Some((7, 15)),
+        );
+        assert_eq!(
+            (c.graphics, c.color, c.cell_px),
+            (Graphics::Kitty, ColorDepth::Truecolor, (7, 15))
+        );
+        let env = EnvHints {
+            term: "xterm-256color".into(),
+            colorterm: "truecolor".into(),
+            ..Default::default()
+        };
+        let late = ProbeReply::default();
+        let c = decide(
+            GraphicsChoice::Auto,
+            ColorChoice::Auto,
+            &env,
+            Some(&late),
+            None,
+        );
+        assert_eq!(
+            (c.graphics, c.color),
+            (Graphics::Halfblock, ColorDepth::Truecolor)
+        );
+    }
+
+    #[test]
+    fn flags_override_detection() {
+        let env = EnvHints {
+            colorterm: "truecolor".into(),
+            ..Default::default()
+        };
+        let c = decide(
+            GraphicsChoice::Sixel,
+            ColorChoice::Ansi256,
+            &env,
+            None,
+            None,
+        );
+        assert_eq!(
+            (c.graphics, c.color),
+            (Graphics::Sixel, ColorDepth::Ansi256)
+        );
+        assert_eq!(
+            c.available,
+            vec![Graphics::Halfblock, Graphics::Sextant, Graphics::Sixel]
+        );
+        assert!(!needs_probe(GraphicsChoice::Sextant, false));
+        assert!(needs_probe(GraphicsChoice::Auto, true));
+    }
+}

@@ -1,0 +1,255 @@
+//! The event loop, built for slow links: nothing is drawn unless something changed; every
+//! input event already waiting is handled before the next picture (a held arrow key or a drag
+//! costs one picture per frame, not one per event); pictures come at most `fps` times a
+//! second; while the view moves and full pictures are too slow for the frame budget (a slow
+//! renderer or a slow link, whose writes block), pictures are rendered coarser, and the full
+//! picture follows once the view rests.
+
+use std::io::{IsTerminal, Write};
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+use crossterm::event::{self, Event, KeyCode, KeyModifiers};
+use ratatui::backend::Backend;
+use ratatui::Terminal;
+
+use super::app::{App, AppSettings, UiState};
+use super::canvas::RenderFn;
+use super::detect::{self, ColorChoice, EnvHints, GraphicsChoice};
+use super::terminal::{Session, Signals};
+use crate::render::RenderOptions;
+use crate::scene::{Camera, OrbitView, Scene};
+
+/// How long the view must rest before the full picture replaces a coarse one.
+pub const REFINE_DELAY: Duration = Duration::from_millis(150);
+/// How often an idle loop looks at the signal flags.
+const IDLE_POLL: Duration = Duration::from_millis(100);
+/// Events handled at most before a picture, so a flood (a paste) cannot starve the screen.
+const MAX_EVENTS_PER_FRAME: usize = 256;
+/// The coarsest preview: 1/4 of the resolution in each direction.
+const MAX_FACTOR: u32 = 4;
+
+/// How the terminal app is started.
+#[derive(Debug, Clone)]
+pub struct Launch {
+    pub view: OrbitView,
+    pub camera: Option<Camera>,
+    pub options: RenderOptions,
+    pub graphics: GraphicsChoice,
+    pub color: ColorChoice,
+    pub png_size: (u32, u32),
+    /// Most pictures a second.
+    pub fps: u32,
+}
+
+/// The app stopped because a signal arrived (the terminal has been restored).
+#[derive(Debug, thiserror::Error)]
+#[error("stopped by {0}")]
+pub struct Stopped(pub &'static str);
+
+/// Runs the app on the controlling terminal until the user quits or a signal arrives; the
+/// terminal is restored in every case.
+pub fn run(scene: Scene, render: RenderFn, launch: Launch) -> anyhow::Result<()> {
+    if !std::io::stdout().is_terminal() {
+        anyhow::bail!(
+            "the view needs a terminal on standard output (use `prismview render` to write a PNG)"
+        );
+    }
+    let signals = Signals::register().context("installing signal handlers")?;
+    let session = Session::start().context("putting the terminal in raw mode")?;
+    let os_cell_px = crossterm::terminal::window_size()
+        .ok()
+        .filter(|w| w.width > 0 && w.height > 0 && w.columns > 0 && w.rows > 0)
+        .map(|w| (w.width / w.columns, w.height / w.rows));
+    let reply = if detect::needs_probe(launch.graphics, os_cell_px.is_some()) {
+        Some(detect::probe(detect::PROBE_TIMEOUT).context("probing the terminal")?)
+    } else {
+        None
+    };
+    let capabilities = detect::decide(
+        launch.graphics,
+        launch.color,
+        &EnvHints::from_env(),
+        reply.as_ref(),
+        os_cell_px,
+    );
+    let mut terminal = session
+        .enter_screen()
+        .context("entering the alternate screen")?;
+    let settings = AppSettings {
+        view: launch.view,
+        camera: launch.camera,
+        options: launch.options,
+        capabilities,
+        png_size: launch.png_size,
+        png_dir: std::env::current_dir().context("the working directory")?,
+    };
+    let mut app = App::new(scene, render, settings);
+    let result = event_loop(&mut terminal, &mut app, &signals, launch.fps);
+    app.hide_image();
+    let _ = app.write_pending_image(terminal.backend_mut());
+    drop(session);
+    result
+}
+
+/// Decides how coarse a picture may be while the view moves.
+#[derive(Debug, Clone, Copy)]
+pub struct Pacing {
+    budget: Duration,
+    /// The last full picture's cost: render, encode and write.
+    full_cost: Option<Duration>,
+}
+
+impl Pacing {
+    pub fn new(fps: u32) -> Pacing {
+        Pacing {
+            budget: Duration::from_secs_f64(1.0 / fps.clamp(1, 240) as f64),
+            full_cost: None,
+        }
+    }
+
+    pub fn budget(&self) -> Duration {
+        self.budget
+    }
+
+    pub fn record(&mut self, factor: u32, cost: Duration) {
+        if factor == 1 {
+            self.full_cost = Some(cost);
+        }
+    }
+
+    /// The smallest factor (1…4) whose picture, costing about 1/factor² of a full one, takes
+    /// at most half the frame budget.
+    pub fn preview_factor(&self) -> u32 {
+        let Some(full) = self.full_cost else {
+            return 1;
+        };
+        (1..=MAX_FACTOR)
+            .find(|f| full / (f * f) <= self.budget / 2)
+            .unwrap_or(MAX_FACTOR)
+    }
+}
+
+/// Drops the kitty probe's answer when it arrives after the probe gave up (a slow link):
+/// crossterm reads `ESC _` as Alt-`_` and the rest as keys up to `ESC \` (Alt-`\`), which must
+/// not turn into commands.
+#[derive(Debug, Default)]
+pub struct LateReplyFilter {
+    inside: bool,
+}
+
+impl LateReplyFilter {
+    pub fn pass(&mut self, event: &Event) -> bool {
+        let Event::Key(k) = event else {
+            return true;
+        };
+        let alt = k.modifiers.contains(KeyModifiers::ALT);
+        match k.code {
+            KeyCode::Char('_') if alt => self.inside = true,
+            KeyCode::Char('\\') if alt && self.inside => {
+                self.inside = false;
+                return false;
+            }
+            _ => {}
+        }
+        !self.inside
+    }
+}
+
+/// Handles events and draws until the user quits or a signal arrives.
+pub fn event_loop<B: Backend + Write>(
+    terminal: &mut Terminal<B>,
+    app: &mut App,
+    signals: &Signals,
+    fps: u32,
+) -> anyhow::Result<()>
+where
+    B::Error: Send + Sync + 'static,
+{
+    let mut pacing = Pacing::new(fps);
+    let mut filter = LateReplyFilter::default();
+    let mut next_frame = Instant::now();
+    let mut refine_at: Option<Instant> = None;
+    loop {
+        if let Some(name) = signals.caught() {
+            return Err(Stopped(name).into());
+        }
+        let now = Instant::now();
+        let wake = match (app.is_dirty(), refine_at) {
+            (true, _) => next_frame,
+            (false, Some(t)) => t,
+            (false, None) => now + IDLE_POLL,
+        };
+        if event::poll(wake.saturating_duration_since(now).min(IDLE_POLL))? {
+            for _ in 0..MAX_EVENTS_PER_FRAME {
+                let e = event::read()?;
+                if filter.pass(&e) {
+                    app.handle_event(e);
+                }
+                if !event::poll(Duration::ZERO)? {
+                    break;
+                }
+            }
+        }
+        if app.ui() == UiState::Quit {
+            return Ok(());
+        }
+        let now = Instant::now();
+        let refine = refine_at.is_some_and(|t| now >= t);
+        if (app.is_dirty() && now >= next_frame) || refine {
+            let factor = if app.is_moving(now, REFINE_DELAY) {
+                pacing.preview_factor()
+            } else {
+                1
+            };
+            app.draw(terminal, factor)?;
+            app.write_pending_image(terminal.backend_mut())?;
+            pacing.record(factor, now.elapsed());
+            next_frame = now + pacing.budget();
+            refine_at = (factor > 1).then(|| Instant::now() + REFINE_DELAY);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crossterm::event::KeyEvent;
+
+    use super::*;
+
+    #[test]
+    fn previews_are_coarse_only_when_full_pictures_are_slow() {
+        let mut p = Pacing::new(30);
+        assert_eq!(p.preview_factor(), 1);
+        p.record(1, Duration::from_millis(5));
+        assert_eq!(p.preview_factor(), 1);
+        p.record(1, Duration::from_millis(40));
+        assert_eq!(p.preview_factor(), 2);
+        p.record(2, Duration::from_millis(1));
+        assert_eq!(p.preview_factor(), 2, "previews do not count");
+        p.record(1, Duration::from_secs(2));
+        assert_eq!(p.preview_factor(), 4);
+    }
+
+    #[test]
+    fn a_late_kitty_answer_is_not_taken_as_keys() {
+        let key = |c: char, m: KeyModifiers| Event::Key(KeyEvent::new(KeyCode::Char(c), m));
+        let mut f = LateReplyFilter::default();
+        let alt = KeyModifiers::ALT;
+        let none = KeyModifiers::NONE;
+        assert!(f.pass(&key('4', none)));
+        let reply = [
+            key('_', alt),
+            key('G', none),
+            key('i', none),
+            key('3', none),
+        ];
+        assert!(reply.iter().all(|e| !f.pass(e)));
+        assert!(!f.pass(&key('\\', alt)));
+        assert!(f.pass(&key('q', none)));
+        assert!(
+            f.pass(&key('\\', alt)),
+            "outside a reply Alt-\\ is just a key"
+        );
+    }
+}

@@ -1,0 +1,95 @@
+//! PNG dumps of the view under new names: `prismview-0001.png`, `prismview-0002.png`, … in a
+//! directory, each created with `create_new`, so an existing file is never overwritten (not
+//! even by another prismview saving into the same directory at the same moment).
+
+use std::fs::{File, OpenOptions};
+use std::io::{BufWriter, ErrorKind, Write};
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use image::ImageEncoder;
+
+use crate::render::Frame;
+
+/// The highest number tried.
+const LAST: u32 = 9999;
+
+/// Creates the first free `prismview-NNNN.png` in `dir`.
+fn create_new(dir: &Path) -> anyhow::Result<(PathBuf, File)> {
+    for n in 1..=LAST {
+        let path = dir.join(format!("prismview-{n:04}.png"));
+        match OpenOptions::new().write(true).create_new(true).open(&path) {
+            Ok(f) => return Ok((path, f)),
+            Err(e) if e.kind() == ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(e).with_context(|| format!("{}", path.display())),
+        }
+    }
+    anyhow::bail!(
+        "{}: prismview-0001.png … prismview-{LAST}.png all exist",
+        dir.display()
+    )
+}
+
+/// Writes `frame` as an RGBA PNG under a new name in `dir` and returns the path.
+pub fn save_png(dir: &Path, frame: &Frame) -> anyhow::Result<PathBuf> {
+    let (path, file) = create_new(dir)?;
+    let mut out = BufWriter::new(file);
+    let written = image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(
+            &frame.rgba,
+            frame.width,
+            frame.height,
+            image::ExtendedColorType::Rgba8,
+        )
+        .map_err(anyhow::Error::from)
+        .and_then(|()| Ok(out.flush()?));
+    if let Err(e) = written {
+        // Leave no truncated PNG behind.
+        let _ = std::fs::remove_file(&path);
+        return Err(e).with_context(|| format!("{}", path.display()));
+    }
+    Ok(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::RenderStats;
+
+    fn frame() -> Frame {
+        Frame {
+            width: 3,
+            height: 2,
+            rgba: (0..24).collect(),
+            solids: 0,
+            thickness: vec![0.0; 6],
+            stats: RenderStats::default(),
+        }
+    }
+
+    #[test]
+    fn names_count_up_and_never_overwrite() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("prismview-0001.png"), b"keep").unwrap();
+        let a = save_png(dir.path(), &frame()).unwrap();
+        let b = save_png(dir.path(), &frame()).unwrap();
+        assert_eq!(a.file_name().unwrap(), "prismview-0002.png");
+        assert_eq!(b.file_name().unwrap(), "prismview-0003.png");
+        assert_eq!(
+            std::fs::read(dir.path().join("prismview-0001.png")).unwrap(),
+            b"keep"
+        );
+        let back = image::open(&a).unwrap().to_rgba8();
+        assert_eq!((back.width(), back.height()), (3, 2));
+        assert_eq!(back.into_raw(), frame().rgba);
+    }
+
+    #[test]
+    fn a_missing_directory_is_named() {
+        let e = save_png(Path::new("/nonexistent/dir"), &frame()).unwrap_err();
+        assert!(
+            format!("{e:#}").contains("/nonexistent/dir/prismview-0001.png"),
+            "{e:#}"
+        );
+    }
+}

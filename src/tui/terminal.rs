@@ -1,0 +1,119 @@
+//! Taking the terminal over and giving it back, whatever happens: on quit (the [`Session`] is
+//! dropped), on panic (a hook restores before the message is printed), and on SIGTERM, SIGHUP
+//! (a dropped SSH session) and SIGINT (flags the event loop checks; it then returns and the
+//! session is dropped).
+
+use std::io::{self, Stdout, Write};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Once};
+
+use crossterm::cursor::{Hide, Show};
+use crossterm::execute;
+use crossterm::terminal::{
+    disable_raw_mode, enable_raw_mode, EnterAlternateScreen, LeaveAlternateScreen,
+};
+use ratatui::backend::CrosstermBackend;
+use ratatui::Terminal;
+
+/// Whether the terminal is ours (raw mode, maybe the alternate screen) and must be restored.
+static ACTIVE: AtomicBool = AtomicBool::new(false);
+
+/// Mouse reports for presses, releases and motion with a button held (1000, 1002), in the SGR
+/// encoding (1006). Not 1003: reports of every motion would flood a slow link.
+const MOUSE_ON: &[u8] = b"\x1b[?1000h\x1b[?1002h\x1b[?1006h";
+const MOUSE_OFF: &[u8] = b"\x1b[?1006l\x1b[?1002l\x1b[?1000l";
+
+/// The terminal in raw mode; dropping it restores the terminal.
+pub struct Session {
+    _owned: (),
+}
+
+impl Session {
+    /// Raw mode (the probe needs it), with the panic hook installed first.
+    pub fn start() -> io::Result<Session> {
+        install_panic_hook();
+        enable_raw_mode()?;
+        ACTIVE.store(true, Ordering::SeqCst);
+        Ok(Session { _owned: () })
+    }
+
+    /// The alternate screen, hidden cursor and mouse reports, and a ratatui terminal on it.
+    pub fn enter_screen(&self) -> io::Result<Terminal<CrosstermBackend<Stdout>>> {
+        let mut out = io::stdout();
+        execute!(out, EnterAlternateScreen, Hide)?;
+        out.write_all(MOUSE_ON)?;
+        out.flush()?;
+        Terminal::new(CrosstermBackend::new(io::stdout()))
+    }
+}
+
+impl Drop for Session {
+    fn drop(&mut self) {
+        restore();
+    }
+}
+
+/// Gives the terminal back: mouse reports off, cursor shown, main screen, cooked mode. Safe to
+/// call more than once and from the panic hook; errors are ignored (after SIGHUP there is no
+/// terminal to write to).
+pub fn restore() {
+    if ACTIVE.swap(false, Ordering::SeqCst) {
+        let mut out = io::stdout();
+        let _ = out.write_all(MOUSE_OFF);
+        let _ = execute!(out, Show, LeaveAlternateScreen);
+        let _ = out.flush();
+        let _ = disable_raw_mode();
+    }
+}
+
+fn install_panic_hook() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            restore();
+            previous(info);
+        }));
+    });
+}
+
+/// The signals that end the app, caught into flags while it lives (their handlers are removed
+/// when it is dropped).
+pub struct Signals {
+    flags: Vec<(&'static str, Arc<AtomicBool>)>,
+    ids: Vec<signal_hook::SigId>,
+}
+
+impl Drop for Signals {
+    fn drop(&mut self) {
+        for id in self.ids.drain(..) {
+            signal_hook::low_level::unregister(id);
+        }
+    }
+}
+
+impl Signals {
+    pub fn register() -> io::Result<Signals> {
+        use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+        let mut signals = Signals {
+            flags: Vec::new(),
+            ids: Vec::new(),
+        };
+        for (name, sig) in [("SIGTERM", SIGTERM), ("SIGHUP", SIGHUP), ("SIGINT", SIGINT)] {
+            let flag = Arc::new(AtomicBool::new(false));
+            signals
+                .ids
+                .push(signal_hook::flag::register(sig, flag.clone())?);
+            signals.flags.push((name, flag));
+        }
+        Ok(signals)
+    }
+
+    /// The name of a signal that arrived, if any.
+    pub fn caught(&self) -> Option<&'static str> {
+        self.flags
+            .iter()
+            .find(|(_, f)| f.load(Ordering::SeqCst))
+            .map(|(n, _)| *n)
+    }
+}

@@ -1,0 +1,502 @@
+//! The terminal app on ratatui's TestBackend, driven by key and mouse events, with a test
+//! double renderer that paints a gradient depending on the camera. The help screen is a golden
+//! buffer: `PRISMVIEW_BLESS=1 cargo test --test tui_app` rewrites tests/golden/tui/*.txt on
+//! purpose.
+
+use std::sync::Arc;
+
+use crossterm::event::{
+    Event, KeyCode, KeyEvent, KeyModifiers, MouseButton, MouseEvent, MouseEventKind,
+};
+use glam::DVec3;
+use prismview::composition::PRISM;
+use prismview::render::{Frame, RenderOptions, RenderStats};
+use prismview::scene::{Camera, OrbitView, SampleMark, Scene, SceneSolid, SolidKind};
+use prismview::solid::{Aabb, Surface, Tessellation, TriangleMesh};
+use prismview::tui::keymap::BINDINGS;
+use prismview::tui::{App, AppSettings, Capabilities, ColorDepth, Graphics, UiState};
+use ratatui::backend::TestBackend;
+use ratatui::style::Color;
+use ratatui::Terminal;
+
+/// A box solid, enough for a scene (the double renderer never tessellates it).
+struct BoxSolid;
+
+impl Surface for BoxSolid {
+    fn tessellate(&self, _max_error: f64) -> Tessellation {
+        Tessellation {
+            mesh: TriangleMesh::default(),
+            chordal_error: 0.0,
+        }
+    }
+    fn contains(&self, p: DVec3) -> bool {
+        p.cmpge(DVec3::ZERO).all() && p.cmple(DVec3::ONE).all()
+    }
+    fn bounds(&self) -> Aabb {
+        Aabb {
+            min: DVec3::ZERO,
+            max: DVec3::ONE,
+        }
+    }
+    fn crossings(&self, _o: DVec3, _d: DVec3) -> Vec<(f64, bool)> {
+        Vec::new()
+    }
+}
+
+/// Red across, green down, blue from the view direction; 12 triangles per visible solid.
+fn gradient(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
+    let (w, h) = (camera.width, camera.height);
+    let dir = (camera.target - camera.eye).normalize();
+    let blue = ((dir.x.atan2(dir.y) + std::f64::consts::PI) * 40.0) as u8 ^ (opts.mode as u8 * 50);
+    let rgba = (0..h)
+        .flat_map(|y| {
+            (0..w).flat_map(move |x| {
+                [
+                    (x * 255 / w.max(2).saturating_sub(1).max(1)) as u8,
+                    (y * 255 / h.max(2).saturating_sub(1).max(1)) as u8,
+                    blue,
+                    255,
+                ]
+            })
+        })
+        .collect();
+    let solids = scene.solids.len();
+    Frame {
+        width: w,
+        height: h,
+        rgba,
+        solids,
+        thickness: vec![0.0; (solids + 1) * (w * h) as usize],
+        stats: RenderStats {
+            width: w,
+            height: h,
+            triangles: 12 * scene.solids.iter().filter(|s| s.visible).count(),
+            ..Default::default()
+        },
+    }
+}
+
+fn scene() -> Scene {
+    let mut pattern = SceneSolid::new("Norilsk trend", SolidKind::Pattern, Arc::new(BoxSolid));
+    pattern.density = 1.0;
+    let samples = SceneSolid::new(
+        "evil\x1b[2J\x07name",
+        SolidKind::Samples,
+        Arc::new(BoxSolid),
+    );
+    Scene {
+        solids: vec![pattern, samples],
+        samples: vec![
+            SampleMark {
+                position: PRISM.centre(),
+                label: "TK-7\x1b]52;c;x\x07".into(),
+                solid: Some(1),
+                inside_pattern: Some(true),
+            },
+            SampleMark {
+                position: DVec3::new(0.9, 0.05, 0.95),
+                label: "NK-2".into(),
+                solid: Some(1),
+                inside_pattern: Some(false),
+            },
+        ],
+    }
+}
+
+fn settings(graphics: Graphics, png_dir: &std::path::Path) -> AppSettings {
+    AppSettings {
+        view: OrbitView::default(),
+        camera: None,
+        options: RenderOptions::default(),
+        capabilities: Capabilities {
+            graphics,
+            available: vec![Graphics::Halfblock, Graphics::Sextant, Graphics::Sixel],
+            color: ColorDepth::Truecolor,
+            cell_px: (10, 20),
+        },
+        png_size: (64, 48),
+        png_dir: png_dir.to_path_buf(),
+    }
+}
+
+struct Harness {
+    app: App,
+    terminal: Terminal<TestBackend>,
+    _dir: tempfile::TempDir,
+}
+
+impl Harness {
+    fn new(w: u16, h: u16) -> Harness {
+        Self::with(w, h, Graphics::Halfblock)
+    }
+
+    fn with(w: u16, h: u16, graphics: Graphics) -> Harness {
+        let dir = tempfile::tempdir().unwrap();
+        let app = App::new(scene(), gradient, settings(graphics, dir.path()));
+        let mut h = Harness {
+            app,
+            terminal: Terminal::new(TestBackend::new(w, h)).unwrap(),
+            _dir: dir,
+        };
+        h.draw();
+        h
+    }
+
+    fn draw(&mut self) {
+        self.app.draw(&mut self.terminal, 1).unwrap();
+    }
+
+    fn key(&mut self, code: KeyCode) {
+        self.app
+            .handle_event(Event::Key(KeyEvent::new(code, KeyModifiers::NONE)));
+        self.draw();
+    }
+
+    fn mouse(&mut self, kind: MouseEventKind, column: u16, row: u16) {
+        self.app.handle_event(Event::Mouse(MouseEvent {
+            kind,
+            column,
+            row,
+            modifiers: KeyModifiers::NONE,
+        }));
+        self.draw();
+    }
+
+    fn line(&self, y: u16) -> String {
+        let buf = self.terminal.backend().buffer();
+        (0..buf.area.width).map(|x| buf[(x, y)].symbol()).collect()
+    }
+
+    fn status(&self) -> String {
+        self.line(self.terminal.backend().buffer().area.height - 1)
+    }
+
+    fn screen(&self) -> String {
+        let h = self.terminal.backend().buffer().area.height;
+        (0..h).map(|y| self.line(y) + "\n").collect()
+    }
+
+    fn dir(&self) -> &std::path::Path {
+        self._dir.path()
+    }
+}
+
+/// The frame time varies from run to run.
+fn mask_times(s: &str) -> String {
+    let mut out = String::new();
+    let mut rest = s;
+    while let Some(i) = rest.find(" ms") {
+        let head = &rest[..i];
+        let start = head
+            .rfind(|c: char| !(c.is_ascii_digit() || c == '.'))
+            .map_or(0, |k| k + 1);
+        out.push_str(&head[..start]);
+        out.push_str("#.#");
+        out.push_str(" ms");
+        rest = &rest[i + 3..];
+    }
+    out.push_str(rest);
+    out
+}
+
+#[test]
+fn the_status_line_names_the_mode_angles_and_counts() {
+    let mut h = Harness::new(120, 40);
+    let s = h.status();
+    for part in [
+        " physical ",
+        "yaw 30° pitch 20°",
+        "zoom 1.00",
+        "halfblock",
+        " ms",
+        "24 tri",
+        "inside 1/2",
+        "all solids ×1.00",
+        "? help",
+    ] {
+        assert!(s.contains(part), "{part:?} missing from {s:?}");
+    }
+    h.key(KeyCode::Char('4'));
+    assert!(h.status().contains(" intersection "), "{}", h.status());
+    h.key(KeyCode::Char('m'));
+    assert!(h.status().contains(" thickness "), "{}", h.status());
+    h.key(KeyCode::Right);
+    h.key(KeyCode::Char('k'));
+    assert!(h.status().contains("yaw 25° pitch 25°"), "{}", h.status());
+    h.key(KeyCode::Char('+'));
+    h.key(KeyCode::Char('o'));
+    assert!(h.status().contains("zoom 1.15 ortho"), "{}", h.status());
+    h.key(KeyCode::Char('r'));
+    assert!(h.status().contains("yaw 30° pitch 20°"), "{}", h.status());
+    assert!(h.status().contains("zoom 1.00 │"), "{}", h.status());
+}
+
+#[test]
+fn the_view_fills_the_screen_above_the_status_line() {
+    let h = Harness::new(40, 12);
+    let buf = h.terminal.backend().buffer();
+    // Halfblock: cell (x, y) shows render pixels (x, 2y) and (x, 2y + 1) of a 40×22 render.
+    for (x, y) in [(0u16, 0u16), (39, 10), (17, 5)] {
+        let cell = &buf[(x, y)];
+        assert_eq!(cell.symbol(), "▀", "({x}, {y})");
+        let Color::Rgb(r, g, _) = cell.fg else {
+            panic!("{:?}", cell.fg)
+        };
+        assert_eq!(r as u32, x as u32 * 255 / 39);
+        assert_eq!(g as u32, 2 * y as u32 * 255 / 21);
+        let Color::Rgb(_, g2, _) = cell.bg else {
+            panic!("{:?}", cell.bg)
+        };
+        assert_eq!(g2 as u32, (2 * y as u32 + 1) * 255 / 21);
+    }
+    assert!(h.status().starts_with(" physical "));
+}
+
+#[test]
+fn corner_labels_follow_the_prism() {
+    let mut h = Harness::new(100, 40);
+    let screen = h.screen();
+    for c in &PRISM.corners {
+        assert!(screen.contains(c.formula), "{} missing", c.formula);
+    }
+    h.key(KeyCode::Char('p'));
+    assert!(
+        !h.screen().contains("MgAl₂O₄"),
+        "p hides the prism and its labels"
+    );
+}
+
+#[test]
+fn help_lists_every_key_and_esc_closes_it_first() {
+    let mut h = Harness::new(100, 40);
+    h.key(KeyCode::Char('?'));
+    assert_eq!(h.app.ui(), UiState::Help);
+    let screen = h.screen();
+    for b in BINDINGS {
+        assert!(screen.contains(b.shown), "{:?} missing", b.shown);
+        assert!(screen.contains(b.help), "{:?} missing", b.help);
+    }
+    for gesture in ["drag", "wheel", "click"] {
+        assert!(screen.contains(gesture));
+    }
+    golden("help_100x40", &mask_times(&screen));
+    // Keys still act under the help.
+    h.key(KeyCode::Char('2'));
+    assert!(h.status().contains(" pattern-first "));
+    h.key(KeyCode::Esc);
+    assert_eq!(h.app.ui(), UiState::Viewing);
+    assert!(!h.screen().contains("close the help"));
+    h.key(KeyCode::Esc);
+    assert_eq!(h.app.ui(), UiState::Quit);
+}
+
+#[test]
+fn help_on_a_short_screen_uses_two_columns() {
+    let mut h = Harness::new(80, 24);
+    h.key(KeyCode::Char('?'));
+    let screen = h.screen();
+    for b in BINDINGS {
+        assert!(screen.contains(b.help), "{:?} missing at 80×24", b.help);
+    }
+}
+
+fn golden(name: &str, actual: &str) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/golden/tui")
+        .join(format!("{name}.txt"));
+    if std::env::var_os("PRISMVIEW_BLESS").is_some() {
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(&path, actual).unwrap();
+    }
+    let expected = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("{}: {e} (PRISMVIEW_BLESS=1 writes it)", path.display()));
+    assert_eq!(actual, expected, "{} differs", path.display());
+}
+
+#[test]
+fn q_quits() {
+    let mut h = Harness::new(30, 10);
+    h.key(KeyCode::Char('q'));
+    assert_eq!(h.app.ui(), UiState::Quit);
+}
+
+#[test]
+fn tiny_terminals_get_a_message() {
+    for (w, h) in [(1, 1), (2, 1), (5, 3), (19, 10), (80, 3), (20, 4)] {
+        let mut t = Harness::new(w, h);
+        t.key(KeyCode::Right);
+        t.key(KeyCode::Char('?'));
+        let screen = t.screen();
+        if w < 20 || h < 4 {
+            assert!(screen.starts_with('p'), "{w}×{h}: {screen:?}");
+            assert!(!screen.contains('▀'), "{w}×{h}");
+        } else {
+            assert!(t.status().contains("physical"), "{w}×{h}: {}", t.status());
+        }
+    }
+}
+
+#[test]
+fn names_from_files_are_sanitized() {
+    let mut h = Harness::new(120, 40);
+    h.key(KeyCode::Tab);
+    assert!(
+        h.status().contains("▸ Norilsk trend ×1.00"),
+        "{}",
+        h.status()
+    );
+    h.key(KeyCode::Tab);
+    let s = h.status();
+    assert!(s.contains("▸ evil[2Jname ×1.00"), "{s}");
+    assert!(!h.screen().chars().any(|c| c.is_control() && c != '\n'));
+    h.key(KeyCode::Tab);
+    assert!(h.status().contains("all solids"));
+}
+
+#[test]
+fn selection_hides_solids_and_changes_density() {
+    let mut h = Harness::new(160, 40);
+    h.key(KeyCode::Tab);
+    h.key(KeyCode::Char(' '));
+    assert!(h.status().contains("hidden"), "{}", h.status());
+    assert!(h.status().contains("12 tri"), "{}", h.status());
+    h.key(KeyCode::Char(']'));
+    assert!(h.status().contains("×1.26 hidden"), "{}", h.status());
+    assert!((h.app.scene().solids[0].density - 1.259921).abs() < 1e-6);
+    h.key(KeyCode::BackTab);
+    h.key(KeyCode::Char('['));
+    h.key(KeyCode::Char('['));
+    h.key(KeyCode::Char('['));
+    assert!(h.status().contains("all solids ×0.50"), "{}", h.status());
+    assert!((h.app.options().density_scale - 0.5).abs() < 1e-12);
+    h.key(KeyCode::Char(' '));
+    assert!(
+        h.status().contains("24 tri"),
+        "all shown again: {}",
+        h.status()
+    );
+    h.key(KeyCode::Char('e'));
+    h.key(KeyCode::Char('i'));
+    assert!(h.app.options().specular && !h.app.options().icons);
+}
+
+#[test]
+fn s_saves_a_new_png_and_says_where() {
+    let mut h = Harness::new(120, 40);
+    h.key(KeyCode::Char('s'));
+    let first = h.dir().join("prismview-0001.png");
+    assert!(h.status().contains("saved"), "{}", h.status());
+    assert!(
+        h.status().contains("prismview-0001.png (64×48)"),
+        "{}",
+        h.status()
+    );
+    let png = image::open(&first).unwrap();
+    assert_eq!((png.width(), png.height()), (64, 48));
+    h.key(KeyCode::Char('s'));
+    assert!(h.dir().join("prismview-0002.png").exists());
+    // The message lasts until the next key.
+    h.key(KeyCode::Left);
+    assert!(!h.status().contains("saved"));
+}
+
+#[test]
+fn g_cycles_the_graphics_and_sextants_draw_two_colour_cells() {
+    let mut h = Harness::new(80, 20);
+    h.key(KeyCode::Char('g'));
+    assert_eq!(h.app.graphics(), Graphics::Sextant);
+    assert!(h.status().contains("sextant"));
+    let buf = h.terminal.backend().buffer();
+    let sextants = (0..80)
+        .flat_map(|x| (0..19).map(move |y| (x, y)))
+        .filter(|&(x, y)| {
+            let c = buf[(x as u16, y as u16)].symbol().chars().next().unwrap();
+            ('\u{1FB00}'..='\u{1FB3B}').contains(&c) || "▌▐█ ".contains(c)
+        })
+        .count();
+    assert!(sextants > 80 * 19 - 60, "{sextants} sextant cells");
+    h.key(KeyCode::Char('g'));
+    assert_eq!(h.app.graphics(), Graphics::Sixel);
+    h.key(KeyCode::Char('g'));
+    assert_eq!(h.app.graphics(), Graphics::Halfblock);
+}
+
+#[test]
+fn sixel_pictures_are_written_beside_ratatui() {
+    let mut h = Harness::with(100, 40, Graphics::Sixel);
+    let mut out = Vec::new();
+    assert!(h.app.write_pending_image(&mut out).unwrap());
+    let s = String::from_utf8_lossy(&out);
+    // Cursor to the view's top-left, then DCS with the raster size 100·10 × 39·20.
+    assert!(
+        s.contains("\x1b[1;1H\x1bP0;1;0q\"1;1;1000;780"),
+        "{:?}",
+        &s[..60]
+    );
+    assert!(s.contains("\x1b\\"));
+    assert!(
+        !h.app.write_pending_image(&mut out).unwrap(),
+        "written once"
+    );
+    assert!(h.status().contains("sixel"));
+    // The help hides the picture; closing it brings a new one.
+    h.key(KeyCode::Char('?'));
+    assert!(h.screen().contains("this help"));
+    h.key(KeyCode::Char('?'));
+    assert!(h.app.write_pending_image(&mut Vec::new()).unwrap());
+}
+
+#[test]
+fn dragging_orbits_and_a_click_names_a_sample() {
+    let mut h = Harness::new(100, 40);
+    h.mouse(MouseEventKind::Down(MouseButton::Left), 50, 20);
+    h.mouse(MouseEventKind::Drag(MouseButton::Left), 60, 20);
+    h.mouse(MouseEventKind::Up(MouseButton::Left), 60, 20);
+    // 10 of 100 columns: 27° to the right, so the yaw goes down.
+    assert!(h.status().contains("yaw 3° pitch 20°"), "{}", h.status());
+    h.mouse(MouseEventKind::ScrollUp, 60, 20);
+    assert!(h.status().contains("zoom 1.15"), "{}", h.status());
+    h.key(KeyCode::Char('r'));
+    // The prism's centre is where the first sample is; the view's centre cell shows it.
+    let (x, y) = (50, 39 / 2);
+    h.mouse(MouseEventKind::Down(MouseButton::Left), x, y);
+    h.mouse(MouseEventKind::Up(MouseButton::Left), x, y);
+    let s = h.status();
+    assert!(s.contains("sample TK-7]52;c;x: inside the pattern"), "{s}");
+}
+
+#[test]
+fn a_fixed_camera_is_kept_until_steered() {
+    let dir = tempfile::tempdir().unwrap();
+    let camera = OrbitView {
+        yaw_deg: -60.0,
+        pitch_deg: 10.0,
+        zoom: 2.0,
+        orthographic: false,
+    }
+    .camera(800, 600);
+    let mut s = settings(Graphics::Halfblock, dir.path());
+    s.camera = Some(camera);
+    let mut app = App::new(scene(), gradient, s);
+    let mut terminal = Terminal::new(TestBackend::new(120, 40)).unwrap();
+    app.draw(&mut terminal, 1).unwrap();
+    let status = |t: &Terminal<TestBackend>| {
+        let b = t.backend().buffer();
+        (0..120).map(|x| b[(x, 39)].symbol()).collect::<String>()
+    };
+    assert!(
+        status(&terminal).contains("yaw -60° pitch 10° │ zoom 2.00"),
+        "{}",
+        status(&terminal)
+    );
+    app.handle_event(Event::Key(KeyEvent::new(
+        KeyCode::Char('h'),
+        KeyModifiers::NONE,
+    )));
+    app.draw(&mut terminal, 1).unwrap();
+    assert!(
+        status(&terminal).contains("yaw -55° pitch 10° │ zoom 2.00"),
+        "{}",
+        status(&terminal)
+    );
+}
