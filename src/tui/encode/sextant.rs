@@ -172,6 +172,7 @@ mod tests {
     /// The fit is the least-squares best over all splits (checked by brute force on real
     /// floating point errors).
     #[test]
+    #[allow(clippy::needless_range_loop)] // channels index the pixels of each set
     fn the_fit_is_optimal() {
         let mut seed = 12345u32;
         let mut next = || {
