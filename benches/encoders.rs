@@ -1,1 +1,131 @@
-fn main() {}
+//! Terminal graphics encoders: time per frame and bytes per frame (DESIGN.md §14: a 200×60
+//! half-block frame ≤ 2 ms, an 800×600 sixel frame ≤ 16 ms, render included).
+//!
+//! `cargo bench --bench encoders` times each encoder on a render-like image (two overlapping
+//! translucent blobs shaded by thickness over a dark background, with thin bright edges); the
+//! cell encoders' time includes turning the buffer into escape sequences, as a full redraw
+//! (every cell changed, as while rotating) through the app's backend (`tui::backend`). The bytes a
+//! frame costs are printed once per case.
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use prismview::tui::backend::encode_cells;
+use prismview::tui::encode::kitty::KittyEncoder;
+use prismview::tui::encode::sixel::SixelEncoder;
+use prismview::tui::encode::{halfblock, sextant, ColorDepth, RgbaImage};
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+
+/// A picture like a render of the demo scene.
+fn render_like(w: u32, h: u32) -> Vec<u8> {
+    let blob = |x: f64, y: f64, cx: f64, cy: f64, r: f64| {
+        let d = ((x - cx).powi(2) + (y - cy).powi(2)) / (r * r);
+        if d < 1.0 {
+            (1.0 - d).sqrt()
+        } else {
+            0.0
+        }
+    };
+    let mut out = Vec::with_capacity((4 * w * h) as usize);
+    for j in 0..h {
+        for i in 0..w {
+            let (x, y) = ((i as f64 + 0.5) / w as f64, (j as f64 + 0.5) / h as f64);
+            let a = blob(x, y, 0.42, 0.5, 0.3);
+            let b = blob(x, y, 0.6, 0.55, 0.25);
+            let ta = 1.0 - (-2.0 * a).exp();
+            let tb = 1.0 - (-2.5 * b).exp();
+            let bg = [20.0, 20.0, 24.0];
+            let mut c = [0.0; 3];
+            for k in 0..3 {
+                let pa = [59.0, 130.0, 246.0][k];
+                let pb = [245.0, 158.0, 11.0][k];
+                c[k] = bg[k] * (1.0 - ta) * (1.0 - tb) + pa * ta * (1.0 - tb) + pb * tb;
+            }
+            let edge = ((x - 0.1).abs() < 0.003) || ((y - 0.9).abs() < 0.004);
+            let px = if edge {
+                [200, 200, 200, 255]
+            } else {
+                [c[0] as u8, c[1] as u8, c[2] as u8, 255]
+            };
+            out.extend_from_slice(&px);
+        }
+    }
+    out
+}
+
+/// Bytes the app's backend writes to draw every cell of `buf`.
+fn redraw_bytes(buf: &Buffer, out: &mut Vec<u8>) -> usize {
+    out.clear();
+    let cells = buf.content.iter().enumerate().map(|(i, c)| {
+        let (x, y) = buf.pos_of(i);
+        (x, y, c)
+    });
+    encode_cells(out, cells);
+    out.len()
+}
+
+fn cells(c: &mut Criterion) {
+    let mut group = c.benchmark_group("cells");
+    for (cols, rows) in [(80u16, 24u16), (200, 60)] {
+        for (name, per_cell) in [("halfblock", (1, 2)), ("sextant", (2, 3))] {
+            for depth in [ColorDepth::Truecolor, ColorDepth::Ansi256] {
+                let (w, h) = (cols as u32 * per_cell.0, rows as u32 * per_cell.1);
+                let pixels = render_like(w, h);
+                let image = RgbaImage::new(w, h, &pixels).unwrap();
+                let area = Rect::new(0, 0, cols, rows);
+                let mut buf = Buffer::empty(area);
+                let mut out = Vec::new();
+                let encode = |buf: &mut Buffer| match name {
+                    "halfblock" => halfblock::encode(image, depth, area, buf),
+                    _ => sextant::encode(image, depth, area, buf),
+                };
+                encode(&mut buf);
+                let bytes = redraw_bytes(&buf, &mut out);
+                let d = match depth {
+                    ColorDepth::Truecolor => "truecolor",
+                    ColorDepth::Ansi256 => "256",
+                };
+                let id = format!("{name}/{d}/{cols}x{rows}");
+                println!("bytes per frame {id}: {bytes}");
+                group.bench_function(BenchmarkId::new("encode", &id), |b| {
+                    b.iter(|| encode(black_box(&mut buf)))
+                });
+                group.bench_function(BenchmarkId::new("encode+write", &id), |b| {
+                    b.iter(|| {
+                        encode(&mut buf);
+                        black_box(redraw_bytes(&buf, &mut out))
+                    })
+                });
+            }
+        }
+    }
+    group.finish();
+}
+
+fn images(c: &mut Criterion) {
+    let mut group = c.benchmark_group("images");
+    let (w, h) = (800u32, 600u32);
+    let pixels = render_like(w, h);
+    let image = RgbaImage::new(w, h, &pixels).unwrap();
+    let mut sixel = SixelEncoder::new();
+    println!(
+        "bytes per frame sixel/800x600: {}",
+        sixel.encode(image).len()
+    );
+    group.bench_function("sixel/800x600", |b| {
+        b.iter(|| black_box(sixel.encode(black_box(image)).len()))
+    });
+    let mut kitty = KittyEncoder::new(1);
+    println!(
+        "bytes per frame kitty/800x600: {}",
+        kitty.encode(image, 80, 30).len()
+    );
+    group.bench_function("kitty/800x600", |b| {
+        b.iter(|| black_box(kitty.encode(black_box(image), 80, 30).len()))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, cells, images);
+criterion_main!(benches);

@@ -11,6 +11,7 @@
 //! The renderer reaches the app as a [`RenderFn`], so tests drive the app with a cheap double.
 
 pub mod app;
+pub mod backend;
 pub mod canvas;
 pub mod detect;
 pub mod encode;

@@ -12,8 +12,9 @@ use crossterm::execute;
 use crossterm::terminal::{
     disable_raw_mode, enable_raw_mode, EnterAlternateScreen, LeaveAlternateScreen,
 };
-use ratatui::backend::CrosstermBackend;
 use ratatui::Terminal;
+
+use super::backend::LeanBackend;
 
 /// Whether the terminal is ours (raw mode, maybe the alternate screen) and must be restored.
 static ACTIVE: AtomicBool = AtomicBool::new(false);
@@ -38,12 +39,12 @@ impl Session {
     }
 
     /// The alternate screen, hidden cursor and mouse reports, and a ratatui terminal on it.
-    pub fn enter_screen(&self) -> io::Result<Terminal<CrosstermBackend<Stdout>>> {
+    pub fn enter_screen(&self) -> io::Result<Terminal<LeanBackend<Stdout>>> {
         let mut out = io::stdout();
         execute!(out, EnterAlternateScreen, Hide)?;
         out.write_all(MOUSE_ON)?;
         out.flush()?;
-        Terminal::new(CrosstermBackend::new(io::stdout()))
+        Terminal::new(LeanBackend::new(io::stdout()))
     }
 }
 

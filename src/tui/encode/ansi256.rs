@@ -62,8 +62,9 @@ pub fn nearest(c: [u8; 3]) -> u8 {
         NEAREST_LEVEL[c[2] as usize],
     );
     let cube = 16 + 36 * r + 6 * g + b;
-    let mean = (c[0] as i32 + c[1] as i32 + c[2] as i32) as f32 / 3.0;
-    let k = ((mean - 8.0) / 10.0).round().clamp(0.0, 23.0) as u8;
+    // round((mean − 8) / 10) = round((sum − 24) / 30), ties up, in integers.
+    let sum = c[0] as i32 + c[1] as i32 + c[2] as i32;
+    let k = ((sum - 24 + 15).max(0) / 30).min(23) as u8;
     let grey = 232 + k;
     if distance2(c, rgb(grey)) < distance2(c, rgb(cube)) {
         grey

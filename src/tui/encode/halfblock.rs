@@ -1,5 +1,6 @@
 //! Half blocks: each cell shows two pixels stacked, the upper as the foreground of `▀` and the
-//! lower as the background.
+//! lower as the background. Two equal pixels make a space on that background (no glyph to
+//! draw, and no foreground to send).
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -22,9 +23,10 @@ pub fn encode(image: RgbaImage, depth: ColorDepth, area: Rect, buf: &mut Buffer)
         for (c, cell) in cells.iter_mut().enumerate() {
             let top = image.rgb(c as u32, 2 * r);
             let bottom = image.rgb(c as u32, 2 * r + 1);
-            cell.set_symbol(UPPER_HALF);
-            cell.fg = depth.color(top);
-            cell.bg = depth.color(bottom);
+            let (fg, bg) = (depth.color(top), depth.color(bottom));
+            cell.set_symbol(if fg == bg { " " } else { UPPER_HALF });
+            cell.fg = fg;
+            cell.bg = bg;
         }
     }
 }
@@ -66,6 +68,16 @@ mod tests {
         // Outside the area nothing changes.
         assert_eq!(buf[(0, 1)].symbol(), " ");
         assert_eq!(buf[(1, 0)].fg, Color::Reset);
+    }
+
+    #[test]
+    fn equal_pixels_make_a_space() {
+        let data = [5, 6, 7, 255, 5, 6, 7, 255];
+        let image = RgbaImage::new(1, 2, &data).unwrap();
+        let mut buf = Buffer::empty(Rect::new(0, 0, 1, 1));
+        encode(image, ColorDepth::Truecolor, buf.area, &mut buf);
+        let c = &buf[(0, 0)];
+        assert_eq!((c.symbol(), c.bg), (" ", Color::Rgb(5, 6, 7)));
     }
 
     #[test]

@@ -55,26 +55,28 @@ pub fn fit(px: &[[u8; 3]; 6]) -> CellFit {
     // Sums of every subset of pixels 0–4, built from the subset without its lowest pixel.
     let mut sums = [[0i32; 3]; 32];
     for m in 1..32usize {
-        let low = m.trailing_zeros() as usize;
+        let p = px[m.trailing_zeros() as usize];
         let rest = sums[m & (m - 1)];
-        let p = px[low];
         sums[m] = [
             rest[0] + p[0] as i32,
             rest[1] + p[1] as i32,
             rest[2] + p[2] as i32,
         ];
     }
-    let total = {
-        let a = sums[31];
-        let p = px[5];
-        [a[0] + p[0] as i32, a[1] + p[1] as i32, a[2] + p[2] as i32]
-    };
-    let norm = |s: [i32; 3]| -> i64 { s.iter().map(|&v| (v as i64) * (v as i64)).sum() };
-    let mut best = (i64::MIN, 1usize);
+    let last = px[5];
+    let total = [
+        sums[31][0] + last[0] as i32,
+        sums[31][1] + last[1] as i32,
+        sums[31][2] + last[2] as i32,
+    ];
+    // |S|² ≤ 3·(6·255)² and the scale 60/n ≤ 60, so a score stays below 2³¹.
+    const SCALE: [i32; 7] = [0, 60, 30, 20, 15, 12, 10];
+    let norm = |s: [i32; 3]| s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
+    let mut best = (i32::MIN, 1usize);
     for (m, s) in sums.iter().enumerate().skip(1) {
-        let n_f = m.count_ones() as i64;
+        let n_f = m.count_ones() as usize;
         let b = [total[0] - s[0], total[1] - s[1], total[2] - s[2]];
-        let score = norm(*s) * (60 / n_f) + norm(b) * (60 / (6 - n_f));
+        let score = norm(*s) * SCALE[n_f] + norm(b) * SCALE[6 - n_f];
         if score > best.0 {
             best = (score, m);
         }
@@ -95,15 +97,19 @@ pub fn fit(px: &[[u8; 3]; 6]) -> CellFit {
 /// Cells outside the buffer or without all six pixels are left alone.
 pub fn encode(image: RgbaImage, depth: ColorDepth, area: Rect, buf: &mut Buffer) {
     let area = area.intersection(buf.area);
-    let cols = (area.width as u32).min(image.width() / 2);
-    let rows = (area.height as u32).min(image.height() / 3);
+    let cols = (area.width as usize).min(image.width() as usize / 2);
+    let rows = (area.height as usize).min(image.height() as usize / 3);
+    let stride = 4 * image.width() as usize;
+    let data = image.data();
     let mut px = [[0u8; 3]; 6];
     for r in 0..rows {
         let start = buf.index_of(area.x, area.y + r as u16);
-        let cells = &mut buf.content[start..start + cols as usize];
+        let cells = &mut buf.content[start..start + cols];
+        let band = &data[3 * r * stride..(3 * r + 3) * stride];
         for (c, cell) in cells.iter_mut().enumerate() {
             for (k, p) in px.iter_mut().enumerate() {
-                *p = image.rgb(2 * c as u32 + (k as u32 & 1), 3 * r + k as u32 / 2);
+                let i = (k / 2) * stride + 4 * (2 * c + (k & 1));
+                *p = [band[i], band[i + 1], band[i + 2]];
             }
             let f = fit(&px);
             cell.set_char(pattern_char(f.pattern));

@@ -1,0 +1,186 @@
+//! End to end in tmux: the real binary in a detached 120×40 session, driven by keys, read back
+//! with capture-pane; the terminal must leave the alternate screen after `q`, SIGTERM and
+//! SIGHUP. Skipped (with a message) when tmux is not installed.
+
+use std::path::Path;
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_prismview");
+
+/// A tmux server of its own (its own socket, no user configuration) in a scratch directory.
+struct Tmux {
+    socket: String,
+    dir: tempfile::TempDir,
+}
+
+impl Tmux {
+    fn new(tag: &str) -> Option<Tmux> {
+        if Command::new("tmux").arg("-V").output().is_err() {
+            eprintln!("tmux is not installed: skipping the end-to-end terminal test");
+            return None;
+        }
+        let dir = tempfile::tempdir().unwrap();
+        // remain-on-exit keeps the pane after prismview exits, so its screen can be checked.
+        std::fs::write(dir.path().join("tmux.conf"), "set -g remain-on-exit on\n").unwrap();
+        Some(Tmux {
+            socket: format!("prismview-test-{tag}-{}", std::process::id()),
+            dir,
+        })
+    }
+
+    fn tmux(&self, args: &[&str]) -> Output {
+        let conf = self.dir.path().join("tmux.conf");
+        Command::new("tmux")
+            .args(["-L", &self.socket, "-f", conf.to_str().unwrap()])
+            .args(args)
+            .output()
+            .expect("running tmux")
+    }
+
+    /// Starts prismview (argv passed straight through, no shell) in session `name`.
+    fn start(&self, name: &str, args: &[&str]) {
+        let dir = self.dir.path().to_str().unwrap();
+        let mut cmd = vec![
+            "new-session",
+            "-d",
+            "-s",
+            name,
+            "-x",
+            "120",
+            "-y",
+            "40",
+            "-c",
+            dir,
+            "--",
+            BIN,
+        ];
+        cmd.extend_from_slice(args);
+        let out = self.tmux(&cmd);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+
+    fn screen(&self, name: &str) -> String {
+        String::from_utf8_lossy(&self.tmux(&["capture-pane", "-p", "-t", name]).stdout).into()
+    }
+
+    fn display(&self, name: &str, format: &str) -> String {
+        let out = self.tmux(&["display", "-p", "-t", name, format]);
+        String::from_utf8_lossy(&out.stdout).trim().to_string()
+    }
+
+    fn keys(&self, name: &str, keys: &[&str]) {
+        let mut cmd = vec!["send-keys", "-t", name];
+        cmd.extend_from_slice(keys);
+        assert!(self.tmux(&cmd).status.success());
+    }
+
+    /// Waits until `check` holds for the screen, or fails with the last screen.
+    fn wait_for(&self, name: &str, what: &str, check: impl Fn(&str) -> bool) -> String {
+        let start = Instant::now();
+        loop {
+            let s = self.screen(name);
+            if check(&s) {
+                return s;
+            }
+            if start.elapsed() > Duration::from_secs(30) {
+                panic!("timed out waiting for {what}; the screen:\n{s}");
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    fn wait_dead(&self, name: &str) {
+        let start = Instant::now();
+        while self.display(name, "#{pane_dead}") != "1" {
+            assert!(
+                start.elapsed() < Duration::from_secs(10),
+                "prismview did not exit; the screen:\n{}",
+                self.screen(name)
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    fn status_line(screen: &str) -> &str {
+        screen.lines().rfind(|l| !l.trim().is_empty()).unwrap_or("")
+    }
+
+    fn dir(&self) -> &Path {
+        self.dir.path()
+    }
+}
+
+impl Drop for Tmux {
+    fn drop(&mut self) {
+        let _ = self.tmux(&["kill-server"]);
+    }
+}
+
+#[test]
+fn keys_drive_the_view_and_q_restores_the_terminal() {
+    let Some(t) = Tmux::new("keys") else { return };
+    t.start("v", &["--graphics", "halfblock", "--png-size", "640x480"]);
+    let s = t.wait_for("v", "the status line", |s| s.contains(" physical "));
+    assert!(Tmux::status_line(&s).contains("yaw 30° pitch 20°"), "{s}");
+    assert_eq!(
+        t.display("v", "#{alternate_on}"),
+        "1",
+        "the view uses the alternate screen"
+    );
+    assert!(s.contains('▀'), "half blocks fill the view:\n{s}");
+
+    t.keys("v", &["Right"]);
+    t.wait_for("v", "the turn", |s| s.contains("yaw 25° pitch 20°"));
+    t.keys("v", &["4"]);
+    t.wait_for("v", "intersection mode", |s| {
+        Tmux::status_line(s).contains(" intersection ")
+    });
+    t.keys("v", &["?"]);
+    let help = t.wait_for("v", "the help", |s| s.contains("this help"));
+    for key in ["turn left", "zoom in", "save a PNG", "quit", "orbit"] {
+        assert!(help.contains(key), "{key} missing from the help:\n{help}");
+    }
+    t.keys("v", &["?"]);
+    t.wait_for("v", "the help to close", |s| !s.contains("this help"));
+    t.keys("v", &["s"]);
+    let s = t.wait_for("v", "the saved message", |s| s.contains("saved"));
+    let png = t.dir().join("prismview-0001.png");
+    assert!(s.contains("prismview-0001.png"), "{s}");
+    let image = image::open(&png).expect("the saved PNG");
+    assert_eq!((image.width(), image.height()), (640, 480));
+
+    t.keys("v", &["q"]);
+    t.wait_dead("v");
+    assert_eq!(
+        t.display("v", "#{alternate_on}"),
+        "0",
+        "left the alternate screen"
+    );
+    assert!(!t.screen("v").contains(" intersection "));
+}
+
+#[test]
+fn signals_restore_the_terminal() {
+    let Some(t) = Tmux::new("signals") else {
+        return;
+    };
+    for (name, signal) in [("term", "-TERM"), ("hup", "-HUP")] {
+        t.start(name, &["--graphics", "halfblock"]);
+        t.wait_for(name, "the status line", |s| s.contains(" physical "));
+        assert_eq!(t.display(name, "#{alternate_on}"), "1");
+        let pid = t.display(name, "#{pane_pid}");
+        let killed = Command::new("kill").args([signal, &pid]).status().unwrap();
+        assert!(killed.success());
+        t.wait_dead(name);
+        assert_eq!(
+            t.display(name, "#{alternate_on}"),
+            "0",
+            "{signal}: left the alternate screen"
+        );
+    }
+}
