@@ -2,7 +2,7 @@
 
 use crate::render::RenderOptions;
 use crate::scene::{Camera, OrbitView, Scene};
-use crate::tui::{self, ColorChoice, GraphicsChoice, Launch, RenderFn};
+use crate::tui::{self, ColorChoice, GraphicsChoice, Launch};
 
 /// The default size of the PNG that `s` saves.
 pub const DEFAULT_PNG_SIZE: (u32, u32) = (1600, 1200);
@@ -39,8 +39,9 @@ impl Default for ViewArgs {
     }
 }
 
-/// Runs the view of `scene` with the renderer `render` until the user quits.
-pub fn run_with(args: &ViewArgs, scene: Scene, render: RenderFn) -> anyhow::Result<()> {
+/// Runs the terminal view of `scene` until the user quits (or a signal stops it, which is
+/// an error: [`tui::run::Stopped`]).
+pub fn run(args: &ViewArgs, scene: Scene) -> anyhow::Result<()> {
     let (w, h) = args.png_size;
     if !(1..=16384).contains(&w) || !(1..=16384).contains(&h) {
         return Err(super::UsageError(format!(
@@ -54,7 +55,7 @@ pub fn run_with(args: &ViewArgs, scene: Scene, render: RenderFn) -> anyhow::Resu
     }
     tui::run(
         scene,
-        render,
+        crate::render::render,
         Launch {
             view: args.view,
             camera: args.camera.clone(),

@@ -4,13 +4,21 @@
 //! **Chordal error** is defined once, here: the largest distance, in prism units, between a
 //! point of the mesh and the exact surface. Every `max_error` in the crate means this.
 
+pub mod fit;
 pub mod levels;
+pub mod mesh_solid;
 pub mod mesh;
+pub mod pattern;
+pub mod pattern_file;
+pub mod samples;
+pub mod shapes;
 
 use glam::DVec3;
 
 pub use levels::TessellationLevels;
 pub use mesh::{Aabb, MeshDefect, MeshReport, TriangleMesh};
+pub use mesh_solid::MeshSolid;
+pub use pattern::PatternSolid;
 
 /// A mesh with the chordal error measured on the exact surface it approximates.
 #[derive(Debug, Clone)]
