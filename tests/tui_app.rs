@@ -384,6 +384,12 @@ fn selection_hides_solids_and_changes_density() {
 fn s_saves_a_new_png_and_says_where() {
     let mut h = Harness::new(120, 40);
     h.key(KeyCode::Char('s'));
+    assert!(
+        h.status().contains("rendering a 64×48 PNG…"),
+        "{}",
+        h.status()
+    );
+    h.draw();
     let first = h.dir().join("prismview-0001.png");
     assert!(h.status().contains("saved"), "{}", h.status());
     assert!(

@@ -1,21 +1,19 @@
 //! The app's state and what each key does to it. Drawing is in `widgets`, the terminal and the
 //! event loop in `run`.
 
+use std::collections::HashSet;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use crossterm::event::{Event, KeyEvent, MouseButton, MouseEvent, MouseEventKind};
-use ratatui::backend::Backend;
-use ratatui::layout::{Position, Rect};
-use ratatui::Terminal;
+use ratatui::layout::Rect;
 
-use super::canvas::{Canvas, PaintRequest, RenderFn};
+use super::canvas::{Canvas, RenderFn};
 use super::detect::Capabilities;
 use super::encode::{ColorDepth, Graphics};
 use super::keymap::{action_for, Action};
 use super::sanitize::sanitize;
 use super::snapshot;
-use super::widgets::Screen;
 use crate::render::RenderOptions;
 use crate::scene::{Camera, Mode, OrbitView, Projection, Scene};
 
@@ -37,6 +35,12 @@ pub enum UiState {
     /// The key list covers the view; keys still act.
     Help,
     Quit,
+}
+
+/// Slow work that waits for the next draw, so the screen first says it is coming.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Job {
+    SavePng,
 }
 
 /// A mouse drag in progress: where the pointer was last, and whether it moved at all (a press
@@ -63,7 +67,7 @@ pub struct AppSettings {
 /// The terminal app: the scene, the view of it, and the UI state.
 pub struct App {
     pub(super) scene: Scene,
-    render: RenderFn,
+    pub(super) render: RenderFn,
     pub(super) options: RenderOptions,
     pub(super) view: OrbitView,
     pub(super) camera: Option<Camera>,
@@ -86,10 +90,13 @@ pub struct App {
     /// Samples inside a pattern, of all samples.
     pub(super) inside: (usize, usize),
     pub(super) canvas: Canvas,
-    dirty: bool,
-    clear_screen: bool,
+    pub(super) dirty: bool,
+    pub(super) clear_screen: bool,
     last_motion: Option<Instant>,
-    last_view: Option<Rect>,
+    pub(super) last_view: Option<Rect>,
+    pub(super) job: Option<Job>,
+    /// (solid, tessellation level) pairs rendered so far: a new one means tessellating first.
+    pub(super) seen_levels: HashSet<(usize, u32)>,
 }
 
 impl App {
@@ -138,6 +145,8 @@ impl App {
             clear_screen: false,
             last_motion: None,
             last_view: None,
+            job: None,
+            seen_levels: HashSet::new(),
         }
     }
 
@@ -368,9 +377,17 @@ impl App {
         self.last_motion = None;
     }
 
+    /// Asks for a PNG of the current view at `--png-size`; it is rendered after the next draw,
+    /// which says so (a large picture may need finer tessellations and take a while).
+    pub fn save_png(&mut self) {
+        let (w, h) = self.png_size;
+        self.job = Some(Job::SavePng);
+        self.message = Some(format!("rendering a {w}×{h} PNG…"));
+    }
+
     /// Renders the current view at `--png-size` with the legend and writes it under a new
     /// name; the status line says where (or why not).
-    pub fn save_png(&mut self) {
+    pub(super) fn write_png(&mut self) {
         let (w, h) = self.png_size;
         let camera = self.camera_at(w.max(1), h.max(1));
         let options = RenderOptions {
@@ -382,6 +399,7 @@ impl App {
             Ok(path) => format!("saved {} ({w}×{h})", path.display()),
             Err(e) => format!("not saved: {}", sanitize(&format!("{e:#}"), 200)),
         });
+        self.dirty = true;
     }
 
     pub fn toggle_help(&mut self) {
@@ -434,53 +452,6 @@ impl App {
             self.message = Some(format!("sample {}{where_}", self.labels[i]));
             self.dirty = true;
         }
-    }
-
-    // ---- drawing ----
-
-    /// Writes what the image protocols have pending (see [`Canvas::write_pending`]).
-    pub fn write_pending_image(&mut self, out: &mut impl std::io::Write) -> std::io::Result<bool> {
-        self.canvas.write_pending(out)
-    }
-
-    /// Removes a kitty picture from the screen with the next [`App::write_pending_image`].
-    pub fn hide_image(&mut self) {
-        self.canvas.hide_image();
-    }
-
-    /// Paints the view if anything changed and draws the screen. `factor` > 1 renders at that
-    /// fraction of the resolution (while the view moves).
-    pub fn draw<B: Backend>(
-        &mut self,
-        terminal: &mut Terminal<B>,
-        factor: u32,
-    ) -> Result<(), B::Error> {
-        if std::mem::take(&mut self.clear_screen) {
-            terminal.clear()?;
-        }
-        let size = terminal.size()?;
-        let screen = Screen::of(Rect::from((Position::ORIGIN, size)));
-        self.last_view = screen.view;
-        let show_picture = self.graphics.is_cells() || self.ui != UiState::Help;
-        if let (Some(area), true) = (screen.view, show_picture) {
-            let mut canvas = std::mem::take(&mut self.canvas);
-            let app = &*self;
-            let camera = |w, h| app.camera_at(w, h);
-            canvas.paint(&PaintRequest {
-                scene: &app.scene,
-                render: app.render,
-                options: &app.options,
-                camera: &camera,
-                graphics: app.graphics,
-                area,
-                cell_px: app.cell_px,
-                factor,
-            });
-            self.canvas = canvas;
-        }
-        terminal.draw(|f| f.render_widget(&*self, f.area()))?;
-        self.dirty = false;
-        Ok(())
     }
 }
 

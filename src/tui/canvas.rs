@@ -194,6 +194,16 @@ impl Canvas {
         self.render_time + self.encode_time.get()
     }
 
+    /// Height in pixels of the last render (0 before the first).
+    pub fn render_height(&self) -> u32 {
+        self.camera.as_ref().map_or(0, |c| c.height)
+    }
+
+    /// Whether a picture has been painted yet.
+    pub fn is_painted(&self) -> bool {
+        self.camera.is_some()
+    }
+
     pub fn factor(&self) -> u32 {
         self.factor
     }

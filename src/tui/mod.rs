@@ -14,6 +14,7 @@ pub mod app;
 pub mod backend;
 pub mod canvas;
 pub mod detect;
+mod draw;
 pub mod encode;
 pub mod keymap;
 pub mod run;

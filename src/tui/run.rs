@@ -204,7 +204,9 @@ where
             };
             app.draw(terminal, factor)?;
             app.write_pending_image(terminal.backend_mut())?;
-            pacing.record(factor, now.elapsed());
+            // Tessellating a new level is a one-off; it says nothing of the next frame.
+            let once = Duration::try_from_secs_f64(app.last_tessellate_s()).unwrap_or_default();
+            pacing.record(factor, now.elapsed().saturating_sub(once));
             next_frame = now + pacing.budget();
             refine_at = (factor > 1).then(|| Instant::now() + REFINE_DELAY);
         }

@@ -8,9 +8,10 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Clear, Paragraph, Widget, Wrap};
 
 use super::app::{orbit_of, App, UiState};
-use super::encode::ColorDepth;
+use super::encode::{ansi256, ColorDepth};
 use super::keymap::{BINDINGS, MOUSE_HELP};
 use crate::composition::PRISM;
+use crate::render::pipeline::MIN_LABEL_HEIGHT;
 use crate::scene::Mode;
 
 /// Where things go on a screen.
@@ -70,6 +71,25 @@ fn render_too_small(area: Rect, buf: &mut Buffer) {
         .render(area, buf);
 }
 
+/// Near-black on a light background, near-white on a dark one (the picture's colour behind a
+/// label decides).
+fn contrasting(bg: Color, depth: ColorDepth) -> Color {
+    let rgb = match bg {
+        Color::Rgb(r, g, b) => [r, g, b],
+        Color::Indexed(i) => ansi256::rgb(i),
+        _ => [0, 0, 0],
+    };
+    // Rec. 709 luma of the sRGB values: good enough to pick black or white.
+    let luma = 0.2126 * rgb[0] as f64 + 0.7152 * rgb[1] as f64 + 0.0722 * rgb[2] as f64;
+    let light = luma > 140.0;
+    match (depth, light) {
+        (ColorDepth::Truecolor, true) => Color::Rgb(20, 20, 20),
+        (ColorDepth::Truecolor, false) => Color::Rgb(245, 245, 245),
+        (ColorDepth::Ansi256, true) => Color::Indexed(233),
+        (ColorDepth::Ansi256, false) => Color::Indexed(255),
+    }
+}
+
 /// A colour for each mode's name in the status line.
 fn mode_color(mode: Mode) -> Color {
     match mode {
@@ -84,14 +104,20 @@ fn mode_color(mode: Mode) -> Color {
 impl App {
     fn render_view(&self, area: Rect, buf: &mut Buffer) {
         self.canvas.draw_cells(area, self.graphics, self.color, buf);
-        if self.options.prism && self.graphics.is_cells() && self.canvas.shows(area, self.graphics)
+        // The renderer labels the corners itself in pictures tall enough to read them.
+        let unlabelled = self.canvas.render_height() < MIN_LABEL_HEIGHT;
+        if self.options.prism
+            && unlabelled
+            && self.graphics.is_cells()
+            && self.canvas.shows(area, self.graphics)
         {
             self.render_corner_labels(area, buf);
         }
     }
 
     /// The corners' formulas next to where the prism's corners fall, on the side away from
-    /// the prism's centre. Cell graphics only: an image protocol's picture covers text.
+    /// the prism's centre, in text that contrasts with the picture behind it. Cell graphics
+    /// only: an image protocol's picture covers text.
     fn render_corner_labels(&self, area: Rect, buf: &mut Buffer) {
         let Some((centre_x, _, _)) = self.canvas.cell_of(PRISM.centre()) else {
             return;
@@ -117,10 +143,7 @@ impl App {
                 }
                 if let Some(cell) = buf.cell_mut((col as u16, row)) {
                     cell.set_char(ch);
-                    cell.fg = match self.color {
-                        ColorDepth::Truecolor => Color::Rgb(240, 240, 240),
-                        ColorDepth::Ansi256 => Color::Indexed(255),
-                    };
+                    cell.fg = contrasting(cell.bg, self.color);
                     cell.modifier = Modifier::BOLD;
                 }
             }
@@ -167,14 +190,16 @@ impl App {
             0 | 1 => String::new(),
             f => format!(" 1/{f}"),
         };
-        push(
-            3,
-            format!(
-                "{:.1} ms{coarse}",
-                self.canvas.frame_time().as_secs_f64() * 1e3
-            ),
-        );
-        push(8, format!("{} tri", self.canvas.stats().triangles));
+        if self.canvas.is_painted() {
+            push(
+                3,
+                format!(
+                    "{:.1} ms{coarse}",
+                    self.canvas.frame_time().as_secs_f64() * 1e3
+                ),
+            );
+            push(8, format!("{} tri", self.canvas.stats().triangles));
+        }
         let (inside, total) = self.inside;
         let patterns = self
             .scene

@@ -1,0 +1,105 @@
+//! One screen update: announce slow work, paint the view, draw the widgets, then run what was
+//! waiting for the announcement.
+
+use ratatui::backend::Backend;
+use ratatui::layout::{Position, Rect};
+use ratatui::Terminal;
+
+use super::app::{App, Job, UiState};
+use super::canvas::{render_size, PaintRequest};
+use super::widgets::Screen;
+use crate::render::lod;
+use crate::scene::Camera;
+use crate::solid::TessellationLevels;
+
+impl App {
+    /// Writes what the image protocols have pending (see [`Canvas::write_pending`]).
+    ///
+    /// [`Canvas::write_pending`]: super::canvas::Canvas::write_pending
+    pub fn write_pending_image(&mut self, out: &mut impl std::io::Write) -> std::io::Result<bool> {
+        self.canvas.write_pending(out)
+    }
+
+    /// Removes a kitty picture from the screen with the next [`App::write_pending_image`].
+    pub fn hide_image(&mut self) {
+        self.canvas.hide_image();
+    }
+
+    /// Seconds the last picture spent tessellating (a one-off cost, not a frame cost).
+    pub fn last_tessellate_s(&self) -> f64 {
+        self.canvas.stats().tessellate_s
+    }
+
+    /// Paints the view and draws the screen. `factor` > 1 renders at that fraction of the
+    /// resolution (while the view moves), at the tessellation levels of the full picture, so
+    /// that a preview never waits for a new tessellation.
+    pub fn draw<B: Backend>(
+        &mut self,
+        terminal: &mut Terminal<B>,
+        factor: u32,
+    ) -> Result<(), B::Error> {
+        if std::mem::take(&mut self.clear_screen) {
+            terminal.clear()?;
+        }
+        let size = terminal.size()?;
+        let screen = Screen::of(Rect::from((Position::ORIGIN, size)));
+        self.last_view = screen.view;
+        let show_picture = self.graphics.is_cells() || self.ui != UiState::Help;
+        if let (Some(area), true) = (screen.view, show_picture) {
+            let (w, h) = render_size(self.graphics, area, self.cell_px);
+            let levels = self.levels_for(&self.camera_at(w.max(1), h.max(1)));
+            if levels.iter().any(|l| !self.seen_levels.contains(l)) {
+                // Tessellating can take seconds: say so on the screen first.
+                let note = self.message.replace("tessellating the solids…".into());
+                terminal.draw(|f| f.render_widget(&*self, f.area()))?;
+                self.message = note;
+            }
+            let mut options = self.options.clone();
+            if factor > 1 && options.max_error.is_none() {
+                options.max_error = levels
+                    .iter()
+                    .map(|&(_, l)| TessellationLevels::level_error(l))
+                    .reduce(f64::max);
+            }
+            let mut canvas = std::mem::take(&mut self.canvas);
+            let app = &*self;
+            let camera = |w, h| app.camera_at(w, h);
+            canvas.paint(&PaintRequest {
+                scene: &app.scene,
+                render: app.render,
+                options: &options,
+                camera: &camera,
+                graphics: app.graphics,
+                area,
+                cell_px: app.cell_px,
+                factor,
+            });
+            self.canvas = canvas;
+            self.seen_levels.extend(levels);
+        }
+        terminal.draw(|f| f.render_widget(&*self, f.area()))?;
+        self.dirty = false;
+        if let Some(Job::SavePng) = self.job.take() {
+            self.write_png();
+        }
+        Ok(())
+    }
+
+    /// The tessellation level the renderer will use for each visible solid with `camera`.
+    fn levels_for(&self, camera: &Camera) -> Vec<(usize, u32)> {
+        self.scene
+            .solids
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.visible)
+            .map(|(k, s)| {
+                let error = self
+                    .options
+                    .max_error
+                    .filter(|e| *e > 0.0)
+                    .unwrap_or_else(|| lod::error_for(camera, s.surface().bounds()));
+                (k, TessellationLevels::level_for(error))
+            })
+            .collect()
+    }
+}
