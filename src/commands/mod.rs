@@ -11,5 +11,6 @@ pub mod render;
 #[error("{0}")]
 pub struct UsageError(pub String);
 
+pub mod export_mesh;
 pub mod recalc;
 pub mod view;
