@@ -9,6 +9,7 @@ use prismview::commands::{self, render::Engine, render::StatsTarget, UsageError}
 use prismview::render::RenderOptions;
 use prismview::scene::{self, Camera, Mode, OrbitView, Scene, SceneSource};
 use prismview::solid::samples::{Domain, SampleSolidOptions};
+use prismview::tui::{ColorChoice, GraphicsChoice};
 
 /// See spinel analyses inside the spinel prism: a pattern (a B-spline solid) and sample sets
 /// (DMS-spline solids around scattered analyses), drawn as translucent solids coloured by their
@@ -117,23 +118,6 @@ struct ViewArgs {
     engine: Engine,
 }
 
-#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
-enum GraphicsArg {
-    Auto,
-    Halfblock,
-    Sextant,
-    Sixel,
-    Kitty,
-}
-
-#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
-enum ColorArg {
-    Auto,
-    Truecolor,
-    #[value(name = "256")]
-    Ansi256,
-}
-
 #[derive(Args, Debug, Clone)]
 struct ViewCmd {
     #[command(flatten)]
@@ -141,11 +125,11 @@ struct ViewCmd {
     #[command(flatten)]
     view: ViewArgs,
     /// Terminal graphics: probe the terminal once (auto), or force one.
-    #[arg(long, value_enum, default_value_t = GraphicsArg::Auto)]
-    graphics: GraphicsArg,
+    #[arg(long, value_enum, default_value_t = GraphicsChoice::Auto)]
+    graphics: GraphicsChoice,
     /// Colours: truecolor, or the 256-colour palette (SSH forwards TERM but not COLORTERM).
-    #[arg(long, value_enum, default_value_t = ColorArg::Auto)]
-    color: ColorArg,
+    #[arg(long, value_enum, default_value_t = ColorChoice::Auto)]
+    color: ColorChoice,
     /// Size of the PNG that `s` saves, WxH pixels.
     #[arg(long, value_name = "WxH", default_value = "1600x1200", value_parser = parse_size)]
     png_size: (u32, u32),
@@ -287,7 +271,20 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command.unwrap_or(Command::View(cli.view)) {
-        Command::View(_) => Err(missing("the terminal view", 7)),
+        Command::View(cmd) => {
+            let scene = load_scene(&cmd.scene)?;
+            let (camera, options) = view_of(&cmd.view, cmd.png_size)?;
+            let args = commands::view::ViewArgs {
+                view: orbit_of(&cmd.view)?,
+                camera: cmd.view.camera.is_some().then_some(camera),
+                options,
+                graphics: cmd.graphics,
+                color: cmd.color,
+                png_size: cmd.png_size,
+                fps: cmd.fps,
+            };
+            commands::view::run(&args, scene)
+        }
         Command::Render(cmd) => {
             let scene = load_scene(&cmd.scene)?;
             let (camera, options) = view_of(&cmd.view, cmd.size)?;

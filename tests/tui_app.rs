@@ -143,7 +143,7 @@ impl Harness {
     }
 
     fn draw(&mut self) {
-        self.app.draw(&mut self.terminal, 1).unwrap();
+        self.app.draw(&mut self.terminal, 1, &mut || false).unwrap();
     }
 
     fn key(&mut self, code: KeyCode) {
@@ -181,8 +181,14 @@ impl Harness {
     }
 }
 
-/// The frame time varies from run to run.
+/// The frame time varies from run to run (and with its digits the padding after it).
 fn mask_times(s: &str) -> String {
+    s.lines()
+        .map(|l| mask_line(l).trim_end().to_string() + "\n")
+        .collect()
+}
+
+fn mask_line(s: &str) -> String {
     let mut out = String::new();
     let mut rest = s;
     while let Some(i) = rest.find(" ms") {
@@ -485,7 +491,7 @@ fn a_fixed_camera_is_kept_until_steered() {
     s.camera = Some(camera);
     let mut app = App::new(scene(), gradient, s);
     let mut terminal = Terminal::new(TestBackend::new(120, 40)).unwrap();
-    app.draw(&mut terminal, 1).unwrap();
+    app.draw(&mut terminal, 1, &mut || false).unwrap();
     let status = |t: &Terminal<TestBackend>| {
         let b = t.backend().buffer();
         (0..120).map(|x| b[(x, 39)].symbol()).collect::<String>()
@@ -499,7 +505,7 @@ fn a_fixed_camera_is_kept_until_steered() {
         KeyCode::Char('h'),
         KeyModifiers::NONE,
     )));
-    app.draw(&mut terminal, 1).unwrap();
+    app.draw(&mut terminal, 1, &mut || false).unwrap();
     assert!(
         status(&terminal).contains("yaw -55° pitch 10° │ zoom 2.00"),
         "{}",

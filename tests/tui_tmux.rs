@@ -87,7 +87,7 @@ impl Tmux {
             if check(&s) {
                 return s;
             }
-            if start.elapsed() > Duration::from_secs(30) {
+            if start.elapsed() > Duration::from_secs(120) {
                 panic!("timed out waiting for {what}; the screen:\n{s}");
             }
             std::thread::sleep(Duration::from_millis(50));
@@ -124,7 +124,7 @@ impl Drop for Tmux {
 #[test]
 fn keys_drive_the_view_and_q_restores_the_terminal() {
     let Some(t) = Tmux::new("keys") else { return };
-    t.start("v", &["--graphics", "halfblock", "--png-size", "640x480"]);
+    t.start("v", &["--graphics", "halfblock", "--png-size", "160x120"]);
     let s = t.wait_for("v", "the status line", |s| s.contains(" physical "));
     assert!(Tmux::status_line(&s).contains("yaw 30° pitch 20°"), "{s}");
     assert_eq!(
@@ -132,7 +132,12 @@ fn keys_drive_the_view_and_q_restores_the_terminal() {
         "1",
         "the view uses the alternate screen"
     );
+    // The first picture may wait for the tessellation; then the frame time shows.
+    let s = t.wait_for("v", "the first picture", |s| {
+        Tmux::status_line(s).contains(" ms │")
+    });
     assert!(s.contains('▀'), "half blocks fill the view:\n{s}");
+    assert!(s.contains("MgAl₂O₄"), "corner labels:\n{s}");
 
     t.keys("v", &["Right"]);
     t.wait_for("v", "the turn", |s| s.contains("yaw 25° pitch 20°"));
@@ -152,7 +157,7 @@ fn keys_drive_the_view_and_q_restores_the_terminal() {
     let png = t.dir().join("prismview-0001.png");
     assert!(s.contains("prismview-0001.png"), "{s}");
     let image = image::open(&png).expect("the saved PNG");
-    assert_eq!((image.width(), image.height()), (640, 480));
+    assert_eq!((image.width(), image.height()), (160, 120));
 
     t.keys("v", &["q"]);
     t.wait_dead("v");

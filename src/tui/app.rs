@@ -3,6 +3,7 @@
 
 use std::collections::HashSet;
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use crossterm::event::{Event, KeyEvent, MouseButton, MouseEvent, MouseEventKind};
@@ -14,6 +15,7 @@ use super::encode::{ColorDepth, Graphics};
 use super::keymap::{action_for, Action};
 use super::sanitize::sanitize;
 use super::snapshot;
+use super::worker;
 use crate::render::RenderOptions;
 use crate::scene::{Camera, Mode, OrbitView, Projection, Scene};
 
@@ -66,7 +68,8 @@ pub struct AppSettings {
 
 /// The terminal app: the scene, the view of it, and the UI state.
 pub struct App {
-    pub(super) scene: Scene,
+    /// Shared with a render in progress (see `worker`); changed only between renders.
+    pub(super) scene: Arc<Scene>,
     pub(super) render: RenderFn,
     pub(super) options: RenderOptions,
     pub(super) view: OrbitView,
@@ -121,7 +124,7 @@ impl App {
         );
         let caps = settings.capabilities;
         App {
-            scene,
+            scene: Arc::new(scene),
             render,
             options: settings.options,
             view: settings.view,
@@ -328,11 +331,21 @@ impl App {
         };
     }
 
+    /// The scene to change: always available between renders (renders hold a share only
+    /// while they run, see `worker`).
+    fn scene_mut(&mut self) -> Option<&mut Scene> {
+        Arc::get_mut(&mut self.scene)
+    }
+
     /// Shows or hides the selected solid; with all selected, shows all if any is hidden, else
     /// hides all.
     pub fn toggle_visible(&mut self) {
-        let solids = &mut self.scene.solids;
-        match self.selected {
+        let selected = self.selected;
+        let Some(scene) = self.scene_mut() else {
+            return;
+        };
+        let solids = &mut scene.solids;
+        match selected {
             Some(i) => solids[i].visible = !solids[i].visible,
             None => {
                 let show = solids.iter().any(|s| !s.visible);
@@ -344,7 +357,10 @@ impl App {
     /// Scales the selected solid's density, or with all selected the overall density scale.
     pub fn scale_density(&mut self, factor: f64) {
         let d = match self.selected {
-            Some(i) => &mut self.scene.solids[i].density,
+            Some(i) => match Arc::get_mut(&mut self.scene) {
+                Some(scene) => &mut scene.solids[i].density,
+                None => return,
+            },
             None => &mut self.options.density_scale,
         };
         *d = (*d * factor).clamp(DENSITY_RANGE.0, DENSITY_RANGE.1);
@@ -386,20 +402,24 @@ impl App {
     }
 
     /// Renders the current view at `--png-size` with the legend and writes it under a new
-    /// name; the status line says where (or why not).
-    pub(super) fn write_png(&mut self) {
+    /// name; the status line says where (or why not). `false` when `interrupt` gave up.
+    pub(super) fn write_png(&mut self, interrupt: &mut dyn FnMut() -> bool) -> bool {
         let (w, h) = self.png_size;
         let camera = self.camera_at(w.max(1), h.max(1));
         let options = RenderOptions {
             legend: true,
             ..self.options.clone()
         };
-        let frame = (self.render)(&self.scene, &camera, &options);
+        let Some(frame) = worker::render(self.render, &self.scene, camera, options, interrupt)
+        else {
+            return false;
+        };
         self.message = Some(match snapshot::save_png(&self.png_dir, &frame) {
             Ok(path) => format!("saved {} ({w}×{h})", path.display()),
             Err(e) => format!("not saved: {}", sanitize(&format!("{e:#}"), 200)),
         });
         self.dirty = true;
+        true
     }
 
     pub fn toggle_help(&mut self) {

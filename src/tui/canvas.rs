@@ -25,19 +25,24 @@ use crate::scene::{Camera, Scene};
 /// The renderer as the app sees it: the crate's `render::render`, or a test double.
 pub type RenderFn = fn(&Scene, &Camera, &RenderOptions) -> Frame;
 
-/// What to paint: everything a picture depends on.
-pub struct PaintRequest<'a> {
-    pub scene: &'a Scene,
-    pub render: RenderFn,
-    pub options: &'a RenderOptions,
-    /// The camera at a pixel size.
-    pub camera: &'a dyn Fn(u32, u32) -> Camera,
+/// Where and how a picture is shown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PaintTarget {
     pub graphics: Graphics,
     pub area: Rect,
     /// Cell size in terminal pixels (width, height).
     pub cell_px: (u16, u16),
     /// Render at 1/factor of the resolution in each direction (1 = full).
     pub factor: u32,
+}
+
+impl PaintTarget {
+    /// The size to render at: [`render_size`] divided by the factor (at least 1×1).
+    pub fn render_size(&self) -> (u32, u32) {
+        let (w, h) = render_size(self.graphics, self.area, self.cell_px);
+        let f = self.factor.max(1);
+        ((w / f).max(1), (h / f).max(1))
+    }
 }
 
 /// The render size (square pixels) for an area, before the preview factor.
@@ -76,20 +81,21 @@ pub struct Canvas {
 }
 
 impl Canvas {
-    /// Renders and, for the image protocols, encodes.
-    pub fn paint(&mut self, req: &PaintRequest) {
-        let (w, h) = render_size(req.graphics, req.area, req.cell_px);
-        let f = req.factor.max(1);
-        let (rw, rh) = ((w / f).max(1), (h / f).max(1));
-        let camera = (req.camera)(rw, rh);
-        let t0 = Instant::now();
-        let frame = (req.render)(req.scene, &camera, req.options);
-        self.render_time = t0.elapsed();
+    /// Takes `frame`, rendered with `camera` in `render_time`, as the picture for `target`,
+    /// and for the image protocols encodes it.
+    pub fn paint(
+        &mut self,
+        frame: &Frame,
+        camera: Camera,
+        render_time: Duration,
+        target: &PaintTarget,
+    ) {
         let t1 = Instant::now();
-        self.area = req.area;
-        self.graphics = Some(req.graphics);
+        self.render_time = render_time;
+        self.area = target.area;
+        self.graphics = Some(target.graphics);
         self.stats = frame.stats.clone();
-        self.factor = f;
+        self.factor = target.factor.max(1);
         self.camera = Some(camera);
         self.escape.clear();
         self.pending = false;
@@ -97,16 +103,16 @@ impl Canvas {
             self.pixels_size = (0, 0);
             return;
         };
-        let (gw, gh) = match req.graphics {
+        let (gw, gh) = match target.graphics {
             Graphics::Kitty => (frame.width, frame.height),
-            g => g.pixel_grid(req.area.width, req.area.height, req.cell_px),
+            g => g.pixel_grid(target.area.width, target.area.height, target.cell_px),
         };
         let fitted = self.resampler.resample(image, gw, gh);
         self.pixels.clear();
         self.pixels.extend_from_slice(fitted.data());
         self.pixels_size = (fitted.width(), fitted.height());
         let image = RgbaImage::new(gw, gh, &self.pixels);
-        match (req.graphics, image) {
+        match (target.graphics, image) {
             (Graphics::Sixel, Some(image)) => {
                 let sixel = self.sixel.get_or_insert_with(SixelEncoder::new);
                 self.escape.extend_from_slice(sixel.encode(image));
@@ -116,7 +122,7 @@ impl Canvas {
                 let kitty = self
                     .kitty
                     .get_or_insert_with(|| KittyEncoder::new(image_id()));
-                let bytes = kitty.encode(image, req.area.width, req.area.height);
+                let bytes = kitty.encode(image, target.area.width, target.area.height);
                 self.escape.extend_from_slice(bytes);
                 self.kitty_shown = true;
                 self.pending = true;

@@ -1,13 +1,16 @@
 //! One screen update: announce slow work, paint the view, draw the widgets, then run what was
 //! waiting for the announcement.
 
+use std::time::Instant;
+
 use ratatui::backend::Backend;
 use ratatui::layout::{Position, Rect};
 use ratatui::Terminal;
 
 use super::app::{App, Job, UiState};
-use super::canvas::{render_size, PaintRequest};
+use super::canvas::PaintTarget;
 use super::widgets::Screen;
+use super::worker;
 use crate::render::lod;
 use crate::scene::Camera;
 use crate::solid::TessellationLevels;
@@ -33,10 +36,14 @@ impl App {
     /// Paints the view and draws the screen. `factor` > 1 renders at that fraction of the
     /// resolution (while the view moves), at the tessellation levels of the full picture, so
     /// that a preview never waits for a new tessellation.
+    ///
+    /// Renders run on a worker; while one runs, `interrupt` is asked every few milliseconds
+    /// whether to give up (the user quit, a signal came): then the app quits.
     pub fn draw<B: Backend>(
         &mut self,
         terminal: &mut Terminal<B>,
         factor: u32,
+        interrupt: &mut dyn FnMut() -> bool,
     ) -> Result<(), B::Error> {
         if std::mem::take(&mut self.clear_screen) {
             terminal.clear()?;
@@ -46,8 +53,14 @@ impl App {
         self.last_view = screen.view;
         let show_picture = self.graphics.is_cells() || self.ui != UiState::Help;
         if let (Some(area), true) = (screen.view, show_picture) {
-            let (w, h) = render_size(self.graphics, area, self.cell_px);
-            let levels = self.levels_for(&self.camera_at(w.max(1), h.max(1)));
+            let full = PaintTarget {
+                graphics: self.graphics,
+                area,
+                cell_px: self.cell_px,
+                factor: 1,
+            };
+            let (w, h) = full.render_size();
+            let levels = self.levels_for(&self.camera_at(w, h));
             if levels.iter().any(|l| !self.seen_levels.contains(l)) {
                 // Tessellating can take seconds: say so on the screen first.
                 let note = self.message.replace("tessellating the solids…".into());
@@ -61,26 +74,25 @@ impl App {
                     .map(|&(_, l)| TessellationLevels::level_error(l))
                     .reduce(f64::max);
             }
-            let mut canvas = std::mem::take(&mut self.canvas);
-            let app = &*self;
-            let camera = |w, h| app.camera_at(w, h);
-            canvas.paint(&PaintRequest {
-                scene: &app.scene,
-                render: app.render,
-                options: &options,
-                camera: &camera,
-                graphics: app.graphics,
-                area,
-                cell_px: app.cell_px,
-                factor,
-            });
-            self.canvas = canvas;
+            let target = PaintTarget { factor, ..full };
+            let (rw, rh) = target.render_size();
+            let camera = self.camera_at(rw, rh);
+            let t0 = Instant::now();
+            let rendered =
+                worker::render(self.render, &self.scene, camera.clone(), options, interrupt);
+            let Some(frame) = rendered else {
+                self.ui = UiState::Quit;
+                return Ok(());
+            };
+            self.canvas.paint(&frame, camera, t0.elapsed(), &target);
             self.seen_levels.extend(levels);
         }
         terminal.draw(|f| f.render_widget(&*self, f.area()))?;
         self.dirty = false;
         if let Some(Job::SavePng) = self.job.take() {
-            self.write_png();
+            if !self.write_png(interrupt) {
+                self.ui = UiState::Quit;
+            }
         }
         Ok(())
     }

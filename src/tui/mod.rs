@@ -22,6 +22,7 @@ pub mod sanitize;
 pub mod snapshot;
 pub mod terminal;
 pub mod widgets;
+pub mod worker;
 
 pub use app::{App, AppSettings, UiState};
 pub use canvas::RenderFn;

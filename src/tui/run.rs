@@ -16,6 +16,7 @@ use ratatui::Terminal;
 use super::app::{App, AppSettings, UiState};
 use super::canvas::RenderFn;
 use super::detect::{self, ColorChoice, EnvHints, GraphicsChoice};
+use super::keymap::{action_for, Action};
 use super::terminal::{Session, Signals};
 use crate::render::RenderOptions;
 use crate::scene::{Camera, OrbitView, Scene};
@@ -156,6 +157,12 @@ impl LateReplyFilter {
     }
 }
 
+/// Whether an event asks to quit whatever else is going on (`q`, Ctrl-C): the only keys
+/// acted on while a render is still running.
+fn is_quit(event: &Event) -> bool {
+    matches!(event, Event::Key(k) if action_for(*k) == Some(Action::Quit))
+}
+
 /// Handles events and draws until the user quits or a signal arrives.
 pub fn event_loop<B: Backend + Write>(
     terminal: &mut Terminal<B>,
@@ -170,6 +177,8 @@ where
     let mut filter = LateReplyFilter::default();
     let mut next_frame = Instant::now();
     let mut refine_at: Option<Instant> = None;
+    // Events that came while a render ran, handled after it in their order.
+    let mut waiting: Vec<Event> = Vec::new();
     loop {
         if let Some(name) = signals.caught() {
             return Err(Stopped(name).into());
@@ -180,14 +189,21 @@ where
             (false, Some(t)) => t,
             (false, None) => now + IDLE_POLL,
         };
-        if event::poll(wake.saturating_duration_since(now).min(IDLE_POLL))? {
+        let mut ready = !waiting.is_empty();
+        if !ready {
+            ready = event::poll(wake.saturating_duration_since(now).min(IDLE_POLL))?;
+        }
+        if ready {
+            for e in waiting.drain(..) {
+                app.handle_event(e);
+            }
             for _ in 0..MAX_EVENTS_PER_FRAME {
+                if !event::poll(Duration::ZERO)? {
+                    break;
+                }
                 let e = event::read()?;
                 if filter.pass(&e) {
                     app.handle_event(e);
-                }
-                if !event::poll(Duration::ZERO)? {
-                    break;
                 }
             }
         }
@@ -202,7 +218,23 @@ where
             } else {
                 1
             };
-            app.draw(terminal, factor)?;
+            let mut interrupt = || {
+                if signals.caught().is_some() {
+                    return true;
+                }
+                while let Ok(true) = event::poll(Duration::ZERO) {
+                    let Ok(e) = event::read() else { break };
+                    if !filter.pass(&e) {
+                        continue;
+                    }
+                    if is_quit(&e) {
+                        return true;
+                    }
+                    waiting.push(e);
+                }
+                false
+            };
+            app.draw(terminal, factor, &mut interrupt)?;
             app.write_pending_image(terminal.backend_mut())?;
             // Tessellating a new level is a one-off; it says nothing of the next frame.
             let once = Duration::try_from_secs_f64(app.last_tessellate_s()).unwrap_or_default();
