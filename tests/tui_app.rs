@@ -242,7 +242,8 @@ fn the_view_fills_the_screen_above_the_status_line() {
     let h = Harness::new(40, 12);
     let buf = h.terminal.backend().buffer();
     // Halfblock: cell (x, y) shows render pixels (x, 2y) and (x, 2y + 1) of a 40×22 render.
-    for (x, y) in [(0u16, 0u16), (39, 10), (17, 5)] {
+    // Row 0 carries the key of the solids.
+    for (x, y) in [(0u16, 1u16), (39, 10), (17, 5)] {
         let cell = &buf[(x, y)];
         assert_eq!(cell.symbol(), "▀", "({x}, {y})");
         let Color::Rgb(r, g, _) = cell.fg else {
@@ -256,6 +257,35 @@ fn the_view_fills_the_screen_above_the_status_line() {
         assert_eq!(g2 as u32, (2 * y as u32 + 1) * 255 / 21);
     }
     assert!(h.status().starts_with(" physical "));
+}
+
+#[test]
+fn a_key_names_the_visible_solids_and_thickness_mode_has_a_scale() {
+    let mut h = Harness::new(100, 30);
+    assert!(
+        h.line(0).starts_with(" ■ Norilsk trend  ■ evil[2Jname "),
+        "{}",
+        h.line(0)
+    );
+    let blue = prismview::scene::default_color(prismview::scene::Group::Pattern).0;
+    assert_eq!(
+        h.terminal.backend().buffer()[(1, 0)].fg,
+        Color::Rgb(blue[0], blue[1], blue[2])
+    );
+    h.key(KeyCode::Tab);
+    h.key(KeyCode::Char(' '));
+    assert!(
+        h.line(0).starts_with(" ■ evil[2Jname "),
+        "hidden solids leave the key"
+    );
+    assert!(!h.line(28).contains("thickness 0"));
+    h.key(KeyCode::Char('5'));
+    // The double renderer's frames have no thickness: the scale tops at 1.
+    assert!(
+        h.line(28).contains(" thickness 0              1 "),
+        "{:?}",
+        h.line(28)
+    );
 }
 
 #[test]
@@ -420,13 +450,13 @@ fn g_cycles_the_graphics_and_sextants_draw_two_colour_cells() {
     assert!(h.status().contains("sextant"));
     let buf = h.terminal.backend().buffer();
     let sextants = (0..80)
-        .flat_map(|x| (0..19).map(move |y| (x, y)))
+        .flat_map(|x| (1..19).map(move |y| (x, y)))
         .filter(|&(x, y)| {
             let c = buf[(x as u16, y as u16)].symbol().chars().next().unwrap();
             ('\u{1FB00}'..='\u{1FB3B}').contains(&c) || "▌▐█ ".contains(c)
         })
         .count();
-    assert!(sextants > 80 * 19 - 60, "{sextants} sextant cells");
+    assert!(sextants > 80 * 18 - 60, "{sextants} sextant cells");
     h.key(KeyCode::Char('g'));
     assert_eq!(h.app.graphics(), Graphics::Sixel);
     h.key(KeyCode::Char('g'));

@@ -98,6 +98,8 @@ pub struct App {
     last_motion: Option<Instant>,
     pub(super) last_view: Option<Rect>,
     pub(super) job: Option<Job>,
+    /// The top of the thickness scale of the picture shown, in thickness mode.
+    pub(super) thickness_top: Option<f64>,
     /// (solid, tessellation level) pairs rendered so far: a new one means tessellating first.
     pub(super) seen_levels: HashSet<(usize, u32)>,
 }
@@ -149,6 +151,7 @@ impl App {
             last_motion: None,
             last_view: None,
             job: None,
+            thickness_top: None,
             seen_levels: HashSet::new(),
         }
     }

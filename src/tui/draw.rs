@@ -9,10 +9,11 @@ use ratatui::Terminal;
 
 use super::app::{App, Job, UiState};
 use super::canvas::PaintTarget;
+use super::legend;
 use super::widgets::Screen;
 use super::worker;
 use crate::render::lod;
-use crate::scene::Camera;
+use crate::scene::{Camera, Mode};
 use crate::solid::TessellationLevels;
 
 impl App {
@@ -68,6 +69,8 @@ impl App {
                 self.message = note;
             }
             let mut options = self.options.clone();
+            // The cell encoders draw the legend in text (see `legend`).
+            options.legend &= !self.graphics.is_cells();
             if factor > 1 && options.max_error.is_none() {
                 options.max_error = levels
                     .iter()
@@ -84,6 +87,8 @@ impl App {
                 self.ui = UiState::Quit;
                 return Ok(());
             };
+            self.thickness_top =
+                (self.options.mode == Mode::Thickness).then(|| legend::thickness_top(&frame));
             self.canvas.paint(&frame, camera, t0.elapsed(), &target);
             self.seen_levels.extend(levels);
         }

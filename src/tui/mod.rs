@@ -17,6 +17,7 @@ pub mod detect;
 mod draw;
 pub mod encode;
 pub mod keymap;
+pub mod legend;
 pub mod run;
 pub mod sanitize;
 pub mod snapshot;

@@ -10,6 +10,7 @@ use ratatui::widgets::{Block, Clear, Paragraph, Widget, Wrap};
 use super::app::{orbit_of, App, UiState};
 use super::encode::{ansi256, ColorDepth};
 use super::keymap::{BINDINGS, MOUSE_HELP};
+use super::legend;
 use crate::composition::PRISM;
 use crate::render::pipeline::MIN_LABEL_HEIGHT;
 use crate::scene::Mode;
@@ -112,6 +113,13 @@ impl App {
             && self.canvas.shows(area, self.graphics)
         {
             self.render_corner_labels(area, buf);
+        }
+        if self.options.legend && self.graphics.is_cells() && self.canvas.shows(area, self.graphics)
+        {
+            legend::render_key(area, &self.scene, &self.names, self.color, buf);
+            if let Some(top) = self.thickness_top {
+                legend::render_scale(area, top, self.color, buf);
+            }
         }
     }
 
