@@ -16,3 +16,4 @@ pub struct UsageError(pub String);
 pub mod export_mesh;
 pub mod fit_pattern;
 pub mod recalc;
+pub mod view;
