@@ -193,6 +193,56 @@ pub fn ghost_ring(points: &[DVec2], offset: f64, step: f64, phase: f64) -> Vec<D
     out
 }
 
+/// Ghost vertices filling the gaps between `points` (the knots) inside the convex hull of `boundary` (a ghost
+/// ring): a hexagonal lattice at `spacing`, each point jittered by up to a tenth of it (a
+/// fixed hash, so no three are collinear by construction), kept where no point or earlier
+/// fill point lies within `spacing`. Without them the triangles between sparse knots are
+/// long, and a spline on them cannot fall from the samples' width to empty within a
+/// spacing, so the solid fills the gaps (DESIGN.md §4).
+pub fn fill_gaps(points: &[DVec2], boundary: &[DVec2], spacing: f64) -> Vec<DVec2> {
+    let hull = convex_hull(boundary);
+    if hull.len() < 3 || !(spacing > 0.0) {
+        return vec![];
+    }
+    let (min, max) = hull.iter().fold(
+        (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+        |(a, b), v| (a.min(*v), b.max(*v)),
+    );
+    let inside =
+        |p: DVec2| (0..hull.len()).all(|k| orient(hull[k], hull[(k + 1) % hull.len()], p) > 0.0);
+    let mut grid = PointGrid::new(spacing);
+    points.iter().for_each(|k| grid.insert(*k));
+    let row = spacing * 0.75f64.sqrt();
+    let (nx, ny) = (
+        ((max.x - min.x) / spacing).ceil() as i64,
+        ((max.y - min.y) / row).ceil() as i64,
+    );
+    let mut out = Vec::new();
+    for j in 0..=ny {
+        for i in 0..=nx {
+            let shift = if j % 2 == 1 { 0.5 } else { 0.0 };
+            let jitter = DVec2::new(unit_hash(i, j, 1), unit_hash(i, j, 2)) * (0.1 * spacing);
+            let p = min + DVec2::new((i as f64 + shift) * spacing, j as f64 * row) + jitter;
+            if inside(p) && grid.nearest_within(p, spacing).is_none() {
+                grid.insert(p);
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+/// A deterministic number in [−1, 1) from a lattice point and a stream (SplitMix64 mixing).
+fn unit_hash(i: i64, j: i64, stream: u64) -> f64 {
+    let mut z = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        ^ (j as u64).wrapping_mul(0xBF58_476D_1CE4_E5B9)
+        ^ stream.wrapping_mul(0x94D0_49BB_1331_11EB);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -231,6 +281,27 @@ mod tests {
             DVec2::splat(0.5),
         ];
         assert_eq!(convex_hull(&sq).len(), 4);
+    }
+
+    #[test]
+    fn gap_fill_keeps_its_spacing_inside_the_ring() {
+        // Two clusters with an empty band between them.
+        let pts: Vec<DVec2> = (0..40)
+            .map(|k| {
+                let x = (k % 5) as f64 * 0.05 + if k < 20 { 0.0 } else { 0.6 };
+                DVec2::new(x, (k / 5 % 4) as f64 * 0.05)
+            })
+            .collect();
+        let ring = ghost_ring(&pts, 0.1, 0.1, 0.0);
+        let fill = fill_gaps(&pts, &ring, 0.05);
+        let hull = convex_hull(&ring);
+        // The band between x = 0.2 and 0.6 gets vertices.
+        assert!(fill.iter().filter(|p| p.x > 0.25 && p.x < 0.55).count() >= 10);
+        for (k, p) in fill.iter().enumerate() {
+            assert!((0..hull.len()).all(|i| orient(hull[i], hull[(i + 1) % hull.len()], *p) > 0.0));
+            assert!(pts.iter().chain(&fill[..k]).all(|q| q.distance(*p) > 0.05));
+        }
+        assert_eq!(fill, fill_gaps(&pts, &ring, 0.05), "deterministic");
     }
 
     #[test]

@@ -12,7 +12,7 @@ use super::{
 };
 use crate::spline::dms::{BasisSample, DmsSpace};
 use crate::spline::lsq::{LeastSquares, SpdSolver};
-use crate::spline::placement::{ghost_ring, thin_to_cap, PointGrid};
+use crate::spline::placement::{fill_gaps, ghost_ring, thin_to_cap, PointGrid};
 use crate::spline::simplex::SimplexScratch;
 
 /// The knot spacing is at least this many margins.
@@ -21,8 +21,18 @@ const SPACING_PER_MARGIN: f64 = 5.0;
 const GHOST_RINGS: [(f64, f64, f64); 2] = [(2.0, 2.0, 0.0), (5.0, 3.5, 0.5)];
 /// Thin-plate smoothing length as a fraction of the knot spacing.
 const SMOOTHING_LENGTH: f64 = 0.5;
-/// Smoothing quadrature nodes per knot spacing.
-const NODES_PER_SPACING: f64 = 2.0;
+/// Support-grid cells (and so tessellation roots) per knot spacing.
+const CELLS_PER_SPACING: f64 = 2.0;
+/// Smoothing quadrature nodes per knot spacing. The knot clouds are small (a quarter of an
+/// edge at most), so the knot lines of a DMS basis come in narrow bundles along the
+/// triangulation's edges where the Hessian is large; a coarse grid misses them and leaves
+/// creases in c and W along the edges.
+const NODES_PER_SPACING: f64 = 6.0;
+/// Empty-region targets (W = −δ²) at quadrature nodes farther than this many knot spacings
+/// from every sample, weighted this many times the data's density per node area: with less,
+/// the smoothing carries W > 0 a spacing or more into empty space.
+const EMPTY_DISTANCE: f64 = 0.75;
+const EMPTY_WEIGHT: f64 = 16.0;
 /// A weak membrane term (relative to thin-plate, per h²) removes the thin-plate null space
 /// (linear functions) where data cannot fix it, e.g. for one or collinear samples.
 const MEMBRANE: f64 = 1e-3;
@@ -42,11 +52,22 @@ pub(super) fn build(
 
     let (knots, h) = thin_to_cap(&us, SPACING_PER_MARGIN * delta, opts.max_knots);
     let mut vertices = knots.clone();
-    for (offset, step, phase) in GHOST_RINGS {
-        vertices.extend(ghost_ring(&knots, offset * h, step * h, phase));
+    let rings: Vec<Vec<DVec2>> = GHOST_RINGS
+        .iter()
+        .map(|&(offset, step, phase)| ghost_ring(&knots, offset * h, step * h, phase))
+        .collect();
+    vertices.extend(fill_gaps(&knots, &rings[0], h));
+    // Ring points within half a spacing of a sample or fill point would make slivers.
+    let mut near_fill = PointGrid::new(h);
+    vertices.iter().for_each(|v| near_fill.insert(*v));
+    for ring in rings {
+        vertices.extend(
+            ring.into_iter()
+                .filter(|p| near_fill.nearest_within(*p, 0.5 * h).is_none()),
+        );
     }
     let ghosts = vertices[knots.len()..].to_vec();
-    let space = DmsSpace::new(vertices, opts.degree, Some(h / NODES_PER_SPACING))?;
+    let space = DmsSpace::new(vertices, opts.degree, Some(h / CELLS_PER_SPACING))?;
     let m = space.len();
 
     let mut report = BuildReport {
@@ -73,7 +94,7 @@ pub(super) fn build(
     let density = points.len() as f64 / (knots.len() as f64 * h * h);
     let g = h / NODES_PER_SPACING;
     let lambda = density * (SMOOTHING_LENGTH * h).powi(4);
-    let empty_weight = (density * g * g).max(1.0);
+    let empty_weight = EMPTY_WEIGHT * (density * g * g).max(1.0);
 
     let mut centre_ls = LeastSquares::new(m);
     let mut width_ls = LeastSquares::new(m);
@@ -87,7 +108,7 @@ pub(super) fn build(
     let mut near = PointGrid::new(h);
     us.iter().for_each(|u| near.insert(*u));
     let empty: Vec<usize> = (0..nodes.len())
-        .filter(|&k| near.nearest_within(nodes[k], h).is_none())
+        .filter(|&k| near.nearest_within(nodes[k], EMPTY_DISTANCE * h).is_none())
         .collect();
     for &k in &empty {
         width_ls.add_row(
@@ -96,6 +117,11 @@ pub(super) fn build(
         );
         width_targets.push(-delta * delta);
     }
+    // Fill vertices keep a spacing from the knots only, so some lie near samples.
+    let ghosts: Vec<DVec2> = ghosts
+        .into_iter()
+        .filter(|g| near.nearest_within(*g, EMPTY_DISTANCE * h).is_none())
+        .collect();
     let ghost_rows = basis_rows(&space, &ghosts, false);
     for row in &ghost_rows {
         width_ls.add_row(row.iter().map(|b| (b.index, b.value)), empty_weight);
@@ -223,7 +249,7 @@ fn basis_rows(space: &DmsSpace, points: &[DVec2], hessian: bool) -> Vec<Vec<Basi
         .collect()
 }
 
-/// Quadrature nodes of the smoothing term: a grid at h/2 over the triangulation's bounds.
+/// Quadrature nodes of the smoothing term: a grid at h/[`NODES_PER_SPACING`] over the triangulation's bounds.
 fn smoothing_nodes(space: &DmsSpace, h: f64) -> Vec<DVec2> {
     let (min, max) = space.vertices().iter().fold(
         (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
