@@ -71,6 +71,8 @@ fn gradient(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
             width: w,
             height: h,
             triangles: 12 * scene.solids.iter().filter(|s| s.visible).count(),
+            // Reports the error it was asked for, for the level tests.
+            tessellate_s: opts.max_error.unwrap_or(0.0),
             ..Default::default()
         },
     }
@@ -347,6 +349,37 @@ fn golden(name: &str, actual: &str) {
     let expected = std::fs::read_to_string(&path)
         .unwrap_or_else(|e| panic!("{}: {e} (PRISMVIEW_BLESS=1 writes it)", path.display()));
     assert_eq!(actual, expected, "{} differs", path.display());
+}
+
+#[test]
+fn a_smaller_view_reuses_the_finer_levels_already_built() {
+    use prismview::solid::TessellationLevels;
+    let mut h = Harness::new(120, 40);
+    assert_eq!(
+        h.app.last_tessellate_s(),
+        0.0,
+        "the first picture picks its own levels"
+    );
+    h.terminal.backend_mut().resize(60, 20);
+    h.draw();
+    let e = h.app.last_tessellate_s();
+    let full = OrbitView::default().camera(120, 78);
+    let built = TessellationLevels::level_for(prismview::render::lod::error_for(
+        &full,
+        Aabb {
+            min: DVec3::ZERO,
+            max: DVec3::ONE,
+        },
+    ));
+    assert_eq!(
+        e,
+        TessellationLevels::level_error(built),
+        "the level built for 120×40"
+    );
+    // Much smaller: more than two levels coarser, so a level of its own.
+    h.terminal.backend_mut().resize(20, 5);
+    h.draw();
+    assert_eq!(h.app.last_tessellate_s(), 0.0);
 }
 
 #[test]

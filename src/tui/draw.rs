@@ -16,6 +16,10 @@ use crate::render::lod;
 use crate::scene::{Camera, Mode};
 use crate::solid::TessellationLevels;
 
+/// How many levels finer than asked a cached tessellation may be and still be used (each
+/// level about doubles the triangles along each direction of the surface).
+const FINER_LEVELS: u32 = 2;
+
 impl App {
     /// Writes what the image protocols have pending (see [`Canvas::write_pending`]).
     ///
@@ -61,21 +65,28 @@ impl App {
                 factor: 1,
             };
             let (w, h) = full.render_size();
-            let levels = self.levels_for(&self.camera_at(w, h));
+            let mut levels = self.levels_for(&self.camera_at(w, h));
+            let mut options = self.options.clone();
+            // The cell encoders draw the legend in text (see `legend`).
+            options.legend &= !self.graphics.is_cells();
+            if options.max_error.is_none() {
+                if let Some(l) = self.cached_level(&levels) {
+                    // A finer level already built beats waiting for the one asked for.
+                    options.max_error = Some(TessellationLevels::level_error(l));
+                    levels.iter_mut().for_each(|(_, level)| *level = l);
+                } else if factor > 1 {
+                    // A preview keeps the full picture's levels (no level of its own).
+                    options.max_error = levels
+                        .iter()
+                        .map(|&(_, l)| TessellationLevels::level_error(l))
+                        .reduce(f64::max);
+                }
+            }
             if levels.iter().any(|l| !self.seen_levels.contains(l)) {
                 // Tessellating can take seconds: say so on the screen first.
                 let note = self.message.replace("tessellating the solids…".into());
                 terminal.draw(|f| f.render_widget(&*self, f.area()))?;
                 self.message = note;
-            }
-            let mut options = self.options.clone();
-            // The cell encoders draw the legend in text (see `legend`).
-            options.legend &= !self.graphics.is_cells();
-            if factor > 1 && options.max_error.is_none() {
-                options.max_error = levels
-                    .iter()
-                    .map(|&(_, l)| TessellationLevels::level_error(l))
-                    .reduce(f64::max);
             }
             let target = PaintTarget { factor, ..full };
             let (rw, rh) = target.render_size();
@@ -100,6 +111,19 @@ impl App {
             }
         }
         Ok(())
+    }
+
+    /// The coarsest level built for every visible solid that is as fine as each asks for and
+    /// at most [`FINER_LEVELS`] finer (more triangles, no waiting); `None` if there is none.
+    fn cached_level(&self, levels: &[(usize, u32)]) -> Option<u32> {
+        let (lo, hi) = levels.iter().fold((0, u32::MAX), |(lo, hi), &(_, l)| {
+            (lo.max(l), hi.min(l + FINER_LEVELS))
+        });
+        (lo..=hi).find(|&l| {
+            levels
+                .iter()
+                .all(|&(k, _)| self.seen_levels.contains(&(k, l)))
+        })
     }
 
     /// The tessellation level the renderer will use for each visible solid with `camera`.
