@@ -1,0 +1,25 @@
+//! Analysis (DESIGN.md §8): which samples lie inside which pattern, how much the solids
+//! overlap, the voxelization that falls out of the scan converter, and the voxel ray caster.
+//!
+//! ```text
+//! TriangleMesh ──► bvh ──► winding (exact inside test), distance ──► classify
+//! render segments ──► columns (z intervals per column) ──► volumes, overlap, IoU
+//!                                                    └──► voxel_grid ──► NRRD | voxel_caster
+//! ```
+
+pub mod bvh;
+pub mod classify;
+pub mod columns;
+pub mod summary;
+pub mod voxel_caster;
+pub mod voxel_dda;
+pub mod voxel_grid;
+pub mod voxelize;
+pub mod winding;
+
+pub use bvh::TriangleBvh;
+pub use classify::{ClassifyInput, PatternIndex, SampleRow, Verdict};
+pub use columns::{ColumnGrid, Columns, ZInterval};
+pub use summary::ClassifySummary;
+pub use voxel_grid::VoxelGrid;
+pub use winding::{locate, winding_number, Location};
