@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use glam::DVec3;
-use prismview::composition::Ratios;
+use prismview::composition::{read_samples, Ratios, ReadOptions};
 use prismview::solid::fit::{fit_pattern, fit_pattern_report, FitError, FitOptions};
 use prismview::solid::pattern_file::PatternSpec;
 use prismview::solid::{PatternSolid, Surface};
@@ -182,19 +182,30 @@ fn coplanar_points_give_a_flat_solid() {
 
 const DEMO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/demo-pattern.toml");
 
-/// Regenerates data/demo-pattern.toml from the real data:
-/// `cargo test --test pattern_fit regenerate_demo_pattern -- --ignored`.
+/// Prism points of Schoneveld2020.csv through the composition reader (Droop recalculation of
+/// the oxide wt%), as `prismview fit-pattern` sees them.
+fn schoneveld_recalculated() -> Option<Vec<DVec3>> {
+    if !Path::new(SCHONEVELD).exists() {
+        println!("skipped: {SCHONEVELD} is absent");
+        return None;
+    }
+    let table = read_samples(Path::new(SCHONEVELD), &ReadOptions::default()).unwrap();
+    Some(table.rows.iter().map(|r| r.prism).collect())
+}
+
+/// Regenerates data/demo-pattern.toml from the real data, exactly as
+/// `prismview fit-pattern ../shared/data/Schoneveld2020.csv --coverage 0.9` fits it, with a
+/// name, colour and citation: `cargo test --test pattern_fit regenerate_demo_pattern -- --ignored`.
 #[test]
 #[ignore = "writes data/demo-pattern.toml"]
 fn regenerate_demo_pattern() {
-    let points = schoneveld_points().expect("the Schoneveld 2020 data");
+    let points = schoneveld_recalculated().expect("the Schoneveld 2020 data");
     let (mut spec, report) = fit_pattern_report(&points, &FitOptions::default()).unwrap();
     spec.name = "Norilsk-Talnakh spinel trend (90 %)".to_string();
     spec.source = format!(
         "Schoneveld, Barnes, Williams, Le Vaillant & Paterson (2020), Economic Geology, \
-         doi:10.5382/econgeo.4747: the {} analyses with complete published apfu \
-         (Cr#, Fe3#, Fe2# from the authors' cation columns); fit-pattern coverage 0.9, \
-         {} inside",
+         doi:10.5382/econgeo.4747: {} spinel analyses (oxide wt%, Fe3+ by Droop 1987); \
+         fit-pattern coverage 0.9, {} inside",
         points.len(),
         report.inside
     );
@@ -212,10 +223,36 @@ fn demo_pattern_loads_and_covers_its_data() {
     assert!(meta.source.contains("doi:10.5382/econgeo.4747"));
     let r = solid.tessellate(1e-3).mesh.check().unwrap();
     assert_eq!(r.euler_characteristic, 2);
-    let Some(points) = schoneveld_points() else {
+    let Some(points) = schoneveld_recalculated() else {
         return;
     };
     let inside = points.iter().filter(|&&p| solid.contains(p)).count() as f64;
     let got = inside / points.len() as f64;
     assert!((got - 0.9).abs() <= 0.018, "{got}");
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 12, ..Default::default() })]
+
+    /// Small, clustered, duplicated clouds: an error or a closed solid, never a panic or NaN.
+    #[test]
+    fn small_clouds_never_panic(
+        raw in proptest::collection::vec((0u8..4, 0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0), 0..40),
+        coverage in 0.05f64..1.0,
+    ) {
+        // Snap some coordinates to a coarse lattice so duplicates and flat sets occur.
+        let pts: Vec<DVec3> = raw
+            .iter()
+            .map(|&(snap, x, y, z)| {
+                let q = |v: f64| if snap == 0 { (v * 2.0).round() / 2.0 } else { v };
+                DVec3::new(q(x) * 0.5 + 0.2, q(y) * 0.4 + 0.05, if snap == 1 { 0.5 } else { q(z) })
+            })
+            .collect();
+        let opts = FitOptions { coverage, ..FitOptions::default() };
+        if let Ok((spec, report)) = fit_pattern_report(&pts, &opts) {
+            proptest::prop_assert!(spec.rings.iter().flatten().flatten().all(|x| x.is_finite()));
+            let inside = check_solid(&spec, &pts);
+            proptest::prop_assert_eq!(inside, report.inside);
+        }
+    }
 }

@@ -14,4 +14,5 @@ pub mod voxelize;
 pub struct UsageError(pub String);
 
 pub mod export_mesh;
+pub mod fit_pattern;
 pub mod recalc;
