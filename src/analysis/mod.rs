@@ -1,15 +1,18 @@
 //! Analysis (DESIGN.md §8): which samples lie inside which pattern, how much the solids
-//! overlap, the voxelization that falls out of the scan converter, and the voxel ray caster.
+//! overlap, the voxelization that falls out of the scan converter, the voxel ray caster, and the
+//! exact reference engine.
 //!
 //! ```text
 //! TriangleMesh ──► bvh ──► winding (exact inside test), distance ──► classify
 //! render segments ──► columns (z intervals per column) ──► volumes, overlap, IoU
 //!                                                    └──► voxel_grid ──► NRRD | voxel_caster
+//! Surface::crossings (exact) ──► reference (stretches for the renderer's sinks)
 //! ```
 
 pub mod bvh;
 pub mod classify;
 pub mod columns;
+pub mod reference;
 pub mod summary;
 pub mod voxel_caster;
 pub mod voxel_dda;

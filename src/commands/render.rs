@@ -11,6 +11,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 
 use super::UsageError;
+use crate::analysis::reference::render_reference;
 use crate::io::npy;
 use crate::io::png::{self, Existing};
 use crate::render::{render, RenderOptions};
@@ -67,19 +68,17 @@ pub fn run(args: &RenderArgs, scene: &Scene) -> anyhow::Result<()> {
             )
             .into())
         }
-        Engine::Reference => {
-            return Err(UsageError(
-                "--engine reference needs the exact reference engine (issue 9), which is not in this build yet; use --engine raster".into(),
-            )
-            .into())
-        }
+        Engine::Reference => {}
     }
     let (w, h) = args.size;
     let camera = args.camera.with_size(w, h);
     camera
         .validate()
         .map_err(|m| UsageError(format!("render: {m}")))?;
-    let frame = render(scene, &camera, &args.options);
+    let frame = match args.engine {
+        Engine::Reference => render_reference(scene, &camera, &args.options),
+        _ => render(scene, &camera, &args.options),
+    };
     png::write_rgba(&args.out, w, h, &frame.rgba, Existing::Overwrite)?;
     if let Some(path) = &args.thickness_out {
         let shape = [h as usize, w as usize, frame.solids + 1];
