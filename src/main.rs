@@ -347,7 +347,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 around: cmd.around,
             })
         }
-        Command::Bench(_) => Err(missing("the bench", 9)),
+        Command::Bench(cmd) => {
+            // The scene loads (so its files are checked) before the missing part is named.
+            load_scene(&cmd.scene)?;
+            Err(missing("the speed-against-error table", 9))
+        }
     }
 }
 
