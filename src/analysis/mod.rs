@@ -3,18 +3,12 @@
 //! exact reference engine.
 //!
 //! ```text
-<<<<<<< HEAD
 //! fine mesh ──► bvh ──► winding (exact inside test) + distance ──► classify ──► summary
 //! scene ──► voxelize: render::segments down z ──► columns (z intervals) ──► volumes, overlap
 //!                                                       └──► voxel_grid ──► NRRD
 //!                                                                └──► voxel_dda ──► voxel_caster
 //!                                                                   (render's compositor)
-=======
-//! TriangleMesh ──► bvh ──► winding (exact inside test), distance ──► classify
-//! render segments ──► columns (z intervals per column) ──► volumes, overlap, IoU
-//!                                                    └──► voxel_grid ──► NRRD | voxel_caster
 //! Surface::crossings (exact) ──► reference (stretches for the renderer's sinks)
->>>>>>> bench
 //! ```
 
 pub mod bvh;

@@ -11,12 +11,9 @@ use std::path::PathBuf;
 use anyhow::Context;
 
 use super::UsageError;
-<<<<<<< HEAD
+use crate::analysis::reference::render_reference;
 use crate::analysis::render_voxels;
 use crate::analysis::voxelize::{voxelize_scene, VOXEL_ENGINE_RES};
-=======
-use crate::analysis::reference::render_reference;
->>>>>>> bench
 use crate::io::npy;
 use crate::io::png::{self, Existing};
 use crate::render::{render, RenderOptions};
@@ -63,42 +60,21 @@ pub struct RenderArgs {
 
 /// Renders the view and writes the files asked for.
 ///
-/// Errors: [`UsageError`] (exit 2) for an engine whose issue has not landed, an invalid size or
+/// Errors: [`UsageError`] (exit 2) for an invalid size or
 /// camera; file errors name the file.
 pub fn run(args: &RenderArgs, scene: &Scene) -> anyhow::Result<()> {
-<<<<<<< HEAD
-    if args.engine == Engine::Reference {
-        return Err(UsageError(
-            "--engine reference needs the exact reference engine (issue 9), which is not in this build yet; use --engine raster".into(),
-        )
-        .into());
-=======
-    match args.engine {
-        Engine::Raster => {}
-        Engine::Voxels => {
-            return Err(UsageError(
-                "--engine voxels needs the voxelizer and voxel ray caster (issue 8), which are not in this build yet; use --engine raster".into(),
-            )
-            .into())
-        }
-        Engine::Reference => {}
->>>>>>> bench
-    }
     let (w, h) = args.size;
     let camera = args.camera.with_size(w, h);
     camera
         .validate()
         .map_err(|m| UsageError(format!("render: {m}")))?;
     let frame = match args.engine {
-<<<<<<< HEAD
         Engine::Voxels => {
             let v = voxelize_scene(scene, VOXEL_ENGINE_RES)?;
             render_voxels(&v.voxels, scene, &camera, &args.options)
         }
-=======
         Engine::Reference => render_reference(scene, &camera, &args.options),
->>>>>>> bench
-        _ => render(scene, &camera, &args.options),
+        Engine::Raster => render(scene, &camera, &args.options),
     };
     png::write_rgba(&args.out, w, h, &frame.rgba, Existing::Overwrite)?;
     if let Some(path) = &args.thickness_out {
