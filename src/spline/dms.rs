@@ -373,8 +373,8 @@ fn triangle_frame(clouds: &KnotClouds, tri: [u32; 3], betas: &[[usize; 3]]) -> T
         .iter()
         .flat_map(|&i| clouds.cloud(i as usize).iter().copied())
         .collect();
-    let frame = KnotFrame::new(&knots);
-    let masks = betas
+    let mut frame = KnotFrame::new(&knots);
+    let masks: Vec<u16> = betas
         .iter()
         .map(|beta| {
             (0..3).fold(0u16, |m, s| {
@@ -382,6 +382,7 @@ fn triangle_frame(clouds: &KnotClouds, tri: [u32; 3], betas: &[[usize; 3]]) -> T
             })
         })
         .collect();
+    frame.prepare(&masks);
     let normalization = betas
         .iter()
         .map(|beta| {

@@ -62,6 +62,10 @@ pub struct KnotFrame {
     knots: Vec<DVec2>,
     /// d(kᵢ, kⱼ, kₗ) for i < j < l, by [`triple_index`].
     d: Vec<f64>,
+    /// Prepared knot subsets (sorted by mask) with their non-degenerate triples by
+    /// decreasing |d|, ties in enumeration order, so the first that contains the point is
+    /// the one [`KnotFrame::containing_triangle`] wants.
+    orders: Vec<(u16, Vec<[u8; 3]>)>,
 }
 
 impl KnotFrame {
@@ -85,7 +89,45 @@ impl KnotFrame {
                 }
             }
         }
-        KnotFrame { knots, d }
+        KnotFrame {
+            knots,
+            d,
+            orders: vec![],
+        }
+    }
+
+    /// Sorts the triples of `masks` and of all their subsets of four or more knots once, so
+    /// that evaluations there test triples largest first and stop at the first hit (the
+    /// search dominated evaluation time). Results are the same as without.
+    pub fn prepare(&mut self, masks: &[u16]) {
+        let mut todo: Vec<u16> = masks.to_vec();
+        let mut done = std::collections::BTreeMap::new();
+        while let Some(mask) = todo.pop() {
+            if mask.count_ones() < 4 || done.contains_key(&mask) {
+                continue;
+            }
+            let idx = bits(mask);
+            let mut triples: Vec<([u8; 3], f64)> = vec![];
+            for c in 2..idx.len() {
+                for b in 1..c {
+                    for a in 0..b {
+                        let (i, j, l) = (idx[a], idx[b], idx[c]);
+                        let d = self.d[triple_index(i, j, l)];
+                        if d != 0.0 {
+                            triples.push(([i as u8, j as u8, l as u8], d.abs()));
+                        }
+                    }
+                }
+            }
+            triples.sort_by(|x, y| y.1.total_cmp(&x.1));
+            done.insert(mask, triples.into_iter().map(|t| t.0).collect());
+            for &k in &idx {
+                todo.push(mask & !(1u16 << k));
+            }
+        }
+        self.orders.extend(done);
+        self.orders.sort_by_key(|o| o.0);
+        self.orders.dedup_by_key(|o| o.0);
     }
 
     pub fn knots(&self) -> &[DVec2] {
@@ -209,6 +251,16 @@ impl KnotFrame {
     /// The triangle of knots in `mask` that contains the located point (closed) with the
     /// largest |d|, or `None` when the point is outside the hull of those knots.
     fn containing_triangle(&self, mask: u16, s: &SimplexScratch) -> Option<[usize; 3]> {
+        if let Ok(k) = self.orders.binary_search_by_key(&mask, |o| o.0) {
+            return self.orders[k]
+                .1
+                .iter()
+                .map(|t| t.map(usize::from))
+                .find(|&[i, j, l]| {
+                    let sg = self.d[triple_index(i, j, l)].signum();
+                    sg * s.side(j, l) >= 0.0 && sg * s.side(l, i) >= 0.0 && sg * s.side(i, j) >= 0.0
+                });
+        }
         let mut idx = [0usize; MAX_KNOTS];
         let mut k = 0;
         let mut m = mask;
@@ -248,6 +300,11 @@ impl KnotFrame {
             side > 0.0 || (side == 0.0 && sg * tie_break(self.knots[a], self.knots[b]) > 0.0)
         })
     }
+}
+
+/// The indices of the set bits of `mask`, ascending.
+fn bits(mask: u16) -> Vec<usize> {
+    (0..16).filter(|k| mask & (1 << k) != 0).collect()
 }
 
 fn bits3(mask: u16) -> [usize; 3] {

@@ -93,11 +93,19 @@ pub(super) fn tessellate(solid: &SampleSolid, max_error: f64) -> Tessellation {
         }
     }
     loop {
-        m.measure_dirty(max_error);
+        m.measure_dirty(max_error, false);
         if !m.split_over(max_error) {
             break;
         }
     }
+    // Leaves left over the error (at the depth or leaf limit) were measured only until
+    // they failed: measure them in full, so the reported error is the mesh's.
+    for k in 0..m.leaves.len() {
+        if m.results[k].as_ref().is_some_and(|r| r.error > max_error) {
+            m.results[k] = None;
+        }
+    }
+    m.measure_dirty(max_error, true);
     m.assemble()
 }
 
@@ -163,7 +171,9 @@ impl Mesher<'_> {
         self.values[&p].w > 0.0
     }
 
-    fn measure_dirty(&mut self, max_error: f64) {
+    /// Measures the leaves without a result; unless `exhaustive`, a leaf's measuring stops
+    /// at its first probe over the error (it will be split).
+    fn measure_dirty(&mut self, max_error: f64, exhaustive: bool) {
         let dirty: Vec<usize> = (0..self.leaves.len())
             .filter(|&k| self.leaves[k].alive && self.results[k].is_none())
             .collect();
@@ -203,7 +213,7 @@ impl Mesher<'_> {
         }
         let results: Vec<LeafResult> = fans
             .par_iter()
-            .map(|fan| self.clip_and_measure(fan, max_error))
+            .map(|fan| self.clip_and_measure(fan, max_error, !exhaustive))
             .collect();
         for (k, r) in dirty.into_iter().zip(results) {
             self.results[k] = Some(r);
@@ -272,7 +282,7 @@ impl Mesher<'_> {
         }
     }
 
-    fn clip_and_measure(&self, fan: &[[P; 3]], max_error: f64) -> LeafResult {
+    fn clip_and_measure(&self, fan: &[[P; 3]], max_error: f64, stop_early: bool) -> LeafResult {
         let mut triangles = Vec::new();
         let mut error: f64 = 0.0;
         for t in fan {
@@ -294,6 +304,9 @@ impl Mesher<'_> {
                 error = error.max(self.triangle_error(top, bottom, max_error));
                 triangles.push(top);
                 triangles.push(bottom);
+            }
+            if stop_early && error > max_error {
+                break;
             }
         }
         LeafResult { triangles, error }
@@ -342,7 +355,9 @@ impl Mesher<'_> {
         if field.w > 0.0 {
             best = best.min((s - (field.c + sheet * field.w.sqrt())).abs());
         }
-        if best > 0.25 * max_error {
+        // Only a bound over the request needs tightening (the mesh's error is reported as
+        // the largest bound, which stays within the request).
+        if best > max_error {
             if let Some(d) = self.projected_distance(u, s, *field, 1e-3 * max_error) {
                 best = best.min(d);
             }
