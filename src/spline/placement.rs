@@ -201,7 +201,7 @@ pub fn ghost_ring(points: &[DVec2], offset: f64, step: f64, phase: f64) -> Vec<D
 /// spacing, so the solid fills the gaps (DESIGN.md §4).
 pub fn fill_gaps(points: &[DVec2], boundary: &[DVec2], spacing: f64) -> Vec<DVec2> {
     let hull = convex_hull(boundary);
-    if hull.len() < 3 || !(spacing > 0.0) {
+    if hull.len() < 3 || spacing.is_nan() || spacing <= 0.0 {
         return vec![];
     }
     let (min, max) = hull.iter().fold(
