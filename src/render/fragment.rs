@@ -13,8 +13,8 @@ use super::pool::Pool;
 static BUFFERS: Pool<Fragment> = Pool::new();
 
 thread_local! {
-    /// The radix sort's second buffer, one per thread.
-    static SPARE: RefCell<Vec<Fragment>> = const { RefCell::new(Vec::new()) };
+    /// The counting sort's counters and spare fragment buffer, one pair per thread.
+    static SCRATCH: RefCell<(Vec<u32>, Vec<Fragment>)> = const { RefCell::new((Vec::new(), Vec::new())) };
 }
 
 /// An empty fragment buffer (recycled when possible).
@@ -23,7 +23,7 @@ pub fn buffer() -> Vec<Fragment> {
 }
 
 /// One fragment, packed for sorting: the sort key orders by depth, then solid, then facing.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, PartialOrd, Ord)]
 pub struct Fragment {
     /// `depth_bits << 32 | solid << 1 | entering`.
     pub key: u64,
@@ -43,6 +43,16 @@ impl Fragment {
             key: (u64::from(depth_bits(depth)) << 32)
                 | (u64::from(solid & MAX_SOLID) << 1)
                 | u64::from(entering),
+            tag,
+            pixel,
+        }
+    }
+
+    /// A fragment whose low key bits (`solid << 1 | entering`) are already packed.
+    #[inline]
+    pub fn with_low_bits(depth: f64, low_bits: u64, tag: u32, pixel: u32) -> Fragment {
+        Fragment {
+            key: (u64::from(depth_bits(depth)) << 32) | low_bits,
             tag,
             pixel,
         }
@@ -106,38 +116,29 @@ impl Drop for Band {
 }
 
 impl Band {
-    /// Groups a band's fragments by pixel and sorts each pixel's list: an LSD radix sort on the
-    /// pixel index (stable, two passes of 9 bits, so up to 2¹⁸ pixels a band), then an
-    /// insertion sort of each run.
-    pub fn new(y0: u32, rows: u32, mut fragments: Vec<Fragment>) -> Band {
-        const BITS: u32 = 9;
-        const BUCKETS: usize = 1 << BITS;
-        let mut spare = SPARE.with(|s| std::mem::take(&mut *s.borrow_mut()));
-        let zero = Fragment {
-            key: 0,
-            tag: 0,
-            pixel: 0,
-        };
-        spare.clear();
-        spare.resize(fragments.len(), zero);
-        // An even number of passes: the result ends in `fragments`, the scratch in `spare`.
-        for pass in 0..2 {
-            let digit = |f: &Fragment| ((f.pixel >> (pass * BITS)) as usize) & (BUCKETS - 1);
-            let mut start = [0usize; BUCKETS + 1];
-            for f in &fragments {
-                start[digit(f) + 1] += 1;
+    /// Groups a band's fragments by pixel and sorts each pixel's list: a counting sort on the
+    /// pixel index (stable), then an insertion sort of each pixel's run. `pixels` is the band's
+    /// pixel count; fragments of pixels beyond it are dropped.
+    pub fn new(y0: u32, rows: u32, pixels: u32, unsorted: Vec<Fragment>) -> Band {
+        let (mut starts, mut fragments) = SCRATCH.with(|s| std::mem::take(&mut *s.borrow_mut()));
+        starts.clear();
+        starts.resize(pixels as usize + 1, 0);
+        for f in &unsorted {
+            if let Some(c) = starts.get_mut(f.pixel as usize + 1) {
+                *c += 1;
             }
-            for b in 0..BUCKETS {
-                start[b + 1] += start[b];
-            }
-            for f in &fragments {
-                let d = digit(f);
-                spare[start[d]] = *f;
-                start[d] += 1;
-            }
-            std::mem::swap(&mut fragments, &mut spare);
         }
-        SPARE.with(|s| *s.borrow_mut() = spare);
+        for p in 0..pixels as usize {
+            starts[p + 1] += starts[p];
+        }
+        fragments.clear();
+        fragments.resize(starts[pixels as usize] as usize, Fragment::default());
+        for f in &unsorted {
+            if let Some(s) = starts.get_mut(f.pixel as usize) {
+                fragments[*s as usize] = *f;
+                *s += 1;
+            }
+        }
         let mut a = 0;
         while a < fragments.len() {
             let mut b = a + 1;
@@ -149,6 +150,8 @@ impl Band {
             }
             a = b;
         }
+        // The sorted copy is the band's; the input becomes the next band's scratch.
+        SCRATCH.with(|s| *s.borrow_mut() = (starts, unsorted));
         Band {
             y0,
             rows,
@@ -243,7 +246,7 @@ mod tests {
                 pixel,
             ));
         }
-        let band = Band::new(0, 16, v.clone());
+        let band = Band::new(0, 16, 262_144, v.clone());
         let mut expected = v;
         expected.sort_by_key(|f| (f.pixel, f.key, f.tag));
         assert_eq!(band.fragments, expected);

@@ -15,7 +15,7 @@ use super::optics::Media;
 use super::overlay::{Painter, Sizes};
 use super::raster::{scan, MeshRef, BAND_ROWS};
 use super::specular::Specular;
-use super::sweep::sweep_image;
+use super::sweep::{sweep_image, zeros};
 use crate::scene::{Camera, Mode, Rgb, Scene};
 use crate::solid::Tessellation;
 
@@ -111,7 +111,7 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
         false_color: opts.mode == Mode::Thickness,
         solids,
     };
-    let mut thickness = vec![0f32; pixels * (solids + 1)];
+    let mut thickness = zeros(pixels * (solids + 1));
     let (sinks, counts) = sweep_image(
         &scanned.lists,
         &scanned.clip,
@@ -130,7 +130,7 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
     } else {
         1.0
     };
-    let mut rgba = vec![0u8; 4 * pixels];
+    let mut rgba = zeros(4 * pixels);
     rgba.par_chunks_mut(4 * (w * BAND_ROWS) as usize)
         .zip(sinks.par_iter())
         .for_each(|(out, sink)| sink.encode(scale, out));

@@ -108,53 +108,69 @@ fn raster_band(
     let y_hi = (y_lo + BAND_ROWS).min(viewport.height) - 1;
     let width = viewport.width;
     let mut raw = fragment::buffer();
+    // About 8 fragments a triangle is typical; a recycled buffer usually has room already.
+    raw.reserve(items.len() * 8);
     for &i in items {
         let t = &setups[i as usize];
         let (ya, yb) = (u32::from(t.y0).max(y_lo), u32::from(t.y1).min(y_hi));
-        cover(t, ya, yb, |x, y, e| {
-            let depth = clip.depth_of(t.interpolant(e));
-            let pixel = (y - y_lo) * width + x;
-            raw.push(Fragment::new(depth, t.solid, t.entering, t.tag, pixel));
-        });
+        cover(t, ya, yb, y_lo, width, clip, &mut raw);
     }
-    Band::new(y_lo, y_hi + 1 - y_lo, raw)
+    let rows = y_hi + 1 - y_lo;
+    Band::new(y_lo, rows, rows * width, raw)
 }
 
-/// Calls `hit(x, y, e)` for every pixel centre of rows `ya..=yb` that `t` covers, with the
-/// exact (unbiased) edge functions `e` there.
+/// Appends a fragment for every pixel centre of rows `ya..=yb` that `t` covers; pixels are
+/// numbered from row `y_lo`, `width` a row.
 #[inline]
-fn cover(t: &TriSetup, ya: u32, yb: u32, mut hit: impl FnMut(u32, u32, [i64; 3])) {
+fn cover(
+    t: &TriSetup,
+    ya: u32,
+    yb: u32,
+    y_lo: u32,
+    width: u32,
+    clip: &ClipSpace,
+    out: &mut Vec<Fragment>,
+) {
     if ya > yb || t.is_culled() {
         return;
     }
-    let (x0, x_end) = (u32::from(t.x0), u32::from(t.x1) + 1);
-    let (px, py) = (fixed::centre(i64::from(x0)), fixed::centre(i64::from(ya)));
-    let steps = [t.steps(0), t.steps(1), t.steps(2)];
-    let bias = [t.bias(0), t.bias(1), t.bias(2)];
+    let (x0, x1) = (i64::from(t.x0), i64::from(t.x1));
+    let (px, py) = (fixed::centre(x0), fixed::centre(i64::from(ya)));
+    let (s0, s1, s2) = (t.steps(0), t.steps(1), t.steps(2));
+    let (b0, b1, b2) = (t.bias(0), t.bias(1), t.bias(2));
     // Biased edge functions: covered exactly when all three are ≥ 0.
-    let mut row = [
-        t.edge(0, px, py) - bias[0],
-        t.edge(1, px, py) - bias[1],
-        t.edge(2, px, py) - bias[2],
-    ];
-    for y in ya..yb + 1 {
-        let mut e = row;
+    let mut r0 = t.edge(0, px, py) - b0;
+    let mut r1 = t.edge(1, px, py) - b1;
+    let mut r2 = t.edge(2, px, py) - b2;
+    let low_bits = (u64::from(t.solid & fragment::MAX_SOLID) << 1) | u64::from(t.entering);
+    let mut row_pixel = (ya - y_lo) * width;
+    for _ in ya..yb + 1 {
+        let (mut e0, mut e1, mut e2) = (r0, r1, r2);
         let mut inside = false;
-        for x in x0..x_end {
-            if (e[0] | e[1] | e[2]) >= 0 {
+        let mut x = x0;
+        while x <= x1 {
+            if (e0 | e1 | e2) >= 0 {
                 inside = true;
-                hit(x, y, [e[0] + bias[0], e[1] + bias[1], e[2] + bias[2]]);
+                let z = t.interpolant([e0 + b0, e1 + b1, e2 + b2]);
+                out.push(Fragment::with_low_bits(
+                    clip.depth_of(z),
+                    low_bits,
+                    t.tag,
+                    row_pixel + x as u32,
+                ));
             } else if inside {
                 // A triangle is convex: once a row leaves it, it does not come back.
                 break;
             }
-            for k in 0..3 {
-                e[k] += steps[k].0;
-            }
+            e0 += s0.0;
+            e1 += s1.0;
+            e2 += s2.0;
+            x += 1;
         }
-        for k in 0..3 {
-            row[k] += steps[k].1;
-        }
+        r0 += s0.1;
+        r1 += s1.1;
+        r2 += s2.1;
+        row_pixel += width;
     }
 }
 
@@ -178,11 +194,14 @@ mod tests {
             width: w,
             height: h,
         };
+        let clip = ClipSpace::new(&crate::scene::OrbitView::default().camera(w, h));
         let mut n = vec![0; (w * h) as usize];
         for t in tris.iter().filter_map(|&t| setup(t, 0, 0, vp)) {
-            cover(&t, t.y0.into(), t.y1.into(), |x, y, _| {
-                n[(y * w + x) as usize] += 1
-            });
+            let mut f = Vec::new();
+            cover(&t, t.y0.into(), t.y1.into(), 0, w, &clip, &mut f);
+            for f in f {
+                n[f.pixel as usize] += 1;
+            }
         }
         n
     }

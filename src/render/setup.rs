@@ -139,7 +139,8 @@ pub fn setup(v: [ScreenVertex; 3], solid: u32, tag: u32, viewport: Viewport) -> 
     } else {
         first
     };
-    v.rotate_left(first);
+    // A cyclic rotation keeps the orientation (by index: `rotate_left` calls memmove).
+    let v = [v[first], v[(first + 1) % 3], v[(first + 2) % 3]];
     let minx = v[0].x.min(v[1].x).min(v[2].x);
     let maxx = v[0].x.max(v[1].x).max(v[2].x);
     let maxy = v[1].y.max(v[2].y);

@@ -61,23 +61,23 @@ pub struct SweepCounts {
     pub nan: usize,
 }
 
-/// Per-band scratch state of the sweep, sized for the number of solids.
+/// Per-band scratch state of the sweep (reused from pixel to pixel, so nothing is allocated
+/// per pixel).
 pub struct Sweeper {
+    solids: usize,
+    /// The solids seen at the current pixel, increasing, and their windings.
+    ids: Vec<u32>,
     winding: Vec<i32>,
-    /// Pixel generation that last touched each solid (so nothing is cleared per pixel).
-    stamp: Vec<u32>,
-    generation: u32,
-    touched: Vec<u32>,
+    /// The solids whose winding is > 0, increasing.
     inside: Vec<u32>,
 }
 
 impl Sweeper {
     pub fn new(solids: usize) -> Sweeper {
         Sweeper {
-            winding: vec![0; solids],
-            stamp: vec![0; solids],
-            generation: 0,
-            touched: Vec::new(),
+            solids,
+            ids: Vec::new(),
+            winding: Vec::new(),
             inside: Vec::new(),
         }
     }
@@ -93,60 +93,75 @@ impl Sweeper {
         factor: f64,
         sink: &mut impl RaySink,
     ) -> PixelStatus {
-        let mut status = PixelStatus {
-            balanced: true,
-            nan: false,
-        };
-        if fragments.is_empty() {
-            return status;
-        }
-        let first = fragments[0].solid();
         // The commonest pixel: one solid, entered once and left once.
         if let [a, b] = fragments {
-            if b.solid() == first
+            let s = a.solid();
+            if b.solid() == s
                 && a.entering()
                 && !b.entering()
                 && a.depth_bits() < b.depth_bits()
-                && (first as usize) < self.winding.len()
+                && (s as usize) < self.solids
                 && !b.depth().is_nan()
             {
                 let enter = (f64::from(a.depth()) * factor).max(near);
                 let exit = (f64::from(b.depth()) * factor).max(near);
                 if exit > enter {
-                    sink.segment(enter, exit, &[first]);
+                    sink.segment(enter, exit, &[s]);
                 }
-                sink.enter(first, enter, a.tag);
-                return status;
+                sink.enter(s, enter, a.tag);
+                return PixelStatus {
+                    balanced: true,
+                    nan: false,
+                };
             }
         }
-        if fragments.iter().all(|f| f.solid() == first) {
-            return self.sweep_one(fragments, first, near, factor, sink);
-        }
-        self.generation = self.generation.wrapping_add(1);
-        if self.generation == 0 {
-            self.stamp.iter_mut().for_each(|s| *s = 0);
-            self.generation = 1;
-        }
-        self.touched.clear();
-        let n = self.winding.len();
-        // Net count per solid; the winding starts at minus it.
+        self.sweep_general(fragments, near, factor, sink)
+    }
+
+    /// The slot of solid `s` among the pixel's solids (they are few: a linear search).
+    #[inline]
+    fn slot(&self, s: u32) -> Option<usize> {
+        self.ids.iter().position(|&i| i == s)
+    }
+
+    fn sweep_general(
+        &mut self,
+        fragments: &[Fragment],
+        near: f64,
+        factor: f64,
+        sink: &mut impl RaySink,
+    ) -> PixelStatus {
+        let mut status = PixelStatus {
+            balanced: true,
+            nan: false,
+        };
+        // Net count per solid; each winding starts at minus it.
+        self.ids.clear();
+        self.winding.clear();
         for f in fragments {
-            let s = f.solid() as usize;
-            if s >= n {
+            let s = f.solid();
+            if s as usize >= self.solids {
                 continue;
             }
-            if self.stamp[s] != self.generation {
-                self.stamp[s] = self.generation;
-                self.winding[s] = 0;
-                self.touched.push(s as u32);
-            }
-            self.winding[s] -= if f.entering() { 1 } else { -1 };
+            let k = match self.slot(s) {
+                Some(k) => k,
+                None => {
+                    // Keep the solids increasing: push and bubble down (there are few, and
+                    // `Vec::insert` would call memmove for each).
+                    self.ids.push(s);
+                    self.winding.push(0);
+                    let mut k = self.ids.len() - 1;
+                    while k > 0 && self.ids[k - 1] > s {
+                        self.ids.swap(k - 1, k);
+                        self.winding.swap(k - 1, k);
+                        k -= 1;
+                    }
+                    k
+                }
+            };
+            self.winding[k] -= if f.entering() { 1 } else { -1 };
         }
-        self.touched.sort_unstable();
-        status.balanced = self
-            .touched
-            .iter()
-            .all(|&s| matches!(self.winding[s as usize], 0 | 1));
+        status.balanced = self.winding.iter().all(|&w| matches!(w, 0 | 1));
         self.refresh_inside();
 
         let mut from = near;
@@ -170,22 +185,23 @@ impl Sweeper {
                 let s = fragments[i].solid();
                 let mut j = i;
                 let mut entry_tag = None;
-                let before = self.winding.get(s as usize).copied().unwrap_or(0);
-                let mut w = before;
+                let mut change = 0;
                 while j < fragments.len()
                     && fragments[j].depth_bits() == bits
                     && fragments[j].solid() == s
                 {
                     if fragments[j].entering() {
-                        w += 1;
+                        change += 1;
                         entry_tag.get_or_insert(fragments[j].tag);
                     } else {
-                        w -= 1;
+                        change -= 1;
                     }
                     j += 1;
                 }
-                if let Some(slot) = self.winding.get_mut(s as usize) {
-                    *slot = w;
+                if let Some(k) = self.slot(s) {
+                    let before = self.winding[k];
+                    let w = before + change;
+                    self.winding[k] = w;
                     status.balanced &= w >= 0;
                     if (before > 0) != (w > 0) {
                         changed = true;
@@ -204,68 +220,26 @@ impl Sweeper {
         status
     }
 
-    /// [`Sweeper::sweep`] for a pixel whose fragments all belong to `solid` (most pixels).
-    fn sweep_one(
-        &mut self,
-        fragments: &[Fragment],
-        solid: u32,
-        near: f64,
-        factor: f64,
-        sink: &mut impl RaySink,
-    ) -> PixelStatus {
-        let net: i32 = fragments
-            .iter()
-            .map(|f| if f.entering() { 1 } else { -1 })
-            .sum();
-        let mut status = PixelStatus {
-            balanced: net == 0 || net == -1,
-            nan: false,
-        };
-        if solid as usize >= self.winding.len() {
-            return status;
-        }
-        let inside = [solid];
-        let mut w = -net;
-        let mut from = near;
-        let mut i = 0;
-        while i < fragments.len() {
-            let bits = fragments[i].depth_bits();
-            let depth = f64::from(fragments[i].depth());
-            if depth.is_nan() {
-                status.nan = true;
-                sink.invalid();
-                break;
-            }
-            let at = (depth * factor).max(near);
-            if w > 0 && at > from {
-                sink.segment(from, at, &inside);
-            }
-            let before = w;
-            let mut entry_tag = None;
-            while i < fragments.len() && fragments[i].depth_bits() == bits {
-                if fragments[i].entering() {
-                    w += 1;
-                    entry_tag.get_or_insert(fragments[i].tag);
-                } else {
-                    w -= 1;
-                }
-                i += 1;
-            }
-            status.balanced &= w >= 0;
-            if let (true, Some(tag)) = (before <= 0 && w > 0, entry_tag) {
-                sink.enter(solid, at, tag);
-            }
-            from = at;
-        }
-        status
-    }
-
     fn refresh_inside(&mut self) {
         self.inside.clear();
-        let w = &self.winding;
-        self.inside
-            .extend(self.touched.iter().filter(|&&s| w[s as usize] > 0));
+        for (&s, &w) in self.ids.iter().zip(&self.winding) {
+            if w > 0 {
+                self.inside.push(s);
+            }
+        }
     }
+}
+
+/// `n` zeros, written on all cores (a large image's zeroing is otherwise a sequential pass).
+pub fn zeros<T: Default + Send>(n: usize) -> Vec<T> {
+    let mut v = Vec::with_capacity(n);
+    v.par_extend(
+        (0..n)
+            .into_par_iter()
+            .with_min_len(1 << 16)
+            .map(|_| T::default()),
+    );
+    v
 }
 
 /// Sweeps every pixel of `lists` on all cores: a sink per band from `make(first row, rows)`, writing

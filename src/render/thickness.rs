@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use super::frame::RenderStats;
 use super::raster::{scan, MeshRef, Scan};
-use super::sweep::{sweep_image, RaySink, SweepCounts};
+use super::sweep::{sweep_image, zeros, RaySink, SweepCounts};
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
 
@@ -59,7 +59,7 @@ impl RaySink for ThicknessSink {
 /// Sweeps a scan into a thickness image of `solids + 1` channels.
 pub(crate) fn thickness_of_scan(s: &Scan, solids: usize) -> (Vec<f32>, SweepCounts) {
     let (w, h) = (s.lists.width as usize, s.lists.height as usize);
-    let mut out = vec![0f32; w * h * (solids + 1)];
+    let mut out = zeros(w * h * (solids + 1));
     let (_, counts) = sweep_image(&s.lists, &s.clip, solids, &mut out, solids + 1, |_, _| {
         ThicknessSink::new(solids)
     });
