@@ -12,6 +12,23 @@
 //! ```
 //!
 //! [`fixed`] holds every conversion to and from fixed-point screen coordinates.
+//!
+//! # Entry points
+//! - [`render`]: a [`crate::scene::Scene`] and a camera to a [`Frame`] (sRGB picture, thickness
+//!   channels, stats), with level of detail, the five modes, specular highlights, overlay and
+//!   legend.
+//! - [`thickness_image`]: meshes and a camera to the per-solid and overlap thickness image.
+//! - [`segments`]: meshes and a camera to each pixel's inside intervals per solid (the
+//!   voxelizer's view down the prism's z axis).
+//! - [`raster::scan`]: the sorted fragment lists themselves, for tests and analysis.
+//!
+//! # Accuracy
+//! Snapping moves each projected vertex by at most 1/512 pixel, so a face seen at slope s
+//! (depth change per pixel) can move by s/512 along a ray; depth is stored as f32 (relative
+//! 2⁻²⁴). At 1920×1080 the two-sphere scene of ../shared/peers agrees with the analytic chords
+//! to a mean of 2e-5 of the scene size (the rest is faceting). The near plane of a perspective
+//! view lies at [`clip::NEAR_FRACTION`] of the eye–target distance: a ray that starts inside a
+//! solid counts from there.
 
 pub mod bin;
 pub mod clip;

@@ -96,6 +96,7 @@ pub fn rasterize(clip: &ClipSpace, setups: &[TriSetup], viewport: Viewport) -> F
     }
 }
 
+// Out of line: one call a band, and profiles then name the stage.
 #[inline(never)]
 fn raster_band(
     clip: &ClipSpace,

@@ -279,6 +279,7 @@ where
 }
 
 /// Sweeps the pixels of one band into its rows of the output.
+// Out of line: one call a band, and profiles then name the stage.
 #[inline(never)]
 fn sweep_band<S: RaySink>(
     band: &Band,

@@ -42,7 +42,7 @@ pub fn icosphere(subdivisions: u32, centre: DVec3, radius: f64) -> TriangleMesh 
     }
 }
 
-/// An ellipsoid: the icosphere of `subdivisions` levels mapped by p = centre + Σ dᵢ·axes[i]
+/// An ellipsoid: the icosphere of `subdivisions` levels mapped by p = centre + Σ dᵢ·axesᵢ
 /// for each unit direction d, so its semi-axes are `axes` (any independent vectors, in
 /// right-handed order for outward faces). Normals are the exact ellipsoid normals.
 pub fn ellipsoid(subdivisions: u32, centre: DVec3, axes: [DVec3; 3]) -> TriangleMesh {
