@@ -17,7 +17,7 @@ use super::optics::Media;
 use super::overlay::{Painter, Sizes};
 use super::raster::{scan, MeshRef, BAND_ROWS};
 use super::specular::Specular;
-use super::sweep::{sweep_image, RaySink, SweepCounts};
+use super::sweep::{sweep_image, zeros, RaySink, SweepCounts};
 use crate::scene::{Camera, Mode, Rgb, Scene};
 use crate::solid::Tessellation;
 
@@ -154,7 +154,7 @@ pub fn compose(
         false_color: opts.mode == Mode::Thickness,
         solids,
     };
-    let mut thickness = vec![0f32; pixels * (solids + 1)];
+    let mut thickness = zeros(pixels * (solids + 1));
     let (sinks, counts) = source.drive(&mut thickness, solids + 1, |y0, rows| {
         CompositeSink::new(&look, y0, rows)
     });
@@ -168,7 +168,7 @@ pub fn compose(
     } else {
         1.0
     };
-    let mut rgba = vec![0u8; 4 * pixels];
+    let mut rgba = zeros(4 * pixels);
     rgba.par_chunks_mut(4 * (w * BAND_ROWS) as usize)
         .zip(sinks.par_iter())
         .for_each(|(out, sink)| sink.encode(scale, out));
