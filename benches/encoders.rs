@@ -5,12 +5,16 @@
 //! translucent blobs shaded by thickness over a dark background, with thin bright edges); the
 //! cell encoders' time includes turning the buffer into escape sequences, as a full redraw
 //! (every cell changed, as while rotating) through the app's backend (`tui::backend`). The bytes a
-//! frame costs are printed once per case.
+//! frame costs are printed once per case. The `frames` group adds the renderer: the embedded
+//! demo scene rendered and encoded as the app does it.
 
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use prismview::render::{render, RenderOptions};
+use prismview::scene::{self, OrbitView, SceneSource};
 use prismview::tui::backend::encode_cells;
+use prismview::tui::encode::resample::Resampler;
 use prismview::tui::encode::kitty::KittyEncoder;
 use prismview::tui::encode::sixel::SixelEncoder;
 use prismview::tui::encode::{halfblock, sextant, ColorDepth, RgbaImage};
@@ -127,5 +131,70 @@ fn images(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, cells, images);
+/// Render plus encode of the embedded demo scene, as the app does it (the tessellation is built
+/// before timing: the app builds each level once).
+fn frames(c: &mut Criterion) {
+    let scene = match scene::load(&SceneSource::default()) {
+        Ok(loaded) => loaded.scene,
+        Err(e) => {
+            eprintln!("no demo scene ({e:#}): skipping the render + encode figures");
+            return;
+        }
+    };
+    let options = RenderOptions {
+        // The app's cell encoders draw the legend in text.
+        legend: false,
+        ..RenderOptions::default()
+    };
+    let view = OrbitView::default();
+    let mut group = c.benchmark_group("frames");
+    group.sample_size(20);
+    let mut out = Vec::new();
+    for (cols, rows) in [(80u16, 24u16), (200, 60)] {
+        for name in ["halfblock", "sextant"] {
+            let area = Rect::new(0, 0, cols, rows - 1);
+            // Sextant cells are 2×3 pixels but the render has square pixels: 2×4, resampled.
+            let (w, h, grid_h) = match name {
+                "halfblock" => (cols as u32, 2 * area.height as u32, 2 * area.height as u32),
+                _ => (2 * cols as u32, 4 * area.height as u32, 3 * area.height as u32),
+            };
+            let camera = view.camera(w, h);
+            let _ = render(&scene, &camera, &options);
+            let mut buf = Buffer::empty(area);
+            let mut resampler = Resampler::default();
+            let mut frame_once = |buf: &mut Buffer, out: &mut Vec<u8>| {
+                let frame = render(&scene, &camera, &options);
+                let image = RgbaImage::new(frame.width, frame.height, &frame.rgba).unwrap();
+                let image = resampler.resample(image, w, grid_h);
+                match name {
+                    "halfblock" => halfblock::encode(image, ColorDepth::Truecolor, area, buf),
+                    _ => sextant::encode(image, ColorDepth::Truecolor, area, buf),
+                }
+                redraw_bytes(buf, out)
+            };
+            let bytes = frame_once(&mut buf, &mut out);
+            let id = format!("{name}/{cols}x{rows}");
+            println!("bytes per frame (demo, truecolor) {id}: {bytes}");
+            group.bench_function(BenchmarkId::new("render+encode+write", &id), |b| {
+                b.iter(|| black_box(frame_once(&mut buf, &mut out)))
+            });
+        }
+    }
+    let camera = view.camera(800, 600);
+    let _ = render(&scene, &camera, &RenderOptions::default());
+    let mut sixel = SixelEncoder::new();
+    group.bench_function("render+encode/sixel/800x600", |b| {
+        b.iter(|| {
+            let frame = render(&scene, &camera, &RenderOptions::default());
+            let image = RgbaImage::new(frame.width, frame.height, &frame.rgba).unwrap();
+            black_box(sixel.encode(image).len())
+        })
+    });
+    let frame = render(&scene, &camera, &RenderOptions::default());
+    let image = RgbaImage::new(frame.width, frame.height, &frame.rgba).unwrap();
+    println!("bytes per frame (demo) sixel/800x600: {}", sixel.encode(image).len());
+    group.finish();
+}
+
+criterion_group!(benches, cells, images, frames);
 criterion_main!(benches);
