@@ -30,17 +30,39 @@ const MAX_EVENTS_PER_FRAME: usize = 256;
 /// The coarsest preview: 1/4 of the resolution in each direction.
 const MAX_FACTOR: u32 = 4;
 
-/// How the terminal app is started.
+/// How the terminal app is started (`commands::view::ViewArgs` is this struct).
 #[derive(Debug, Clone)]
 pub struct Launch {
+    /// The starting orbit (`--yaw --pitch --zoom --ortho`); `r` returns to it.
     pub view: OrbitView,
+    /// A camera JSON (`--camera`), shown until the user steers; it overrides `view`.
     pub camera: Option<Camera>,
     pub options: RenderOptions,
     pub graphics: GraphicsChoice,
     pub color: ColorChoice,
+    /// Size in pixels of the PNGs that `s` saves (`--png-size`, default 1600×1200).
     pub png_size: (u32, u32),
-    /// Most pictures a second.
+    /// Most pictures a second (`--fps`, default 30).
     pub fps: u32,
+}
+
+impl Launch {
+    pub const DEFAULT_PNG_SIZE: (u32, u32) = (1600, 1200);
+    pub const DEFAULT_FPS: u32 = 30;
+}
+
+impl Default for Launch {
+    fn default() -> Self {
+        Launch {
+            view: OrbitView::default(),
+            camera: None,
+            options: RenderOptions::default(),
+            graphics: GraphicsChoice::Auto,
+            color: ColorChoice::Auto,
+            png_size: Self::DEFAULT_PNG_SIZE,
+            fps: Self::DEFAULT_FPS,
+        }
+    }
 }
 
 /// The app stopped because a signal arrived (the terminal has been restored).
@@ -50,7 +72,7 @@ pub struct Stopped(pub &'static str);
 
 /// Runs the app on the controlling terminal until the user quits or a signal arrives; the
 /// terminal is restored in every case.
-pub fn run(scene: Scene, render: RenderFn, launch: Launch) -> anyhow::Result<()> {
+pub fn run(scene: Scene, render: RenderFn, launch: &Launch) -> anyhow::Result<()> {
     if !std::io::stdout().is_terminal() {
         anyhow::bail!(
             "the view needs a terminal on standard output (use `prismview render` to write a PNG)"
@@ -79,8 +101,8 @@ pub fn run(scene: Scene, render: RenderFn, launch: Launch) -> anyhow::Result<()>
         .context("entering the alternate screen")?;
     let settings = AppSettings {
         view: launch.view,
-        camera: launch.camera,
-        options: launch.options,
+        camera: launch.camera.clone(),
+        options: launch.options.clone(),
         capabilities,
         png_size: launch.png_size,
         png_dir: std::env::current_dir().context("the working directory")?,
