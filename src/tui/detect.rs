@@ -23,9 +23,13 @@ pub enum GraphicsChoice {
     /// Probe the terminal; half blocks when nothing better answers.
     #[default]
     Auto,
+    /// `▀` with foreground and background colours, 1×2 pixels a cell: any terminal.
     Halfblock,
+    /// Unicode 13 sextants, 2×3 pixels a cell: needs a font that has them.
     Sextant,
+    /// DEC sixel graphics (foot, mlterm, WezTerm, xterm -ti vt340, tmux ≥ 3.4).
     Sixel,
+    /// The kitty graphics protocol (kitty, Ghostty, WezTerm; not inside tmux).
     Kitty,
 }
 
@@ -35,7 +39,9 @@ pub enum ColorChoice {
     /// Truecolor when the environment or the probe says so, else 256 colours.
     #[default]
     Auto,
+    /// 24-bit colour.
     Truecolor,
+    /// The xterm 256-colour palette (slower links, older terminals).
     #[value(name = "256")]
     Ansi256,
 }
