@@ -141,6 +141,9 @@ fn keys_drive_the_view_and_q_restores_the_terminal() {
 
     t.keys("v", &["Right"]);
     t.wait_for("v", "the turn", |s| s.contains("yaw 25° pitch 20°"));
+    // A drag (SGR mouse reports, as a terminal sends them): 12 of 120 columns turn 27°.
+    t.keys("v", &["-l", "\x1b[<0;60;20M\x1b[<32;72;20M\x1b[<0;72;20m"]);
+    t.wait_for("v", "the drag", |s| s.contains("yaw -2° pitch 20°"));
     t.keys("v", &["4"]);
     t.wait_for("v", "intersection mode", |s| {
         Tmux::status_line(s).contains(" intersection ")

@@ -2,10 +2,11 @@
 //! line, steered by keys and the mouse, drawn by one of four graphics encoders.
 //!
 //! ```text
-//! detect ──► run (terminal session, signals, event loop, pacing)
-//!              └──► app (state, intents) ──► keymap (keys → actions)
-//!                     └──► canvas (render → resample → encode) ──► encode::{halfblock, sextant, sixel, kitty}
-//!                     └──► widgets (view, status line, help)
+//! detect (probe, env hints) ──► run (terminal session, signals, event loop, pacing)
+//!   └──► app (state, intents) ◄── keymap (keys → actions)
+//!          └──► draw: worker (render off the input thread) ──► canvas (fit to the grid, encode)
+//!                       encode::{halfblock, sextant, sixel, kitty, ansi256, resample}
+//!          └──► widgets (view, corner labels, legend, status line, help) ──► backend (lean SGR)
 //! ```
 //!
 //! The renderer reaches the app as a [`RenderFn`], so tests drive the app with a cheap double.
