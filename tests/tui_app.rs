@@ -522,6 +522,42 @@ fn sixel_pictures_are_written_beside_ratatui() {
 }
 
 #[test]
+fn kitty_pictures_replace_in_place_and_leave_under_the_help() {
+    let mut h = Harness::with(100, 40, Graphics::Kitty);
+    let mut out = Vec::new();
+    assert!(h.app.write_pending_image(&mut out).unwrap());
+    let s = String::from_utf8_lossy(&out).to_string();
+    // Scaled by the terminal to the view's 100×39 cells, under the same ids every frame.
+    assert!(
+        s.contains("\x1b[1;1H\x1b_Ga=T,f=24,o=z,s=1000,v=780,c=100,r=39,i="),
+        "{}",
+        &s[..80]
+    );
+    assert!(s.contains(",p=1,q=2,C=1,m=1;"));
+    let id = s
+        .split("i=")
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .to_string();
+    h.key(KeyCode::Right);
+    let mut again = Vec::new();
+    h.app.write_pending_image(&mut again).unwrap();
+    assert!(String::from_utf8_lossy(&again).contains(&format!("i={id},p=1,")));
+    h.key(KeyCode::Char('?'));
+    let mut gone = Vec::new();
+    assert!(h.app.write_pending_image(&mut gone).unwrap());
+    let gone = String::from_utf8_lossy(&gone).to_string();
+    assert!(
+        gone.contains(&format!("\x1b_Ga=d,d=I,i={id},q=2\x1b\\")),
+        "{gone:?}"
+    );
+    assert!(h.screen().contains("this help"));
+}
+
+#[test]
 fn dragging_orbits_and_a_click_names_a_sample() {
     let mut h = Harness::new(100, 40);
     h.mouse(MouseEventKind::Down(MouseButton::Left), 50, 20);

@@ -91,6 +91,11 @@ fn contrasting(bg: Color, depth: ColorDepth) -> Color {
     }
 }
 
+/// Degrees rounded to a whole number, without a "-0".
+fn whole_degrees(deg: f64) -> i64 {
+    deg.round() as i64
+}
+
 /// A colour for each mode's name in the status line.
 fn mode_color(mode: Mode) -> Color {
     match mode {
@@ -179,7 +184,11 @@ impl App {
         let orbit = self.camera.as_ref().map_or(self.view, orbit_of);
         push(
             2,
-            format!("yaw {:.0}° pitch {:.0}°", orbit.yaw_deg, orbit.pitch_deg),
+            format!(
+                "yaw {}° pitch {}°",
+                whole_degrees(orbit.yaw_deg),
+                whole_degrees(orbit.pitch_deg)
+            ),
         );
         push(
             7,

@@ -43,10 +43,6 @@ impl KittyEncoder {
         }
     }
 
-    pub fn id(&self) -> u32 {
-        self.id
-    }
-
     /// The escape sequence that shows `image` over `cols × rows` cells from the cursor.
     pub fn encode(&mut self, image: RgbaImage, cols: u16, rows: u16) -> &[u8] {
         self.out.clear();

@@ -130,10 +130,9 @@ impl SixelEncoder {
         }
     }
 
-    /// The register of every pixel after dithering, row by row (valid after [`encode`]).
-    ///
-    /// [`encode`]: SixelEncoder::encode
-    pub fn indices(&self) -> &[u8] {
+    /// The register of every pixel after dithering, row by row (valid after `encode`).
+    #[cfg(test)]
+    fn indices(&self) -> &[u8] {
         &self.indices
     }
 
