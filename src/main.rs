@@ -272,10 +272,12 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command.unwrap_or(Command::View(cli.view)) {
         Command::View(cmd) => {
-            let scene = load_scene(&cmd.scene)?;
+            // The view's arguments first: a bad camera should not wait for the scene.
             let (camera, options) = view_of(&cmd.view, cmd.png_size)?;
+            let view = orbit_of(&cmd.view)?;
+            let scene = load_scene(&cmd.scene)?;
             let args = commands::view::ViewArgs {
-                view: orbit_of(&cmd.view)?,
+                view,
                 camera: cmd.view.camera.is_some().then_some(camera),
                 options,
                 graphics: cmd.graphics,
