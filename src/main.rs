@@ -218,7 +218,7 @@ struct FitPatternCmd {
     /// Fraction of the samples the pattern's surface must enclose.
     #[arg(long, value_name = "F", default_value_t = 0.9)]
     coverage: f64,
-    /// Rings of control points along the principal axis (poles included).
+    /// Rings of control points along the principal axis, poles and cap rings included (≥ 5).
     #[arg(long, default_value_t = 8)]
     rings: usize,
     /// Control points around each ring.
@@ -313,8 +313,23 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             out: cmd.out,
             strict: cmd.strict,
         }),
-        Command::Classify(_) => Err(missing("classification", 8)),
-        Command::Voxelize(_) => Err(missing("voxelization", 8)),
+        Command::Classify(cmd) => {
+            let loaded = load_scene_with_tables(&cmd.scene)?;
+            let inputs = commands::classify::inputs_from_tables(&loaded.sample_tables);
+            let args = commands::classify::ClassifyArgs {
+                out: cmd.out,
+                summary: cmd.summary,
+            };
+            commands::classify::run(&args, &loaded.scene, &inputs)
+        }
+        Command::Voxelize(cmd) => {
+            let scene = load_scene(&cmd.scene)?;
+            let args = commands::voxelize::VoxelizeArgs {
+                res: cmd.res,
+                out: cmd.out,
+            };
+            commands::voxelize::run(&args, &scene)
+        }
         Command::ExportMesh(cmd) => {
             let scene = load_scene(&cmd.scene)?;
             commands::export_mesh::run(
@@ -325,8 +340,20 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 &scene,
             )
         }
-        Command::FitPattern(_) => Err(missing("pattern fitting", 4)),
-        Command::Bench(_) => Err(missing("the bench", 9)),
+        Command::FitPattern(cmd) => {
+            commands::fit_pattern::run(&commands::fit_pattern::FitPatternArgs {
+                input: cmd.input,
+                out: cmd.out,
+                coverage: cmd.coverage,
+                rings: cmd.rings,
+                around: cmd.around,
+            })
+        }
+        Command::Bench(cmd) => {
+            // The scene loads (so its files are checked) before the missing part is named.
+            load_scene(&cmd.scene)?;
+            Err(missing("the speed-against-error table", 9))
+        }
     }
 }
 
