@@ -317,11 +317,17 @@ fn the_render_command_writes_png_npy_and_stats() {
     assert_eq!(stats["width"], 120);
     // --out replaces an existing file.
     run(&a, &demo()).unwrap();
-    // The engines of later issues are a usage error that names what is missing.
+    // The other engines write the same outputs at the same size.
     for engine in [Engine::Voxels, Engine::Reference] {
-        let e = run(&args(dir.path(), engine), &demo()).unwrap_err();
-        let u = e.downcast_ref::<UsageError>().expect("a usage error");
-        assert!(u.0.contains("issue"), "{u}");
+        let dir = tempfile::tempdir().unwrap();
+        let mut small = args(dir.path(), engine);
+        small.size = (24, 18);
+        run(&small, &demo()).unwrap();
+        let png = image::open(dir.path().join("v.png")).unwrap();
+        assert_eq!((png.width(), png.height()), (24, 18), "{engine:?}");
+        let (shape, data) = prismview::io::npy::read_f32(&dir.path().join("t.npy")).unwrap();
+        assert_eq!(shape, vec![18, 24, 3], "{engine:?}");
+        assert!(data.iter().any(|&v| v > 0.0), "{engine:?}");
     }
     // Unwritable output names the file.
     let mut bad = args(dir.path(), Engine::Raster);
