@@ -14,8 +14,8 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use prismview::render::{render, RenderOptions};
 use prismview::scene::{self, OrbitView, SceneSource};
 use prismview::tui::backend::encode_cells;
-use prismview::tui::encode::resample::Resampler;
 use prismview::tui::encode::kitty::KittyEncoder;
+use prismview::tui::encode::resample::Resampler;
 use prismview::tui::encode::sixel::SixelEncoder;
 use prismview::tui::encode::{halfblock, sextant, ColorDepth, RgbaImage};
 use ratatui::buffer::Buffer;
@@ -156,7 +156,11 @@ fn frames(c: &mut Criterion) {
             // Sextant cells are 2×3 pixels but the render has square pixels: 2×4, resampled.
             let (w, h, grid_h) = match name {
                 "halfblock" => (cols as u32, 2 * area.height as u32, 2 * area.height as u32),
-                _ => (2 * cols as u32, 4 * area.height as u32, 3 * area.height as u32),
+                _ => (
+                    2 * cols as u32,
+                    4 * area.height as u32,
+                    3 * area.height as u32,
+                ),
             };
             let camera = view.camera(w, h);
             let _ = render(&scene, &camera, &options);
@@ -192,7 +196,10 @@ fn frames(c: &mut Criterion) {
     });
     let frame = render(&scene, &camera, &RenderOptions::default());
     let image = RgbaImage::new(frame.width, frame.height, &frame.rgba).unwrap();
-    println!("bytes per frame (demo) sixel/800x600: {}", sixel.encode(image).len());
+    println!(
+        "bytes per frame (demo) sixel/800x600: {}",
+        sixel.encode(image).len()
+    );
     group.finish();
 }
 

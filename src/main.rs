@@ -426,7 +426,7 @@ fn view_of(args: &ViewArgs, size: (u32, u32)) -> anyhow::Result<(Camera, RenderO
 
 fn orbit_of(args: &ViewArgs) -> anyhow::Result<OrbitView> {
     let finite = args.yaw.is_finite() && args.pitch.is_finite();
-    if !finite || !(args.zoom > 0.0 && args.zoom.is_finite()) {
+    if !finite || args.zoom.is_nan() || args.zoom <= 0.0 || args.zoom.is_infinite() {
         return Err(
             UsageError("--yaw and --pitch must be finite and --zoom positive".into()).into(),
         );

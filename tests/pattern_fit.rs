@@ -35,7 +35,7 @@ fn schoneveld_points() -> Option<Vec<DVec3>> {
             .collect();
         let Some(v) = v else { continue };
         let [cr, al, fe3, fe2, mg] = [v[0], v[1], v[2], v[3], v[4]];
-        if v.iter().any(|&x| !(x >= 0.0)) || cr + al == 0.0 || fe2 + mg == 0.0 {
+        if v.iter().any(|&x| x.is_nan() || x < 0.0) || cr + al == 0.0 || fe2 + mg == 0.0 {
             continue;
         }
         points.push(

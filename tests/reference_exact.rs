@@ -3,7 +3,6 @@
 //! polyhedron (Newton on S(u, v)), the same polyhedron as a mesh (exact ray–triangle tests),
 //! and the sample solid's crossings bracketed by its implicit function.
 
-#[allow(dead_code)]
 mod analysis_fixtures;
 
 use std::sync::Arc;

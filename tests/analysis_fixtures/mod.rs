@@ -212,7 +212,7 @@ impl Surface for Cuboid {
                 t1 = t1.min(p.max(q));
             }
         }
-        if !(t0 < t1) {
+        if t0.partial_cmp(&t1) != Some(std::cmp::Ordering::Less) {
             return vec![];
         }
         [(t0, true), (t1, false)]
