@@ -233,6 +233,12 @@ struct BenchCmd {
     /// Print `{"rows": [...]}` instead of a table.
     #[arg(long)]
     json: bool,
+    /// Also write a PNG plot of 1080p render time against p99 thickness error.
+    #[arg(long, value_name = "FILE.png")]
+    plot: Option<PathBuf>,
+    /// Folder of the real data (Schoneveld2020.csv); benched beside the demo when present.
+    #[arg(long, value_name = "DIR", default_value = "../shared/data")]
+    data: PathBuf,
 }
 
 /// Parses `WxH`, such as `1600x1200`.
@@ -350,15 +356,26 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             })
         }
         Command::Bench(cmd) => {
-            // The scene loads (so its files are checked) before the missing part is named.
-            load_scene(&cmd.scene)?;
-            Err(missing("the speed-against-error table", 9))
+            let given = if cmd.scene.is_demo() {
+                None
+            } else {
+                Some(("given".to_string(), load_scene(&cmd.scene)?))
+            };
+            let args = commands::bench::BenchArgs {
+                json: cmd.json,
+                plot: cmd.plot,
+                data_dir: cmd.data,
+            };
+            commands::bench::run(&args, given)
         }
     }
 }
 
-fn missing(part: &str, issue: u32) -> anyhow::Error {
-    UsageError(format!("{part} is not in this build yet (issue {issue})")).into()
+impl SceneArgs {
+    /// No files named: the embedded demo scene.
+    fn is_demo(&self) -> bool {
+        self.patterns.is_empty() && self.samples.is_empty() && self.meshes.is_empty()
+    }
 }
 
 /// The scene the SCENE arguments name; load warnings go to stderr.

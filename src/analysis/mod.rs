@@ -9,8 +9,11 @@
 //!                                                                └──► voxel_dda ──► voxel_caster
 //!                                                                   (render's compositor)
 //! Surface::crossings (exact) ──► reference (stretches for the renderer's sinks)
+//! any engine's thickness vs the reference's ──► accuracy (errors for the bench)
 //! ```
 
+pub mod accuracy;
+pub mod bench;
 pub mod bvh;
 pub mod classify;
 pub mod columns;

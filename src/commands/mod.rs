@@ -3,6 +3,7 @@
 //! column). `main.rs` only parses the command line into these structs and maps errors to exit
 //! codes.
 
+pub mod bench;
 pub mod classify;
 pub mod render;
 pub mod voxelize;

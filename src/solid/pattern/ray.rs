@@ -194,7 +194,27 @@ pub fn crossings(
     // The same crossing reached from several seeds: equal t (to far below 1e-9) and facing.
     let tol = 1e-10 * (1.0 + o.length() + scale) / scale;
     hits.dedup_by(|b, a| b.1 == a.1 && (b.0 - a.0).abs() <= tol);
+    if !seed.bvh[0].bounds.contains(o) {
+        alternate(&mut hits);
+    }
     hits
+}
+
+/// Makes the crossings of a ray that starts outside the solid alternate, entering first:
+/// a crossing that repeats the previous one's facing is dropped, and so is a last entering
+/// one. Seeds of a ray that grazes the surface find two close roots, and Newton can bring both
+/// to the same one; the sliver between them (shorter than the seed mesh's error scale) is then
+/// lost, where without this the lone crossing would leave the rest of the ray inside.
+fn alternate(hits: &mut Vec<(f64, bool)>) {
+    let mut inside = false;
+    hits.retain(|&(_, entering)| {
+        let keep = entering != inside;
+        inside ^= keep;
+        keep
+    });
+    if inside {
+        hits.pop();
+    }
 }
 
 /// Newton's method (damped, Levenberg–Marquardt) on F(u, v, t) = S(u, v) − o − t·d.
@@ -251,4 +271,22 @@ fn fold_params(mut u: f64, mut v: f64) -> (f64, f64) {
         u += 0.5;
     }
     (u.rem_euclid(1.0), v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::alternate;
+
+    #[test]
+    fn crossings_from_outside_alternate_entering_first() {
+        let mut a = vec![(1.0, true), (2.0, false), (3.0, false)];
+        alternate(&mut a);
+        assert_eq!(a, [(1.0, true), (2.0, false)]);
+        let mut b = vec![(1.0, false), (2.0, true), (3.0, false), (4.0, true)];
+        alternate(&mut b);
+        assert_eq!(b, [(2.0, true), (3.0, false)]);
+        let mut c = vec![(1.0, true), (2.0, false), (3.0, true), (4.0, false)];
+        alternate(&mut c);
+        assert_eq!(c.len(), 4);
+    }
 }
