@@ -32,7 +32,7 @@ pub struct BenchPlan {
     pub levels_past_default: u32,
     /// Voxel grid resolutions N (N³ voxels).
     pub voxel_resolutions: Vec<usize>,
-    /// Timed repetitions of each frame; the best counts.
+    /// Most timed repetitions of each frame (fewer for slow ones); the best counts.
     pub repeats: usize,
 }
 
@@ -245,13 +245,22 @@ fn ms(t0: Instant) -> f64 {
     t0.elapsed().as_secs_f64() * 1e3
 }
 
-/// The shortest of `repeats` (at least one) runs of `f`, in milliseconds.
+/// Runs of one frame stop repeating once they have taken this long together (ms): a slow
+/// engine's time is steady enough from one run.
+const REPEAT_BUDGET_MS: f64 = 250.0;
+
+/// The shortest of up to `repeats` (at least one) runs of `f`, in milliseconds.
 fn best_ms(repeats: usize, mut f: impl FnMut()) -> f64 {
-    (0..repeats.max(1))
-        .map(|_| {
-            let t0 = Instant::now();
-            f();
-            ms(t0)
-        })
-        .fold(f64::INFINITY, f64::min)
+    let (mut best, mut spent) = (f64::INFINITY, 0.0);
+    for _ in 0..repeats.max(1) {
+        let t0 = Instant::now();
+        f();
+        let t = ms(t0);
+        best = best.min(t);
+        spent += t;
+        if spent > REPEAT_BUDGET_MS {
+            break;
+        }
+    }
+    best
 }
