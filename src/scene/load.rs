@@ -53,9 +53,11 @@ pub fn load(source: &SceneSource) -> anyhow::Result<LoadedScene> {
         warnings: Vec::new(),
     };
     if source.is_demo() {
-        let (solid, meta, warnings) =
+        // The demo's fitted control net reaches 0.066 outside the prism (its surface does
+        // not); the user did not write that file, so the warning would only be noise.
+        let (solid, meta, _net_outside_prism) =
             PatternSolid::from_toml_str("demo-pattern.toml", DEMO_PATTERN)?;
-        loaded.add_pattern(solid, meta, warnings);
+        loaded.add_pattern(solid, meta, Vec::new());
         let table = read_samples_str("demo-samples.csv", DEMO_SAMPLES, &source.read)?;
         loaded.add_samples(table, &source.sample_solid)?;
     } else {
