@@ -84,10 +84,10 @@ fn csv_rows_and_summary() {
             "x",
             "y",
             "z",
-            "inside_norilsk_trend__test_",
-            "distance_norilsk_trend__test_",
             "inside_norilsk_trend_test",
             "distance_norilsk_trend_test",
+            "inside_norilsk_trend_test_2",
+            "distance_norilsk_trend_test_2",
         ]
     );
     let records: Vec<csv::StringRecord> = csv.records().map(Result::unwrap).collect();

@@ -144,24 +144,20 @@ pub fn classify_inputs(
         .collect()
 }
 
-/// Column-name slugs of `names`: lower-cased, every character but ASCII letters and digits
-/// turned into `_`, and made unique by `_2`, `_3`, … in order (an empty name is `pattern`).
+/// Column-name slugs of `names`: lower-cased, every run of characters other than ASCII
+/// letters and digits turned into one `_` (none at either end), and made unique by `_2`, `_3`, … in order (an empty name is `pattern`).
 /// `taken` lists names already used by other columns, which the slugs avoid too.
 pub fn slugs<'a>(names: impl IntoIterator<Item = &'a str>, taken: &[String]) -> Vec<String> {
     let mut used: Vec<String> = taken.to_vec();
     names
         .into_iter()
         .map(|name| {
-            let mut base: String = name
-                .chars()
-                .map(|c| {
-                    if c.is_ascii_alphanumeric() {
-                        c.to_ascii_lowercase()
-                    } else {
-                        '_'
-                    }
-                })
-                .collect();
+            let mut base = name
+                .split(|c: char| !c.is_ascii_alphanumeric())
+                .filter(|w| !w.is_empty())
+                .collect::<Vec<_>>()
+                .join("_")
+                .to_ascii_lowercase();
             if base.is_empty() {
                 base = "pattern".into();
             }
@@ -189,7 +185,14 @@ mod tests {
 
     #[test]
     fn slugs_are_lower_case_and_unique() {
-        let names = ["Norilsk Trend", "norilsk-trend", "", "Fe³⁺ rich", "x"];
+        let names = [
+            "Norilsk Trend",
+            "norilsk-trend",
+            "",
+            "Fe³⁺ rich",
+            "x",
+            " trend (90 %)",
+        ];
         let taken = vec!["x".to_string(), "norilsk_trend_2".to_string()];
         assert_eq!(
             slugs(names, &taken),
@@ -197,8 +200,9 @@ mod tests {
                 "norilsk_trend",
                 "norilsk_trend_3",
                 "pattern",
-                "fe___rich",
-                "x_2"
+                "fe_rich",
+                "x_2",
+                "trend_90"
             ]
         );
     }
