@@ -60,9 +60,9 @@ pub struct BasisSample {
 /// Point-independent data of one triangle's basis functions.
 #[derive(Debug, Clone)]
 struct TriangleFrame {
+    /// Compiled for V_β^I per β, as masks over the frame's knots (cloud s, index j ↦ bit
+    /// s(n+1)+j).
     frame: KnotFrame,
-    /// V_β^I as a mask over the frame's knots (cloud s, index j ↦ bit s(n+1)+j), per β.
-    masks: Vec<u16>,
     /// |d(tᵢ₀,β₀, tᵢ₁,β₁, tᵢ₂,β₂)| per β.
     normalization: Vec<f64>,
     /// Bounds of the three clouds: every N_β^I vanishes outside.
@@ -305,15 +305,17 @@ impl DmsSpace {
             if u.x < f.min.x || u.y < f.min.y || u.x > f.max.x || u.y > f.max.y {
                 continue;
             }
-            f.frame.locate(u, scratch);
-            for (k, &mask) in f.masks.iter().enumerate() {
-                let (v, g) = f.frame.value_gradient(mask, scratch);
+            if !f.frame.locate(u, scratch) {
+                continue;
+            }
+            for k in 0..b {
+                let (v, g) = f.frame.value_gradient(k, scratch);
                 if v == 0.0 && g == DVec2::ZERO {
                     continue;
                 }
                 let s = f.normalization[k];
                 let h = if hessian {
-                    f.frame.hessian(mask, scratch) * s
+                    f.frame.hessian(k, scratch) * s
                 } else {
                     DMat2::ZERO
                 };
@@ -373,7 +375,6 @@ fn triangle_frame(clouds: &KnotClouds, tri: [u32; 3], betas: &[[usize; 3]]) -> T
         .iter()
         .flat_map(|&i| clouds.cloud(i as usize).iter().copied())
         .collect();
-    let mut frame = KnotFrame::new(&knots);
     let masks: Vec<u16> = betas
         .iter()
         .map(|beta| {
@@ -382,7 +383,7 @@ fn triangle_frame(clouds: &KnotClouds, tri: [u32; 3], betas: &[[usize; 3]]) -> T
             })
         })
         .collect();
-    frame.prepare(&masks);
+    let frame = KnotFrame::new(&knots, &masks);
     let normalization = betas
         .iter()
         .map(|beta| {
@@ -397,7 +398,6 @@ fn triangle_frame(clouds: &KnotClouds, tri: [u32; 3], betas: &[[usize; 3]]) -> T
     );
     TriangleFrame {
         frame,
-        masks,
         normalization,
         min,
         max,

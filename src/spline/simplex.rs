@@ -16,9 +16,12 @@
 //! continuous (degree ≥ 1 with knots in general position), and identities such as partition of
 //! unity hold exactly on knot lines, at knots and at vertices.
 //!
-//! **Memoization.** Sub-results are keyed by knot subset (a bitmask over at most
-//! [`MAX_KNOTS`] knots) in a [`SimplexScratch`], reset per evaluation point by a generation
-//! stamp, so a family of knot sets over the same knots (a DMS triangle's β sets) shares them.
+//! **Compilation and memoization.** A [`KnotFrame`] compiles a family of knot subsets over
+//! at most [`MAX_KNOTS`] knots (a DMS triangle's β sets) into one graph of every subset the
+//! recurrence can reach, each with its triples sorted by |d| and their barycentric gradients
+//! and sub-subsets resolved. Sub-results are memoized per subset in a [`SimplexScratch`],
+//! reset per evaluation point by a generation stamp, so the family shares them; a point
+//! strictly outside the knots' hull is rejected before any side test but the hull's.
 
 use glam::{DMat2, DVec2};
 
@@ -53,25 +56,57 @@ fn tie_break(a: DVec2, b: DVec2) -> f64 {
     }
 }
 
-/// Knots shared by many evaluations, with the data that does not depend on the point.
+/// Knots shared by many evaluations, compiled for a family of knot subsets: every subset the
+/// recurrence can reach from them is a node, with its triples pre-sorted and their
+/// barycentric gradients and sub-results' nodes resolved, so evaluation only tests sides.
 ///
 /// # Guarantees
-/// At most [`MAX_KNOTS`] knots; `d(i, j, l)` is `orient(kᵢ, kⱼ, kₗ)` with exact sign.
+/// At most [`MAX_KNOTS`] knots; `d(i, j, l)` is `orient(kᵢ, kⱼ, kₗ)` with exact sign. Values
+/// do not depend on which other subsets were compiled alongside.
 #[derive(Debug, Clone)]
 pub struct KnotFrame {
     knots: Vec<DVec2>,
     /// d(kᵢ, kⱼ, kₗ) for i < j < l, by [`triple_index`].
     d: Vec<f64>,
-    /// Prepared knot subsets (sorted by mask) with their non-degenerate triples by
-    /// decreasing |d|, ties in enumeration order, so the first that contains the point is
-    /// the one [`KnotFrame::containing_triangle`] wants.
-    orders: Vec<(u16, Vec<[u8; 3]>)>,
+    /// The knots' convex hull as counter-clockwise edges; empty when the knots are collinear.
+    /// Every M(·|S) vanishes strictly outside it.
+    hull: Vec<[u8; 2]>,
+    nodes: Vec<Node>,
+    candidates: Vec<Candidate>,
+    /// The node of each subset passed to [`KnotFrame::new`], in order.
+    roots: Vec<u32>,
+}
+
+/// One knot subset S.
+#[derive(Debug, Clone, Copy)]
+enum Node {
+    /// Fewer than three knots, or three collinear ones: M(·|S) = 0.
+    Zero,
+    /// Three knots: 1/|d| on the half-open triangle w (d its signed double area).
+    Triangle { w: [u8; 3], d: f64 },
+    /// More knots: the recurrence over `candidates[first..first + count]`, the
+    /// non-degenerate triples of S by decreasing |d| (ties in enumeration order), so the
+    /// first that contains the point is the one the recurrence wants; `degree` = |S| − 3.
+    Recurrence { first: u32, count: u32, degree: u8 },
+}
+
+/// A triple w of a subset S with what the recurrence needs there.
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    /// Knot indices, ascending.
+    w: [u8; 3],
+    d: f64,
+    /// ∇λⱼ, the gradients of the barycentric coordinates in w (constant in u).
+    grads: [DVec2; 3],
+    /// The node of S ∖ {wⱼ}.
+    children: [u32; 3],
 }
 
 impl KnotFrame {
     /// A frame over `knots` (at most [`MAX_KNOTS`]; extra knots are an error of the caller and
-    /// are dropped).
-    pub fn new(knots: &[DVec2]) -> KnotFrame {
+    /// are dropped) compiled for the subsets `masks` (bit i = knot i), which
+    /// [`KnotFrame::value_gradient`] then addresses by position.
+    pub fn new(knots: &[DVec2], masks: &[u16]) -> KnotFrame {
         let knots: Vec<DVec2> = knots.iter().copied().take(MAX_KNOTS).collect();
         let k = knots.len();
         let mut d = vec![
@@ -89,45 +124,78 @@ impl KnotFrame {
                 }
             }
         }
-        KnotFrame {
+        let mut frame = KnotFrame {
+            hull: convex_hull(&knots),
             knots,
             d,
-            orders: vec![],
-        }
+            nodes: vec![],
+            candidates: vec![],
+            roots: vec![],
+        };
+        let all = frame.full_mask();
+        let mut index = vec![u32::MAX; 1 << k];
+        frame.roots = masks
+            .iter()
+            .map(|&m| frame.compile(m & all, &mut index))
+            .collect();
+        frame
     }
 
-    /// Sorts the triples of `masks` and of all their subsets of four or more knots once, so
-    /// that evaluations there test triples largest first and stop at the first hit (the
-    /// search dominated evaluation time). Results are the same as without.
-    pub fn prepare(&mut self, masks: &[u16]) {
-        let mut todo: Vec<u16> = masks.to_vec();
-        let mut done = std::collections::BTreeMap::new();
-        while let Some(mask) = todo.pop() {
-            if mask.count_ones() < 4 || done.contains_key(&mask) {
-                continue;
-            }
-            let idx = bits(mask);
-            let mut triples: Vec<([u8; 3], f64)> = vec![];
-            for c in 2..idx.len() {
-                for b in 1..c {
-                    for a in 0..b {
-                        let (i, j, l) = (idx[a], idx[b], idx[c]);
-                        let d = self.d[triple_index(i, j, l)];
-                        if d != 0.0 {
-                            triples.push(([i as u8, j as u8, l as u8], d.abs()));
-                        }
+    /// The node of `mask`, compiling it and every subset it can reach first.
+    fn compile(&mut self, mask: u16, index: &mut [u32]) -> u32 {
+        if index[mask as usize] != u32::MAX {
+            return index[mask as usize];
+        }
+        let idx = bits(mask);
+        let node = match idx.len() {
+            0..=2 => Node::Zero,
+            3 => {
+                let d = self.d(idx[0], idx[1], idx[2]);
+                if d == 0.0 {
+                    Node::Zero
+                } else {
+                    Node::Triangle {
+                        w: [idx[0] as u8, idx[1] as u8, idx[2] as u8],
+                        d,
                     }
                 }
             }
-            triples.sort_by(|x, y| y.1.total_cmp(&x.1));
-            done.insert(mask, triples.into_iter().map(|t| t.0).collect());
-            for &k in &idx {
-                todo.push(mask & !(1u16 << k));
+            count => {
+                let mut triples: Vec<([usize; 3], f64)> = vec![];
+                for c in 2..count {
+                    for b in 1..c {
+                        for a in 0..b {
+                            let w = [idx[a], idx[b], idx[c]];
+                            let d = self.d[triple_index(w[0], w[1], w[2])];
+                            if d != 0.0 {
+                                triples.push((w, d));
+                            }
+                        }
+                    }
+                }
+                triples.sort_by(|x, y| y.1.abs().total_cmp(&x.1.abs()));
+                let list: Vec<Candidate> = triples
+                    .into_iter()
+                    .map(|(w, d)| Candidate {
+                        w: w.map(|i| i as u8),
+                        d,
+                        grads: self.lambda_gradients(w, d),
+                        children: w.map(|i| self.compile(mask & !(1 << i), index)),
+                    })
+                    .collect();
+                let first = self.candidates.len() as u32;
+                self.candidates.extend(list);
+                Node::Recurrence {
+                    first,
+                    count: self.candidates.len() as u32 - first,
+                    degree: (count - 3) as u8,
+                }
             }
-        }
-        self.orders.extend(done);
-        self.orders.sort_by_key(|o| o.0);
-        self.orders.dedup_by_key(|o| o.0);
+        };
+        self.nodes.push(node);
+        let n = self.nodes.len() as u32 - 1;
+        index[mask as usize] = n;
+        n
     }
 
     pub fn knots(&self) -> &[DVec2] {
@@ -159,10 +227,18 @@ impl KnotFrame {
     }
 
     /// Prepares `scratch` for evaluations at `u`: side tests against every knot line.
-    pub fn locate(&self, u: DVec2, scratch: &mut SimplexScratch) {
-        let k = self.knots.len();
-        scratch.next_generation();
+    /// Returns `false` (and every M is then 0) when `u` is strictly outside the knots' hull.
+    pub fn locate(&self, u: DVec2, scratch: &mut SimplexScratch) -> bool {
+        scratch.next_generation(self.nodes.len());
         scratch.u = u;
+        let outside = self.hull.iter().any(|&[a, b]| {
+            orient(self.knots[a as usize], self.knots[b as usize], u) < 0.0
+        });
+        scratch.outside = outside;
+        if outside {
+            return false;
+        }
+        let k = self.knots.len();
         for i in 0..k {
             for j in (i + 1)..k {
                 let o = orient(self.knots[i], self.knots[j], u);
@@ -170,75 +246,108 @@ impl KnotFrame {
                 scratch.side[j * MAX_KNOTS + i] = -o;
             }
         }
+        true
     }
 
-    /// M(u|S) and its gradient for the knot subset `mask`, at the point last passed to
-    /// [`KnotFrame::locate`].
-    pub fn value_gradient(&self, mask: u16, s: &mut SimplexScratch) -> (f64, DVec2) {
-        let m = mask as usize;
+    /// M(u|S) and its gradient for the `root`-th subset given to [`KnotFrame::new`], at the
+    /// point last passed to [`KnotFrame::locate`].
+    pub fn value_gradient(&self, root: usize, s: &mut SimplexScratch) -> (f64, DVec2) {
+        if s.outside {
+            return (0.0, DVec2::ZERO);
+        }
+        self.node_value(self.roots[root], s)
+    }
+
+    /// The Hessian of M(·|S) at the located point for the `root`-th subset:
+    /// n Σⱼ ∇λⱼ ⊗ ∇M(u|S∖wⱼ), symmetrized.
+    pub fn hessian(&self, root: usize, s: &mut SimplexScratch) -> DMat2 {
+        if s.outside {
+            return DMat2::ZERO;
+        }
+        let Node::Recurrence {
+            first,
+            count,
+            degree,
+        } = self.nodes[self.roots[root] as usize]
+        else {
+            return DMat2::ZERO;
+        };
+        if degree < 2 {
+            return DMat2::ZERO;
+        }
+        let Some(c) = self.containing(first, count, s) else {
+            return DMat2::ZERO;
+        };
+        let mut h = DMat2::ZERO;
+        for j in 0..3 {
+            let (_, g) = self.node_value(c.children[j], s);
+            let gl = c.grads[j];
+            h += DMat2::from_cols(gl * g.x, gl * g.y);
+        }
+        let h = h * degree as f64;
+        (h + h.transpose()) * 0.5
+    }
+
+    fn node_value(&self, node: u32, s: &mut SimplexScratch) -> (f64, DVec2) {
+        let m = node as usize;
         if s.stamp[m] == s.generation {
             return (s.value[m], s.gradient[m]);
         }
-        let r = self.compute(mask, s);
+        let r = self.compute(self.nodes[m], s);
         s.stamp[m] = s.generation;
         s.value[m] = r.0;
         s.gradient[m] = r.1;
         r
     }
 
-    /// The Hessian of M(·|S) at the located point: n Σⱼ ∇λⱼ ⊗ ∇M(u|S∖wⱼ), symmetrized.
-    pub fn hessian(&self, mask: u16, s: &mut SimplexScratch) -> DMat2 {
-        let n = mask.count_ones() as i32 - 3;
-        if n < 2 {
-            return DMat2::ZERO;
+    fn compute(&self, node: Node, s: &mut SimplexScratch) -> (f64, DVec2) {
+        match node {
+            Node::Zero => (0.0, DVec2::ZERO),
+            Node::Triangle { w, d } => {
+                let w = w.map(usize::from);
+                let inside = self.half_open_contains(w, d, s);
+                (if inside { 1.0 / d.abs() } else { 0.0 }, DVec2::ZERO)
+            }
+            Node::Recurrence {
+                first,
+                count,
+                degree,
+            } => {
+                let Some(c) = self.containing(first, count, s) else {
+                    return (0.0, DVec2::ZERO);
+                };
+                let w = c.w.map(usize::from);
+                let lambda = [
+                    s.side(w[1], w[2]) / c.d,
+                    s.side(w[2], w[0]) / c.d,
+                    s.side(w[0], w[1]) / c.d,
+                ];
+                let (mut value, mut gradient) = (0.0, DVec2::ZERO);
+                for j in 0..3 {
+                    let (v, _) = self.node_value(c.children[j], s);
+                    // λ ≥ 0: its sign comes from exact predicates, so no term is negative.
+                    value += lambda[j] * v;
+                    gradient += c.grads[j] * v;
+                }
+                (value, gradient * degree as f64)
+            }
         }
-        let Some(w) = self.containing_triangle(mask, s) else {
-            return DMat2::ZERO;
-        };
-        let mut h = DMat2::ZERO;
-        for (j, gl) in self.lambda_gradients(w).into_iter().enumerate() {
-            let (_, g) = self.value_gradient(mask & !(1 << w[j]), s);
-            h += DMat2::from_cols(gl * g.x, gl * g.y);
-        }
-        let h = h * n as f64;
-        (h + h.transpose()) * 0.5
     }
 
-    fn compute(&self, mask: u16, s: &mut SimplexScratch) -> (f64, DVec2) {
-        let count = mask.count_ones();
-        if count < 3 {
-            return (0.0, DVec2::ZERO);
-        }
-        if count == 3 {
-            let w = bits3(mask);
-            let d = self.d(w[0], w[1], w[2]);
-            let inside = d != 0.0 && self.half_open_contains(w, d, s);
-            return (if inside { 1.0 / d.abs() } else { 0.0 }, DVec2::ZERO);
-        }
-        let Some(w) = self.containing_triangle(mask, s) else {
-            return (0.0, DVec2::ZERO);
-        };
-        let d = self.d(w[0], w[1], w[2]);
-        let lambda = [
-            s.side(w[1], w[2]) / d,
-            s.side(w[2], w[0]) / d,
-            s.side(w[0], w[1]) / d,
-        ];
-        let grads = self.lambda_gradients(w);
-        let n = (count - 3) as f64;
-        let (mut value, mut gradient) = (0.0, DVec2::ZERO);
-        for j in 0..3 {
-            let (v, _) = self.value_gradient(mask & !(1 << w[j]), s);
-            // λ ≥ 0: its sign comes from exact predicates, so no term is negative.
-            value += lambda[j] * v;
-            gradient += grads[j] * v;
-        }
-        (value, gradient * n)
+    /// The first candidate triangle (largest |d|) that contains the located point (closed),
+    /// or `None` when the point is outside the hull of the subset.
+    fn containing(&self, first: u32, count: u32, s: &SimplexScratch) -> Option<&Candidate> {
+        self.candidates[first as usize..(first + count) as usize]
+            .iter()
+            .find(|c| {
+                let [i, j, l] = c.w.map(usize::from);
+                let sg = c.d.signum();
+                sg * s.side(j, l) >= 0.0 && sg * s.side(l, i) >= 0.0 && sg * s.side(i, j) >= 0.0
+            })
     }
 
-    /// Gradients of the barycentric coordinates in triangle `w` (constant in u).
-    fn lambda_gradients(&self, w: [usize; 3]) -> [DVec2; 3] {
-        let d = self.d(w[0], w[1], w[2]);
+    /// Gradients of the barycentric coordinates in triangle `w` of signed double area `d`.
+    fn lambda_gradients(&self, w: [usize; 3], d: f64) -> [DVec2; 3] {
         let k = &self.knots;
         let perp = |a: DVec2, b: DVec2| DVec2::new(-(b - a).y, (b - a).x) / d;
         [
@@ -246,49 +355,6 @@ impl KnotFrame {
             perp(k[w[2]], k[w[0]]),
             perp(k[w[0]], k[w[1]]),
         ]
-    }
-
-    /// The triangle of knots in `mask` that contains the located point (closed) with the
-    /// largest |d|, or `None` when the point is outside the hull of those knots.
-    fn containing_triangle(&self, mask: u16, s: &SimplexScratch) -> Option<[usize; 3]> {
-        if let Ok(k) = self.orders.binary_search_by_key(&mask, |o| o.0) {
-            return self.orders[k]
-                .1
-                .iter()
-                .map(|t| t.map(usize::from))
-                .find(|&[i, j, l]| {
-                    let sg = self.d[triple_index(i, j, l)].signum();
-                    sg * s.side(j, l) >= 0.0 && sg * s.side(l, i) >= 0.0 && sg * s.side(i, j) >= 0.0
-                });
-        }
-        let mut idx = [0usize; MAX_KNOTS];
-        let mut k = 0;
-        let mut m = mask;
-        while m != 0 {
-            idx[k] = m.trailing_zeros() as usize;
-            m &= m - 1;
-            k += 1;
-        }
-        let mut best: Option<([usize; 3], f64)> = None;
-        for c in 2..k {
-            for b in 1..c {
-                for a in 0..b {
-                    let (i, j, l) = (idx[a], idx[b], idx[c]);
-                    let d = self.d[triple_index(i, j, l)];
-                    if d == 0.0 || best.is_some_and(|(_, bd)| d.abs() <= bd) {
-                        continue;
-                    }
-                    let sg = d.signum();
-                    if sg * s.side(j, l) >= 0.0
-                        && sg * s.side(l, i) >= 0.0
-                        && sg * s.side(i, j) >= 0.0
-                    {
-                        best = Some(([i, j, l], d.abs()));
-                    }
-                }
-            }
-        }
-        best.map(|(w, _)| w)
     }
 
     /// The half-open rule for the triangle `w` (d = its signed double area, non-zero).
@@ -302,23 +368,56 @@ impl KnotFrame {
     }
 }
 
+/// The convex hull of `points` as counter-clockwise edges (index pairs) without collinear
+/// vertices, by Andrew's monotone chain with exact orientation; empty when the points are
+/// collinear or fewer than three.
+fn convex_hull(points: &[DVec2]) -> Vec<[u8; 2]> {
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|&a, &b| {
+        (points[a].x, points[a].y)
+            .partial_cmp(&(points[b].x, points[b].y))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    let mut chain: Vec<usize> = Vec::with_capacity(2 * points.len());
+    for pass in 0..2 {
+        let start = chain.len();
+        for &p in order.iter() {
+            while chain.len() >= start + 2
+                && orient(
+                    points[chain[chain.len() - 2]],
+                    points[chain[chain.len() - 1]],
+                    points[p],
+                ) <= 0.0
+            {
+                chain.pop();
+            }
+            chain.push(p);
+        }
+        chain.pop();
+        if pass == 0 {
+            order.reverse();
+        }
+    }
+    if chain.len() < 3 {
+        return vec![];
+    }
+    (0..chain.len())
+        .map(|i| [chain[i] as u8, chain[(i + 1) % chain.len()] as u8])
+        .collect()
+}
+
 /// The indices of the set bits of `mask`, ascending.
 fn bits(mask: u16) -> Vec<usize> {
     (0..16).filter(|k| mask & (1 << k) != 0).collect()
 }
 
-fn bits3(mask: u16) -> [usize; 3] {
-    let a = mask.trailing_zeros() as usize;
-    let m = mask & (mask - 1);
-    let b = m.trailing_zeros() as usize;
-    let m = m & (m - 1);
-    [a, b, m.trailing_zeros() as usize]
-}
-
-/// Per-thread working memory for [`KnotFrame`] evaluations (about 110 KB).
+/// Per-thread working memory for [`KnotFrame`] evaluations: memos per node, reset per
+/// located point by a generation stamp.
+#[derive(Default)]
 pub struct SimplexScratch {
     generation: u32,
     u: DVec2,
+    outside: bool,
     stamp: Vec<u32>,
     value: Vec<f64>,
     gradient: Vec<DVec2>,
@@ -326,21 +425,16 @@ pub struct SimplexScratch {
     side: Vec<f64>,
 }
 
-impl Default for SimplexScratch {
-    fn default() -> Self {
-        SimplexScratch {
-            generation: 0,
-            u: DVec2::ZERO,
-            stamp: vec![0; 1 << MAX_KNOTS],
-            value: vec![0.0; 1 << MAX_KNOTS],
-            gradient: vec![DVec2::ZERO; 1 << MAX_KNOTS],
-            side: vec![0.0; MAX_KNOTS * MAX_KNOTS],
-        }
-    }
-}
-
 impl SimplexScratch {
-    fn next_generation(&mut self) {
+    fn next_generation(&mut self, nodes: usize) {
+        if self.stamp.len() < nodes {
+            self.stamp.resize(nodes, 0);
+            self.value.resize(nodes, 0.0);
+            self.gradient.resize(nodes, DVec2::ZERO);
+        }
+        if self.side.is_empty() {
+            self.side = vec![0.0; MAX_KNOTS * MAX_KNOTS];
+        }
         self.generation = self.generation.wrapping_add(1);
         if self.generation == 0 {
             self.stamp.iter_mut().for_each(|s| *s = 0);
@@ -366,25 +460,22 @@ pub fn simplex_spline(knots: &[DVec2], u: DVec2) -> f64 {
 
 /// M(u|V) and its gradient ∇M(u|V) = n Σⱼ ∇λⱼ M(u|V∖{wⱼ}).
 pub fn simplex_spline_gradient(knots: &[DVec2], u: DVec2) -> (f64, DVec2) {
-    let frame = KnotFrame::new(knots);
-    if frame.knots().len() < 3 {
-        return (0.0, DVec2::ZERO);
-    }
+    let all = ((1u32 << knots.len().min(MAX_KNOTS)) - 1) as u16;
+    let frame = KnotFrame::new(knots, &[all]);
     let mut s = SimplexScratch::default();
     frame.locate(u, &mut s);
-    frame.value_gradient(frame.full_mask(), &mut s)
+    frame.value_gradient(0, &mut s)
 }
 
 /// Whether `u` lies in the half-open triangle [a, b, c) (false for a degenerate triangle).
 pub fn half_open_triangle_contains(a: DVec2, b: DVec2, c: DVec2, u: DVec2) -> bool {
-    let frame = KnotFrame::new(&[a, b, c]);
+    let frame = KnotFrame::new(&[a, b, c], &[]);
     let d = frame.d(0, 1, 2);
     if d == 0.0 {
         return false;
     }
     let mut s = SimplexScratch::default();
-    frame.locate(u, &mut s);
-    frame.half_open_contains([0, 1, 2], d, &s)
+    frame.locate(u, &mut s) && frame.half_open_contains([0, 1, 2], d, &s)
 }
 
 #[cfg(test)]
