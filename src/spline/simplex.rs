@@ -73,6 +73,13 @@ pub struct KnotFrame {
     hull: Vec<[u8; 2]>,
     nodes: Vec<Node>,
     candidates: Vec<Candidate>,
+    /// Per candidate, the three side entries (offsets into [`SimplexScratch`]'s sides, oriented
+    /// by the sign of d) that are all ≥ 0 exactly when the candidate contains the point:
+    /// kept apart from the candidates so the search reads few cache lines.
+    tests: Vec<[u8; 3]>,
+    /// The knot pairs (i < j) whose side tests some node reads: [`KnotFrame::locate`]
+    /// computes only these.
+    pairs: Vec<[u8; 2]>,
     /// The node of each subset passed to [`KnotFrame::new`], in order.
     roots: Vec<u32>,
 }
@@ -130,6 +137,8 @@ impl KnotFrame {
             d,
             nodes: vec![],
             candidates: vec![],
+            tests: vec![],
+            pairs: vec![],
             roots: vec![],
         };
         let all = frame.full_mask();
@@ -137,6 +146,24 @@ impl KnotFrame {
         frame.roots = masks
             .iter()
             .map(|&m| frame.compile(m & all, &mut index))
+            .collect();
+        // Every side a node reads is between two knots of one of its triples.
+        let mut used = vec![false; MAX_KNOTS * MAX_KNOTS];
+        let triples = frame.candidates.iter().map(|c| c.w).chain(
+            frame.nodes.iter().filter_map(|n| match n {
+                Node::Triangle { w, .. } => Some(*w),
+                _ => None,
+            }),
+        );
+        for w in triples.collect::<Vec<_>>() {
+            for (a, b) in [(w[0], w[1]), (w[1], w[2]), (w[0], w[2])] {
+                used[a as usize * MAX_KNOTS + b as usize] = true;
+            }
+        }
+        frame.pairs = (0..k)
+            .flat_map(|i| ((i + 1)..k).map(move |j| (i, j)))
+            .filter(|&(i, j)| used[i * MAX_KNOTS + j])
+            .map(|(i, j)| [i as u8, j as u8])
             .collect();
         frame
     }
@@ -184,6 +211,14 @@ impl KnotFrame {
                     })
                     .collect();
                 let first = self.candidates.len() as u32;
+                self.tests.extend(list.iter().map(|c| {
+                    let [i, j, l] = c.w.map(usize::from);
+                    let side = |a: usize, b: usize| {
+                        let (a, b) = if c.d > 0.0 { (a, b) } else { (b, a) };
+                        (a * MAX_KNOTS + b) as u8
+                    };
+                    [side(j, l), side(l, i), side(i, j)]
+                }));
                 self.candidates.extend(list);
                 Node::Recurrence {
                     first,
@@ -226,7 +261,8 @@ impl KnotFrame {
         ((1u32 << self.knots.len()) - 1) as u16
     }
 
-    /// Prepares `scratch` for evaluations at `u`: side tests against every knot line.
+    /// Prepares `scratch` for evaluations at `u`: side tests against every knot line the
+    /// compiled subsets read.
     /// Returns `false` (and every M is then 0) when `u` is strictly outside the knots' hull.
     pub fn locate(&self, u: DVec2, scratch: &mut SimplexScratch) -> bool {
         scratch.next_generation(self.nodes.len());
@@ -238,13 +274,11 @@ impl KnotFrame {
         if outside {
             return false;
         }
-        let k = self.knots.len();
-        for i in 0..k {
-            for j in (i + 1)..k {
-                let o = orient(self.knots[i], self.knots[j], u);
-                scratch.side[i * MAX_KNOTS + j] = o;
-                scratch.side[j * MAX_KNOTS + i] = -o;
-            }
+        for &[i, j] in &self.pairs {
+            let (i, j) = (i as usize, j as usize);
+            let o = orient(self.knots[i], self.knots[j], u);
+            scratch.side[i * MAX_KNOTS + j] = o;
+            scratch.side[j * MAX_KNOTS + i] = -o;
         }
         true
     }
@@ -337,13 +371,11 @@ impl KnotFrame {
     /// The first candidate triangle (largest |d|) that contains the located point (closed),
     /// or `None` when the point is outside the hull of the subset.
     fn containing(&self, first: u32, count: u32, s: &SimplexScratch) -> Option<&Candidate> {
-        self.candidates[first as usize..(first + count) as usize]
+        let (first, count) = (first as usize, count as usize);
+        self.tests[first..first + count]
             .iter()
-            .find(|c| {
-                let [i, j, l] = c.w.map(usize::from);
-                let sg = c.d.signum();
-                sg * s.side(j, l) >= 0.0 && sg * s.side(l, i) >= 0.0 && sg * s.side(i, j) >= 0.0
-            })
+            .position(|t| t.iter().all(|&o| s.side[o as usize] >= 0.0))
+            .map(|k| &self.candidates[first + k])
     }
 
     /// Gradients of the barycentric coordinates in triangle `w` of signed double area `d`.
@@ -469,13 +501,9 @@ pub fn simplex_spline_gradient(knots: &[DVec2], u: DVec2) -> (f64, DVec2) {
 
 /// Whether `u` lies in the half-open triangle [a, b, c) (false for a degenerate triangle).
 pub fn half_open_triangle_contains(a: DVec2, b: DVec2, c: DVec2, u: DVec2) -> bool {
-    let frame = KnotFrame::new(&[a, b, c], &[]);
-    let d = frame.d(0, 1, 2);
-    if d == 0.0 {
-        return false;
-    }
+    let frame = KnotFrame::new(&[a, b, c], &[0b111]);
     let mut s = SimplexScratch::default();
-    frame.locate(u, &mut s) && frame.half_open_contains([0, 1, 2], d, &s)
+    frame.locate(u, &mut s) && frame.value_gradient(0, &mut s).0 > 0.0
 }
 
 #[cfg(test)]
