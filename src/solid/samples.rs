@@ -16,6 +16,7 @@
 mod domain;
 mod fit;
 mod mesh;
+mod probe;
 mod rays;
 
 use std::cell::RefCell;

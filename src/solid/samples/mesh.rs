@@ -11,16 +11,19 @@
 //! request; a split marks same-size or larger neighbours for re-measurement (they gain
 //! boundary vertices), so the reported error is that of the final mesh.
 //!
-//! Chordal error at a mesh point is bounded above by distances to exact surface points: the
-//! nearest triangle vertex (vertices are on the surface), the surface point on the same
-//! vertical, and the end of a Newton projection onto F = 0. Each triangle is probed at its
-//! centroid and edge midpoints.
+//! Chordal error is measured on the exact surface ([`super::probe`]) at each triangle's
+//! centroid and edge midpoints, for both sheets at once; every edge and triangle is measured
+//! once (cached by its vertices), so re-measuring a neighbour after a split only probes the
+//! triangles that changed. Leaves are measured in parallel against the caches of earlier
+//! rounds and the new entries merged in leaf order: the mesh does not depend on the thread
+//! count.
 
 use std::collections::{HashMap, HashSet};
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
+use super::probe::{distance_bound, rim_root, Rim};
 use super::{empty_tessellation, Field, SampleSolid};
 use crate::solid::{Tessellation, TriangleMesh};
 
@@ -29,13 +32,38 @@ const MAX_DEPTH: u32 = 11;
 /// Splitting stops past this many leaves (the error reached is then reported as it is).
 const MAX_LEAVES: usize = 300_000;
 
+/// Hash maps and sets keyed by lattice points and vertices (fixed seed: nothing depends on
+/// their order, and runs stay alike).
+type Map<K, V> = HashMap<K, V, foldhash::fast::FixedState>;
+type Set<K> = HashSet<K, foldhash::fast::FixedState>;
+
 /// A lattice point in units of cell / 2^(MAX_DEPTH+1) from the support grid's origin.
 type P = (i64, i64);
 
+/// A mesh vertex: on the top (`true`) or bottom sheet over a lattice point, or on the rim
+/// of a lattice edge (ends in ascending order), shared by both sheets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 enum VKey {
     Sheet(P, bool),
     Rim(P, P),
+}
+
+impl VKey {
+    /// The same vertex on the other sheet (rim vertices are on both).
+    fn mirror(self) -> VKey {
+        match self {
+            VKey::Sheet(p, top) => VKey::Sheet(p, !top),
+            rim => rim,
+        }
+    }
+}
+
+/// A mesh edge between two top-sheet (or rim) vertices, ends in ascending order; it stands
+/// for its bottom mirror too.
+type EKey = (VKey, VKey);
+
+fn edge_key(a: VKey, b: VKey) -> EKey {
+    (a.min(b), a.max(b))
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -47,15 +75,10 @@ struct Leaf {
 }
 
 struct LeafResult {
-    /// Triangles, counter-clockwise seen from outside.
+    /// Top-sheet triangles, counter-clockwise seen from outside; each stands for its bottom
+    /// mirror too.
     triangles: Vec<[VKey; 3]>,
     error: f64,
-}
-
-#[derive(Debug, Clone, Copy)]
-struct Rim {
-    u: DVec2,
-    field: Field,
 }
 
 struct Mesher<'a> {
@@ -63,11 +86,22 @@ struct Mesher<'a> {
     unit: f64,
     origin: DVec2,
     leaves: Vec<Leaf>,
-    index: HashMap<(i64, i64, i64), usize>,
-    corners: HashSet<P>,
-    values: HashMap<P, Field>,
-    rims: HashMap<(P, P), Rim>,
+    index: Map<(i64, i64, i64), usize>,
+    corners: Set<P>,
+    values: Map<P, Field>,
+    rims: Map<(P, P), Rim>,
     results: Vec<Option<LeafResult>>,
+    /// Chordal error bounds at edge midpoints and at top triangles (with their mirrors):
+    /// each the largest over both sheets, and a triangle's over its centroid and edges.
+    edge_errors: Map<EKey, f64>,
+    triangle_errors: Map<[VKey; 3], f64>,
+}
+
+/// Errors a leaf measured that the caches did not hold yet.
+#[derive(Default)]
+struct NewErrors {
+    edges: Vec<(EKey, f64)>,
+    triangles: Vec<([VKey; 3], f64)>,
 }
 
 pub(super) fn tessellate(solid: &SampleSolid, max_error: f64) -> Tessellation {
@@ -79,11 +113,13 @@ pub(super) fn tessellate(solid: &SampleSolid, max_error: f64) -> Tessellation {
         unit: grid.cell / root as f64,
         origin: grid.origin,
         leaves: vec![],
-        index: HashMap::new(),
-        corners: HashSet::new(),
-        values: HashMap::new(),
-        rims: HashMap::new(),
+        index: Map::default(),
+        corners: Set::default(),
+        values: Map::default(),
+        rims: Map::default(),
         results: vec![],
+        edge_errors: Map::default(),
+        triangle_errors: Map::default(),
     };
     for j in 0..grid.ny {
         for i in 0..grid.nx {
@@ -207,63 +243,29 @@ impl Mesher<'_> {
         }
         edges.sort_unstable();
         edges.dedup();
-        let roots: Vec<Rim> = edges.par_iter().map(|&(a, b)| self.rim(a, b)).collect();
+        let roots: Vec<Rim> = edges
+            .par_iter()
+            .map(|&(a, b)| {
+                let (fa, fb) = (&self.values[&a], &self.values[&b]);
+                rim_root(self.solid, self.domain(a), fa, self.domain(b), fb)
+            })
+            .collect();
         for (e, r) in edges.into_iter().zip(roots) {
             self.rims.insert(e, r);
         }
-        let results: Vec<LeafResult> = fans
+        let results: Vec<(LeafResult, NewErrors)> = fans
             .par_iter()
             .map(|fan| self.clip_and_measure(fan, max_error, !exhaustive))
             .collect();
-        for (k, r) in dirty.into_iter().zip(results) {
+        for (k, (r, new)) in dirty.into_iter().zip(results) {
             self.results[k] = Some(r);
-        }
-    }
-
-    /// The root of W on the edge a–b (exactly one end has W > 0), by the Illinois method.
-    fn rim(&self, a: P, b: P) -> Rim {
-        let (ua, ub) = (self.domain(a), self.domain(b));
-        let (mut t0, mut f0) = (0.0f64, self.values[&a].w);
-        let (mut t1, mut f1) = (1.0, self.values[&b].w);
-        let mut side = 0;
-        let mut best = (t1, self.values[&b]);
-        if f0.abs() < f1.abs() {
-            best = (t0, self.values[&a]);
-        }
-        for _ in 0..100 {
-            if (t1 - t0).abs() <= 1e-15 {
-                break;
+            // Entries two leaves both measured are equal: each is a function of its key.
+            for (key, e) in new.edges {
+                self.edge_errors.entry(key).or_insert(e);
             }
-            let t = if f1 != f0 {
-                (t0 - f0 * (t1 - t0) / (f1 - f0)).clamp(t0.min(t1), t0.max(t1))
-            } else {
-                0.5 * (t0 + t1)
-            };
-            let field = self.solid.field(ua.lerp(ub, t));
-            let f = field.w;
-            best = (t, field);
-            if f == 0.0 {
-                break;
+            for (key, e) in new.triangles {
+                self.triangle_errors.entry(key).or_insert(e);
             }
-            if (f > 0.0) == (f1 > 0.0) {
-                t1 = t;
-                f1 = f;
-                if side == 1 {
-                    f0 *= 0.5;
-                }
-                side = 1;
-            } else {
-                t0 = t;
-                f0 = f;
-                if side == -1 {
-                    f1 *= 0.5;
-                }
-                side = -1;
-            }
-        }
-        Rim {
-            u: ua.lerp(ub, best.0),
-            field: best.1,
         }
     }
 
@@ -282,116 +284,81 @@ impl Mesher<'_> {
         }
     }
 
-    fn clip_and_measure(&self, fan: &[[P; 3]], max_error: f64, stop_early: bool) -> LeafResult {
+    /// Clips a leaf's fan to W > 0 and measures its triangles; unless exhaustive, stops at
+    /// the first triangle over the error (the leaf will be split).
+    fn clip_and_measure(
+        &self,
+        fan: &[[P; 3]],
+        max_error: f64,
+        stop_early: bool,
+    ) -> (LeafResult, NewErrors) {
+        let mut new = NewErrors::default();
         let mut triangles = Vec::new();
         let mut error: f64 = 0.0;
         for t in fan {
-            // The clipped polygon as (vertex on the top sheet, on the bottom sheet).
-            let mut poly: Vec<(VKey, VKey)> = Vec::with_capacity(4);
+            // The clipped polygon on the top sheet.
+            let mut poly: Vec<VKey> = Vec::with_capacity(4);
             for e in 0..3 {
                 let (a, b) = (t[e], t[(e + 1) % 3]);
                 if self.inside(a) {
-                    poly.push((VKey::Sheet(a, true), VKey::Sheet(a, false)));
+                    poly.push(VKey::Sheet(a, true));
                 }
                 if self.inside(a) != self.inside(b) {
-                    let r = VKey::Rim(a.min(b), a.max(b));
-                    poly.push((r, r));
+                    poly.push(VKey::Rim(a.min(b), a.max(b)));
                 }
             }
             for k in 1..poly.len().saturating_sub(1) {
-                let top = [poly[0].0, poly[k].0, poly[k + 1].0];
-                let bottom = [poly[0].1, poly[k + 1].1, poly[k].1];
-                error = error.max(self.triangle_error(top, bottom, max_error));
+                let top = [poly[0], poly[k], poly[k + 1]];
+                error = error.max(self.triangle_error(top, max_error, &mut new));
                 triangles.push(top);
-                triangles.push(bottom);
             }
             if stop_early && error > max_error {
                 break;
             }
         }
-        LeafResult { triangles, error }
+        (LeafResult { triangles, error }, new)
     }
 
-    /// Largest error bound at the probes of a top triangle and its bottom mirror (same
-    /// domain triangle, reversed).
-    fn triangle_error(&self, top: [VKey; 3], bottom: [VKey; 3], max_error: f64) -> f64 {
-        let pt = top.map(|v| self.position(v));
-        let pb = [bottom[0], bottom[2], bottom[1]].map(|v| self.position(v));
-        let probes = [
-            [1.0 / 3.0; 3],
-            [0.5, 0.5, 0.0],
-            [0.0, 0.5, 0.5],
-            [0.5, 0.0, 0.5],
-        ];
-        let mut worst: f64 = 0.0;
-        for w in probes {
-            let u = pt[0].0 * w[0] + pt[1].0 * w[1] + pt[2].0 * w[2];
-            let field = self.solid.field(u);
-            for (sheet, p) in [(1.0, &pt), (-1.0, &pb)] {
-                let s = p[0].1 * w[0] + p[1].1 * w[1] + p[2].1 * w[2];
-                let verts = p.map(|(uv, sv)| DVec3::new(uv.x, uv.y, sv));
-                let d = self.distance_bound(u, s, &field, sheet, &verts, max_error);
-                worst = worst.max(d);
-            }
+    /// The error bound of a top triangle and its bottom mirror: the largest at its centroid
+    /// and edge midpoints.
+    fn triangle_error(&self, top: [VKey; 3], max_error: f64, new: &mut NewErrors) -> f64 {
+        if let Some(&e) = self.triangle_errors.get(&top) {
+            return e;
         }
+        let mut worst = self.probe(top, [1.0 / 3.0; 3], max_error);
+        for k in 0..3 {
+            let key = edge_key(top[k], top[(k + 1) % 3]);
+            let e = match self.edge_errors.get(&key) {
+                Some(&e) => e,
+                None => match new.edges.iter().find(|(k, _)| *k == key) {
+                    Some(&(_, e)) => e,
+                    None => {
+                        let e = self.probe([key.0, key.1], [0.5; 2], max_error);
+                        new.edges.push((key, e));
+                        e
+                    }
+                },
+            };
+            worst = worst.max(e);
+        }
+        new.triangles.push((top, worst));
         worst
     }
 
-    /// An upper bound on the distance from domain point (u, s) to the exact surface.
-    fn distance_bound(
-        &self,
-        u: DVec2,
-        s: f64,
-        field: &Field,
-        sheet: f64,
-        verts: &[DVec3; 3],
-        max_error: f64,
-    ) -> f64 {
-        let p = DVec3::new(u.x, u.y, s);
-        let mut best = verts
-            .iter()
-            .map(|v| v.distance(p))
-            .fold(f64::INFINITY, f64::min);
-        if field.w > 0.0 {
-            best = best.min((s - (field.c + sheet * field.w.sqrt())).abs());
+    /// The larger error bound, over both sheets, at the point with barycentric `weights` on
+    /// the top vertices `top` and on their bottom mirrors.
+    fn probe<const N: usize>(&self, top: [VKey; N], weights: [f64; N], max_error: f64) -> f64 {
+        let pt = top.map(|v| self.position(v));
+        let u = (0..N).fold(DVec2::ZERO, |acc, k| acc + pt[k].0 * weights[k]);
+        let field = self.solid.field(u);
+        let mut worst: f64 = 0.0;
+        for (sheet, p) in [(1.0, pt), (-1.0, top.map(|v| self.position(v.mirror())))] {
+            let s = (0..N).fold(0.0, |acc, k| acc + p[k].1 * weights[k]);
+            let verts = p.map(|(uv, sv)| DVec3::new(uv.x, uv.y, sv));
+            let d = distance_bound(self.solid, u, s, &field, sheet, &verts, max_error);
+            worst = worst.max(d);
         }
-        // Only a bound over the request needs tightening (the mesh's error is reported as
-        // the largest bound, which stays within the request).
-        if best > max_error {
-            if let Some(d) = self.projected_distance(u, s, *field, 1e-3 * max_error) {
-                best = best.min(d);
-            }
-        }
-        best
-    }
-
-    /// Newton projection of (u, s) onto F = 0 along ∇F; returns the distance travelled plus
-    /// the first-order distance |F|/|∇F| left, once that is below `tolerance` (an upper bound
-    /// to that order), or `None` if it does not settle.
-    fn projected_distance(
-        &self,
-        u0: DVec2,
-        s0: f64,
-        mut field: Field,
-        tolerance: f64,
-    ) -> Option<f64> {
-        let (mut u, mut s) = (u0, s0);
-        for _ in 0..12 {
-            let f = field.f(s);
-            let (gu, gs) = field.grad_f(s);
-            let g = (gu.length_squared() + gs * gs).sqrt();
-            if g.is_nan() || g <= 0.0 {
-                return None;
-            }
-            let left = f.abs() / g;
-            if left <= tolerance.max(1e-13) {
-                return Some(DVec3::new(u.x - u0.x, u.y - u0.y, s - s0).length() + left);
-            }
-            u -= gu * (f / (g * g));
-            s -= gs * (f / (g * g));
-            field = self.solid.field(u);
-        }
-        None
+        worst
     }
 
     /// Splits every measured leaf over the error; returns whether any was split.
@@ -450,7 +417,7 @@ impl Mesher<'_> {
             .filter(|&k| self.leaves[k].alive)
             .collect();
         order.sort_by_key(|&k| (self.leaves[k].y, self.leaves[k].x));
-        let mut ids: HashMap<VKey, u32> = HashMap::new();
+        let mut ids: Map<VKey, u32> = Map::default();
         let mut keys: Vec<VKey> = Vec::new();
         let mut mesh = TriangleMesh::default();
         let mut error: f64 = 0.0;
@@ -460,12 +427,15 @@ impl Mesher<'_> {
                 .expect("every live leaf is measured");
             error = error.max(r.error);
             for t in &r.triangles {
-                mesh.triangles.push(t.map(|v| {
-                    *ids.entry(v).or_insert_with(|| {
-                        keys.push(v);
-                        keys.len() as u32 - 1
-                    })
-                }));
+                let bottom = [t[0].mirror(), t[2].mirror(), t[1].mirror()];
+                for tri in [*t, bottom] {
+                    mesh.triangles.push(tri.map(|v| {
+                        *ids.entry(v).or_insert_with(|| {
+                            keys.push(v);
+                            keys.len() as u32 - 1
+                        })
+                    }));
+                }
             }
         }
         if mesh.triangles.is_empty() {
