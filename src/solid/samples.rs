@@ -155,6 +155,9 @@ pub struct SampleSolid {
     centre: Vec<f64>,
     width: Vec<f64>,
     cells: Vec<CellBound>,
+    /// Domain points of the samples inside the solid: the tessellation finds the solid
+    /// around each, however small.
+    seeds: Vec<DVec2>,
     report: BuildReport,
     bounds: OnceLock<Aabb>,
 }
@@ -271,3 +274,4 @@ fn empty_tessellation() -> Tessellation {
         chordal_error: 0.0,
     }
 }
+

@@ -11,6 +11,9 @@
 //! request; a split marks same-size or larger neighbours for re-measurement (they gain
 //! boundary vertices), so the reported error is that of the final mesh.
 //!
+//! Leaves also split around every sample inside the solid until some vertex near it is
+//! inside, so no part of the solid that holds a sample is lost between lattice points.
+//!
 //! Chordal error is measured on the exact surface ([`super::probe`]) at each triangle's
 //! centroid and edge midpoints, for both sheets at once; every edge and triangle is measured
 //! once (cached by its vertices), so re-measuring a neighbour after a split only probes the
@@ -79,6 +82,8 @@ struct LeafResult {
     /// mirror too.
     triangles: Vec<[VKey; 3]>,
     error: f64,
+    /// No vertex of the fan has W > 0.
+    empty: bool,
 }
 
 struct Mesher<'a> {
@@ -316,7 +321,15 @@ impl Mesher<'_> {
                 break;
             }
         }
-        (LeafResult { triangles, error }, new)
+        let empty = !fan.iter().flatten().any(|&p| self.inside(p));
+        (
+            LeafResult {
+                triangles,
+                error,
+                empty,
+            },
+            new,
+        )
     }
 
     /// The error bound of a top triangle and its bottom mirror: the largest at its centroid
@@ -361,18 +374,28 @@ impl Mesher<'_> {
         worst
     }
 
-    /// Splits every measured leaf over the error; returns whether any was split.
+    /// Splits every measured leaf over the error, and every leaf around a seed (a sample
+    /// inside the solid) where no fan vertex is inside yet; returns whether any was split.
     fn split_over(&mut self, max_error: f64) -> bool {
-        let over: Vec<usize> = (0..self.leaves.len())
+        let splittable = |k: usize| self.leaves[k].alive && self.leaves[k].size > 2;
+        let mut over: Vec<usize> = (0..self.leaves.len())
             .filter(|&k| {
-                let l = &self.leaves[k];
-                l.alive
-                    && l.size > 2
+                splittable(k)
                     && self.results[k]
                         .as_ref()
                         .is_some_and(|r| r.error > max_error)
             })
             .collect();
+        for u in &self.solid.seeds {
+            let q = ((*u - self.origin) / self.unit).floor();
+            if let Some(k) = self.leaf_at(q.x as i64, q.y as i64) {
+                if splittable(k) && self.results[k].as_ref().is_some_and(|r| r.empty) {
+                    over.push(k);
+                }
+            }
+        }
+        over.sort_unstable();
+        over.dedup();
         let alive = self.leaves.iter().filter(|l| l.alive).count();
         if over.is_empty() || alive + 3 * over.len() > MAX_LEAVES {
             return false;
