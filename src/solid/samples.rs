@@ -35,6 +35,11 @@ pub const DEFAULT_MARGIN: f64 = 0.01;
 /// Default cap on the number of data knots.
 pub const DEFAULT_MAX_KNOTS: usize = 400;
 
+/// Chordal error of the tessellation whose bounds, grown by twice its error, are the
+/// solid's: coarse, since the bounds come before any view's level (a finer one cost a full
+/// tessellation before the first frame).
+const BOUNDS_ERROR: f64 = 5e-3;
+
 /// How a sample solid is built. Every field has a documented unit and default.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SampleSolidOptions {
@@ -248,7 +253,7 @@ impl Surface for SampleSolid {
 
     fn bounds(&self) -> Aabb {
         *self.bounds.get_or_init(|| {
-            let t = self.tessellate(1e-3);
+            let t = self.tessellate(BOUNDS_ERROR);
             let b = t.mesh.bounds();
             let grow = DVec3::splat(2.0 * t.chordal_error + 1e-9);
             if b.is_empty() {
@@ -274,4 +279,5 @@ fn empty_tessellation() -> Tessellation {
         chordal_error: 0.0,
     }
 }
+
 
