@@ -43,7 +43,7 @@ impl Default for BenchPlan {
             frame_size: (1920, 1080),
             terminal_size: (200, 120),
             accuracy_size: (480, 270),
-            levels_past_default: 1,
+            levels_past_default: 0,
             voxel_resolutions: vec![64, 128, 256],
             repeats: 3,
         }

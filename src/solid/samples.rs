@@ -279,5 +279,3 @@ fn empty_tessellation() -> Tessellation {
         chordal_error: 0.0,
     }
 }
-
-

@@ -181,7 +181,8 @@ pub fn crossings(
     // A seed behind the origin by more than the mesh's error cannot refine to t > 0.
     let behind = (seed.error * 4.0 + 1e-9) / scale;
     let mut hits: Vec<(f64, bool)> = seeds
-        .into_iter()
+        .iter()
+        .copied()
         .filter(|s| s.0 > -behind)
         .filter_map(|(t, tri, bu, bv)| {
             let [p0, p1, p2] = seed.params[tri];
@@ -194,9 +195,38 @@ pub fn crossings(
     // The same crossing reached from several seeds: equal t (to far below 1e-9) and facing.
     let tol = 1e-10 * (1.0 + o.length() + scale) / scale;
     hits.dedup_by(|b, a| b.1 == a.1 && (b.0 - a.0).abs() <= tol);
+    // Newton found fewer crossings than the seed mesh has: the ray grazes a fold, and both
+    // roots of a close pair went to the same one (or nowhere). The mesh's own crossings are
+    // then the better answer, within its chordal error instead of 1e-9.
+    let on_mesh = mesh_crossings(seed, &seeds, d, tol);
+    if hits.len() < on_mesh.len() {
+        hits = on_mesh;
+    }
     if !seed.bvh[0].bounds.contains(o) {
         alternate(&mut hits);
     }
+    hits
+}
+
+/// The crossings (t > 0, sorted) of the ray with the seed mesh itself: the seeds that lie in
+/// their triangle, a crossing through a shared edge or vertex counted once; `true` where the
+/// ray enters (against the triangle's counter-clockwise, outward normal).
+fn mesh_crossings(
+    seed: &SeedMesh,
+    seeds: &[(f64, usize, f64, f64)],
+    d: DVec3,
+    tol: f64,
+) -> Vec<(f64, bool)> {
+    let mut hits: Vec<(f64, bool)> = seeds
+        .iter()
+        .filter(|&&(t, _, u, v)| t > 0.0 && u >= 0.0 && v >= 0.0 && u + v <= 1.0)
+        .map(|&(t, tri, _, _)| {
+            let [a, b, c] = seed.mesh.triangles[tri].map(|k| seed.mesh.positions[k as usize]);
+            (t, (b - a).cross(c - a).dot(d) < 0.0)
+        })
+        .collect();
+    hits.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    hits.dedup_by(|b, a| b.1 == a.1 && (b.0 - a.0).abs() <= tol.max(1e-12));
     hits
 }
 
