@@ -13,6 +13,7 @@
 //! - [`SampleSolid::crossings`] finds the ray's crossings of the exact surface to 1e-9.
 //! - Building never panics: degenerate sample sets give a small solid or a named error.
 
+mod continuity;
 mod domain;
 mod fit;
 mod mesh;

@@ -2,12 +2,12 @@
 //! and W by regularized least squares, and raise W where samples fall outside until the
 //! requested coverage holds.
 
-use std::collections::BTreeMap;
 use std::sync::OnceLock;
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
+use super::continuity::add_continuity;
 use super::{
     BuildReport, CellBound, DomainFrame, SampleSolid, SampleSolidError, SampleSolidOptions,
 };
@@ -34,7 +34,7 @@ const NODES_PER_SPACING: f64 = 6.0;
 /// the smoothing carries W > 0 a spacing or more into empty space.
 const EMPTY_DISTANCE: f64 = 0.75;
 const EMPTY_WEIGHT: f64 = 16.0;
-/// Weight of the continuity rows ([`add_continuity`]) relative to the thin-plate term, per
+/// Weight of the continuity rows ([`super::continuity`]) relative to the thin-plate term, per
 /// h²: a coefficient jump Δ between neighbouring triangles costs about what a bend of Δ over
 /// a spacing costs in thin-plate energy, times this. The DMS basis turns within narrow knot-line
 /// bundles along edges and fans near knots, which no quadrature grid resolves; without these
@@ -301,36 +301,6 @@ fn add_smoothing(ls: &mut LeastSquares, rows: &[Vec<BasisSample>], weight: f64, 
         ls.add_row(row.iter().map(|b| (b.index, b.hessian.y_axis.y)), weight);
         ls.add_row(row.iter().map(|b| (b.index, b.gradient.x)), membrane);
         ls.add_row(row.iter().map(|b| (b.index, b.gradient.y)), membrane);
-    }
-    ls.rows() - before
-}
-
-/// Continuity rows c_k − c_l = 0 (target 0) between basis functions of different triangles
-/// whose blossom arguments are the same knots — those of a shared edge's or vertex's clouds
-/// only — chained per group in basis order. Every polynomial gives such functions equal
-/// coefficients, so the rows vanish on polynomials and bias nothing; they hold neighbouring
-/// triangles' pieces together along their common edges. Returns how many rows were added.
-fn add_continuity(ls: &mut LeastSquares, space: &DmsSpace, weight: f64) -> usize {
-    let before = ls.rows();
-    // Blossom arguments as (vertex, how many of its cloud's first knots), sorted.
-    let mut groups: BTreeMap<Vec<(u32, usize)>, Vec<u32>> = BTreeMap::new();
-    for k in 0..space.len() {
-        let (t, beta) = space.basis_id(k);
-        if beta.iter().all(|&b| b > 0) {
-            continue; // arguments from all three clouds: only this triangle has them
-        }
-        let tri = space.triangles()[t];
-        let mut key: Vec<(u32, usize)> = (0..3)
-            .filter(|&s| beta[s] > 0)
-            .map(|s| (tri[s], beta[s]))
-            .collect();
-        key.sort_unstable();
-        groups.entry(key).or_default().push(k as u32);
-    }
-    for members in groups.values() {
-        for pair in members.windows(2) {
-            ls.add_row([(pair[0], 1.0), (pair[1], -1.0)], weight);
-        }
     }
     ls.rows() - before
 }

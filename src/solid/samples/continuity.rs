@@ -1,0 +1,85 @@
+//! Continuity rows for the fit of a sample solid (DESIGN.md §4): linear conditions on DMS
+//! coefficients that every polynomial of the spline's degree meets exactly, so as a penalty
+//! they bias nothing, but they hold the polynomial pieces of neighbouring triangles together.
+//!
+//! Why: a DMS function over small knot clouds changes from one triangle's piece to the next
+//! within narrow knot-line bundles along the edges, which no smoothing quadrature resolves, and
+//! a fit left free there hid steps and creases in them that the tessellation then had to chase.
+//!
+//! With b the blossom of a polynomial, the coefficient of basis function (I, β) is b at the
+//! arguments tᵢ₀,₀..β₀−1, tᵢ₁,₀..β₁−1, tᵢ₂,₀..β₂−1 ([`DmsSpace::blossom_arguments`]), so
+//! functions of different triangles with the same arguments (drawn from a shared edge's or
+//! vertex's clouds only) have equal coefficients: the rows are cₖ − cₗ = 0. (Rows for first
+//! derivatives across edges, the analogue of Bézier C1 conditions, were tried too: strong, they
+//! left C1 piecewise quadratics, nearly one polynomial, and the fit wiggled; weak, they saved
+//! under a tenth of the triangles.)
+
+use std::collections::BTreeMap;
+
+use crate::spline::dms::DmsSpace;
+use crate::spline::lsq::LeastSquares;
+
+/// Adds the rows (target 0) of `space` with `weight`, chained per group of equal arguments
+/// in basis order; returns how many were added.
+pub(super) fn add_continuity(ls: &mut LeastSquares, space: &DmsSpace, weight: f64) -> usize {
+    let before = ls.rows();
+    // Arguments as (vertex, how many of its cloud's first knots), sorted.
+    let mut groups: BTreeMap<Vec<(u32, usize)>, Vec<u32>> = BTreeMap::new();
+    for k in 0..space.len() {
+        let (t, beta) = space.basis_id(k);
+        if beta.iter().all(|&b| b > 0) {
+            continue; // arguments from all three clouds: only this triangle has them
+        }
+        let tri = space.triangles()[t];
+        let mut key: Vec<(u32, usize)> = (0..3)
+            .filter(|&s| beta[s] > 0)
+            .map(|s| (tri[s], beta[s]))
+            .collect();
+        key.sort_unstable();
+        groups.entry(key).or_default().push(k as u32);
+    }
+    for members in groups.values() {
+        for pair in members.windows(2) {
+            ls.add_row([(pair[0], 1.0), (pair[1], -1.0)], weight);
+        }
+    }
+    ls.rows() - before
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec2;
+
+    /// The blossom of Σ (αx + βy + γ)ⁿ over a few linear forms: Σ Πₖ (α xₖ + β yₖ + γ).
+    fn blossom(args: &[DVec2]) -> f64 {
+        [(1.0, 0.5, -0.2), (-0.3, 2.0, 0.7), (0.8, -1.1, 0.1)]
+            .iter()
+            .map(|&(a, b, c)| args.iter().map(|p| a * p.x + b * p.y + c).product::<f64>())
+            .sum()
+    }
+
+    #[test]
+    fn rows_vanish_on_polynomials() {
+        let vertices: Vec<DVec2> = (0..25)
+            .map(|k| {
+                let (i, j) = ((k % 5) as f64, (k / 5) as f64);
+                DVec2::new(i + 0.3 * (k as f64 * 1.7).sin(), j + 0.3 * (k as f64 * 2.3).cos())
+            })
+            .collect();
+        for degree in 2..=3 {
+            let space = DmsSpace::new(vertices.clone(), degree, None).unwrap();
+            let c: Vec<f64> = (0..space.len())
+                .map(|k| blossom(&space.blossom_arguments(k)))
+                .collect();
+            let mut ls = LeastSquares::new(space.len());
+            let rows = add_continuity(&mut ls, &space, 1.0);
+            assert!(rows > space.triangles().len(), "{rows} rows");
+            let worst = (0..rows)
+                .map(|r| ls.row_dot(r, &c).abs())
+                .fold(0.0, f64::max);
+            let scale = c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            assert!(worst < 1e-14 * scale, "degree {degree}: residual {worst:e}");
+        }
+    }
+}
