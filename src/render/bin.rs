@@ -1,30 +1,49 @@
 //! Binning: which triangle setups touch which band of rows, so bands rasterize independently.
+//!
+//! Setups are made in chunks of the input (a fixed number of triangles, so chunk boundaries do
+//! not depend on the thread count) and each chunk is binned on its own: a counting sort of its
+//! setups' indices by band (a triangle that straddles bands is listed in each), so a band reads
+//! its triangles from each chunk in turn, front to back.
 
+use super::pool::Pool;
 use super::setup::TriSetup;
 
-/// For each band, the indices of the setups whose rows reach it, in setup order.
+/// Setup and index buffers of finished frames, for the next one.
+static SETUPS: Pool<TriSetup> = Pool::new();
+static INDICES: Pool<u32> = Pool::new();
+
+/// One chunk's setups, and their indices grouped by band.
 ///
 /// # Guarantees
-/// `offsets.len() == bands + 1`; band b's setups are `items[offsets[b]..offsets[b + 1]]`,
-/// increasing, so a band sees its triangles in the same order whatever the thread count.
-#[derive(Debug, Clone)]
-pub struct Bins {
+/// Band b's setups are `setups[i]` for `i` in `indices[offsets[b]..offsets[b + 1]]`, increasing.
+#[derive(Debug)]
+pub struct ChunkBins {
+    setups: Vec<TriSetup>,
+    indices: Vec<u32>,
     offsets: Vec<u32>,
-    items: Vec<u32>,
 }
 
-impl Bins {
-    /// Bins `setups` into bands of `band_rows` rows; `bands` is the number of bands.
-    pub fn new(setups: &[TriSetup], bands: usize, band_rows: u32) -> Bins {
-        let mut offsets = vec![0u32; bands + 1];
+impl Drop for ChunkBins {
+    fn drop(&mut self) {
+        SETUPS.give(std::mem::take(&mut self.setups));
+        INDICES.give(std::mem::take(&mut self.indices));
+    }
+}
+
+impl ChunkBins {
+    /// An empty setup buffer for a chunk (recycled when possible).
+    pub fn buffer() -> Vec<TriSetup> {
+        SETUPS.take()
+    }
+
+    /// Bins a chunk's `setups` (in order) into `bands` bands of `band_rows` rows.
+    pub fn new(setups: Vec<TriSetup>, bands: usize, band_rows: u32) -> ChunkBins {
         let range = |s: &TriSetup| {
-            if s.is_culled() {
-                // Culled setups go to no band.
-                return 0..0;
-            }
-            (u32::from(s.y0) / band_rows) as usize..(u32::from(s.y1) / band_rows) as usize + 1
+            let last = (u32::from(s.y1) / band_rows) as usize;
+            (u32::from(s.y0) / band_rows) as usize..(last + 1).min(bands)
         };
-        for s in setups {
+        let mut offsets = vec![0u32; bands + 1];
+        for s in &setups {
             for b in range(s) {
                 offsets[b + 1] += 1;
             }
@@ -33,17 +52,47 @@ impl Bins {
             offsets[b + 1] += offsets[b];
         }
         let mut fill = offsets.clone();
-        let mut items = vec![0u32; offsets[bands] as usize];
+        let mut indices = INDICES.take();
+        indices.resize(offsets[bands] as usize, 0);
         for (i, s) in setups.iter().enumerate() {
             for b in range(s) {
-                items[fill[b] as usize] = i as u32;
+                indices[fill[b] as usize] = i as u32;
                 fill[b] += 1;
             }
         }
-        Bins { offsets, items }
+        ChunkBins {
+            setups,
+            indices,
+            offsets,
+        }
     }
 
-    pub fn band(&self, b: usize) -> &[u32] {
-        &self.items[self.offsets[b] as usize..self.offsets[b + 1] as usize]
+    fn band(&self, b: usize) -> impl Iterator<Item = &TriSetup> + '_ {
+        self.indices[self.offsets[b] as usize..self.offsets[b + 1] as usize]
+            .iter()
+            .map(|&i| &self.setups[i as usize])
+    }
+}
+
+/// Every chunk's setups, grouped by band.
+///
+/// # Guarantees
+/// [`Bins::band`] yields the setups whose rows reach band b, chunk after chunk and in setup
+/// order within a chunk, so a band sees its triangles in the same order whatever the thread
+/// count.
+#[derive(Debug)]
+pub struct Bins {
+    chunks: Vec<ChunkBins>,
+}
+
+impl Bins {
+    /// The bins of the input's chunks, in input order (all binned into the same bands).
+    pub fn new(chunks: Vec<ChunkBins>) -> Bins {
+        Bins { chunks }
+    }
+
+    /// The setups whose rows reach band `b`, in order.
+    pub fn band(&self, b: usize) -> impl Iterator<Item = &TriSetup> + '_ {
+        self.chunks.iter().flat_map(move |c| c.band(b))
     }
 }

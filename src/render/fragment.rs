@@ -1,61 +1,44 @@
 //! Per-pixel fragment lists: what scan conversion leaves at each covered pixel centre.
 //!
-//! A fragment is {view depth, solid, facing} plus the tag of its source triangle. Depth is kept
-//! as an f32 (relative precision 2⁻²⁴, DESIGN.md §1 allows it); rounding to f32 is monotone, so
-//! it never reorders two depths, and it merges the two copies of a face that two solids share
-//! into one depth, so their events are applied together.
+//! A fragment is its view depth and its *source*: the triangle setup that made it, numbered
+//! within the band of rows it lies in, whose [`Source`] entry holds the solid, the facing and
+//! the tag of the source triangle. Packing a fragment into one u64 (depth above, source below)
+//! makes a pixel's sort a sort of integers and keeps a band's lists small (8 bytes a fragment).
+//!
+//! Depth is kept as an f32 (relative precision 2⁻²⁴, DESIGN.md §1 allows it); rounding to f32
+//! is monotone, so it never reorders two depths, and it merges the two copies of a face that
+//! two solids share into one depth, so their events are applied together.
 
 use std::cell::RefCell;
 
 use super::pool::Pool;
 
-/// Fragment buffers of finished frames, for the next one.
-static BUFFERS: Pool<Fragment> = Pool::new();
+/// Recycled buffers of finished frames' bands, for the next frame.
+static FRAGMENTS: Pool<Fragment> = Pool::new();
+static RUNS: Pool<Run> = Pool::new();
+static SOURCES: Pool<Source> = Pool::new();
 
 thread_local! {
-    /// The counting sort's counters and spare fragment buffer, one pair per thread.
-    static SCRATCH: RefCell<(Vec<u32>, Vec<Fragment>)> = const { RefCell::new((Vec::new(), Vec::new())) };
+    /// A band's raw buffers (fragments, source ends, per-pixel counts), one set per thread.
+    static SCRATCH: RefCell<(Vec<u64>, Vec<u32>, Vec<u32>)> =
+        const { RefCell::new((Vec::new(), Vec::new(), Vec::new())) };
 }
 
-/// An empty fragment buffer (recycled when possible).
-pub fn buffer() -> Vec<Fragment> {
-    BUFFERS.take()
-}
-
-/// One fragment, packed for sorting: the sort key orders by depth, then solid, then facing.
+/// One fragment, packed for sorting: `depth_bits << 32 | source`, so fragments order by depth,
+/// then by source (the order in which the band met their triangles).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, PartialOrd, Ord)]
-pub struct Fragment {
-    /// `depth_bits << 32 | solid << 1 | entering`.
-    pub key: u64,
-    /// Index of the source triangle in the concatenation of all meshes (for normals).
-    pub tag: u32,
-    /// The pixel, row-major from the first row of its band.
-    pub pixel: u32,
-}
-
-/// The largest solid index a fragment can carry.
-pub const MAX_SOLID: u32 = (1 << 31) - 1;
+pub struct Fragment(u64);
 
 impl Fragment {
+    /// A fragment at view depth `depth` from the band's source `source`.
     #[inline]
-    pub fn new(depth: f64, solid: u32, entering: bool, tag: u32, pixel: u32) -> Fragment {
-        Fragment {
-            key: (u64::from(depth_bits(depth)) << 32)
-                | (u64::from(solid & MAX_SOLID) << 1)
-                | u64::from(entering),
-            tag,
-            pixel,
-        }
+    pub fn new(depth: f64, source: u32) -> Fragment {
+        Fragment::from_bits(depth_bits(depth), source)
     }
 
-    /// A fragment whose low key bits (`solid << 1 | entering`) are already packed.
     #[inline]
-    pub fn with_low_bits(depth: f64, low_bits: u64, tag: u32, pixel: u32) -> Fragment {
-        Fragment {
-            key: (u64::from(depth_bits(depth)) << 32) | low_bits,
-            tag,
-            pixel,
-        }
+    fn from_bits(depth_bits: u32, source: u32) -> Fragment {
+        Fragment((u64::from(depth_bits) << 32) | u64::from(source))
     }
 
     /// View depth (prism units along the view axis).
@@ -67,18 +50,79 @@ impl Fragment {
     /// The f32 bit pattern of the depth: equal patterns are equal depths.
     #[inline]
     pub fn depth_bits(self) -> u32 {
-        (self.key >> 32) as u32
+        (self.0 >> 32) as u32
+    }
+
+    /// The index of the fragment's [`Source`] in its band.
+    #[inline]
+    pub fn source(self) -> u32 {
+        self.0 as u32
+    }
+}
+
+/// The largest solid index a fragment can carry.
+pub const MAX_SOLID: u32 = (1 << 31) - 1;
+
+/// What a band's fragments of one triangle setup share: solid, facing and source triangle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Source {
+    /// `solid << 1 | entering`.
+    solid_facing: u32,
+    /// Index of the source triangle in the concatenation of all meshes (for normals).
+    tag: u32,
+}
+
+impl Source {
+    #[inline]
+    pub fn new(solid: u32, entering: bool, tag: u32) -> Source {
+        Source {
+            solid_facing: ((solid & MAX_SOLID) << 1) | u32::from(entering),
+            tag,
+        }
     }
 
     #[inline]
     pub fn solid(self) -> u32 {
-        ((self.key >> 1) as u32) & MAX_SOLID
+        self.solid_facing >> 1
     }
 
     /// Whether the ray enters the solid here (a front face); otherwise it leaves.
     #[inline]
     pub fn entering(self) -> bool {
-        self.key & 1 == 1
+        self.solid_facing & 1 == 1
+    }
+
+    #[inline]
+    pub fn tag(self) -> u32 {
+        self.tag
+    }
+}
+
+/// A fragment with its source resolved (what [`FragmentLists::at`] returns).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Crossing {
+    depth: f32,
+    source: Source,
+}
+
+impl Crossing {
+    /// View depth (prism units along the view axis).
+    pub fn depth(&self) -> f32 {
+        self.depth
+    }
+
+    pub fn solid(&self) -> u32 {
+        self.source.solid()
+    }
+
+    /// Whether the ray enters the solid here (a front face); otherwise it leaves.
+    pub fn entering(&self) -> bool {
+        self.source.entering()
+    }
+
+    /// Index of the source triangle in the concatenation of all meshes.
+    pub fn tag(&self) -> u32 {
+        self.source.tag()
     }
 }
 
@@ -86,7 +130,7 @@ impl Fragment {
 /// Negative depths (rounding just in front of the near plane) become 0; NaN stays NaN and
 /// sorts last, so it shows as a NaN pixel instead of vanishing.
 #[inline]
-fn depth_bits(depth: f64) -> u32 {
+pub fn depth_bits(depth: f64) -> u32 {
     let d = depth as f32;
     if d.is_nan() {
         f32::NAN.to_bits()
@@ -97,73 +141,195 @@ fn depth_bits(depth: f64) -> u32 {
     }
 }
 
+/// A pixel of a band with fragments, and where its list ends in the band's fragments.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Run {
+    /// The pixel, row-major from the first row of its band.
+    pub pixel: u32,
+    pub end: u32,
+}
+
 /// The fragments of a band of rows, grouped by pixel and sorted within each pixel.
 ///
 /// # Guarantees
-/// `fragments` is sorted by (pixel, key, tag): each pixel's list is one run, in pixel order,
-/// sorted by depth, then solid, then facing (then tag).
+/// `runs` lists the band's pixels that have fragments, increasing; run i's fragments are
+/// `fragments[runs[i-1].end..runs[i].end]` (from 0 for the first), sorted by depth, then
+/// source. Every source index is below `sources.len()`.
 #[derive(Debug, Clone, Default)]
 pub struct Band {
     pub y0: u32,
     pub rows: u32,
-    pub fragments: Vec<Fragment>,
+    fragments: Vec<Fragment>,
+    runs: Vec<Run>,
+    sources: Vec<Source>,
 }
 
 impl Drop for Band {
     fn drop(&mut self) {
-        BUFFERS.give(std::mem::take(&mut self.fragments));
+        FRAGMENTS.give(std::mem::take(&mut self.fragments));
+        RUNS.give(std::mem::take(&mut self.runs));
+        SOURCES.give(std::mem::take(&mut self.sources));
     }
 }
 
+/// A band's fragments as the coverage pass leaves them, before grouping by pixel.
+///
+/// # Guarantees
+/// `raw[..len]` are the raw fragments, each `pixel << 32 | f32 bits of the depth interpolant`;
+/// those of source s are `raw[ends[s-1]..ends[s]]` (from 0 for the first), and `counts[p]` is
+/// how many raw fragments pixel p has. Slots beyond `len` are scratch.
+pub struct RawBand {
+    raw: Vec<u64>,
+    len: usize,
+    ends: Vec<u32>,
+    sources: Vec<Source>,
+    counts: Vec<u32>,
+}
+
+impl RawBand {
+    /// Empty buffers (recycled when possible) for a band of `pixels` pixels.
+    pub fn new(pixels: u32) -> RawBand {
+        let (raw, mut ends, mut counts) = SCRATCH.with(|s| std::mem::take(&mut *s.borrow_mut()));
+        ends.clear();
+        counts.clear();
+        counts.resize(pixels as usize, 0);
+        RawBand {
+            raw,
+            len: 0,
+            ends,
+            sources: SOURCES.take(),
+            counts,
+        }
+    }
+
+    /// `n` scratch slots after the raw fragments so far, and the per-pixel counts. A caller
+    /// writes candidates into the slots in order, keeps the first k (counting each in
+    /// `counts`) and calls [`RawBand::commit`] with k.
+    #[inline]
+    pub fn slots(&mut self, n: usize) -> (&mut [u64], &mut [u32]) {
+        let need = self.len + n;
+        if self.raw.len() < need {
+            self.raw.resize(need.max(2 * self.raw.len()), 0);
+        }
+        (&mut self.raw[self.len..need], &mut self.counts)
+    }
+
+    /// Keeps the first `k` slots as raw fragments of `source` (nothing when k is 0).
+    #[inline]
+    pub fn commit(&mut self, k: usize, source: Source) {
+        if k > 0 {
+            self.len += k;
+            self.ends.push(self.len as u32);
+            self.sources.push(source);
+        }
+    }
+
+    /// The raw fragments so far.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+
+/// A raw fragment: its pixel (in the band) and depth interpolant.
+#[inline]
+pub fn raw_fragment(pixel: u32, interpolant: f64) -> u64 {
+    (u64::from(pixel) << 32) | u64::from((interpolant as f32).to_bits())
+}
+
 impl Band {
-    /// Groups a band's fragments by pixel and sorts each pixel's list: a counting sort on the
-    /// pixel index (stable), then an insertion sort of each pixel's run. `pixels` is the band's
-    /// pixel count; fragments of pixels beyond it are dropped.
-    pub fn new(y0: u32, rows: u32, pixels: u32, unsorted: Vec<Fragment>) -> Band {
-        let (mut starts, mut fragments) = SCRATCH.with(|s| std::mem::take(&mut *s.borrow_mut()));
-        starts.clear();
-        starts.resize(pixels as usize + 1, 0);
-        for f in &unsorted {
-            if let Some(c) = starts.get_mut(f.pixel as usize + 1) {
-                *c += 1;
+    /// Groups a band's raw fragments by pixel and sorts each pixel's list: a counting sort on
+    /// the pixel (whose counts the coverage pass made), then an insertion sort of each list.
+    /// `depth_of` turns a depth interpolant into view depth.
+    pub fn new(y0: u32, rows: u32, raw: RawBand, depth_of: impl Fn(f64) -> f64) -> Band {
+        let RawBand {
+            raw,
+            len,
+            ends,
+            sources,
+            mut counts,
+        } = raw;
+        let mut runs = RUNS.take();
+        // Counts become each pixel's first slot; the non-empty pixels become runs.
+        let mut total = 0u32;
+        for (p, c) in counts.iter_mut().enumerate() {
+            let n = *c;
+            *c = total;
+            total += n;
+            if n != 0 {
+                runs.push(Run {
+                    pixel: p as u32,
+                    end: total,
+                });
             }
         }
-        for p in 0..pixels as usize {
-            starts[p + 1] += starts[p];
-        }
-        fragments.clear();
-        fragments.resize(starts[pixels as usize] as usize, Fragment::default());
-        for f in &unsorted {
-            if let Some(s) = starts.get_mut(f.pixel as usize) {
-                fragments[*s as usize] = *f;
-                *s += 1;
+        let mut fragments = FRAGMENTS.take();
+        fragments.resize(total as usize, Fragment::default());
+        let mut start = 0usize;
+        for (s, &end) in ends.iter().enumerate() {
+            for &r in &raw[start..(end as usize).min(len)] {
+                let slot = &mut counts[(r >> 32) as usize];
+                let depth = depth_of(f64::from(f32::from_bits(r as u32)));
+                fragments[*slot as usize] = Fragment::from_bits(depth_bits(depth), s as u32);
+                *slot += 1;
             }
+            start = end as usize;
         }
-        let mut a = 0;
-        while a < fragments.len() {
-            let mut b = a + 1;
-            while b < fragments.len() && fragments[b].pixel == fragments[a].pixel {
-                b += 1;
-            }
+        let mut a = 0usize;
+        for run in &runs {
+            let b = run.end as usize;
             if b - a > 1 {
                 sort_pixel(&mut fragments[a..b]);
             }
             a = b;
         }
-        // The sorted copy is the band's; the input becomes the next band's scratch.
-        SCRATCH.with(|s| *s.borrow_mut() = (starts, unsorted));
+        SCRATCH.with(|s| *s.borrow_mut() = (raw, ends, counts));
         Band {
             y0,
             rows,
             fragments,
+            runs,
+            sources,
         }
+    }
+
+    /// The band's sources, indexed by [`Fragment::source`].
+    pub fn sources(&self) -> &[Source] {
+        &self.sources
+    }
+
+    /// Every pixel with fragments, increasing, with its sorted list.
+    pub fn pixels(&self) -> impl Iterator<Item = (u32, &[Fragment])> + '_ {
+        let mut start = 0usize;
+        self.runs.iter().map(move |r| {
+            let list = &self.fragments[start..r.end as usize];
+            start = r.end as usize;
+            (r.pixel, list)
+        })
     }
 
     /// The sorted fragments of the band's pixel `p`.
     pub fn pixel(&self, p: u32) -> &[Fragment] {
-        let a = self.fragments.partition_point(|f| f.pixel < p);
-        let b = self.fragments.partition_point(|f| f.pixel <= p);
-        &self.fragments[a..b]
+        let i = self.runs.partition_point(|r| r.pixel < p);
+        match self.runs.get(i) {
+            Some(r) if r.pixel == p => {
+                let a = if i == 0 { 0 } else { self.runs[i - 1].end };
+                &self.fragments[a as usize..r.end as usize]
+            }
+            _ => &[],
+        }
+    }
+
+    /// Number of fragments.
+    pub fn len(&self) -> usize {
+        self.fragments.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.fragments.is_empty()
     }
 }
 
@@ -178,15 +344,21 @@ pub struct FragmentLists {
 }
 
 impl FragmentLists {
-    /// The sorted fragments at pixel (x, y).
-    pub fn at(&self, x: u32, y: u32) -> &[Fragment] {
+    /// The sorted fragments at pixel (x, y), their sources resolved.
+    pub fn at(&self, x: u32, y: u32) -> Vec<Crossing> {
         let band = &self.bands[(y / self.band_rows) as usize];
         band.pixel((y - band.y0) * self.width + x)
+            .iter()
+            .map(|f| Crossing {
+                depth: f.depth(),
+                source: band.sources[f.source() as usize],
+            })
+            .collect()
     }
 
     /// Total number of fragments.
     pub fn len(&self) -> usize {
-        self.bands.iter().map(|b| b.fragments.len()).sum()
+        self.bands.iter().map(Band::len).sum()
     }
 
     pub fn is_empty(&self) -> bool {
@@ -194,8 +366,7 @@ impl FragmentLists {
     }
 }
 
-/// Sorts one pixel's fragments by (key, tag): insertion sort, as lists are short (a few per
-/// solid). All fragments of the list share their pixel.
+/// Sorts one pixel's fragments: insertion sort, as lists are short (a few per solid).
 #[inline]
 pub fn sort_pixel(f: &mut [Fragment]) {
     if f.len() > 24 {
@@ -205,7 +376,7 @@ pub fn sort_pixel(f: &mut [Fragment]) {
     for i in 1..f.len() {
         let x = f[i];
         let mut j = i;
-        while j > 0 && (f[j - 1].key, f[j - 1].tag) > (x.key, x.tag) {
+        while j > 0 && f[j - 1] > x {
             f[j] = f[j - 1];
             j -= 1;
         }
@@ -218,39 +389,56 @@ mod tests {
     use super::*;
 
     #[test]
-    fn keys_order_by_depth_then_solid() {
-        let a = Fragment::new(1.0, 7, true, 0, 0);
-        let b = Fragment::new(1.5, 0, false, 0, 0);
-        let c = Fragment::new(1.5, 1, false, 0, 0);
+    fn fragments_order_by_depth_then_source() {
+        let a = Fragment::new(1.0, 7);
+        let b = Fragment::new(1.5, 0);
+        let c = Fragment::new(1.5, 1);
         assert!(a < b && b < c);
-        assert_eq!((b.solid(), b.entering(), b.depth()), (0, false, 1.5));
-        assert_eq!((a.solid(), a.entering()), (7, true));
-        assert_eq!(Fragment::new(-1e-9, 0, true, 0, 0).depth(), 0.0);
-        let nan = Fragment::new(f64::NAN, 0, true, 0, 0);
-        assert!(nan > Fragment::new(f64::INFINITY, 0, true, 0, 0));
+        assert_eq!((b.source(), b.depth()), (0, 1.5));
+        assert_eq!(Fragment::new(-1e-9, 0).depth(), 0.0);
+        let nan = Fragment::new(f64::NAN, 0);
+        assert!(nan > Fragment::new(f64::INFINITY, 3));
         let mut v = vec![c, a, b, a];
         sort_pixel(&mut v);
         assert_eq!(v, vec![a, a, b, c]);
+        let s = Source::new(MAX_SOLID, true, 9);
+        assert_eq!((s.solid(), s.entering(), s.tag()), (MAX_SOLID, true, 9));
     }
 
     #[test]
     fn bands_group_by_pixel_and_sort() {
-        let mut v = Vec::new();
-        for k in 0..2000u32 {
-            let pixel = (k * 7919) % 300_000 % 262_144;
-            v.push(Fragment::new(
-                f64::from(k % 13),
-                k % 3,
-                k % 2 == 0,
-                k,
-                pixel,
-            ));
+        let pixels = 262_144u32;
+        let mut raw = RawBand::new(pixels);
+        let mut expected = Vec::new();
+        for s in 0..200u32 {
+            let (slots, counts) = raw.slots(12);
+            for k in 0..10u32 {
+                let i = s * 10 + k;
+                let pixel = (i * 7919) % 300_000 % pixels;
+                let depth = f64::from(i % 13);
+                slots[k as usize] = raw_fragment(pixel, depth);
+                counts[pixel as usize] += 1;
+                expected.push((pixel, Fragment::new(2.0 * depth, s)));
+            }
+            // Two candidates past the kept ones, which must not count.
+            slots[10] = raw_fragment(0, 1.0);
+            raw.commit(10, Source::new(s % 3, s % 2 == 0, s));
         }
-        let band = Band::new(0, 16, 262_144, v.clone());
-        let mut expected = v;
-        expected.sort_by_key(|f| (f.pixel, f.key, f.tag));
-        assert_eq!(band.fragments, expected);
-        let p = expected[100].pixel;
-        assert!(band.pixel(p).iter().all(|f| f.pixel == p) && !band.pixel(p).is_empty());
+        raw.commit(0, Source::new(0, true, 999));
+        assert_eq!(raw.len(), 2000);
+        let band = Band::new(0, 16, raw, |z| 2.0 * z);
+        expected.sort();
+        let got: Vec<(u32, Fragment)> = band
+            .pixels()
+            .flat_map(|(p, l)| l.iter().map(move |&f| (p, f)))
+            .collect();
+        assert_eq!(got, expected);
+        let p = expected[100].0;
+        assert_eq!(
+            band.pixel(p).len(),
+            expected.iter().filter(|e| e.0 == p).count()
+        );
+        assert!(band.pixel(pixels - 1).is_empty() || expected.iter().any(|e| e.0 == pixels - 1));
+        assert_eq!(band.sources()[5], Source::new(2, false, 5));
     }
 }

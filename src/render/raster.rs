@@ -9,21 +9,21 @@
 
 use rayon::prelude::*;
 
-use super::bin::Bins;
+use super::bin::{Bins, ChunkBins};
 use super::clip::ClipSpace;
 use super::fixed;
-use super::fragment::{self, Band, Fragment, FragmentLists};
-use super::pool::Pool;
-use super::setup::{setup_mesh, TriSetup, Viewport};
+use super::fragment::{self, Band, FragmentLists, RawBand, Source};
+use super::setup::{project_vertices, setup_chunk, MeshChunk, TriSetup, Viewport};
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
-
-/// Setup buffers of finished frames, for the next one.
-static SETUPS: Pool<TriSetup> = Pool::new();
 
 /// Rows per band: small enough for many bands per core, large enough that few triangles
 /// straddle two.
 pub const BAND_ROWS: u32 = 16;
+
+/// Triangles per chunk of setup and binning: enough work to be worth a task, few enough for
+/// many chunks per core. Chunk boundaries depend on nothing but this and the meshes.
+const CHUNK_TRIANGLES: usize = 4096;
 
 /// A mesh to draw and the solid (thickness channel) it belongs to.
 #[derive(Debug, Clone, Copy)]
@@ -65,13 +65,33 @@ pub fn scan(meshes: &[MeshRef<'_>], camera: &Camera) -> Scan {
         tag_base.push(next);
         next = next.saturating_add(m.mesh.triangles.len() as u32);
     }
-    let mut setups = SETUPS.take();
-    setups.reserve(next as usize);
-    for (m, &base) in meshes.iter().zip(&tag_base) {
-        setup_mesh(&clip, m.mesh, m.solid, base, viewport, &mut setups);
+    let vertices: Vec<_> = meshes
+        .iter()
+        .map(|m| project_vertices(&clip, m.mesh))
+        .collect();
+    let mut chunks = Vec::new();
+    for ((m, vertices), &tag_base) in meshes.iter().zip(&vertices).zip(&tag_base) {
+        let n = m.mesh.triangles.len();
+        chunks.extend((0..n).step_by(CHUNK_TRIANGLES).map(|a| MeshChunk {
+            mesh: m.mesh,
+            vertices,
+            solid: m.solid,
+            tag_base,
+            triangles: a..(a + CHUNK_TRIANGLES).min(n),
+        }));
     }
-    let lists = rasterize(&clip, &setups, viewport);
-    SETUPS.give(setups);
+    let bands = viewport.height.div_ceil(BAND_ROWS) as usize;
+    let bins = Bins::new(
+        chunks
+            .par_iter()
+            .map(|c| {
+                let mut setups = ChunkBins::buffer();
+                setup_chunk(&clip, c, viewport, &mut setups);
+                ChunkBins::new(setups, bands, BAND_ROWS)
+            })
+            .collect(),
+    );
+    let lists = rasterize(&clip, &bins, viewport);
     Scan {
         clip,
         lists,
@@ -80,13 +100,12 @@ pub fn scan(meshes: &[MeshRef<'_>], camera: &Camera) -> Scan {
     }
 }
 
-/// Covers the pixel centres of `setups` and returns the sorted per-pixel lists.
-pub fn rasterize(clip: &ClipSpace, setups: &[TriSetup], viewport: Viewport) -> FragmentLists {
+/// Covers the pixel centres of the binned setups and returns the sorted per-pixel lists.
+pub fn rasterize(clip: &ClipSpace, bins: &Bins, viewport: Viewport) -> FragmentLists {
     let bands = viewport.height.div_ceil(BAND_ROWS) as usize;
-    let bins = Bins::new(setups, bands, BAND_ROWS);
     let bands = (0..bands)
         .into_par_iter()
-        .map(|b| raster_band(clip, setups, bins.band(b), viewport, b as u32))
+        .map(|b| raster_band(clip, bins, viewport, b as u32))
         .collect();
     FragmentLists {
         width: viewport.width,
@@ -98,81 +117,65 @@ pub fn rasterize(clip: &ClipSpace, setups: &[TriSetup], viewport: Viewport) -> F
 
 // Out of line: one call a band, and profiles then name the stage.
 #[inline(never)]
-fn raster_band(
-    clip: &ClipSpace,
-    setups: &[TriSetup],
-    items: &[u32],
-    viewport: Viewport,
-    band: u32,
-) -> Band {
+fn raster_band(clip: &ClipSpace, bins: &Bins, viewport: Viewport, band: u32) -> Band {
     let y_lo = band * BAND_ROWS;
     let y_hi = (y_lo + BAND_ROWS).min(viewport.height) - 1;
     let width = viewport.width;
-    let mut raw = fragment::buffer();
-    // About 8 fragments a triangle is typical; a recycled buffer usually has room already.
-    raw.reserve(items.len() * 8);
-    for &i in items {
-        let t = &setups[i as usize];
-        let (ya, yb) = (u32::from(t.y0).max(y_lo), u32::from(t.y1).min(y_hi));
-        cover(t, ya, yb, y_lo, width, clip, &mut raw);
-    }
     let rows = y_hi + 1 - y_lo;
-    Band::new(y_lo, rows, rows * width, raw)
+    let mut raw = RawBand::new(rows * width);
+    for t in bins.band(band as usize) {
+        let (ya, yb) = (u32::from(t.y0).max(y_lo), u32::from(t.y1).min(y_hi));
+        cover(t, ya, yb, y_lo, width, &mut raw);
+    }
+    Band::new(y_lo, rows, raw, |z| clip.depth_of(z))
 }
 
-/// Appends a fragment for every pixel centre of rows `ya..=yb` that `t` covers; pixels are
-/// numbered from row `y_lo`, `width` a row.
+/// Appends a raw fragment to `raw` for every pixel centre of rows `ya..=yb` that `t` covers;
+/// pixels are numbered from row `y_lo`, `width` a row.
+///
+/// Coverage is exact (integer edge functions, every centre of the bounds tested without a
+/// branch on the outcome, so small triangles cost no mispredictions). The depth interpolant is
+/// exact at each row's first column and stepped along the row, so it depends on the triangle
+/// and the pixel alone (not on the band), and two copies of a face get the same depths.
 #[inline]
-fn cover(
-    t: &TriSetup,
-    ya: u32,
-    yb: u32,
-    y_lo: u32,
-    width: u32,
-    clip: &ClipSpace,
-    out: &mut Vec<Fragment>,
-) {
-    if ya > yb || t.is_culled() {
+fn cover(t: &TriSetup, ya: u32, yb: u32, y_lo: u32, width: u32, raw: &mut RawBand) {
+    if ya > yb {
         return;
     }
     let (x0, x1) = (i64::from(t.x0), i64::from(t.x1));
+    let columns = (x1 - x0 + 1) as usize;
     let (px, py) = (fixed::centre(x0), fixed::centre(i64::from(ya)));
     let (s0, s1, s2) = (t.steps(0), t.steps(1), t.steps(2));
     let (b0, b1, b2) = (t.bias(0), t.bias(1), t.bias(2));
+    // The interpolant's change per pixel to the right.
+    let dz = t.interpolant([s0.0, s1.0, s2.0]);
     // Biased edge functions: covered exactly when all three are ≥ 0.
     let mut r0 = t.edge(0, px, py) - b0;
     let mut r1 = t.edge(1, px, py) - b1;
     let mut r2 = t.edge(2, px, py) - b2;
-    let low_bits = (u64::from(t.solid & fragment::MAX_SOLID) << 1) | u64::from(t.entering);
-    let mut row_pixel = (ya - y_lo) * width;
+    let (slots, counts) = raw.slots(columns * (yb + 1 - ya) as usize);
+    let mut kept = 0usize;
+    let mut row_pixel = (ya - y_lo) * width + x0 as u32;
     for _ in ya..yb + 1 {
         let (mut e0, mut e1, mut e2) = (r0, r1, r2);
-        let mut inside = false;
-        let mut x = x0;
-        while x <= x1 {
-            if (e0 | e1 | e2) >= 0 {
-                inside = true;
-                let z = t.interpolant([e0 + b0, e1 + b1, e2 + b2]);
-                out.push(Fragment::with_low_bits(
-                    clip.depth_of(z),
-                    low_bits,
-                    t.tag,
-                    row_pixel + x as u32,
-                ));
-            } else if inside {
-                // A triangle is convex: once a row leaves it, it does not come back.
-                break;
-            }
+        let z = t.interpolant([r0 + b0, r1 + b1, r2 + b2]);
+        for i in 0..columns {
+            let inside = (e0 | e1 | e2) >= 0;
+            let p = row_pixel + i as u32;
+            // Write every candidate; only the covered ones advance past it.
+            slots[kept] = fragment::raw_fragment(p, z + i as f64 * dz);
+            counts[p as usize] += u32::from(inside);
+            kept += usize::from(inside);
             e0 += s0.0;
             e1 += s1.0;
             e2 += s2.0;
-            x += 1;
         }
         r0 += s0.1;
         r1 += s1.1;
         r2 += s2.1;
         row_pixel += width;
     }
+    raw.commit(kept, Source::new(t.solid, t.entering, t.tag));
 }
 
 #[cfg(test)]
@@ -195,14 +198,14 @@ mod tests {
             width: w,
             height: h,
         };
-        let clip = ClipSpace::new(&crate::scene::OrbitView::default().camera(w, h));
-        let mut n = vec![0; (w * h) as usize];
+        let mut raw = RawBand::new(w * h);
         for t in tris.iter().filter_map(|&t| setup(t, 0, 0, vp)) {
-            let mut f = Vec::new();
-            cover(&t, t.y0.into(), t.y1.into(), 0, w, &clip, &mut f);
-            for f in f {
-                n[f.pixel as usize] += 1;
-            }
+            cover(&t, t.y0.into(), t.y1.into(), 0, w, &mut raw);
+        }
+        let band = Band::new(0, h, raw, |z| z);
+        let mut n = vec![0; (w * h) as usize];
+        for (p, list) in band.pixels() {
+            n[p as usize] = list.len() as u32;
         }
         n
     }

@@ -20,19 +20,17 @@ use crate::solid::TriangleMesh;
 /// A triangle ready for coverage.
 ///
 /// # Guarantees
-/// Unless [`TriSetup::is_culled`]: `area2 > 0` with the vertices in positive order, rotated so
-/// the vertex least by (y, x) comes first (the same triangle from any solid or vertex rotation
-/// has the same setup, bit for bit); `x0..=x1`, `y0..=y1` is non-empty and inside the viewport.
+/// Twice the snapped area is > 0 with the vertices in positive order, rotated so the vertex
+/// least by (y, x) comes first (the same triangle from any solid or vertex rotation has the
+/// same setup, bit for bit); `x0..=x1`, `y0..=y1` is non-empty and inside the viewport.
 #[derive(Debug, Clone, Copy)]
 pub struct TriSetup {
     /// Snapped vertices ([`Fx8`] values, which fit in 30 bits).
     pub x: [i32; 3],
     pub y: [i32; 3],
-    /// Depth interpolants of the vertices (see [`ScreenVertex::z`]) divided by `area2`, so the
-    /// interpolant at a point is Σ E_k·w_k.
+    /// Depth interpolants of the vertices (see [`ScreenVertex::z`]) divided by twice the
+    /// snapped area, so the interpolant at a point is Σ E_k·w_k.
     pub w: [f64; 3],
-    /// Twice the snapped area, in Fx8² units.
-    pub area2: i64,
     /// Pixel columns and rows whose centres may be covered (inclusive).
     pub x0: u16,
     pub x1: u16,
@@ -50,31 +48,6 @@ pub struct TriSetup {
 }
 
 impl TriSetup {
-    /// A setup that covers nothing; `clip` marks a triangle left for the clipping pass.
-    fn culled(clip: bool) -> TriSetup {
-        TriSetup {
-            x: [0; 3],
-            y: [0; 3],
-            w: [0.0; 3],
-            area2: 0,
-            x0: 1,
-            x1: 0,
-            y0: u16::from(clip),
-            y1: 0,
-            bias: 0,
-            entering: false,
-            solid: 0,
-            tag: 0,
-        }
-    }
-
-    /// Whether it covers nothing (zero snapped area, outside the viewport, or replaced by the
-    /// fan of its clipped polygon).
-    #[inline]
-    pub fn is_culled(&self) -> bool {
-        self.x0 > self.x1
-    }
-
     /// Edge function k at the snapped point (px, py); exact.
     #[inline]
     pub fn edge(&self, k: usize, px: Fx8, py: Fx8) -> i64 {
@@ -159,13 +132,11 @@ pub fn setup(v: [ScreenVertex; 3], solid: u32, tag: u32, viewport: Viewport) -> 
             bias |= 1 << k;
         }
     }
-    let area2 = area2.abs();
-    let inv = 1.0 / area2 as f64;
+    let inv = 1.0 / area2.abs() as f64;
     Some(TriSetup {
         x: v.map(|p| p.x as i32),
         y: v.map(|p| p.y as i32),
         w: v.map(|p| p.z * inv),
-        area2,
         x0: x0 as u16,
         x1: x1 as u16,
         y0: y0 as u16,
@@ -179,7 +150,7 @@ pub fn setup(v: [ScreenVertex; 3], solid: u32, tag: u32, viewport: Viewport) -> 
 
 /// A vertex after the per-vertex pass: snapped, or marked for clipping (`x == i32::MIN`).
 #[derive(Debug, Clone, Copy)]
-struct Projected {
+pub struct Projected {
     x: i32,
     y: i32,
     z: f64,
@@ -202,20 +173,10 @@ impl Projected {
     }
 }
 
-/// Appends the setups of every triangle of `mesh` for solid `solid` to `out`; tags start at
-/// `tag_base`. Vertices are transformed and snapped once each (shared vertices are
-/// bit-identical). Each triangle gets one slot in mesh order (culled ones marked); triangles
-/// that leave the clip planes are clipped, and their fans appended after the mesh's slots.
-pub fn setup_mesh(
-    clip: &ClipSpace,
-    mesh: &TriangleMesh,
-    solid: u32,
-    tag_base: u32,
-    viewport: Viewport,
-    out: &mut Vec<TriSetup>,
-) {
-    let vertices: Vec<Projected> = mesh
-        .positions
+/// Transforms and snaps every vertex of `mesh` once, on all cores, so the vertices that
+/// triangles share are bit-identical; vertices outside the clip planes are marked.
+pub fn project_vertices(clip: &ClipSpace, mesh: &TriangleMesh) -> Vec<Projected> {
+    mesh.positions
         .par_iter()
         .with_min_len(4096)
         .map(|&p| {
@@ -230,44 +191,54 @@ pub fn setup_mesh(
                 z: s.z,
             }
         })
-        .collect();
+        .collect()
+}
+
+/// A run of one mesh's triangles to set up, and what its setups carry.
+#[derive(Debug, Clone)]
+pub struct MeshChunk<'a> {
+    pub mesh: &'a TriangleMesh,
+    /// The mesh's vertices from [`project_vertices`].
+    pub vertices: &'a [Projected],
+    pub solid: u32,
+    /// The tag of the mesh's first triangle.
+    pub tag_base: u32,
+    /// The triangles of the chunk (indices into `mesh.triangles`).
+    pub triangles: std::ops::Range<usize>,
+}
+
+/// Appends the setups of the chunk's triangles to `out`, in triangle order. Triangles with a
+/// vertex outside the clip planes are clipped there and replaced by the fan of their clipped
+/// polygon (each piece with the triangle's tag); triangles of zero snapped area, outside the
+/// viewport or with a vertex index out of range leave nothing.
+pub fn setup_chunk(
+    clip: &ClipSpace,
+    chunk: &MeshChunk<'_>,
+    viewport: Viewport,
+    out: &mut Vec<TriSetup>,
+) {
+    let (mesh, vertices) = (chunk.mesh, chunk.vertices);
     let nv = vertices.len();
-    let first = out.len();
-    out.par_extend(
-        mesh.triangles
-            .par_iter()
-            .with_min_len(4096)
-            .enumerate()
-            .map(|(t, tri)| {
-                if tri.iter().any(|&i| i as usize >= nv) {
-                    return TriSetup::culled(false);
-                }
-                let v = tri.map(|i| vertices[i as usize]);
-                if v.iter().any(|p| p.x == i32::MIN) {
-                    return TriSetup::culled(true);
-                }
-                let tag = tag_base + t as u32;
-                setup(v.map(Projected::screen), solid, tag, viewport)
-                    .unwrap_or(TriSetup::culled(false))
-            }),
-    );
-    // The few triangles that cross the near plane or the guard band: clip and fan them.
-    let mut fans = Vec::new();
-    for (t, s) in out[first..].iter().enumerate() {
-        if !(s.is_culled() && s.y0 == 1) {
+    for t in chunk.triangles.clone() {
+        let tri = mesh.triangles[t];
+        if tri.iter().any(|&i| i as usize >= nv) {
             continue;
         }
-        let tri = mesh.triangles[t];
+        let tag = chunk.tag_base.saturating_add(t as u32);
+        let v = tri.map(|i| vertices[i as usize]);
+        if v.iter().all(|p| p.x != i32::MIN) {
+            out.extend(setup(v.map(Projected::screen), chunk.solid, tag, viewport));
+            continue;
+        }
+        // The few triangles that cross the near plane or the guard band: clip and fan them.
         let h: [DVec4; 3] = tri.map(|i| clip.to_clip(mesh.positions[i as usize]));
         let poly = clip.clip(h);
         let p: Vec<ScreenVertex> = poly.vertices().iter().map(|&h| clip.project(h)).collect();
-        let tag = tag_base + t as u32;
-        fans.extend(
+        out.extend(
             (1..p.len().saturating_sub(1))
-                .filter_map(|i| setup([p[0], p[i], p[i + 1]], solid, tag, viewport)),
+                .filter_map(|i| setup([p[0], p[i], p[i + 1]], chunk.solid, tag, viewport)),
         );
     }
-    out.extend(fans);
 }
 
 #[cfg(test)]
@@ -306,11 +277,12 @@ mod tests {
         assert!(!s1.entering && !s2.entering && s3.entering);
         assert_eq!((s1.x, s1.y, s1.bias), (s2.x, s2.y, s2.bias));
         assert_eq!((s1.x, s1.y, s1.bias), (s3.x, s3.y, s3.bias));
-        assert!(s1.area2 > 0);
+        let area2 = s1.edge(0, s1.x[0].into(), s1.y[0].into());
+        assert!(area2 > 0);
         for k in 0..3 {
-            // Each edge function is the area at its own vertex.
+            // Each edge function is twice the area at its own vertex.
             let (x, y) = (i64::from(s1.x[k]), i64::from(s1.y[k]));
-            assert_eq!(s1.edge(k, x, y), s1.area2);
+            assert_eq!(s1.edge(k, x, y), area2);
             assert!((s1.interpolant([0, 1, 2].map(|j| s1.edge(j, x, y))) - 1.0).abs() < 1e-15);
         }
     }

@@ -11,7 +11,7 @@
 use rayon::prelude::*;
 
 use super::clip::ClipSpace;
-use super::fragment::{Band, Fragment, FragmentLists};
+use super::fragment::{Band, Fragment, FragmentLists, Source};
 
 /// What a pixel's sweep reports, in the order along the ray.
 pub trait RaySink {
@@ -65,9 +65,12 @@ pub struct SweepCounts {
 /// per pixel).
 pub struct Sweeper {
     solids: usize,
-    /// The solids seen at the current pixel, increasing, and their windings.
+    /// The solids seen at the current pixel, increasing, with their windings, the change of
+    /// the events of the current depth and the least tag entering there (`u32::MAX`: none).
     ids: Vec<u32>,
     winding: Vec<i32>,
+    change: Vec<i32>,
+    entry: Vec<u32>,
     /// The solids whose winding is > 0, increasing.
     inside: Vec<u32>,
 }
@@ -78,27 +81,32 @@ impl Sweeper {
             solids,
             ids: Vec::new(),
             winding: Vec::new(),
+            change: Vec::new(),
+            entry: Vec::new(),
             inside: Vec::new(),
         }
     }
 
-    /// Sweeps one pixel's sorted fragments. `near` is the distance along the ray of the near
-    /// plane and `factor` turns view depth into distance along the ray. Fragments of solids
-    /// beyond the sweeper's count are ignored; a NaN depth (they sort last) ends the sweep and
-    /// calls [`RaySink::invalid`].
+    /// Sweeps one pixel's fragments, sorted by depth, whose sources are in `sources`. `near`
+    /// is the distance along the ray of the near plane and `factor` turns view depth into
+    /// distance along the ray. Fragments of solids beyond the sweeper's count are ignored; a
+    /// NaN depth (they sort last) ends the sweep and calls [`RaySink::invalid`]. The result
+    /// does not depend on the order of fragments of equal depth.
     pub fn sweep(
         &mut self,
         fragments: &[Fragment],
+        sources: &[Source],
         near: f64,
         factor: f64,
         sink: &mut impl RaySink,
     ) -> PixelStatus {
         // The commonest pixel: one solid, entered once and left once.
         if let [a, b] = fragments {
-            let s = a.solid();
-            if b.solid() == s
-                && a.entering()
-                && !b.entering()
+            let (sa, sb) = (sources[a.source() as usize], sources[b.source() as usize]);
+            let s = sa.solid();
+            if sb.solid() == s
+                && sa.entering()
+                && !sb.entering()
                 && a.depth_bits() < b.depth_bits()
                 && (s as usize) < self.solids
                 && !b.depth().is_nan()
@@ -108,14 +116,14 @@ impl Sweeper {
                 if exit > enter {
                     sink.segment(enter, exit, &[s]);
                 }
-                sink.enter(s, enter, a.tag);
+                sink.enter(s, enter, sa.tag());
                 return PixelStatus {
                     balanced: true,
                     nan: false,
                 };
             }
         }
-        self.sweep_general(fragments, near, factor, sink)
+        self.sweep_general(fragments, sources, near, factor, sink)
     }
 
     /// The slot of solid `s` among the pixel's solids (they are few: a linear search).
@@ -127,6 +135,7 @@ impl Sweeper {
     fn sweep_general(
         &mut self,
         fragments: &[Fragment],
+        sources: &[Source],
         near: f64,
         factor: f64,
         sink: &mut impl RaySink,
@@ -139,7 +148,8 @@ impl Sweeper {
         self.ids.clear();
         self.winding.clear();
         for f in fragments {
-            let s = f.solid();
+            let src = sources[f.source() as usize];
+            let s = src.solid();
             if s as usize >= self.solids {
                 continue;
             }
@@ -159,9 +169,13 @@ impl Sweeper {
                     k
                 }
             };
-            self.winding[k] -= if f.entering() { 1 } else { -1 };
+            self.winding[k] -= if src.entering() { 1 } else { -1 };
         }
         status.balanced = self.winding.iter().all(|&w| matches!(w, 0 | 1));
+        self.change.clear();
+        self.change.resize(self.ids.len(), 0);
+        self.entry.clear();
+        self.entry.resize(self.ids.len(), u32::MAX);
         self.refresh_inside();
 
         let mut from = near;
@@ -178,39 +192,36 @@ impl Sweeper {
             if !self.inside.is_empty() && at > from {
                 sink.segment(from, at, &self.inside);
             }
-            // Apply every event of this depth together. Fragments are sorted by (depth, solid,
-            // facing), so each solid's events of this depth are one run, leaving before entering.
-            let mut changed = false;
+            // Gather every event of this depth, per solid, then apply them together.
             while i < fragments.len() && fragments[i].depth_bits() == bits {
-                let s = fragments[i].solid();
-                let mut j = i;
-                let mut entry_tag = None;
-                let mut change = 0;
-                while j < fragments.len()
-                    && fragments[j].depth_bits() == bits
-                    && fragments[j].solid() == s
-                {
-                    if fragments[j].entering() {
-                        change += 1;
-                        entry_tag.get_or_insert(fragments[j].tag);
+                let src = sources[fragments[i].source() as usize];
+                if let Some(k) = self.slot(src.solid()) {
+                    if src.entering() {
+                        self.change[k] += 1;
+                        self.entry[k] = self.entry[k].min(src.tag());
                     } else {
-                        change -= 1;
-                    }
-                    j += 1;
-                }
-                if let Some(k) = self.slot(s) {
-                    let before = self.winding[k];
-                    let w = before + change;
-                    self.winding[k] = w;
-                    status.balanced &= w >= 0;
-                    if (before > 0) != (w > 0) {
-                        changed = true;
-                        if let (true, Some(tag)) = (w > 0, entry_tag) {
-                            sink.enter(s, at, tag);
-                        }
+                        self.change[k] -= 1;
                     }
                 }
-                i = j;
+                i += 1;
+            }
+            let mut changed = false;
+            for k in 0..self.ids.len() {
+                let (before, change) = (self.winding[k], self.change[k]);
+                let entry = std::mem::replace(&mut self.entry[k], u32::MAX);
+                if change == 0 && entry == u32::MAX {
+                    continue;
+                }
+                self.change[k] = 0;
+                let w = before + change;
+                self.winding[k] = w;
+                status.balanced &= w >= 0;
+                if (before > 0) != (w > 0) {
+                    changed = true;
+                    if w > 0 && entry != u32::MAX {
+                        sink.enter(self.ids[k], at, entry);
+                    }
+                }
             }
             if changed {
                 self.refresh_inside();
@@ -304,27 +315,39 @@ fn sweep_band<S: RaySink>(
             p += n;
         }
     };
-    let f = &band.fragments;
-    let (mut a, mut next) = (0usize, 0u32);
-    while a < f.len() {
-        let p = f[a].pixel;
-        let mut b = a + 1;
-        while b < f.len() && f[b].pixel == p {
-            b += 1;
+    // The ray factors first, in a pass of their own: the square roots then overlap instead of
+    // each stalling its pixel's sweep.
+    let factors: Vec<f64> = rows_of(band, width)
+        .map(|(_, x, y, _)| clip.ray_factor(x, y))
+        .collect();
+    let sources = band.sources();
+    let mut next = 0u32;
+    for ((p, x, y, list), &factor) in rows_of(band, width).zip(&factors) {
+        if p > next {
+            gap(sink, out, next, p);
         }
-        gap(sink, out, next, p);
-        let (x, y) = (p % width, band.y0 + p / width);
-        let factor = clip.ray_factor(x, y);
         sink.begin(x, y);
-        let status = sweeper.sweep(&f[a..b], clip.near() * factor, factor, sink);
+        let status = sweeper.sweep(list, sources, clip.near() * factor, factor, sink);
         counts.unbalanced += usize::from(!status.balanced);
         counts.nan += usize::from(status.nan);
         sink.finish(&mut out[p as usize * per_pixel..(p as usize + 1) * per_pixel]);
         next = p + 1;
-        a = b;
     }
     gap(sink, out, next, pixels);
     counts
+}
+
+/// The band's pixels with fragments as (band pixel, column, image row, sorted list).
+fn rows_of(band: &Band, width: u32) -> impl Iterator<Item = (u32, u32, u32, &[Fragment])> + '_ {
+    // Rows by counting (pixels increase), not by dividing.
+    let (mut row, mut row_start) = (0u32, 0u32);
+    band.pixels().map(move |(p, list)| {
+        while p >= row_start + width {
+            row += 1;
+            row_start += width;
+        }
+        (p, p - row_start, band.y0 + row, list)
+    })
 }
 
 #[cfg(test)]
@@ -350,15 +373,33 @@ mod tests {
         fn finish(&mut self, _: &mut [()]) {}
     }
 
+    /// Sweeps fragments (depth, solid, entering), one source each, in the given order and
+    /// reversed before sorting by depth: both must agree.
     fn run(f: &[(f64, u32, bool)]) -> (Log, bool) {
-        let mut v: Vec<Fragment> = f
+        let sources: Vec<Source> = f
             .iter()
-            .map(|&(d, s, e)| Fragment::new(d, s, e, 0, 0))
+            .enumerate()
+            .map(|(k, &(_, s, e))| Source::new(s, e, k as u32))
             .collect();
-        v.sort();
-        let mut log = Log::default();
-        let status = Sweeper::new(3).sweep(&v, 0.5, 1.0, &mut log);
-        (log, status.balanced)
+        let mut results = Vec::new();
+        for reversed in [false, true] {
+            let mut v: Vec<Fragment> = (0..f.len())
+                .map(|k| Fragment::new(f[k].0, k as u32))
+                .collect();
+            if reversed {
+                v.reverse();
+            }
+            v.sort_by_key(|f| f.depth_bits());
+            let mut log = Log::default();
+            let status = Sweeper::new(3).sweep(&v, &sources, 0.5, 1.0, &mut log);
+            results.push((log, status.balanced));
+        }
+        let second = results.pop().expect("two runs");
+        let first = results.pop().expect("two runs");
+        assert_eq!(first.0.segments, second.0.segments);
+        assert_eq!(first.0.entered, second.0.entered);
+        assert_eq!(first.1, second.1);
+        first
     }
 
     #[test]
@@ -420,12 +461,10 @@ mod tests {
 
     #[test]
     fn nan_depths_are_reported() {
-        let mut v = vec![
-            Fragment::new(1.0, 0, true, 0, 0),
-            Fragment::new(f64::NAN, 0, false, 0, 0),
-        ];
+        let sources = [Source::new(0, true, 0), Source::new(0, false, 1)];
+        let mut v = vec![Fragment::new(1.0, 0), Fragment::new(f64::NAN, 1)];
         v.sort();
-        let s = Sweeper::new(1).sweep(&v, 0.0, 1.0, &mut Log::default());
+        let s = Sweeper::new(1).sweep(&v, &sources, 0.0, 1.0, &mut Log::default());
         assert!(s.nan);
     }
 }
