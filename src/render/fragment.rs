@@ -19,9 +19,10 @@ static RUNS: Pool<Run> = Pool::new();
 static SOURCES: Pool<Source> = Pool::new();
 
 thread_local! {
-    /// A band's raw buffers (fragments, source ends, per-pixel counts), one set per thread.
-    static SCRATCH: RefCell<(Vec<u64>, Vec<u32>, Vec<u32>)> =
-        const { RefCell::new((Vec::new(), Vec::new(), Vec::new())) };
+    /// A band's raw buffers (fragments, source ends and planes, per-pixel counts), one set per
+    /// thread.
+    static SCRATCH: RefCell<(Vec<u64>, Vec<u32>, Vec<DepthPlane>, Vec<u32>)> =
+        const { RefCell::new((Vec::new(), Vec::new(), Vec::new(), Vec::new())) };
 }
 
 /// One fragment, packed for sorting: `depth_bits << 32 | source`, so fragments order by depth,
@@ -172,16 +173,43 @@ impl Drop for Band {
     }
 }
 
+/// The depth interpolant of a triangle setup as a plane over its pixels: at pixel column
+/// `x0 + dx` and row `y0 + dy` of its bounds it is `at_origin + dx·per_column + dy·per_row`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DepthPlane {
+    pub at_origin: f64,
+    pub per_column: f64,
+    pub per_row: f64,
+}
+
+impl DepthPlane {
+    #[inline]
+    fn at(&self, dx: u32, dy: u32) -> f64 {
+        self.at_origin + f64::from(dx) * self.per_column + f64::from(dy) * self.per_row
+    }
+}
+
+/// A raw fragment: its pixel in the band and its column and row in its triangle's bounds
+/// (each below 2¹⁶: viewports are at most 16384 a side).
+#[inline]
+pub fn raw_fragment(pixel: u32, dx: u32, dy: u32) -> u64 {
+    (u64::from(pixel) << 32) | u64::from(dy << 16) | u64::from(dx & 0xffff)
+}
+
+/// How a raw fragment changes from one pixel to the next to its right.
+pub const RAW_NEXT_COLUMN: u64 = (1 << 32) | 1;
+
 /// A band's fragments as the coverage pass leaves them, before grouping by pixel.
 ///
 /// # Guarantees
-/// `raw[..len]` are the raw fragments, each `pixel << 32 | f32 bits of the depth interpolant`;
-/// those of source s are `raw[ends[s-1]..ends[s]]` (from 0 for the first), and `counts[p]` is
-/// how many raw fragments pixel p has. Slots beyond `len` are scratch.
+/// `raw[..len]` are the raw fragments (see [`raw_fragment`]); those of source s are
+/// `raw[ends[s-1]..ends[s]]` (from 0 for the first) and lie on `planes[s]`; `counts[p]` is how
+/// many raw fragments pixel p has. Slots beyond `len` are scratch.
 pub struct RawBand {
     raw: Vec<u64>,
     len: usize,
     ends: Vec<u32>,
+    planes: Vec<DepthPlane>,
     sources: Vec<Source>,
     counts: Vec<u32>,
 }
@@ -189,14 +217,17 @@ pub struct RawBand {
 impl RawBand {
     /// Empty buffers (recycled when possible) for a band of `pixels` pixels.
     pub fn new(pixels: u32) -> RawBand {
-        let (raw, mut ends, mut counts) = SCRATCH.with(|s| std::mem::take(&mut *s.borrow_mut()));
+        let (raw, mut ends, mut planes, mut counts) =
+            SCRATCH.with(|s| std::mem::take(&mut *s.borrow_mut()));
         ends.clear();
+        planes.clear();
         counts.clear();
         counts.resize(pixels as usize, 0);
         RawBand {
             raw,
             len: 0,
             ends,
+            planes,
             sources: SOURCES.take(),
             counts,
         }
@@ -214,12 +245,13 @@ impl RawBand {
         (&mut self.raw[self.len..need], &mut self.counts)
     }
 
-    /// Keeps the first `k` slots as raw fragments of `source` (nothing when k is 0).
+    /// Keeps the first `k` slots as raw fragments of `source` on `plane` (nothing when k is 0).
     #[inline]
-    pub fn commit(&mut self, k: usize, source: Source) {
+    pub fn commit(&mut self, k: usize, source: Source, plane: DepthPlane) {
         if k > 0 {
             self.len += k;
             self.ends.push(self.len as u32);
+            self.planes.push(plane);
             self.sources.push(source);
         }
     }
@@ -234,12 +266,6 @@ impl RawBand {
     }
 }
 
-/// A raw fragment: its pixel (in the band) and depth interpolant.
-#[inline]
-pub fn raw_fragment(pixel: u32, interpolant: f64) -> u64 {
-    (u64::from(pixel) << 32) | u64::from((interpolant as f32).to_bits())
-}
-
 impl Band {
     /// Groups a band's raw fragments by pixel and sorts each pixel's list: a counting sort on
     /// the pixel (whose counts the coverage pass made), then an insertion sort of each list.
@@ -249,30 +275,37 @@ impl Band {
             raw,
             len,
             ends,
+            planes,
             sources,
             mut counts,
         } = raw;
         let mut runs = RUNS.take();
-        // Counts become each pixel's first slot; the non-empty pixels become runs.
+        // Counts of non-empty pixels become their first slot, and those pixels the runs. Most
+        // of an image is empty: blocks of empty pixels are passed over whole.
         let mut total = 0u32;
-        for (p, c) in counts.iter_mut().enumerate() {
-            let n = *c;
-            *c = total;
-            total += n;
-            if n != 0 {
-                runs.push(Run {
-                    pixel: p as u32,
-                    end: total,
-                });
+        for (block, cs) in counts.chunks_mut(16).enumerate() {
+            if cs.iter().fold(0, |a, &c| a | c) == 0 {
+                continue;
+            }
+            for (k, c) in cs.iter_mut().enumerate() {
+                let n = *c;
+                if n != 0 {
+                    *c = total;
+                    total += n;
+                    runs.push(Run {
+                        pixel: (block * 16 + k) as u32,
+                        end: total,
+                    });
+                }
             }
         }
         let mut fragments = FRAGMENTS.take();
         fragments.resize(total as usize, Fragment::default());
         let mut start = 0usize;
-        for (s, &end) in ends.iter().enumerate() {
+        for (s, (&end, plane)) in ends.iter().zip(&planes).enumerate() {
             for &r in &raw[start..(end as usize).min(len)] {
                 let slot = &mut counts[(r >> 32) as usize];
-                let depth = depth_of(f64::from(f32::from_bits(r as u32)));
+                let depth = depth_of(plane.at(r as u32 & 0xffff, (r as u32) >> 16));
                 fragments[*slot as usize] = Fragment::from_bits(depth_bits(depth), s as u32);
                 *slot += 1;
             }
@@ -286,7 +319,7 @@ impl Band {
             }
             a = b;
         }
-        SCRATCH.with(|s| *s.borrow_mut() = (raw, ends, counts));
+        SCRATCH.with(|s| *s.borrow_mut() = (raw, ends, planes, counts));
         Band {
             y0,
             rows,
@@ -369,6 +402,13 @@ impl FragmentLists {
 /// Sorts one pixel's fragments: insertion sort, as lists are short (a few per solid).
 #[inline]
 pub fn sort_pixel(f: &mut [Fragment]) {
+    if let [a, b] = f {
+        // The commonest list: one solid entered and left.
+        if *a > *b {
+            std::mem::swap(a, b);
+        }
+        return;
+    }
     if f.len() > 24 {
         f.sort_unstable();
         return;
@@ -410,21 +450,27 @@ mod tests {
         let pixels = 262_144u32;
         let mut raw = RawBand::new(pixels);
         let mut expected = Vec::new();
+        let plane = DepthPlane {
+            at_origin: 1.0,
+            per_column: 0.5,
+            per_row: 2.0,
+        };
         for s in 0..200u32 {
             let (slots, counts) = raw.slots(12);
             for k in 0..10u32 {
                 let i = s * 10 + k;
                 let pixel = (i * 7919) % 300_000 % pixels;
-                let depth = f64::from(i % 13);
-                slots[k as usize] = raw_fragment(pixel, depth);
+                let (dx, dy) = (i % 13, i % 5);
+                slots[k as usize] = raw_fragment(pixel, dx, dy);
                 counts[pixel as usize] += 1;
-                expected.push((pixel, Fragment::new(2.0 * depth, s)));
+                let z = 1.0 + 0.5 * f64::from(dx) + 2.0 * f64::from(dy);
+                expected.push((pixel, Fragment::new(2.0 * z, s)));
             }
             // Two candidates past the kept ones, which must not count.
-            slots[10] = raw_fragment(0, 1.0);
-            raw.commit(10, Source::new(s % 3, s % 2 == 0, s));
+            slots[10] = raw_fragment(0, 1, 1);
+            raw.commit(10, Source::new(s % 3, s % 2 == 0, s), plane);
         }
-        raw.commit(0, Source::new(0, true, 999));
+        raw.commit(0, Source::new(0, true, 999), plane);
         assert_eq!(raw.len(), 2000);
         let band = Band::new(0, 16, raw, |z| 2.0 * z);
         expected.sort();

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use super::bin::{Bins, ChunkBins};
 use super::clip::ClipSpace;
 use super::fixed;
-use super::fragment::{self, Band, FragmentLists, RawBand, Source};
+use super::fragment::{self, Band, DepthPlane, FragmentLists, RawBand, Source};
 use super::setup::{project_vertices, setup_chunk, MeshChunk, TriSetup, Viewport};
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
@@ -134,38 +134,44 @@ fn raster_band(clip: &ClipSpace, bins: &Bins, viewport: Viewport, band: u32) -> 
 /// pixels are numbered from row `y_lo`, `width` a row.
 ///
 /// Coverage is exact (integer edge functions, every centre of the bounds tested without a
-/// branch on the outcome, so small triangles cost no mispredictions). The depth interpolant is
-/// exact at each row's first column and stepped along the row, so it depends on the triangle
-/// and the pixel alone (not on the band), and two copies of a face get the same depths.
+/// branch on the outcome, so small triangles cost no mispredictions). The depth interpolant
+/// is exact at the corner of the triangle's bounds and a plane from there, so it depends on
+/// the triangle and the pixel alone (not on the band), and two copies of a face get the same
+/// depths.
 #[inline]
 fn cover(t: &TriSetup, ya: u32, yb: u32, y_lo: u32, width: u32, raw: &mut RawBand) {
     if ya > yb {
         return;
     }
-    let (x0, x1) = (i64::from(t.x0), i64::from(t.x1));
+    let (x0, x1, top) = (i64::from(t.x0), i64::from(t.x1), i64::from(t.y0));
     let columns = (x1 - x0 + 1) as usize;
-    let (px, py) = (fixed::centre(x0), fixed::centre(i64::from(ya)));
+    let (px, py) = (fixed::centre(x0), fixed::centre(top));
     let (s0, s1, s2) = (t.steps(0), t.steps(1), t.steps(2));
     let (b0, b1, b2) = (t.bias(0), t.bias(1), t.bias(2));
-    // The interpolant's change per pixel to the right.
-    let dz = t.interpolant([s0.0, s1.0, s2.0]);
-    // Biased edge functions: covered exactly when all three are ≥ 0.
-    let mut r0 = t.edge(0, px, py) - b0;
-    let mut r1 = t.edge(1, px, py) - b1;
-    let mut r2 = t.edge(2, px, py) - b2;
+    let (e0, e1, e2) = (t.edge(0, px, py), t.edge(1, px, py), t.edge(2, px, py));
+    let plane = DepthPlane {
+        at_origin: t.interpolant([e0, e1, e2]),
+        per_column: t.interpolant([s0.0, s1.0, s2.0]),
+        per_row: t.interpolant([s0.1, s1.1, s2.1]),
+    };
+    // Biased edge functions at the first row: covered exactly when all three are ≥ 0.
+    let skip = i64::from(ya) - top;
+    let mut r0 = e0 - b0 + skip * s0.1;
+    let mut r1 = e1 - b1 + skip * s1.1;
+    let mut r2 = e2 - b2 + skip * s2.1;
     let (slots, counts) = raw.slots(columns * (yb + 1 - ya) as usize);
     let mut kept = 0usize;
     let mut row_pixel = (ya - y_lo) * width + x0 as u32;
-    for _ in ya..yb + 1 {
+    for dy in ya - t.y0 as u32..yb + 1 - t.y0 as u32 {
         let (mut e0, mut e1, mut e2) = (r0, r1, r2);
-        let z = t.interpolant([r0 + b0, r1 + b1, r2 + b2]);
-        for i in 0..columns {
+        let mut candidate = fragment::raw_fragment(row_pixel, 0, dy);
+        for p in row_pixel as usize..row_pixel as usize + columns {
             let inside = (e0 | e1 | e2) >= 0;
-            let p = row_pixel + i as u32;
             // Write every candidate; only the covered ones advance past it.
-            slots[kept] = fragment::raw_fragment(p, z + i as f64 * dz);
-            counts[p as usize] += u32::from(inside);
+            slots[kept] = candidate;
+            counts[p] += u32::from(inside);
             kept += usize::from(inside);
+            candidate += fragment::RAW_NEXT_COLUMN;
             e0 += s0.0;
             e1 += s1.0;
             e2 += s2.0;
@@ -175,7 +181,7 @@ fn cover(t: &TriSetup, ya: u32, yb: u32, y_lo: u32, width: u32, raw: &mut RawBan
         r2 += s2.1;
         row_pixel += width;
     }
-    raw.commit(kept, Source::new(t.solid, t.entering, t.tag));
+    raw.commit(kept, Source::new(t.solid, t.entering, t.tag), plane);
 }
 
 #[cfg(test)]

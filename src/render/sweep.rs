@@ -63,14 +63,22 @@ pub struct SweepCounts {
 
 /// Per-band scratch state of the sweep (reused from pixel to pixel, so nothing is allocated
 /// per pixel).
+///
+/// # Guarantees
+/// Between pixels, every per-solid entry is at rest: winding and change 0, entry `u32::MAX`,
+/// not seen.
 pub struct Sweeper {
     solids: usize,
-    /// The solids seen at the current pixel, increasing, with their windings, the change of
-    /// the events of the current depth and the least tag entering there (`u32::MAX`: none).
-    ids: Vec<u32>,
+    /// Per solid: its winding, the change of the events at the current depth, the least tag
+    /// entering it there (`u32::MAX`: none) and whether the pixel has fragments of it.
     winding: Vec<i32>,
     change: Vec<i32>,
     entry: Vec<u32>,
+    seen: Vec<bool>,
+    /// The solids the pixel has fragments of, increasing.
+    present: Vec<u32>,
+    /// The solids with events at the current depth, increasing.
+    group: Vec<u32>,
     /// The solids whose winding is > 0, increasing.
     inside: Vec<u32>,
 }
@@ -79,10 +87,12 @@ impl Sweeper {
     pub fn new(solids: usize) -> Sweeper {
         Sweeper {
             solids,
-            ids: Vec::new(),
-            winding: Vec::new(),
-            change: Vec::new(),
-            entry: Vec::new(),
+            winding: vec![0; solids],
+            change: vec![0; solids],
+            entry: vec![u32::MAX; solids],
+            seen: vec![false; solids],
+            present: Vec::new(),
+            group: Vec::new(),
             inside: Vec::new(),
         }
     }
@@ -104,19 +114,18 @@ impl Sweeper {
         if let [a, b] = fragments {
             let (sa, sb) = (sources[a.source() as usize], sources[b.source() as usize]);
             let s = sa.solid();
-            if sb.solid() == s
-                && sa.entering()
-                && !sb.entering()
+            if sa.entering()
+                && sb == Source::new(s, false, sb.tag())
                 && a.depth_bits() < b.depth_bits()
+                && b.depth_bits() <= f32::INFINITY.to_bits()
                 && (s as usize) < self.solids
-                && !b.depth().is_nan()
             {
-                let enter = (f64::from(a.depth()) * factor).max(near);
-                let exit = (f64::from(b.depth()) * factor).max(near);
+                let enter = past(f64::from(a.depth()) * factor, near);
+                let exit = past(f64::from(b.depth()) * factor, near);
+                sink.enter(s, enter, sa.tag());
                 if exit > enter {
                     sink.segment(enter, exit, &[s]);
                 }
-                sink.enter(s, enter, sa.tag());
                 return PixelStatus {
                     balanced: true,
                     nan: false,
@@ -124,12 +133,6 @@ impl Sweeper {
             }
         }
         self.sweep_general(fragments, sources, near, factor, sink)
-    }
-
-    /// The slot of solid `s` among the pixel's solids (they are few: a linear search).
-    #[inline]
-    fn slot(&self, s: u32) -> Option<usize> {
-        self.ids.iter().position(|&i| i == s)
     }
 
     fn sweep_general(
@@ -140,104 +143,136 @@ impl Sweeper {
         factor: f64,
         sink: &mut impl RaySink,
     ) -> PixelStatus {
+        let solids = self.solids;
+        // Net count per solid; each winding starts at minus it.
+        self.present.clear();
+        for f in fragments {
+            let src = sources[f.source() as usize];
+            let s = src.solid() as usize;
+            if s >= solids {
+                continue;
+            }
+            if !self.seen[s] {
+                self.seen[s] = true;
+                self.present.push(s as u32);
+            }
+            self.winding[s] += if src.entering() { -1 } else { 1 };
+        }
+        self.present.sort_unstable();
         let mut status = PixelStatus {
             balanced: true,
             nan: false,
         };
-        // Net count per solid; each winding starts at minus it.
-        self.ids.clear();
-        self.winding.clear();
-        for f in fragments {
-            let src = sources[f.source() as usize];
-            let s = src.solid();
-            if s as usize >= self.solids {
-                continue;
+        self.inside.clear();
+        for &s in &self.present {
+            let w = self.winding[s as usize];
+            status.balanced &= matches!(w, 0 | 1);
+            if w > 0 {
+                self.inside.push(s);
             }
-            let k = match self.slot(s) {
-                Some(k) => k,
-                None => {
-                    // Keep the solids increasing: push and bubble down (there are few, and
-                    // `Vec::insert` would call memmove for each).
-                    self.ids.push(s);
-                    self.winding.push(0);
-                    let mut k = self.ids.len() - 1;
-                    while k > 0 && self.ids[k - 1] > s {
-                        self.ids.swap(k - 1, k);
-                        self.winding.swap(k - 1, k);
-                        k -= 1;
-                    }
-                    k
-                }
-            };
-            self.winding[k] -= if src.entering() { 1 } else { -1 };
         }
-        status.balanced = self.winding.iter().all(|&w| matches!(w, 0 | 1));
-        self.change.clear();
-        self.change.resize(self.ids.len(), 0);
-        self.entry.clear();
-        self.entry.resize(self.ids.len(), u32::MAX);
-        self.refresh_inside();
 
         let mut from = near;
         let mut i = 0;
         while i < fragments.len() {
             let bits = fragments[i].depth_bits();
-            let depth = f64::from(fragments[i].depth());
-            if depth.is_nan() {
+            if bits > f32::INFINITY.to_bits() {
+                // NaN (they sort last).
                 status.nan = true;
                 sink.invalid();
                 break;
             }
-            let at = (depth * factor).max(near);
+            let at = past(f64::from(fragments[i].depth()) * factor, near);
             if !self.inside.is_empty() && at > from {
                 sink.segment(from, at, &self.inside);
             }
-            // Gather every event of this depth, per solid, then apply them together.
-            while i < fragments.len() && fragments[i].depth_bits() == bits {
+            let mut j = i + 1;
+            while j < fragments.len() && fragments[j].depth_bits() == bits {
+                j += 1;
+            }
+            if j == i + 1 {
+                // One event at this depth (the common case).
                 let src = sources[fragments[i].source() as usize];
-                if let Some(k) = self.slot(src.solid()) {
+                let s = src.solid() as usize;
+                if s < solids {
+                    let change = if src.entering() { 1 } else { -1 };
+                    self.apply(s, change, src.tag(), at, &mut status, sink);
+                }
+            } else {
+                // Gather every event of this depth, per solid, then apply them together.
+                self.group.clear();
+                for f in &fragments[i..j] {
+                    let src = sources[f.source() as usize];
+                    let s = src.solid() as usize;
+                    if s >= solids {
+                        continue;
+                    }
+                    if !self.group.contains(&(s as u32)) {
+                        self.group.push(s as u32);
+                    }
                     if src.entering() {
-                        self.change[k] += 1;
-                        self.entry[k] = self.entry[k].min(src.tag());
+                        self.change[s] += 1;
+                        self.entry[s] = self.entry[s].min(src.tag());
                     } else {
-                        self.change[k] -= 1;
+                        self.change[s] -= 1;
                     }
                 }
-                i += 1;
-            }
-            let mut changed = false;
-            for k in 0..self.ids.len() {
-                let (before, change) = (self.winding[k], self.change[k]);
-                let entry = std::mem::replace(&mut self.entry[k], u32::MAX);
-                if change == 0 && entry == u32::MAX {
-                    continue;
+                self.group.sort_unstable();
+                for g in 0..self.group.len() {
+                    let s = self.group[g] as usize;
+                    let change = std::mem::take(&mut self.change[s]);
+                    let entry = std::mem::replace(&mut self.entry[s], u32::MAX);
+                    self.apply(s, change, entry, at, &mut status, sink);
                 }
-                self.change[k] = 0;
-                let w = before + change;
-                self.winding[k] = w;
-                status.balanced &= w >= 0;
-                if (before > 0) != (w > 0) {
-                    changed = true;
-                    if w > 0 && entry != u32::MAX {
-                        sink.enter(self.ids[k], at, entry);
-                    }
-                }
-            }
-            if changed {
-                self.refresh_inside();
             }
             from = at;
+            i = j;
+        }
+        for &s in &self.present {
+            self.winding[s as usize] = 0;
+            self.seen[s as usize] = false;
         }
         status
     }
 
-    fn refresh_inside(&mut self) {
-        self.inside.clear();
-        for (&s, &w) in self.ids.iter().zip(&self.winding) {
-            if w > 0 {
-                self.inside.push(s);
-            }
+    /// Applies the net `change` of solid `s`'s events at distance `at`, of which `entry` is
+    /// the least entering tag (`u32::MAX`: none), keeping `inside` increasing.
+    #[inline]
+    fn apply(
+        &mut self,
+        s: usize,
+        change: i32,
+        entry: u32,
+        at: f64,
+        status: &mut PixelStatus,
+        sink: &mut impl RaySink,
+    ) {
+        let before = self.winding[s];
+        let w = before + change;
+        self.winding[s] = w;
+        status.balanced &= w >= 0;
+        if (before > 0) == (w > 0) {
+            return;
         }
+        let k = self.inside.partition_point(|&i| (i as usize) < s);
+        if w > 0 {
+            self.inside.insert(k, s as u32);
+            if entry != u32::MAX {
+                sink.enter(s as u32, at, entry);
+            }
+        } else {
+            self.inside.remove(k);
+        }
+    }
+}
+
+/// `distance`, or `near` where it lies in front of the near plane (no NaN comes here).
+#[inline]
+fn past(distance: f64, near: f64) -> f64 {
+    if distance > near {
+        distance
+    } else {
+        near
     }
 }
 
