@@ -11,7 +11,7 @@
 use rayon::prelude::*;
 
 use super::clip::ClipSpace;
-use super::fragment::{Band, Fragment, FragmentLists};
+use super::fragment::{Band, Fragment, FragmentLists, Source};
 
 /// What a pixel's sweep reports, in the order along the ray.
 pub trait RaySink {
@@ -63,11 +63,22 @@ pub struct SweepCounts {
 
 /// Per-band scratch state of the sweep (reused from pixel to pixel, so nothing is allocated
 /// per pixel).
+///
+/// # Guarantees
+/// Between pixels, every per-solid entry is at rest: winding and change 0, entry `u32::MAX`,
+/// not seen.
 pub struct Sweeper {
     solids: usize,
-    /// The solids seen at the current pixel, increasing, and their windings.
-    ids: Vec<u32>,
+    /// Per solid: its winding, the change of the events at the current depth, the least tag
+    /// entering it there (`u32::MAX`: none) and whether the pixel has fragments of it.
     winding: Vec<i32>,
+    change: Vec<i32>,
+    entry: Vec<u32>,
+    seen: Vec<bool>,
+    /// The solids the pixel has fragments of, increasing.
+    present: Vec<u32>,
+    /// The solids with events at the current depth, increasing.
+    group: Vec<u32>,
     /// The solids whose winding is > 0, increasing.
     inside: Vec<u32>,
 }
@@ -76,157 +87,192 @@ impl Sweeper {
     pub fn new(solids: usize) -> Sweeper {
         Sweeper {
             solids,
-            ids: Vec::new(),
-            winding: Vec::new(),
+            winding: vec![0; solids],
+            change: vec![0; solids],
+            entry: vec![u32::MAX; solids],
+            seen: vec![false; solids],
+            present: Vec::new(),
+            group: Vec::new(),
             inside: Vec::new(),
         }
     }
 
-    /// Sweeps one pixel's sorted fragments. `near` is the distance along the ray of the near
-    /// plane and `factor` turns view depth into distance along the ray. Fragments of solids
-    /// beyond the sweeper's count are ignored; a NaN depth (they sort last) ends the sweep and
-    /// calls [`RaySink::invalid`].
+    /// Sweeps one pixel's fragments, sorted by depth, whose sources are in `sources`. `near`
+    /// is the distance along the ray of the near plane and `factor` turns view depth into
+    /// distance along the ray. Fragments of solids beyond the sweeper's count are ignored; a
+    /// NaN depth (they sort last) ends the sweep and calls [`RaySink::invalid`]. The result
+    /// does not depend on the order of fragments of equal depth.
     pub fn sweep(
         &mut self,
         fragments: &[Fragment],
+        sources: &[Source],
         near: f64,
         factor: f64,
         sink: &mut impl RaySink,
     ) -> PixelStatus {
         // The commonest pixel: one solid, entered once and left once.
         if let [a, b] = fragments {
-            let s = a.solid();
-            if b.solid() == s
-                && a.entering()
-                && !b.entering()
+            let (sa, sb) = (sources[a.source() as usize], sources[b.source() as usize]);
+            let s = sa.solid();
+            if sa.entering()
+                && sb == Source::new(s, false, sb.tag())
                 && a.depth_bits() < b.depth_bits()
+                && b.depth_bits() <= f32::INFINITY.to_bits()
                 && (s as usize) < self.solids
-                && !b.depth().is_nan()
             {
-                let enter = (f64::from(a.depth()) * factor).max(near);
-                let exit = (f64::from(b.depth()) * factor).max(near);
+                let enter = past(f64::from(a.depth()) * factor, near);
+                let exit = past(f64::from(b.depth()) * factor, near);
+                sink.enter(s, enter, sa.tag());
                 if exit > enter {
                     sink.segment(enter, exit, &[s]);
                 }
-                sink.enter(s, enter, a.tag);
                 return PixelStatus {
                     balanced: true,
                     nan: false,
                 };
             }
         }
-        self.sweep_general(fragments, near, factor, sink)
-    }
-
-    /// The slot of solid `s` among the pixel's solids (they are few: a linear search).
-    #[inline]
-    fn slot(&self, s: u32) -> Option<usize> {
-        self.ids.iter().position(|&i| i == s)
+        self.sweep_general(fragments, sources, near, factor, sink)
     }
 
     fn sweep_general(
         &mut self,
         fragments: &[Fragment],
+        sources: &[Source],
         near: f64,
         factor: f64,
         sink: &mut impl RaySink,
     ) -> PixelStatus {
+        let solids = self.solids;
+        // Net count per solid; each winding starts at minus it.
+        self.present.clear();
+        for f in fragments {
+            let src = sources[f.source() as usize];
+            let s = src.solid() as usize;
+            if s >= solids {
+                continue;
+            }
+            if !self.seen[s] {
+                self.seen[s] = true;
+                self.present.push(s as u32);
+            }
+            self.winding[s] += if src.entering() { -1 } else { 1 };
+        }
+        self.present.sort_unstable();
         let mut status = PixelStatus {
             balanced: true,
             nan: false,
         };
-        // Net count per solid; each winding starts at minus it.
-        self.ids.clear();
-        self.winding.clear();
-        for f in fragments {
-            let s = f.solid();
-            if s as usize >= self.solids {
-                continue;
+        self.inside.clear();
+        for &s in &self.present {
+            let w = self.winding[s as usize];
+            status.balanced &= matches!(w, 0 | 1);
+            if w > 0 {
+                self.inside.push(s);
             }
-            let k = match self.slot(s) {
-                Some(k) => k,
-                None => {
-                    // Keep the solids increasing: push and bubble down (there are few, and
-                    // `Vec::insert` would call memmove for each).
-                    self.ids.push(s);
-                    self.winding.push(0);
-                    let mut k = self.ids.len() - 1;
-                    while k > 0 && self.ids[k - 1] > s {
-                        self.ids.swap(k - 1, k);
-                        self.winding.swap(k - 1, k);
-                        k -= 1;
-                    }
-                    k
-                }
-            };
-            self.winding[k] -= if f.entering() { 1 } else { -1 };
         }
-        status.balanced = self.winding.iter().all(|&w| matches!(w, 0 | 1));
-        self.refresh_inside();
 
         let mut from = near;
         let mut i = 0;
         while i < fragments.len() {
             let bits = fragments[i].depth_bits();
-            let depth = f64::from(fragments[i].depth());
-            if depth.is_nan() {
+            if bits > f32::INFINITY.to_bits() {
+                // NaN (they sort last).
                 status.nan = true;
                 sink.invalid();
                 break;
             }
-            let at = (depth * factor).max(near);
+            let at = past(f64::from(fragments[i].depth()) * factor, near);
             if !self.inside.is_empty() && at > from {
                 sink.segment(from, at, &self.inside);
             }
-            // Apply every event of this depth together. Fragments are sorted by (depth, solid,
-            // facing), so each solid's events of this depth are one run, leaving before entering.
-            let mut changed = false;
-            while i < fragments.len() && fragments[i].depth_bits() == bits {
-                let s = fragments[i].solid();
-                let mut j = i;
-                let mut entry_tag = None;
-                let mut change = 0;
-                while j < fragments.len()
-                    && fragments[j].depth_bits() == bits
-                    && fragments[j].solid() == s
-                {
-                    if fragments[j].entering() {
-                        change += 1;
-                        entry_tag.get_or_insert(fragments[j].tag);
-                    } else {
-                        change -= 1;
-                    }
-                    j += 1;
-                }
-                if let Some(k) = self.slot(s) {
-                    let before = self.winding[k];
-                    let w = before + change;
-                    self.winding[k] = w;
-                    status.balanced &= w >= 0;
-                    if (before > 0) != (w > 0) {
-                        changed = true;
-                        if let (true, Some(tag)) = (w > 0, entry_tag) {
-                            sink.enter(s, at, tag);
-                        }
-                    }
-                }
-                i = j;
+            let mut j = i + 1;
+            while j < fragments.len() && fragments[j].depth_bits() == bits {
+                j += 1;
             }
-            if changed {
-                self.refresh_inside();
+            if j == i + 1 {
+                // One event at this depth (the common case).
+                let src = sources[fragments[i].source() as usize];
+                let s = src.solid() as usize;
+                if s < solids {
+                    let change = if src.entering() { 1 } else { -1 };
+                    self.apply(s, change, src.tag(), at, &mut status, sink);
+                }
+            } else {
+                // Gather every event of this depth, per solid, then apply them together.
+                self.group.clear();
+                for f in &fragments[i..j] {
+                    let src = sources[f.source() as usize];
+                    let s = src.solid() as usize;
+                    if s >= solids {
+                        continue;
+                    }
+                    if !self.group.contains(&(s as u32)) {
+                        self.group.push(s as u32);
+                    }
+                    if src.entering() {
+                        self.change[s] += 1;
+                        self.entry[s] = self.entry[s].min(src.tag());
+                    } else {
+                        self.change[s] -= 1;
+                    }
+                }
+                self.group.sort_unstable();
+                for g in 0..self.group.len() {
+                    let s = self.group[g] as usize;
+                    let change = std::mem::take(&mut self.change[s]);
+                    let entry = std::mem::replace(&mut self.entry[s], u32::MAX);
+                    self.apply(s, change, entry, at, &mut status, sink);
+                }
             }
             from = at;
+            i = j;
+        }
+        for &s in &self.present {
+            self.winding[s as usize] = 0;
+            self.seen[s as usize] = false;
         }
         status
     }
 
-    fn refresh_inside(&mut self) {
-        self.inside.clear();
-        for (&s, &w) in self.ids.iter().zip(&self.winding) {
-            if w > 0 {
-                self.inside.push(s);
-            }
+    /// Applies the net `change` of solid `s`'s events at distance `at`, of which `entry` is
+    /// the least entering tag (`u32::MAX`: none), keeping `inside` increasing.
+    #[inline]
+    fn apply(
+        &mut self,
+        s: usize,
+        change: i32,
+        entry: u32,
+        at: f64,
+        status: &mut PixelStatus,
+        sink: &mut impl RaySink,
+    ) {
+        let before = self.winding[s];
+        let w = before + change;
+        self.winding[s] = w;
+        status.balanced &= w >= 0;
+        if (before > 0) == (w > 0) {
+            return;
         }
+        let k = self.inside.partition_point(|&i| (i as usize) < s);
+        if w > 0 {
+            self.inside.insert(k, s as u32);
+            if entry != u32::MAX {
+                sink.enter(s as u32, at, entry);
+            }
+        } else {
+            self.inside.remove(k);
+        }
+    }
+}
+
+/// `distance`, or `near` where it lies in front of the near plane (no NaN comes here).
+#[inline]
+fn past(distance: f64, near: f64) -> f64 {
+    if distance > near {
+        distance
+    } else {
+        near
     }
 }
 
@@ -304,27 +350,39 @@ fn sweep_band<S: RaySink>(
             p += n;
         }
     };
-    let f = &band.fragments;
-    let (mut a, mut next) = (0usize, 0u32);
-    while a < f.len() {
-        let p = f[a].pixel;
-        let mut b = a + 1;
-        while b < f.len() && f[b].pixel == p {
-            b += 1;
+    // The ray factors first, in a pass of their own: the square roots then overlap instead of
+    // each stalling its pixel's sweep.
+    let factors: Vec<f64> = rows_of(band, width)
+        .map(|(_, x, y, _)| clip.ray_factor(x, y))
+        .collect();
+    let sources = band.sources();
+    let mut next = 0u32;
+    for ((p, x, y, list), &factor) in rows_of(band, width).zip(&factors) {
+        if p > next {
+            gap(sink, out, next, p);
         }
-        gap(sink, out, next, p);
-        let (x, y) = (p % width, band.y0 + p / width);
-        let factor = clip.ray_factor(x, y);
         sink.begin(x, y);
-        let status = sweeper.sweep(&f[a..b], clip.near() * factor, factor, sink);
+        let status = sweeper.sweep(list, sources, clip.near() * factor, factor, sink);
         counts.unbalanced += usize::from(!status.balanced);
         counts.nan += usize::from(status.nan);
         sink.finish(&mut out[p as usize * per_pixel..(p as usize + 1) * per_pixel]);
         next = p + 1;
-        a = b;
     }
     gap(sink, out, next, pixels);
     counts
+}
+
+/// The band's pixels with fragments as (band pixel, column, image row, sorted list).
+fn rows_of(band: &Band, width: u32) -> impl Iterator<Item = (u32, u32, u32, &[Fragment])> + '_ {
+    // Rows by counting (pixels increase), not by dividing.
+    let (mut row, mut row_start) = (0u32, 0u32);
+    band.pixels().map(move |(p, list)| {
+        while p >= row_start + width {
+            row += 1;
+            row_start += width;
+        }
+        (p, p - row_start, band.y0 + row, list)
+    })
 }
 
 #[cfg(test)]
@@ -350,15 +408,33 @@ mod tests {
         fn finish(&mut self, _: &mut [()]) {}
     }
 
+    /// Sweeps fragments (depth, solid, entering), one source each, in the given order and
+    /// reversed before sorting by depth: both must agree.
     fn run(f: &[(f64, u32, bool)]) -> (Log, bool) {
-        let mut v: Vec<Fragment> = f
+        let sources: Vec<Source> = f
             .iter()
-            .map(|&(d, s, e)| Fragment::new(d, s, e, 0, 0))
+            .enumerate()
+            .map(|(k, &(_, s, e))| Source::new(s, e, k as u32))
             .collect();
-        v.sort();
-        let mut log = Log::default();
-        let status = Sweeper::new(3).sweep(&v, 0.5, 1.0, &mut log);
-        (log, status.balanced)
+        let mut results = Vec::new();
+        for reversed in [false, true] {
+            let mut v: Vec<Fragment> = (0..f.len())
+                .map(|k| Fragment::new(f[k].0, k as u32))
+                .collect();
+            if reversed {
+                v.reverse();
+            }
+            v.sort_by_key(|f| f.depth_bits());
+            let mut log = Log::default();
+            let status = Sweeper::new(3).sweep(&v, &sources, 0.5, 1.0, &mut log);
+            results.push((log, status.balanced));
+        }
+        let second = results.pop().expect("two runs");
+        let first = results.pop().expect("two runs");
+        assert_eq!(first.0.segments, second.0.segments);
+        assert_eq!(first.0.entered, second.0.entered);
+        assert_eq!(first.1, second.1);
+        first
     }
 
     #[test]
@@ -420,12 +496,10 @@ mod tests {
 
     #[test]
     fn nan_depths_are_reported() {
-        let mut v = vec![
-            Fragment::new(1.0, 0, true, 0, 0),
-            Fragment::new(f64::NAN, 0, false, 0, 0),
-        ];
+        let sources = [Source::new(0, true, 0), Source::new(0, false, 1)];
+        let mut v = vec![Fragment::new(1.0, 0), Fragment::new(f64::NAN, 1)];
         v.sort();
-        let s = Sweeper::new(1).sweep(&v, 0.0, 1.0, &mut Log::default());
+        let s = Sweeper::new(1).sweep(&v, &sources, 0.0, 1.0, &mut Log::default());
         assert!(s.nan);
     }
 }
