@@ -3,7 +3,9 @@
 //! buffer: `PRISMVIEW_BLESS=1 cargo test --test tui_app` rewrites tests/golden/tui/*.txt on
 //! purpose.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
+use std::time::Duration;
 
 use crossterm::event::{
     Event, KeyCode, KeyEvent, KeyModifiers, MouseButton, MouseEvent, MouseEventKind,
@@ -12,14 +14,18 @@ use glam::DVec3;
 use prismview::composition::PRISM;
 use prismview::render::{Frame, RenderOptions, RenderStats};
 use prismview::scene::{Camera, OrbitView, SampleMark, Scene, SceneSolid, SolidKind};
-use prismview::solid::{Aabb, Surface, Tessellation, TriangleMesh};
+use prismview::solid::levels::COARSEST_ERROR;
+use prismview::solid::{Aabb, Surface, Tessellation, TessellationLevels, TriangleMesh};
+use prismview::tui::canvas::render_size;
 use prismview::tui::keymap::BINDINGS;
 use prismview::tui::{App, AppSettings, Capabilities, ColorDepth, Graphics, UiState};
 use ratatui::backend::TestBackend;
+use ratatui::layout::Rect;
 use ratatui::style::Color;
 use ratatui::Terminal;
 
-/// A box solid, enough for a scene (the double renderer never tessellates it).
+/// A box solid, enough for a scene (its tessellations are empty: the double renderer draws
+/// without them).
 struct BoxSolid;
 
 impl Surface for BoxSolid {
@@ -71,8 +77,6 @@ fn gradient(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
             width: w,
             height: h,
             triangles: 12 * scene.solids.iter().filter(|s| s.visible).count(),
-            // Reports the error it was asked for, for the level tests.
-            tessellate_s: opts.max_error.unwrap_or(0.0),
             ..Default::default()
         },
     }
@@ -144,8 +148,17 @@ impl Harness {
         h
     }
 
+    /// Draws, and again after each batch of background tessellations, until the picture is
+    /// the one the view asks for.
     fn draw(&mut self) {
         self.app.draw(&mut self.terminal, 1, &mut || false).unwrap();
+        while self.app.is_refining() {
+            assert!(
+                self.app.settle(Duration::from_secs(30)),
+                "the background tessellations did not finish"
+            );
+            self.app.draw(&mut self.terminal, 1, &mut || false).unwrap();
+        }
     }
 
     fn key(&mut self, code: KeyCode) {
@@ -351,35 +364,153 @@ fn golden(name: &str, actual: &str) {
     assert_eq!(actual, expected, "{} differs", path.display());
 }
 
+/// The level the renderer's level of detail asks for the unit box at a camera size.
+fn level_asked(width: u32, height: u32) -> u32 {
+    let camera = OrbitView::default().camera(width, height);
+    let unit = Aabb {
+        min: DVec3::ZERO,
+        max: DVec3::ONE,
+    };
+    TessellationLevels::level_for(prismview::render::lod::error_for(&camera, unit))
+}
+
 #[test]
 fn a_smaller_view_reuses_the_finer_levels_already_built() {
-    use prismview::solid::TessellationLevels;
     let mut h = Harness::new(120, 40);
-    assert_eq!(
-        h.app.last_tessellate_s(),
-        0.0,
-        "the first picture picks its own levels"
-    );
+    let built = level_asked(120, 78);
+    assert_eq!(h.app.drawn_levels(), [(0, built), (1, built)]);
     h.terminal.backend_mut().resize(60, 20);
     h.draw();
-    let e = h.app.last_tessellate_s();
-    let full = OrbitView::default().camera(120, 78);
-    let built = TessellationLevels::level_for(prismview::render::lod::error_for(
-        &full,
-        Aabb {
-            min: DVec3::ZERO,
-            max: DVec3::ONE,
-        },
-    ));
     assert_eq!(
-        e,
-        TessellationLevels::level_error(built),
-        "the level built for 120×40"
+        h.app.drawn_levels(),
+        [(0, built), (1, built)],
+        "the levels built for 120×40"
     );
     // Much smaller: more than two levels coarser, so a level of its own.
     h.terminal.backend_mut().resize(20, 5);
     h.draw();
-    assert_eq!(h.app.last_tessellate_s(), 0.0);
+    let (w, h_px) = render_size(Graphics::Halfblock, Rect::new(0, 0, 20, 4), (10, 20));
+    let own = level_asked(w, h_px);
+    assert!(own + 2 < built, "{own} {built}");
+    assert_eq!(h.app.drawn_levels(), [(0, own), (1, own)]);
+}
+
+/// Opened by the test below: until then the box's fine levels cannot be built.
+static GATE: AtomicBool = AtomicBool::new(false);
+
+/// The box, whose levels finer than the coarsest wait for [`GATE`] (a slow tessellation).
+struct GatedBox;
+
+impl Surface for GatedBox {
+    fn tessellate(&self, max_error: f64) -> Tessellation {
+        while max_error < COARSEST_ERROR && !GATE.load(Ordering::SeqCst) {
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        BoxSolid.tessellate(max_error)
+    }
+    fn contains(&self, p: DVec3) -> bool {
+        BoxSolid.contains(p)
+    }
+    fn bounds(&self) -> Aabb {
+        BoxSolid.bounds()
+    }
+    fn crossings(&self, o: DVec3, d: DVec3) -> Vec<(f64, bool)> {
+        BoxSolid.crossings(o, d)
+    }
+}
+
+#[test]
+fn the_first_picture_does_not_wait_for_the_fine_levels() {
+    let mut scene = scene();
+    scene.solids[1] = SceneSolid::new("slow", SolidKind::Samples, Arc::new(GatedBox));
+    let dir = tempfile::tempdir().unwrap();
+    let mut app = App::new(scene, gradient, settings(Graphics::Halfblock, dir.path()));
+    let mut terminal = Terminal::new(TestBackend::new(120, 40)).unwrap();
+    let status = |t: &Terminal<TestBackend>| {
+        let buf = t.backend().buffer();
+        (0..120).map(|x| buf[(x, 39)].symbol()).collect::<String>()
+    };
+    // Draws as the event loop does: each time the background finishes something.
+    let mut draw_until = |app: &mut App, what: &str, done: &dyn Fn(&App) -> bool| {
+        let start = std::time::Instant::now();
+        loop {
+            app.draw(&mut terminal, 1, &mut || false).unwrap();
+            if done(app) {
+                return status(&terminal);
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(30),
+                "waiting for {what}"
+            );
+            app.settle(Duration::from_millis(20));
+        }
+    };
+    let built = level_asked(120, 78);
+    let s = draw_until(&mut app, "a picture", &|a| !a.drawn_levels().is_empty());
+    assert_eq!(app.drawn_levels(), [(0, 0), (1, 0)], "the coarsest first");
+    assert!(s.contains("refining…"), "{s}");
+    let s = draw_until(&mut app, "the pattern refined", &|a| {
+        a.drawn_levels()[0] == (0, built)
+    });
+    // The slow one is still shown at its coarsest.
+    assert_eq!(app.drawn_levels(), [(0, built), (1, 0)]);
+    assert!(s.contains("refining…") && s.contains("24 tri"), "{s}");
+    // Keys act while the fine level is being built.
+    app.handle_key(KeyEvent::new(KeyCode::Right, KeyModifiers::NONE));
+    let s = draw_until(&mut app, "the turn", &|_| true);
+    assert!(s.contains("yaw 25°") && s.contains("refining…"), "{s}");
+    assert!(app.is_refining());
+    GATE.store(true, Ordering::SeqCst);
+    let s = draw_until(&mut app, "the fine level", &|a| !a.is_refining());
+    assert_eq!(app.drawn_levels(), [(0, built), (1, built)]);
+    assert!(
+        !s.contains("refining…") && !s.contains("tessellating…"),
+        "{s}"
+    );
+}
+
+#[test]
+fn q_quits_while_a_tessellation_runs() {
+    /// Never finishes a fine level: quitting must not wait for it.
+    struct Stuck;
+    impl Surface for Stuck {
+        fn tessellate(&self, max_error: f64) -> Tessellation {
+            if max_error < COARSEST_ERROR {
+                std::thread::sleep(Duration::from_secs(3600));
+            }
+            BoxSolid.tessellate(max_error)
+        }
+        fn contains(&self, p: DVec3) -> bool {
+            BoxSolid.contains(p)
+        }
+        fn bounds(&self) -> Aabb {
+            BoxSolid.bounds()
+        }
+        fn crossings(&self, o: DVec3, d: DVec3) -> Vec<(f64, bool)> {
+            BoxSolid.crossings(o, d)
+        }
+    }
+    let scene = Scene {
+        solids: vec![SceneSolid::new("stuck", SolidKind::Mesh, Arc::new(Stuck))],
+        samples: Vec::new(),
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let mut app = App::new(scene, gradient, settings(Graphics::Halfblock, dir.path()));
+    let mut terminal = Terminal::new(TestBackend::new(80, 24)).unwrap();
+    let start = std::time::Instant::now();
+    while app.drawn_levels().is_empty() {
+        app.draw(&mut terminal, 1, &mut || false).unwrap();
+        app.settle(Duration::from_millis(20));
+        assert!(start.elapsed() < Duration::from_secs(30));
+    }
+    app.draw(&mut terminal, 1, &mut || false).unwrap();
+    assert!(app.is_refining());
+    app.handle_key(KeyEvent::new(KeyCode::Char('q'), KeyModifiers::NONE));
+    assert_eq!(app.ui(), UiState::Quit);
+    // Dropping the app (as `run` does on quit) does not join the stuck thread.
+    let t = std::time::Instant::now();
+    drop(app);
+    assert!(t.elapsed() < Duration::from_secs(1));
 }
 
 #[test]

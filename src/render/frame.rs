@@ -16,6 +16,10 @@ pub struct RenderOptions {
     pub legend: bool,
     /// Fixed chordal error (prism units) instead of the one the pixels need.
     pub max_error: Option<f64>,
+    /// Per scene solid (by index), a chordal error (prism units) that overrides `max_error`
+    /// and the level of detail for that solid; solids past its end, or with `None`, choose as
+    /// usual. The terminal app draws each solid at a level it has already built.
+    pub solid_errors: Vec<Option<f64>>,
     /// Density multiplier applied to every solid (the terminal's `[` and `]`).
     pub density_scale: f64,
 }
@@ -29,6 +33,7 @@ impl Default for RenderOptions {
             prism: true,
             legend: true,
             max_error: None,
+            solid_errors: Vec::new(),
             density_scale: 1.0,
         }
     }

@@ -31,10 +31,11 @@ pub const MIN_LEGEND_SIZE: (u32, u32) = (240, 160);
 /// Renders `scene` as seen by `camera` (DESIGN.md §5–§7).
 ///
 /// Each visible solid is tessellated at the level the view needs (about a quarter pixel of
-/// chordal error at its nearest point, [`lod::error_for`]) or at `opts.max_error`; hidden
-/// solids keep their (zero) thickness channels. The frame's thickness has one channel per
-/// scene solid plus the overlap channel; its colour follows `opts.mode`. An invalid camera
-/// (see [`Camera::validate`]) gives a background frame whose every pixel counts as NaN.
+/// chordal error at its nearest point, [`lod::error_for`]), unless `opts.solid_errors[k]` or
+/// else `opts.max_error` gives a positive error; hidden solids keep their (zero) thickness
+/// channels. The frame's thickness has one channel per scene solid plus the overlap channel;
+/// its colour follows `opts.mode`. An invalid camera (see [`Camera::validate`]) gives a
+/// background frame whose every pixel counts as NaN.
 pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
     let t0 = Instant::now();
     let solids = scene.solids.len();
@@ -49,8 +50,12 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
         .filter(|(_, s)| s.visible)
         .map(|(k, s)| {
             let error = opts
-                .max_error
+                .solid_errors
+                .get(k)
+                .copied()
+                .flatten()
                 .filter(|e| *e > 0.0)
+                .or(opts.max_error.filter(|e| *e > 0.0))
                 .unwrap_or_else(|| lod::error_for(camera, s.surface().bounds()));
             (k as u32, s.levels.for_error(error))
         })

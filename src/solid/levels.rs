@@ -11,16 +11,20 @@ pub const COARSEST_ERROR: f64 = 0.02;
 pub const MAX_LEVEL: u32 = 14;
 
 /// Lazily built tessellations of one surface, one per level.
+///
+/// Clones share the cache: a level built through one is there for all (so a background thread
+/// can build levels for a scene it does not own).
+#[derive(Clone)]
 pub struct TessellationLevels {
     surface: Arc<dyn Surface>,
-    levels: Mutex<Vec<Option<Arc<Tessellation>>>>,
+    levels: Arc<Mutex<Vec<Option<Arc<Tessellation>>>>>,
 }
 
 impl TessellationLevels {
     pub fn new(surface: Arc<dyn Surface>) -> Self {
         TessellationLevels {
             surface,
-            levels: Mutex::new(vec![None; MAX_LEVEL as usize + 1]),
+            levels: Arc::new(Mutex::new(vec![None; MAX_LEVEL as usize + 1])),
         }
     }
 
@@ -42,12 +46,19 @@ impl TessellationLevels {
         COARSEST_ERROR / f64::powi(2.0, level.min(MAX_LEVEL) as i32)
     }
 
+    /// The tessellation at `level` if it is built already; never tessellates (nor waits for a
+    /// tessellation in progress).
+    pub fn cached(&self, level: u32) -> Option<Arc<Tessellation>> {
+        let level = level.min(MAX_LEVEL) as usize;
+        self.levels.lock().unwrap_or_else(|e| e.into_inner())[level].clone()
+    }
+
     /// The tessellation at `level`, built on first use.
     pub fn get(&self, level: u32) -> Arc<Tessellation> {
-        let level = level.min(MAX_LEVEL) as usize;
-        if let Some(t) = &self.levels.lock().unwrap_or_else(|e| e.into_inner())[level] {
-            return t.clone();
+        if let Some(t) = self.cached(level) {
+            return t;
         }
+        let level = level.min(MAX_LEVEL) as usize;
         // Built outside the lock: tessellating is slow and other levels stay readable.
         let t = Arc::new(self.surface.tessellate(Self::level_error(level as u32)));
         let mut levels = self.levels.lock().unwrap_or_else(|e| e.into_inner());
@@ -63,6 +74,18 @@ impl TessellationLevels {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn clones_share_the_levels_and_cached_never_builds() {
+        let mesh = crate::solid::shapes::icosphere(1, glam::DVec3::splat(0.3), 0.1);
+        let solid = crate::solid::mesh_solid::MeshSolid::new(mesh).unwrap();
+        let a = TessellationLevels::new(Arc::new(solid));
+        let b = a.clone();
+        assert!(a.cached(0).is_none() && b.cached(0).is_none());
+        let t = a.get(0);
+        assert!(Arc::ptr_eq(&b.cached(0).unwrap(), &t));
+        assert!(b.cached(1).is_none());
+    }
 
     #[test]
     fn levels_meet_the_request() {

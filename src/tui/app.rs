@@ -1,7 +1,6 @@
 //! The app's state and what each key does to it. Drawing is in `widgets`, the terminal and the
 //! event loop in `run`.
 
-use std::collections::HashSet;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -13,6 +12,7 @@ use super::canvas::{Canvas, RenderFn};
 use super::detect::Capabilities;
 use super::encode::{ColorDepth, Graphics};
 use super::keymap::{action_for, Action};
+use super::refine::{Choice, Purpose, Refiner};
 use super::sanitize::sanitize;
 use super::snapshot;
 use super::worker;
@@ -40,9 +40,13 @@ pub enum UiState {
 }
 
 /// Slow work that waits for the next draw, so the screen first says it is coming.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone)]
 pub(super) enum Job {
-    SavePng,
+    /// A PNG of the view as it was when asked for; rendered once the levels it needs are built.
+    SavePng {
+        camera: Camera,
+        options: RenderOptions,
+    },
 }
 
 /// A mouse drag in progress: where the pointer was last, and whether it moved at all (a press
@@ -100,8 +104,10 @@ pub struct App {
     pub(super) job: Option<Job>,
     /// The top of the thickness scale of the picture shown, in thickness mode.
     pub(super) thickness_top: Option<f64>,
-    /// (solid, tessellation level) pairs rendered so far: a new one means tessellating first.
-    pub(super) seen_levels: HashSet<(usize, u32)>,
+    /// Builds tessellation levels in the background.
+    pub(super) refiner: Refiner,
+    /// The levels of the picture shown, and whether better ones are coming.
+    pub(super) drawn: Choice,
 }
 
 impl App {
@@ -125,6 +131,7 @@ impl App {
             scene.samples.len(),
         );
         let caps = settings.capabilities;
+        let refiner = Refiner::new(&scene);
         App {
             scene: Arc::new(scene),
             render,
@@ -152,7 +159,8 @@ impl App {
             last_view: None,
             job: None,
             thickness_top: None,
-            seen_levels: HashSet::new(),
+            refiner,
+            drawn: Choice::default(),
         }
     }
 
@@ -397,22 +405,40 @@ impl App {
     }
 
     /// Asks for a PNG of the current view at `--png-size`; it is rendered after the next draw,
-    /// which says so (a large picture may need finer tessellations and take a while).
+    /// which says so, once the (finer) levels it needs are built in the background.
     pub fn save_png(&mut self) {
-        let (w, h) = self.png_size;
-        self.job = Some(Job::SavePng);
-        self.message = Some(format!("rendering a {w}×{h} PNG…"));
-    }
-
-    /// Renders the current view at `--png-size` with the legend and writes it under a new
-    /// name; the status line says where (or why not). `false` when `interrupt` gave up.
-    pub(super) fn write_png(&mut self, interrupt: &mut dyn FnMut() -> bool) -> bool {
         let (w, h) = self.png_size;
         let camera = self.camera_at(w.max(1), h.max(1));
         let options = RenderOptions {
             legend: true,
             ..self.options.clone()
         };
+        self.job = Some(Job::SavePng { camera, options });
+        self.message = Some(format!("rendering a {w}×{h} PNG…"));
+    }
+
+    /// Renders the PNG asked for at `--png-size` with the legend, if its levels are built, and
+    /// writes it under a new name; the status line says where (or why not). Until the levels
+    /// are built the job waits (the refiner's report brings another draw). `false` when
+    /// `interrupt` gave up.
+    pub(super) fn write_png(&mut self, interrupt: &mut dyn FnMut() -> bool) -> bool {
+        let Some(Job::SavePng {
+            camera,
+            mut options,
+        }) = self.job.take()
+        else {
+            return true;
+        };
+        let choice = self
+            .refiner
+            .choose(&self.scene, &camera, options.max_error, Purpose::Png);
+        if !choice.is_exact() {
+            self.job = Some(Job::SavePng { camera, options });
+            return true;
+        }
+        self.refiner.drop_wants(Purpose::Png);
+        options.solid_errors = choice.errors;
+        let (w, h) = (camera.width, camera.height);
         let Some(frame) = worker::render(self.render, &self.scene, camera, options, interrupt)
         else {
             return false;

@@ -4,7 +4,8 @@
 //! ```text
 //! detect (probe, env hints) ──► run (terminal session, signals, event loop, pacing)
 //!   └──► app (state, intents) ◄── keymap (keys → actions)
-//!          └──► draw: worker (render off the input thread) ──► canvas (fit to the grid, encode)
+//!          └──► draw: refine (levels built in the background, the level to draw each solid at)
+//!                     worker (render off the input thread) ──► canvas (fit to the grid, encode)
 //!                       encode::{halfblock, sextant, sixel, kitty, ansi256, resample}
 //!          └──► widgets (view, corner labels, legend, status line, help) ──► backend (lean SGR)
 //! ```
@@ -19,6 +20,7 @@ mod draw;
 pub mod encode;
 pub mod keymap;
 pub mod legend;
+pub mod refine;
 pub mod run;
 pub mod sanitize;
 pub mod snapshot;

@@ -3,7 +3,8 @@
 //! costs one picture per frame, not one per event); pictures come at most `fps` times a
 //! second; while the view moves and full pictures are too slow for the frame budget (a slow
 //! renderer or a slow link, whose writes block), pictures are rendered coarser, and the full
-//! picture follows once the view rests.
+//! picture follows once the view rests. Tessellations are built in the background (see
+//! `refine`); each one finished brings a redraw.
 
 use std::io::{IsTerminal, Write};
 use std::time::{Duration, Instant};
@@ -25,6 +26,8 @@ use crate::scene::{Camera, OrbitView, Scene};
 pub const REFINE_DELAY: Duration = Duration::from_millis(150);
 /// How often an idle loop looks at the signal flags.
 const IDLE_POLL: Duration = Duration::from_millis(100);
+/// How often a loop waiting for the background's tessellations looks for them.
+const REFINE_POLL: Duration = Duration::from_millis(20);
 /// Events handled at most before a picture, so a flood (a paste) cannot starve the screen.
 const MAX_EVENTS_PER_FRAME: usize = 256;
 /// The coarsest preview: 1/4 of the resolution in each direction.
@@ -205,15 +208,24 @@ where
         if let Some(name) = signals.caught() {
             return Err(Stopped(name).into());
         }
+        app.collect_refined();
+        if app.tessellation_failed() {
+            anyhow::bail!("tessellating a solid failed (the reason is printed above)");
+        }
         let now = Instant::now();
+        let poll = if app.is_refining() {
+            REFINE_POLL
+        } else {
+            IDLE_POLL
+        };
         let wake = match (app.is_dirty(), refine_at) {
             (true, _) => next_frame,
             (false, Some(t)) => t,
-            (false, None) => now + IDLE_POLL,
+            (false, None) => now + poll,
         };
         let mut ready = !waiting.is_empty();
         if !ready {
-            ready = event::poll(wake.saturating_duration_since(now).min(IDLE_POLL))?;
+            ready = event::poll(wake.saturating_duration_since(now).min(poll))?;
         }
         if ready {
             for e in waiting.drain(..) {
@@ -256,11 +268,10 @@ where
                 }
                 false
             };
-            app.draw(terminal, factor, &mut interrupt)?;
+            app.draw_screen(terminal, factor, &mut interrupt)?;
             app.write_pending_image(terminal.backend_mut())?;
-            // Tessellating a new level is a one-off; it says nothing of the next frame.
-            let once = Duration::try_from_secs_f64(app.last_tessellate_s()).unwrap_or_default();
-            pacing.record(factor, now.elapsed().saturating_sub(once));
+            pacing.record(factor, now.elapsed());
+            app.run_jobs(&mut interrupt);
             next_frame = now + pacing.budget();
             refine_at = (factor > 1).then(|| Instant::now() + REFINE_DELAY);
         }

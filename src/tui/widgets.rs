@@ -181,6 +181,9 @@ impl App {
         if let Some(m) = &self.message {
             push(1, m.clone());
         }
+        if let Some(note) = self.progress_note() {
+            push(1, note.to_string());
+        }
         let orbit = self.camera.as_ref().map_or(self.view, orbit_of);
         push(
             2,
@@ -240,6 +243,17 @@ impl App {
         );
         push(4, "? help".to_string());
         render_segments(segments, area, buf);
+    }
+
+    /// What the background is building for the view: its first levels, or finer ones.
+    fn progress_note(&self) -> Option<&'static str> {
+        if self.drawn.missing {
+            Some("tessellating…")
+        } else if self.drawn.refining {
+            Some("refining…")
+        } else {
+            None
+        }
     }
 
     fn selection_text(&self) -> String {

@@ -1,0 +1,424 @@
+//! Tessellation off the input thread: the app draws each solid at a level already built and a
+//! background thread builds the level the view needs, so no picture waits for a tessellation
+//! (seconds for a fine level of a sample solid) and the app stays responsive.
+//!
+//! The app says what it wants after each picture ([`Refiner::choose`]): for every visible
+//! solid, first any level at all (the coarsest, fast), then its bounds (the level of detail
+//! needs them, and a sample solid's bounds cost a tessellation), then the level the view asks
+//! for. The thread works down that list, newest list first, one job at a time, and reports
+//! each result; the app then draws again. It is never joined: quitting drops the [`Refiner`],
+//! which tells the thread to stop after its current job, and the process exits without it.
+
+use std::collections::HashSet;
+use std::sync::mpsc;
+use std::sync::{Arc, Condvar, Mutex};
+use std::time::{Duration, Instant};
+
+use crate::render::lod;
+use crate::scene::{Camera, Scene};
+use crate::solid::{levels::MAX_LEVEL, Aabb, TessellationLevels};
+
+/// How many levels finer than asked a built tessellation may be and still be used (each level
+/// about doubles the triangles along each direction of the surface).
+pub const FINER_LEVELS: u32 = 2;
+
+/// One piece of work for the thread.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Want {
+    /// Tessellation level `.1` of solid `.0`.
+    Level(usize, u32),
+    /// The bounds of solid `.0`.
+    Bounds(usize),
+}
+
+/// What a picture is for: the view's wants come before a PNG's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Purpose {
+    View,
+    Png,
+}
+
+/// The levels to draw now, for one camera.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Choice {
+    /// Per scene solid, the chordal error of the level to draw (for
+    /// `RenderOptions::solid_errors`); `None` for hidden solids.
+    pub errors: Vec<Option<f64>>,
+    /// (solid, level) drawn, for each visible solid that has a level.
+    pub levels: Vec<(usize, u32)>,
+    /// Some visible solid has no level yet: there is nothing to draw.
+    pub missing: bool,
+    /// Some visible solid is not drawn at the level the view asks for (coarser, much finer,
+    /// or its need is not known yet): a better picture follows.
+    pub refining: bool,
+}
+
+impl Choice {
+    /// Every visible solid is drawn at the level the view asks for.
+    pub fn is_exact(&self) -> bool {
+        !self.missing && !self.refining
+    }
+}
+
+/// A finished piece of work.
+enum Done {
+    Level,
+    Bounds(usize, Aabb),
+}
+
+#[derive(Default)]
+struct Wants {
+    view: Vec<Want>,
+    png: Vec<Want>,
+    stop: bool,
+}
+
+struct Shared {
+    wants: Mutex<Wants>,
+    changed: Condvar,
+}
+
+/// The background tessellator of a scene's solids and what it has built.
+pub struct Refiner {
+    shared: Arc<Shared>,
+    done: mpsc::Receiver<Done>,
+    /// Shares each solid's level cache with the thread.
+    levels: Vec<TessellationLevels>,
+    bounds: Vec<Option<Aabb>>,
+    /// Without a thread (none could be spawned) the wants are worked off in place.
+    inline: Option<Worker>,
+    /// The thread is gone with work undone: a tessellation panicked.
+    failed: bool,
+}
+
+impl Refiner {
+    pub fn new(scene: &Scene) -> Refiner {
+        let levels: Vec<TessellationLevels> =
+            scene.solids.iter().map(|s| s.levels.clone()).collect();
+        let shared = Arc::new(Shared {
+            wants: Mutex::new(Wants::default()),
+            changed: Condvar::new(),
+        });
+        let (tx, done) = mpsc::channel();
+        let worker = || Worker {
+            shared: Arc::clone(&shared),
+            levels: levels.clone(),
+            bounded: HashSet::new(),
+            tx: tx.clone(),
+        };
+        let thread = worker();
+        let spawned = std::thread::Builder::new()
+            .name("prismview-tessellate".into())
+            .spawn(move || {
+                // A pool of its own: the renders' parallel work (on the global pool) never
+                // queues behind a tessellation's; the two share the cores.
+                match rayon::ThreadPoolBuilder::new()
+                    .thread_name(|i| format!("prismview-tessellate-{i}"))
+                    .build()
+                {
+                    Ok(pool) => pool.install(|| thread.run()),
+                    Err(_) => thread.run(),
+                }
+            });
+        let inline = spawned.is_err().then(worker);
+        Refiner {
+            bounds: vec![None; levels.len()],
+            shared,
+            done,
+            levels,
+            inline,
+            failed: false,
+        }
+    }
+
+    /// Takes in what the thread finished; `true` if anything (the picture can improve).
+    pub fn collect(&mut self) -> bool {
+        let mut any = false;
+        loop {
+            match self.done.try_recv() {
+                Ok(done) => {
+                    self.take(done);
+                    any = true;
+                }
+                Err(mpsc::TryRecvError::Empty) => return any,
+                Err(mpsc::TryRecvError::Disconnected) => {
+                    self.failed = true;
+                    return any;
+                }
+            }
+        }
+    }
+
+    fn take(&mut self, done: Done) {
+        if let Done::Bounds(k, b) = done {
+            self.bounds[k] = Some(b);
+        }
+    }
+
+    /// Whether the thread died (a tessellation panicked; the panic hook has reported it).
+    pub fn failed(&self) -> bool {
+        self.failed
+    }
+
+    /// Waits until every want of the last choices is met (or `timeout` passes, or the thread
+    /// failed); `true` if they are.
+    pub fn settle(&mut self, timeout: Duration) -> bool {
+        let end = Instant::now() + timeout;
+        self.collect();
+        while self.has_work() {
+            let left = end.saturating_duration_since(Instant::now());
+            match self.done.recv_timeout(left.min(Duration::from_millis(20))) {
+                Ok(done) => self.take(done),
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    self.failed = true;
+                    return false;
+                }
+                Err(mpsc::RecvTimeoutError::Timeout) if left.is_zero() => return false,
+                Err(mpsc::RecvTimeoutError::Timeout) => {}
+            }
+        }
+        true
+    }
+
+    /// Whether some want of the last choices is not met yet.
+    pub fn has_work(&self) -> bool {
+        let w = lock(&self.shared.wants);
+        w.view.iter().chain(&w.png).any(|&want| !self.met(want))
+    }
+
+    fn met(&self, want: Want) -> bool {
+        match want {
+            Want::Level(k, l) => self.levels[k].cached(l).is_some(),
+            Want::Bounds(k) => self.bounds[k].is_some(),
+        }
+    }
+
+    /// The levels to draw each visible solid of `scene` at for `camera` now, from those built;
+    /// asks the thread for what is missing (replacing the earlier wants for `purpose`).
+    /// `max_error` (`--max-error`) fixes the level instead of the level of detail.
+    pub fn choose(
+        &mut self,
+        scene: &Scene,
+        camera: &Camera,
+        max_error: Option<f64>,
+        purpose: Purpose,
+    ) -> Choice {
+        self.collect();
+        let mut choice = Choice {
+            errors: vec![None; scene.solids.len()],
+            ..Choice::default()
+        };
+        let (mut first, mut bounds, mut needed) = (Vec::new(), Vec::new(), Vec::new());
+        for (k, s) in scene.solids.iter().enumerate() {
+            if !s.visible || k >= self.levels.len() {
+                continue;
+            }
+            let fixed = max_error.filter(|e| *e > 0.0);
+            let asked = match (fixed, self.bounds[k]) {
+                (Some(e), _) => Some(e),
+                (None, Some(b)) => Some(lod::error_for(camera, b)),
+                (None, None) => None,
+            }
+            .map(TessellationLevels::level_for);
+            let built = |l: u32| self.levels[k].cached(l).is_some();
+            let drawn = match asked {
+                Some(a) => match (a..=(a + FINER_LEVELS).min(MAX_LEVEL)).find(|&l| built(l)) {
+                    Some(l) => Some(l),
+                    None => {
+                        needed.push(Want::Level(k, a));
+                        choice.refining = true;
+                        (0..a).rev().chain(a + 1..=MAX_LEVEL).find(|&l| built(l))
+                    }
+                },
+                None => {
+                    bounds.push(Want::Bounds(k));
+                    choice.refining = true;
+                    (0..=MAX_LEVEL).find(|&l| built(l))
+                }
+            };
+            match drawn {
+                Some(l) => {
+                    choice.errors[k] = Some(TessellationLevels::level_error(l));
+                    choice.levels.push((k, l));
+                }
+                None => {
+                    choice.missing = true;
+                    first.push(Want::Level(k, 0));
+                }
+            }
+        }
+        let list: Vec<Want> = first.into_iter().chain(bounds).chain(needed).collect();
+        let mut wants = lock(&self.shared.wants);
+        match purpose {
+            Purpose::View => wants.view = list,
+            Purpose::Png => wants.png = list,
+        }
+        drop(wants);
+        self.shared.changed.notify_all();
+        if let Some(worker) = &mut self.inline {
+            while worker.step() {}
+            self.collect();
+        }
+        choice
+    }
+
+    /// Forgets the wants for `purpose` (a PNG saved or given up).
+    pub fn drop_wants(&mut self, purpose: Purpose) {
+        let mut wants = lock(&self.shared.wants);
+        match purpose {
+            Purpose::View => wants.view.clear(),
+            Purpose::Png => wants.png.clear(),
+        }
+    }
+}
+
+impl Drop for Refiner {
+    fn drop(&mut self) {
+        lock(&self.shared.wants).stop = true;
+        self.shared.changed.notify_all();
+    }
+}
+
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// The thread's side: works off the wants, newest first, and reports each result.
+struct Worker {
+    shared: Arc<Shared>,
+    levels: Vec<TessellationLevels>,
+    /// Solids whose bounds were computed and reported.
+    bounded: HashSet<usize>,
+    tx: mpsc::Sender<Done>,
+}
+
+impl Worker {
+    fn run(mut self) {
+        loop {
+            let want = {
+                let mut wants = lock(&self.shared.wants);
+                loop {
+                    if wants.stop {
+                        return;
+                    }
+                    if let Some(w) = self.next(&wants) {
+                        break w;
+                    }
+                    wants = self
+                        .shared
+                        .changed
+                        .wait(wants)
+                        .unwrap_or_else(|e| e.into_inner());
+                }
+            };
+            if !self.work(want) {
+                return;
+            }
+        }
+    }
+
+    /// Does the next unmet want, if any; `false` when there was none.
+    fn step(&mut self) -> bool {
+        let want = self.next(&lock(&self.shared.wants));
+        want.is_some_and(|w| self.work(w))
+    }
+
+    fn next(&self, wants: &Wants) -> Option<Want> {
+        wants
+            .view
+            .iter()
+            .chain(&wants.png)
+            .copied()
+            .find(|&w| match w {
+                Want::Level(k, l) => self.levels[k].cached(l).is_none(),
+                Want::Bounds(k) => !self.bounded.contains(&k),
+            })
+    }
+
+    /// Does `want` and reports it; `false` if nobody listens any more.
+    fn work(&mut self, want: Want) -> bool {
+        let done = match want {
+            Want::Level(k, l) => {
+                self.levels[k].get(l);
+                Done::Level
+            }
+            Want::Bounds(k) => {
+                self.bounded.insert(k);
+                Done::Bounds(k, self.levels[k].surface().bounds())
+            }
+        };
+        self.tx.send(done).is_ok()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{OrbitView, SceneSolid, SolidKind};
+    use crate::solid::mesh_solid::MeshSolid;
+    use crate::solid::shapes::icosphere;
+    use glam::DVec3;
+
+    fn scene() -> Scene {
+        let solid = |c: f64| {
+            let mesh = icosphere(2, DVec3::new(c, 0.3, 0.3), 0.1);
+            Arc::new(MeshSolid::new(mesh).unwrap())
+        };
+        Scene {
+            solids: vec![
+                SceneSolid::new("a", SolidKind::Mesh, solid(0.3)),
+                SceneSolid::new("b", SolidKind::Mesh, solid(0.5)),
+            ],
+            samples: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn first_any_level_then_the_level_the_view_asks_for() {
+        let mut scene = scene();
+        scene.solids[1].visible = false;
+        let camera = OrbitView::default().camera(200, 150);
+        let mut r = Refiner::new(&scene);
+        let c = r.choose(&scene, &camera, None, Purpose::View);
+        assert!(c.missing && c.levels.is_empty());
+        assert_eq!(c.errors, vec![None, None]);
+        let mut last = c;
+        for _ in 0..4 {
+            assert!(r.settle(Duration::from_secs(10)));
+            last = r.choose(&scene, &camera, None, Purpose::View);
+        }
+        assert!(last.is_exact(), "{last:?}");
+        let asked = TessellationLevels::level_for(lod::error_for(
+            &camera,
+            scene.solids[0].surface().bounds(),
+        ));
+        assert_eq!(last.levels, vec![(0, asked)]);
+        assert_eq!(
+            last.errors,
+            vec![Some(TessellationLevels::level_error(asked)), None]
+        );
+        assert!(
+            scene.solids[1].levels.cached(0).is_none(),
+            "hidden: not built"
+        );
+    }
+
+    #[test]
+    fn a_fixed_error_needs_no_bounds_and_finer_levels_are_used() {
+        let scene = scene();
+        let camera = OrbitView::default().camera(20, 15);
+        let mut r = Refiner::new(&scene);
+        scene.solids[0].levels.get(6);
+        scene.solids[1].levels.get(9);
+        let e = TessellationLevels::level_error(5);
+        let c = r.choose(&scene, &camera, Some(e), Purpose::View);
+        // Solid 0: one level finer is fine. Solid 1: four finer is drawn, but 5 is asked for.
+        assert_eq!(c.levels, vec![(0, 6), (1, 9)]);
+        assert!(c.refining && !c.missing);
+        assert!(r.settle(Duration::from_secs(10)));
+        assert!(scene.solids[1].levels.cached(5).is_some());
+        let c = r.choose(&scene, &camera, Some(e), Purpose::View);
+        assert_eq!(c.levels, vec![(0, 6), (1, 5)]);
+        assert!(c.is_exact());
+    }
+}
