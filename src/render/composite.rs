@@ -151,16 +151,24 @@ impl RaySink for CompositeSink<'_> {
             return;
         }
         let background = self.encode_light(self.look.background);
-        for x in x..x + n {
-            let c = match self.overlay_at(row + x) {
-                None => background,
-                Some(o) => {
-                    let mut acc = Accumulator::default();
-                    acc.layer(o.color.map(f64::from), f64::from(o.alpha));
-                    self.encode_light(acc.over(self.look.background))
-                }
-            };
-            self.rgba.push(c);
+        // Runs of plain background between the overlay's pixels, written in bulk.
+        let (mut p, end) = (row + x, row + x + n);
+        while p < end {
+            while self.cursor < self.overlay.len() && self.overlay[self.cursor].0 < p {
+                self.cursor += 1;
+            }
+            let next = self.overlay.get(self.cursor).map_or(end, |o| o.0.min(end));
+            self.rgba
+                .extend(std::iter::repeat_n(background, (next - p) as usize));
+            if next == end {
+                break;
+            }
+            let o = self.overlay[self.cursor].1;
+            let mut acc = Accumulator::default();
+            acc.layer(o.color.map(f64::from), f64::from(o.alpha));
+            self.rgba
+                .push(self.encode_light(acc.over(self.look.background)));
+            p = next + 1;
         }
     }
 

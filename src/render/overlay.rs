@@ -2,8 +2,6 @@
 //! into a sparse layer with its distance along the pixel's ray, so the compositor lays it over
 //! the media behind it and under the media in front (DESIGN.md §7).
 
-use std::collections::HashMap;
-
 use glam::{DVec2, DVec3, DVec4};
 
 use super::clip::ClipSpace;
@@ -95,7 +93,8 @@ pub struct Painter<'a> {
     clip: &'a ClipSpace,
     width: u32,
     height: u32,
-    pixels: HashMap<u32, OverlaySample>,
+    /// Every stamp (pixel, sample) in stamping order; [`Painter::finish`] merges each pixel's.
+    stamps: Vec<(u32, OverlaySample)>,
 }
 
 impl<'a> Painter<'a> {
@@ -104,13 +103,27 @@ impl<'a> Painter<'a> {
             clip,
             width,
             height,
-            pixels: HashMap::new(),
+            stamps: Vec::new(),
         }
     }
 
-    pub fn finish(self) -> Overlay {
-        let mut samples: Vec<_> = self.pixels.into_iter().collect();
-        samples.sort_unstable_by_key(|s| s.0);
+    /// The overlay: each pixel's stamps merged in stamping order, each new one over or under
+    /// what is there by distance (a stable sort keeps the order within a pixel).
+    pub fn finish(mut self) -> Overlay {
+        self.stamps.sort_by_key(|s| s.0);
+        let mut samples: Vec<(u32, OverlaySample)> = Vec::with_capacity(self.stamps.len());
+        for (key, s) in self.stamps {
+            match samples.last_mut() {
+                Some((k, old)) if *k == key => {
+                    *old = if old.distance < s.distance {
+                        old.over(s)
+                    } else {
+                        s.over(*old)
+                    };
+                }
+                _ => samples.push((key, s)),
+            }
+        }
         Overlay { samples }
     }
 
@@ -133,13 +146,7 @@ impl<'a> Painter<'a> {
             color: rgb.map(|c| (c * a) as f32),
             alpha: a as f32,
         };
-        let key = y * self.width + x;
-        let merged = match self.pixels.get(&key) {
-            Some(&old) if old.distance < s.distance => old.over(s),
-            Some(&old) => s.over(old),
-            None => s,
-        };
-        self.pixels.insert(key, merged);
+        self.stamps.push((y * self.width + x, s));
     }
 
     /// Screen position (pixels) and view depth of a world point, if in front of the near plane.
@@ -179,8 +186,27 @@ impl<'a> Painter<'a> {
         let hi = hi.min(DVec2::new(self.width as f64, self.height as f64));
         let d = pb - pa;
         let len2 = d.length_squared();
+        let rgb = linear(color);
+        // A centre within `half + 0.5` of the segment is within `reach` of a segment point
+        // both across and along the row: only those columns of each row are visited.
+        let reach = half + 1.0;
         for y in lo.y.floor() as i64..hi.y.ceil() as i64 {
-            for x in lo.x.floor() as i64..hi.x.ceil() as i64 {
+            let cy = y as f64 + 0.5;
+            let (t0, t1) = if d.y != 0.0 {
+                let (ta, tb) = ((cy - reach - pa.y) / d.y, (cy + reach - pa.y) / d.y);
+                (ta.min(tb).max(0.0), ta.max(tb).min(1.0))
+            } else if (cy - pa.y).abs() <= reach {
+                (0.0, 1.0)
+            } else {
+                continue;
+            };
+            if t0 > t1 {
+                continue;
+            }
+            let (xa, xb) = (pa.x + d.x * t0, pa.x + d.x * t1);
+            let x_lo = (xa.min(xb) - reach).floor().max(lo.x.floor());
+            let x_hi = (xa.max(xb) + reach).ceil().min(hi.x.ceil());
+            for x in x_lo as i64..x_hi as i64 {
                 let c = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
                 let t = if len2 > 0.0 {
                     ((c - pa).dot(d) / len2).clamp(0.0, 1.0)
@@ -191,7 +217,7 @@ impl<'a> Painter<'a> {
                 let cover = (half + 0.5 - dist).clamp(0.0, 1.0);
                 if cover > 0.0 {
                     let depth = (da + (db - da) * t) / (ia + (ib - ia) * t);
-                    self.stamp(x, y, depth, linear(color), alpha * cover);
+                    self.stamp(x, y, depth, rgb, alpha * cover);
                 }
             }
         }

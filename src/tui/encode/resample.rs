@@ -11,7 +11,11 @@ use super::RgbaImage;
 /// Reusable buffers, so resampling every frame allocates only when the size grows.
 #[derive(Debug, Default)]
 pub struct Resampler {
+    /// Each output column's source span.
+    spans: Vec<(u32, u32)>,
+    /// The horizontal pass: per source row, each output column's mean (per channel).
     rows: Vec<u32>,
+    sums: Vec<u32>,
     out: Vec<u8>,
 }
 
@@ -44,14 +48,19 @@ impl Resampler {
         }
         let (sw, sh) = (src.width(), src.height());
         let data = src.data();
-        // Horizontal pass: sums per output column for every source row, with their counts.
+        let row_len = 4 * width as usize;
+        // Horizontal pass: each output column's rounded mean for every source row.
+        self.spans.clear();
+        self.spans.extend((0..width).map(|x| span(x, sw, width)));
         self.rows.clear();
-        self.rows.resize(4 * width as usize * sh as usize, 0);
-        for y in 0..sh as usize {
+        self.rows.resize(row_len * sh as usize, 0);
+        for (y, means) in self.rows.chunks_exact_mut(row_len).enumerate() {
             let row = &data[4 * y * sw as usize..4 * (y + 1) * sw as usize];
-            for x in 0..width {
-                let (a, b) = span(x, sw, width);
-                let o = 4 * (y * width as usize + x as usize);
+            if sw == width {
+                means.iter_mut().zip(row).for_each(|(m, &v)| *m = v as u32);
+                continue;
+            }
+            for (mean, &(a, b)) in means.chunks_exact_mut(4).zip(&self.spans) {
                 let mut s = [0u32; 4];
                 for p in row[4 * a as usize..4 * b as usize].chunks_exact(4) {
                     for (sum, &v) in s.iter_mut().zip(p) {
@@ -59,22 +68,23 @@ impl Resampler {
                     }
                 }
                 let k = b - a;
-                for (out, sum) in self.rows[o..o + 4].iter_mut().zip(s) {
-                    *out = (sum + k / 2) / k;
+                for (m, sum) in mean.iter_mut().zip(s) {
+                    *m = (sum + k / 2) / k;
                 }
             }
         }
-        // Vertical pass.
-        for y in 0..height {
-            let (a, b) = span(y, sh, height);
+        // Vertical pass: each output row the rounded mean of its source rows' means.
+        for (y, out) in self.out.chunks_exact_mut(row_len).enumerate() {
+            let (a, b) = span(y as u32, sh, height);
             let k = b - a;
-            for x in 0..width as usize {
-                for c in 0..4 {
-                    let s: u32 = (a..b)
-                        .map(|sy| self.rows[4 * (sy as usize * width as usize + x) + c])
-                        .sum();
-                    self.out[4 * (y as usize * width as usize + x) + c] = ((s + k / 2) / k) as u8;
-                }
+            self.sums.clear();
+            self.sums.resize(row_len, 0);
+            for sy in a..b {
+                let means = &self.rows[sy as usize * row_len..(sy as usize + 1) * row_len];
+                self.sums.iter_mut().zip(means).for_each(|(s, &m)| *s += m);
+            }
+            for (o, &s) in out.iter_mut().zip(&self.sums) {
+                *o = ((s + k / 2) / k) as u8;
             }
         }
         RgbaImage::new(width, height, &self.out).unwrap_or(src)
@@ -111,6 +121,41 @@ mod tests {
         let mut r = Resampler::default();
         let out = r.resample(RgbaImage::new(5, 4, &src).unwrap(), 5, 3);
         assert!((0..3).all(|y| (0..5).all(|x| out.rgb(x, y) == [30, 60, 90])));
+    }
+
+    /// Each output pixel is the rounded mean over its rows' span of the rounded means over
+    /// its columns' span, for shrinking, enlarging and mixed sizes.
+    #[test]
+    fn pixels_are_means_of_their_spans() {
+        let src = image(13, 11, |x, y| {
+            [
+                (x * 19 + y * 7) as u8,
+                (x * y * 3) as u8,
+                (200 - x * y) as u8,
+                255,
+            ]
+        });
+        let at = |x: u32, y: u32, c: usize| src[4 * (y * 13 + x) as usize + c] as u32;
+        let mut r = Resampler::default();
+        for (w, h) in [(5, 4), (13, 8), (20, 11), (7, 23), (1, 1)] {
+            let out = r.resample(RgbaImage::new(13, 11, &src).unwrap(), w, h);
+            for y in 0..h {
+                let (ya, yb) = span(y, 11, h);
+                for x in 0..w {
+                    let (xa, xb) = span(x, 13, w);
+                    for c in 0..4 {
+                        let mean = |sy| {
+                            let s: u32 = (xa..xb).map(|sx| at(sx, sy, c)).sum();
+                            (s + (xb - xa) / 2) / (xb - xa)
+                        };
+                        let s: u32 = (ya..yb).map(mean).sum();
+                        let want = (s + (yb - ya) / 2) / (yb - ya);
+                        let got = out.data()[4 * (y * w + x) as usize + c] as u32;
+                        assert_eq!(got, want, "{w}×{h} at {x},{y} channel {c}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]
