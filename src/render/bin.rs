@@ -17,12 +17,21 @@ impl Bins {
     /// Bins `setups` into bands of `band_rows` rows; `bands` is the number of bands.
     pub fn new(setups: &[TriSetup], bands: usize, band_rows: u32) -> Bins {
         let mut offsets = vec![0u32; bands + 1];
+        // A shift for the usual power of two: a division per row bound costs more than the
+        // rest of the binning.
+        let shift = band_rows
+            .is_power_of_two()
+            .then(|| band_rows.trailing_zeros());
+        let band_of = |y: u16| match shift {
+            Some(k) => (u32::from(y) >> k) as usize,
+            None => (u32::from(y) / band_rows) as usize,
+        };
         let range = |s: &TriSetup| {
             if s.is_culled() {
                 // Culled setups go to no band.
                 return 0..0;
             }
-            (u32::from(s.y0) / band_rows) as usize..(u32::from(s.y1) / band_rows) as usize + 1
+            band_of(s.y0)..band_of(s.y1) + 1
         };
         for s in setups {
             for b in range(s) {

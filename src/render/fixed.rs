@@ -31,9 +31,19 @@ pub const GUARD_PX: f64 = (1u64 << 20) as f64;
 /// ±[`LIMIT`]. The one place a float becomes a fixed-point coordinate.
 #[inline]
 pub fn snap(px: f64) -> Fx8 {
-    let v = (px * ONE as f64).round();
-    // NaN compares false on both sides and becomes 0; clipping has already removed it.
-    v.clamp(-(LIMIT as f64), LIMIT as f64) as Fx8
+    // Clamped first (LIMIT is whole, so this equals clamping the rounded value); NaN passes
+    // the clamp and becomes 0, though clipping has already removed it.
+    let v = (px * ONE as f64).clamp(-(LIMIT as f64), LIMIT as f64);
+    // `f64::round` without its library call (the baseline x86-64 has no rounding
+    // instruction): truncate, then step away from zero where the exact remainder is ≥ ½.
+    let a = v.abs();
+    let t = a as i64;
+    let r = t + i64::from(a - t as f64 >= 0.5);
+    if v < 0.0 {
+        -r
+    } else {
+        r
+    }
 }
 
 /// The pixel coordinate of a snapped value.
@@ -74,6 +84,28 @@ mod tests {
             assert_eq!(last_centre_at_or_before(centre(i) - 1), i - 1);
         }
         assert_eq!(snap(1e30), LIMIT);
+        assert_eq!(snap(-1e30), -LIMIT);
+        assert_eq!(snap(f64::NEG_INFINITY), -LIMIT);
+        // Exactly f64::round (half away from zero), also just below a half.
+        let below_half = 0.5 - f64::EPSILON / 4.0;
+        for px in [
+            0.0,
+            -0.0,
+            1.0 / 512.0,
+            -1.0 / 512.0,
+            3.0 / 512.0,
+            -3.0 / 512.0,
+            below_half / 256.0,
+            -below_half / 256.0,
+            1234.567,
+            -98765.4321,
+            2.0e6 + 1.5 / 256.0,
+        ] {
+            let want = (px * ONE as f64)
+                .round()
+                .clamp(-(LIMIT as f64), LIMIT as f64) as Fx8;
+            assert_eq!(snap(px), want, "{px}");
+        }
         assert_eq!(snap(f64::NAN), 0);
         assert_eq!(to_px(snap(3.25)), 3.25);
     }

@@ -9,17 +9,12 @@
 
 use rayon::prelude::*;
 
-use super::bin::Bins;
 use super::clip::ClipSpace;
 use super::fixed;
 use super::fragment::{self, Band, Fragment, FragmentLists};
-use super::pool::Pool;
-use super::setup::{setup_mesh, TriSetup, Viewport};
+use super::setup::{setup_mesh, SetupChunk, TriSetup, Viewport};
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
-
-/// Setup buffers of finished frames, for the next one.
-static SETUPS: Pool<TriSetup> = Pool::new();
 
 /// Rows per band: small enough for many bands per core, large enough that few triangles
 /// straddle two.
@@ -65,13 +60,19 @@ pub fn scan(meshes: &[MeshRef<'_>], camera: &Camera) -> Scan {
         tag_base.push(next);
         next = next.saturating_add(m.mesh.triangles.len() as u32);
     }
-    let mut setups = SETUPS.take();
-    setups.reserve(next as usize);
+    let mut chunks = Vec::new();
     for (m, &base) in meshes.iter().zip(&tag_base) {
-        setup_mesh(&clip, m.mesh, m.solid, base, viewport, &mut setups);
+        setup_mesh(
+            &clip,
+            m.mesh,
+            m.solid,
+            base,
+            viewport,
+            BAND_ROWS,
+            &mut chunks,
+        );
     }
-    let lists = rasterize(&clip, &setups, viewport);
-    SETUPS.give(setups);
+    let lists = rasterize(&clip, &chunks, viewport);
     Scan {
         clip,
         lists,
@@ -80,13 +81,13 @@ pub fn scan(meshes: &[MeshRef<'_>], camera: &Camera) -> Scan {
     }
 }
 
-/// Covers the pixel centres of `setups` and returns the sorted per-pixel lists.
-pub fn rasterize(clip: &ClipSpace, setups: &[TriSetup], viewport: Viewport) -> FragmentLists {
-    let bands = viewport.height.div_ceil(BAND_ROWS) as usize;
-    let bins = Bins::new(setups, bands, BAND_ROWS);
+/// Covers the pixel centres of the setups of `chunks` (binned in bands of [`BAND_ROWS`] rows)
+/// and returns the sorted per-pixel lists.
+pub fn rasterize(clip: &ClipSpace, chunks: &[SetupChunk], viewport: Viewport) -> FragmentLists {
+    let bands = viewport.height.div_ceil(BAND_ROWS);
     let bands = (0..bands)
         .into_par_iter()
-        .map(|b| raster_band(clip, setups, bins.band(b), viewport, b as u32))
+        .map(|b| raster_band(clip, chunks, viewport, b))
         .collect();
     FragmentLists {
         width: viewport.width,
@@ -98,23 +99,21 @@ pub fn rasterize(clip: &ClipSpace, setups: &[TriSetup], viewport: Viewport) -> F
 
 // Out of line: one call a band, and profiles then name the stage.
 #[inline(never)]
-fn raster_band(
-    clip: &ClipSpace,
-    setups: &[TriSetup],
-    items: &[u32],
-    viewport: Viewport,
-    band: u32,
-) -> Band {
+fn raster_band(clip: &ClipSpace, chunks: &[SetupChunk], viewport: Viewport, band: u32) -> Band {
     let y_lo = band * BAND_ROWS;
     let y_hi = (y_lo + BAND_ROWS).min(viewport.height) - 1;
     let width = viewport.width;
     let mut raw = fragment::buffer();
+    let b = band as usize;
+    let items: usize = chunks.iter().map(|c| c.bins.band(b).len()).sum();
     // About 8 fragments a triangle is typical; a recycled buffer usually has room already.
-    raw.reserve(items.len() * 8);
-    for &i in items {
-        let t = &setups[i as usize];
-        let (ya, yb) = (u32::from(t.y0).max(y_lo), u32::from(t.y1).min(y_hi));
-        cover(t, ya, yb, y_lo, width, clip, &mut raw);
+    raw.reserve(items * 8);
+    for chunk in chunks {
+        for &i in chunk.bins.band(b) {
+            let t = &chunk.setups[i as usize];
+            let (ya, yb) = (u32::from(t.y0).max(y_lo), u32::from(t.y1).min(y_hi));
+            cover(t, ya, yb, y_lo, width, clip, &mut raw);
+        }
     }
     let rows = y_hi + 1 - y_lo;
     Band::new(y_lo, rows, rows * width, raw)

@@ -13,8 +13,10 @@
 use glam::DVec4;
 use rayon::prelude::*;
 
+use super::bin::Bins;
 use super::clip::{ClipSpace, ScreenVertex};
 use super::fixed::{self, Fx8};
+use super::pool::Pool;
 use crate::solid::TriangleMesh;
 
 /// A triangle ready for coverage.
@@ -50,26 +52,8 @@ pub struct TriSetup {
 }
 
 impl TriSetup {
-    /// A setup that covers nothing; `clip` marks a triangle left for the clipping pass.
-    fn culled(clip: bool) -> TriSetup {
-        TriSetup {
-            x: [0; 3],
-            y: [0; 3],
-            w: [0.0; 3],
-            area2: 0,
-            x0: 1,
-            x1: 0,
-            y0: u16::from(clip),
-            y1: 0,
-            bias: 0,
-            entering: false,
-            solid: 0,
-            tag: 0,
-        }
-    }
-
-    /// Whether it covers nothing (zero snapped area, outside the viewport, or replaced by the
-    /// fan of its clipped polygon).
+    /// Whether its bounds hold no pixel centre ([`setup`] makes none such; a hand-made one
+    /// covers nothing).
     #[inline]
     pub fn is_culled(&self) -> bool {
         self.x0 > self.x1
@@ -119,6 +103,19 @@ pub struct Viewport {
 /// Sets up a triangle of snapped vertices; `None` when its snapped area is zero or it covers
 /// no pixel centre of the viewport (by its bounds).
 pub fn setup(v: [ScreenVertex; 3], solid: u32, tag: u32, viewport: Viewport) -> Option<TriSetup> {
+    // The bounds first: at a quarter pixel of chordal error most triangles of a fine mesh
+    // hold no pixel centre, and this rejects them cheapest.
+    let minx = v[0].x.min(v[1].x).min(v[2].x);
+    let maxx = v[0].x.max(v[1].x).max(v[2].x);
+    let miny = v[0].y.min(v[1].y).min(v[2].y);
+    let maxy = v[0].y.max(v[1].y).max(v[2].y);
+    let x0 = fixed::first_centre_at_or_after(minx).max(0);
+    let x1 = fixed::last_centre_at_or_before(maxx).min(viewport.width as i64 - 1);
+    let y0 = fixed::first_centre_at_or_after(miny).max(0);
+    let y1 = fixed::last_centre_at_or_before(maxy).min(viewport.height as i64 - 1);
+    if x0 > x1 || y0 > y1 {
+        return None;
+    }
     let area2 = (v[1].x - v[0].x) * (v[2].y - v[0].y) - (v[1].y - v[0].y) * (v[2].x - v[0].x);
     if area2 == 0 {
         return None;
@@ -141,16 +138,6 @@ pub fn setup(v: [ScreenVertex; 3], solid: u32, tag: u32, viewport: Viewport) -> 
     };
     // A cyclic rotation keeps the orientation (by index: `rotate_left` calls memmove).
     let v = [v[first], v[(first + 1) % 3], v[(first + 2) % 3]];
-    let minx = v[0].x.min(v[1].x).min(v[2].x);
-    let maxx = v[0].x.max(v[1].x).max(v[2].x);
-    let maxy = v[1].y.max(v[2].y);
-    let x0 = fixed::first_centre_at_or_after(minx).max(0);
-    let x1 = fixed::last_centre_at_or_before(maxx).min(viewport.width as i64 - 1);
-    let y0 = fixed::first_centre_at_or_after(v[0].y).max(0);
-    let y1 = fixed::last_centre_at_or_before(maxy).min(viewport.height as i64 - 1);
-    if x0 > x1 || y0 > y1 {
-        return None;
-    }
     let mut bias = 0u8;
     for k in 0..3 {
         let (a, b) = ((k + 1) % 3, (k + 2) % 3);
@@ -178,8 +165,8 @@ pub fn setup(v: [ScreenVertex; 3], solid: u32, tag: u32, viewport: Viewport) -> 
 }
 
 /// A vertex after the per-vertex pass: snapped, or marked for clipping (`x == i32::MIN`).
-#[derive(Debug, Clone, Copy)]
-struct Projected {
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Projected {
     x: i32,
     y: i32,
     z: f64,
@@ -202,72 +189,119 @@ impl Projected {
     }
 }
 
-/// Appends the setups of every triangle of `mesh` for solid `solid` to `out`; tags start at
-/// `tag_base`. Vertices are transformed and snapped once each (shared vertices are
-/// bit-identical). Each triangle gets one slot in mesh order (culled ones marked); triangles
-/// that leave the clip planes are clipped, and their fans appended after the mesh's slots.
+/// Triangles a chunk of setup work covers: enough to amortise a chunk's bins, few enough that
+/// a mesh of a few thousand triangles still splits across the cores.
+pub const CHUNK_TRIANGLES: usize = 4096;
+
+/// Vertex and setup buffers of finished frames, for the next one.
+static VERTICES: Pool<Projected> = Pool::new();
+static SETUPS: Pool<TriSetup> = Pool::new();
+
+/// The setups of a run of triangles, in triangle order, and which bands each reaches.
+///
+/// # Guarantees
+/// No setup is culled; `bins` bins `setups` for the viewport's bands.
+#[derive(Debug)]
+pub struct SetupChunk {
+    pub setups: Vec<TriSetup>,
+    pub bins: Bins,
+}
+
+impl SetupChunk {
+    /// Bins `setups` (made by [`setup`], so none is culled).
+    pub fn new(setups: Vec<TriSetup>, bands: usize, band_rows: u32) -> SetupChunk {
+        let bins = Bins::new(&setups, bands, band_rows);
+        SetupChunk { setups, bins }
+    }
+}
+
+impl Drop for SetupChunk {
+    fn drop(&mut self) {
+        SETUPS.give(std::mem::take(&mut self.setups));
+    }
+}
+
+/// Appends to `out` the setups of every triangle of `mesh` for solid `solid`, in chunks of
+/// [`CHUNK_TRIANGLES`] set up and binned (bands of `band_rows` rows) on all cores; tags start
+/// at `tag_base`. Vertices are transformed and snapped once each (shared vertices are
+/// bit-identical). Triangles that cover no pixel centre get no setup; those that leave the
+/// clip planes are clipped, and their fans make a last chunk. Setups come in mesh order, the
+/// fans after them, whatever the thread count.
 pub fn setup_mesh(
     clip: &ClipSpace,
     mesh: &TriangleMesh,
     solid: u32,
     tag_base: u32,
     viewport: Viewport,
-    out: &mut Vec<TriSetup>,
+    band_rows: u32,
+    out: &mut Vec<SetupChunk>,
 ) {
-    let vertices: Vec<Projected> = mesh
-        .positions
-        .par_iter()
-        .with_min_len(4096)
-        .map(|&p| {
-            let h = clip.to_clip(p);
-            if !clip.inside(h) {
-                return Projected::CLIP;
-            }
-            let s = clip.project(h);
-            Projected {
-                x: s.x as i32,
-                y: s.y as i32,
-                z: s.z,
-            }
-        })
-        .collect();
-    let nv = vertices.len();
-    let first = out.len();
-    out.par_extend(
-        mesh.triangles
-            .par_iter()
-            .with_min_len(4096)
-            .enumerate()
-            .map(|(t, tri)| {
+    let bands = viewport.height.div_ceil(band_rows) as usize;
+    let mut projected = VERTICES.take();
+    projected.par_extend(mesh.positions.par_iter().with_min_len(4096).map(|&p| {
+        let h = clip.to_clip(p);
+        if !clip.inside(h) {
+            return Projected::CLIP;
+        }
+        let s = clip.project(h);
+        Projected {
+            x: s.x as i32,
+            y: s.y as i32,
+            z: s.z,
+        }
+    }));
+    let nv = projected.len();
+    let vertices = &projected;
+    let chunks: Vec<(SetupChunk, Vec<u32>)> = mesh
+        .triangles
+        .par_chunks(CHUNK_TRIANGLES)
+        .enumerate()
+        .map(|(c, tris)| {
+            let mut setups = SETUPS.take();
+            let mut clipped = Vec::new();
+            for (j, tri) in tris.iter().enumerate() {
+                let t = (c * CHUNK_TRIANGLES + j) as u32;
                 if tri.iter().any(|&i| i as usize >= nv) {
-                    return TriSetup::culled(false);
+                    continue;
                 }
                 let v = tri.map(|i| vertices[i as usize]);
                 if v.iter().any(|p| p.x == i32::MIN) {
-                    return TriSetup::culled(true);
+                    clipped.push(t);
+                    continue;
                 }
-                let tag = tag_base + t as u32;
-                setup(v.map(Projected::screen), solid, tag, viewport)
-                    .unwrap_or(TriSetup::culled(false))
-            }),
-    );
-    // The few triangles that cross the near plane or the guard band: clip and fan them.
-    let mut fans = Vec::new();
-    for (t, s) in out[first..].iter().enumerate() {
-        if !(s.is_culled() && s.y0 == 1) {
-            continue;
+                setups.extend(setup(
+                    v.map(Projected::screen),
+                    solid,
+                    tag_base + t,
+                    viewport,
+                ));
+            }
+            (SetupChunk::new(setups, bands, band_rows), clipped)
+        })
+        .collect();
+    let mut fans = SETUPS.take();
+    for (chunk, clipped) in chunks {
+        // The few triangles that cross the near plane or the guard band: clip and fan them.
+        for t in clipped {
+            let tri = mesh.triangles[t as usize];
+            let h: [DVec4; 3] = tri.map(|i| clip.to_clip(mesh.positions[i as usize]));
+            let poly = clip.clip(h);
+            let p: Vec<ScreenVertex> = poly.vertices().iter().map(|&h| clip.project(h)).collect();
+            fans.extend(
+                (1..p.len().saturating_sub(1))
+                    .filter_map(|i| setup([p[0], p[i], p[i + 1]], solid, tag_base + t, viewport)),
+            );
         }
-        let tri = mesh.triangles[t];
-        let h: [DVec4; 3] = tri.map(|i| clip.to_clip(mesh.positions[i as usize]));
-        let poly = clip.clip(h);
-        let p: Vec<ScreenVertex> = poly.vertices().iter().map(|&h| clip.project(h)).collect();
-        let tag = tag_base + t as u32;
-        fans.extend(
-            (1..p.len().saturating_sub(1))
-                .filter_map(|i| setup([p[0], p[i], p[i + 1]], solid, tag, viewport)),
-        );
+        if !chunk.setups.is_empty() {
+            out.push(chunk);
+        }
     }
-    out.extend(fans);
+    if !fans.is_empty() {
+        out.push(SetupChunk::new(fans, bands, band_rows));
+    } else {
+        SETUPS.give(fans);
+    }
+    VERTICES.give(projected);
 }
 
 #[cfg(test)]
