@@ -206,6 +206,46 @@ fn sixel_decodes_back_within_the_palette_error() {
 }
 
 #[test]
+fn exact_colours_are_shown_undithered_in_fewer_bytes() {
+    // A warm white background (like the renderer's) with the test image in a window.
+    let (w, h) = (120u32, 36u32);
+    let inner = test_image(w, h);
+    let bg = [0xfb, 0xfb, 0xf8];
+    let data: Vec<u8> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .flat_map(|(x, y)| {
+            if (45..75).contains(&x) && (12..24).contains(&y) {
+                let i = 4 * (y * w + x) as usize;
+                [inner[i], inner[i + 1], inner[i + 2], 255]
+            } else {
+                [bg[0], bg[1], bg[2], 255]
+            }
+        })
+        .collect();
+    let image = RgbaImage::new(w, h, &data).unwrap();
+    let plain = SixelEncoder::new().encode(image).to_vec();
+    let mut enc = SixelEncoder::with_exact_colors(&[bg]);
+    let seq = enc.encode(image).to_vec();
+    assert!(
+        seq.len() * 2 < plain.len(),
+        "{} bytes with the exact background, {} without",
+        seq.len(),
+        plain.len()
+    );
+    let d = decode_sixel(&seq);
+    assert!(d.writes.iter().all(|&n| n == 1));
+    let max = max_channel_error();
+    for (got, px) in d.rgb.iter().zip(data.chunks(4)) {
+        // Whole percents: an exact colour comes back within the percent's rounding.
+        let limit = if px[..3] == bg { [2; 3] } else { max };
+        for c in 0..3 {
+            let e = (got[c] as i32 - px[c] as i32).unsigned_abs();
+            assert!(e <= limit[c] as u32, "{got:?} vs {px:?}");
+        }
+    }
+}
+
+#[test]
 fn sixel_runs_are_compressed() {
     let (w, h) = (400u32, 12u32);
     let data: Vec<u8> = (0..w * h).flat_map(|_| [0u8, 0, 0, 255]).collect();

@@ -19,6 +19,7 @@ use super::encode::kitty::KittyEncoder;
 use super::encode::resample::Resampler;
 use super::encode::sixel::SixelEncoder;
 use super::encode::{halfblock, sextant, ColorDepth, Graphics, RgbaImage};
+use crate::render::pipeline::BACKGROUND;
 use crate::render::{Frame, RenderOptions, RenderStats};
 use crate::scene::{Camera, Scene};
 
@@ -114,7 +115,9 @@ impl Canvas {
         let image = RgbaImage::new(gw, gh, &self.pixels);
         match (target.graphics, image) {
             (Graphics::Sixel, Some(image)) => {
-                let sixel = self.sixel.get_or_insert_with(SixelEncoder::new);
+                let sixel = self
+                    .sixel
+                    .get_or_insert_with(|| SixelEncoder::with_exact_colors(&[BACKGROUND.0]));
                 self.escape.extend_from_slice(sixel.encode(image));
                 self.pending = true;
             }

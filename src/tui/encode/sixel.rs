@@ -7,6 +7,11 @@
 //! upper one where its fraction exceeds the threshold, so every pixel is within one level step
 //! of the input and a flat area's mean is kept to 1/16 of a step.
 //!
+//! The four registers left over hold *exact* colours the caller names (the renderer's
+//! background): a pixel of exactly such a colour takes its register undithered, so the plain
+//! background of a view is one colour in long runs instead of a dithered pattern of eight (a
+//! third of the bytes, and less to encode). Their definitions are the nearest whole percents.
+//!
 //! Output: `ESC P 0;1;0 q`, raster attributes `"1;1;W;H`, the registers the image uses, then one
 //! band of six rows at a time, one line per colour present in the band (from column 0 to the
 //! colour's last column, runs of four or more as `!n`), `$` between colours, `-` between
@@ -18,6 +23,10 @@ const LEVELS_G: usize = 7;
 const LEVELS_B: usize = 6;
 /// Number of palette registers.
 pub const PALETTE_SIZE: usize = LEVELS_R * LEVELS_G * LEVELS_B;
+/// Registers after the palette for exact colours (sixel terminals offer 256).
+pub const EXACT_COLORS: usize = 256 - PALETTE_SIZE;
+/// Every register the encoder may use.
+const REGISTERS: usize = PALETTE_SIZE + EXACT_COLORS;
 
 const BAYER4: [u8; 16] = [0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5];
 
@@ -82,115 +91,90 @@ pub fn max_channel_error() -> [u8; 3] {
     [step(LEVELS_R), step(LEVELS_G), step(LEVELS_B)]
 }
 
-/// A sixel encoder; it keeps its tables and buffers between frames.
-pub struct SixelEncoder {
+/// The dithering tables: per channel, Bayer threshold and 8-bit value, the channel's part of
+/// the register index; and the exact colours, as `0xRRGGBB`.
+struct Dither {
     red: Vec<u8>,
     green: Vec<u8>,
     blue: Vec<u8>,
-    /// Register definitions, `#i;2;r;g;b` with percents, by register.
-    definitions: Vec<Vec<u8>>,
+    exact: Vec<u32>,
+}
+
+impl Dither {
+    /// The register of pixel (x, y) of colour `p`.
+    #[inline]
+    fn register(&self, x: usize, y: usize, p: &[u8]) -> u8 {
+        let rgb = (p[0] as u32) << 16 | (p[1] as u32) << 8 | p[2] as u32;
+        if let Some(k) = self.exact.iter().position(|&e| e == rgb) {
+            return (PALETTE_SIZE + k) as u8;
+        }
+        let t = ((y & 3) * 4 + (x & 3)) * 256;
+        self.red[t + p[0] as usize] + self.green[t + p[1] as usize] + self.blue[t + p[2] as usize]
+    }
+}
+
+/// One worker's buffers: it encodes a run of whole bands into `out`.
+struct BandWriter {
+    /// The registers of the band's pixels, row by row.
     indices: Vec<u8>,
-    /// Sixel bits of the current band, `PALETTE_SIZE` rows of `width`.
+    /// Sixel bits of the current band, a row of the image width per register; all zeros
+    /// between bands (each band clears the bits it set).
     bits: Vec<u8>,
     /// Columns of the current band where each register appears first and last.
     first: Vec<u32>,
     last: Vec<u32>,
     in_band: Vec<u8>,
+    /// The registers its bands use.
+    used: Vec<bool>,
     out: Vec<u8>,
 }
 
-impl Default for SixelEncoder {
-    fn default() -> Self {
-        Self::new()
-    }
-}
-
-impl SixelEncoder {
-    pub fn new() -> Self {
-        let (lr, lg, lb) = (levels(LEVELS_R), levels(LEVELS_G), levels(LEVELS_B));
-        let definitions = (0..PALETTE_SIZE)
-            .map(|i| {
-                let r = lr[i / (LEVELS_G * LEVELS_B)].0;
-                let g = lg[i / LEVELS_B % LEVELS_G].0;
-                let b = lb[i % LEVELS_B].0;
-                format!("#{i};2;{r};{g};{b}").into_bytes()
-            })
-            .collect();
-        SixelEncoder {
-            red: dither_table(LEVELS_R, LEVELS_G * LEVELS_B),
-            green: dither_table(LEVELS_G, LEVELS_B),
-            blue: dither_table(LEVELS_B, 1),
-            definitions,
+impl BandWriter {
+    fn new() -> Self {
+        BandWriter {
             indices: Vec::new(),
             bits: Vec::new(),
-            first: vec![u32::MAX; PALETTE_SIZE],
-            last: vec![0; PALETTE_SIZE],
-            in_band: Vec::with_capacity(PALETTE_SIZE),
+            first: vec![u32::MAX; REGISTERS],
+            last: vec![0; REGISTERS],
+            in_band: Vec::with_capacity(REGISTERS),
+            used: vec![false; REGISTERS],
             out: Vec::new(),
         }
     }
 
-    /// The register of every pixel after dithering, row by row (valid after `encode`).
-    #[cfg(test)]
-    fn indices(&self) -> &[u8] {
-        &self.indices
-    }
-
-    /// The complete sixel sequence for `image`. An empty image gives an empty sequence.
-    pub fn encode(&mut self, image: super::RgbaImage) -> &[u8] {
-        self.out.clear();
+    /// Encodes bands `bands` (of six rows; the last may be shorter) of `image` into `out`,
+    /// each after a `-` except the image's first.
+    fn encode(&mut self, image: super::RgbaImage, dither: &Dither, bands: std::ops::Range<usize>) {
         let (w, h) = (image.width() as usize, image.height() as usize);
-        if w == 0 || h == 0 {
-            return &self.out;
-        }
-        self.quantize(image);
-        self.out.extend_from_slice(b"\x1bP0;1;0q\"1;1;");
-        push_number(&mut self.out, w as u32);
-        self.out.push(b';');
-        push_number(&mut self.out, h as u32);
-        let mut used = [false; PALETTE_SIZE];
-        for &i in &self.indices {
-            used[i as usize] = true;
-        }
-        for (i, _) in used.iter().enumerate().filter(|(_, &u)| u) {
-            self.out.extend_from_slice(&self.definitions[i]);
-        }
-        // The bands clear the bits they use, so the buffer is all zeros between frames.
-        if self.bits.len() != PALETTE_SIZE * w {
+        self.out.clear();
+        self.used.iter_mut().for_each(|u| *u = false);
+        if self.bits.len() != REGISTERS * w {
             self.bits.clear();
-            self.bits.resize(PALETTE_SIZE * w, 0);
+            self.bits.resize(REGISTERS * w, 0);
         }
-        for band in (0..h).step_by(6) {
+        for band in bands {
             if band > 0 {
                 self.out.push(b'-');
             }
-            self.encode_band(band, w, h);
-        }
-        self.out.extend_from_slice(b"\x1b\\");
-        &self.out
-    }
-
-    fn quantize(&mut self, image: super::RgbaImage) {
-        let (w, h) = (image.width() as usize, image.height() as usize);
-        self.indices.clear();
-        self.indices.reserve(w * h);
-        for (y, row) in image.data().chunks_exact(4 * w).enumerate() {
-            let by = (y & 3) * 4;
-            for (x, p) in row.chunks_exact(4).enumerate() {
-                let t = (by + (x & 3)) * 256;
-                self.indices.push(
-                    self.red[t + p[0] as usize]
-                        + self.green[t + p[1] as usize]
-                        + self.blue[t + p[2] as usize],
-                );
+            let rows = (band * 6..(band * 6 + 6).min(h)).len();
+            self.indices.clear();
+            let data = &image.data()[4 * w * band * 6..4 * w * (band * 6 + rows)];
+            for (dy, row) in data.chunks_exact(4 * w).enumerate() {
+                let y = band * 6 + dy;
+                let registers = row
+                    .chunks_exact(4)
+                    .enumerate()
+                    .map(|(x, p)| dither.register(x, y, p));
+                self.indices.extend(registers);
             }
+            self.encode_band(w, rows);
         }
     }
 
-    fn encode_band(&mut self, band: usize, w: usize, h: usize) {
+    fn encode_band(&mut self, w: usize, rows: usize) {
         self.in_band.clear();
-        for dy in 0..6.min(h - band) {
-            let row = &self.indices[(band + dy) * w..(band + dy + 1) * w];
+        for dy in 0..rows {
+            let row = &self.indices[dy * w..(dy + 1) * w];
             for (x, &c) in row.iter().enumerate() {
                 let c = c as usize;
                 self.bits[c * w + x] |= 1 << dy;
@@ -208,6 +192,7 @@ impl SixelEncoder {
         }
         for (n, &c) in self.in_band.iter().enumerate() {
             let c = c as usize;
+            self.used[c] = true;
             if n > 0 {
                 self.out.push(b'$');
             }
@@ -228,6 +213,105 @@ impl SixelEncoder {
             push_run(&mut self.out, 63 + run.0, run.1);
             self.first[c] = u32::MAX;
         }
+    }
+}
+
+/// A sixel encoder; it keeps its tables and buffers between frames. Bands are independent
+/// (the palette is fixed), so runs of them are encoded on all cores and joined in order: the
+/// bytes do not depend on the thread count.
+pub struct SixelEncoder {
+    dither: Dither,
+    /// Register definitions, `#i;2;r;g;b` with percents, by register.
+    definitions: Vec<Vec<u8>>,
+    writers: Vec<BandWriter>,
+    out: Vec<u8>,
+}
+
+impl Default for SixelEncoder {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl SixelEncoder {
+    /// An encoder of the fixed palette alone.
+    pub fn new() -> Self {
+        Self::with_exact_colors(&[])
+    }
+
+    /// An encoder that shows the first [`EXACT_COLORS`] of `colors` (sRGB) undithered.
+    pub fn with_exact_colors(colors: &[[u8; 3]]) -> Self {
+        let (lr, lg, lb) = (levels(LEVELS_R), levels(LEVELS_G), levels(LEVELS_B));
+        let exact = &colors[..colors.len().min(EXACT_COLORS)];
+        let percent = |v: u8| (v as u32 * 100 + 127) / 255;
+        let definitions = (0..PALETTE_SIZE)
+            .map(|i| {
+                let r = lr[i / (LEVELS_G * LEVELS_B)].0;
+                let g = lg[i / LEVELS_B % LEVELS_G].0;
+                let b = lb[i % LEVELS_B].0;
+                format!("#{i};2;{r};{g};{b}").into_bytes()
+            })
+            .chain(exact.iter().enumerate().map(|(k, c)| {
+                let [r, g, b] = c.map(percent);
+                format!("#{};2;{r};{g};{b}", PALETTE_SIZE + k).into_bytes()
+            }))
+            .collect();
+        SixelEncoder {
+            dither: Dither {
+                red: dither_table(LEVELS_R, LEVELS_G * LEVELS_B),
+                green: dither_table(LEVELS_G, LEVELS_B),
+                blue: dither_table(LEVELS_B, 1),
+                exact: exact
+                    .iter()
+                    .map(|c| (c[0] as u32) << 16 | (c[1] as u32) << 8 | c[2] as u32)
+                    .collect(),
+            },
+            definitions,
+            writers: Vec::new(),
+            out: Vec::new(),
+        }
+    }
+
+    /// The register pixel (x, y) of colour `rgb` dithers to.
+    pub fn register(&self, x: u32, y: u32, rgb: [u8; 3]) -> u8 {
+        self.dither.register(x as usize, y as usize, &rgb)
+    }
+
+    /// The complete sixel sequence for `image`. An empty image gives an empty sequence.
+    pub fn encode(&mut self, image: super::RgbaImage) -> &[u8] {
+        use rayon::prelude::*;
+        self.out.clear();
+        let (w, h) = (image.width() as usize, image.height() as usize);
+        if w == 0 || h == 0 {
+            return &self.out;
+        }
+        let bands = h.div_ceil(6);
+        // A few runs of bands a thread, so an uneven band costs little idle time.
+        let runs = (2 * rayon::current_num_threads()).clamp(1, bands);
+        if self.writers.len() < runs {
+            self.writers.resize_with(runs, BandWriter::new);
+        }
+        let dither = &self.dither;
+        self.writers[..runs]
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(k, writer)| {
+                writer.encode(image, dither, k * bands / runs..(k + 1) * bands / runs)
+            });
+        self.out.extend_from_slice(b"\x1bP0;1;0q\"1;1;");
+        push_number(&mut self.out, w as u32);
+        self.out.push(b';');
+        push_number(&mut self.out, h as u32);
+        for i in 0..self.definitions.len() {
+            if self.writers[..runs].iter().any(|wr| wr.used[i]) {
+                self.out.extend_from_slice(&self.definitions[i]);
+            }
+        }
+        for writer in &self.writers[..runs] {
+            self.out.extend_from_slice(&writer.out);
+        }
+        self.out.extend_from_slice(b"\x1b\\");
+        &self.out
     }
 }
 
@@ -291,10 +375,12 @@ mod tests {
                 [c[0], c[1], c[2], 255]
             })
             .collect();
-        let mut e = SixelEncoder::new();
-        e.encode(super::super::RgbaImage::new(PALETTE_SIZE as u32, 1, &data).unwrap());
-        let expected: Vec<u8> = (0..PALETTE_SIZE as u8).collect();
-        assert_eq!(e.indices(), &expected[..]);
+        let e = SixelEncoder::new();
+        for (x, p) in data.chunks_exact(4).enumerate() {
+            for y in 0..4 {
+                assert_eq!(e.register(x as u32, y, [p[0], p[1], p[2]]), x as u8);
+            }
+        }
     }
 
     #[test]
