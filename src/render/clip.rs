@@ -139,10 +139,17 @@ impl ClipSpace {
         ]
     }
 
-    /// Whether `h` is finite and inside every clip plane, so it can be snapped as it is.
+    /// Whether `h` is finite and inside every clip plane, so it can be snapped as it is: the
+    /// planes of [`ClipSpace::planes`] written out (their zero coefficients add nothing).
     #[inline]
     pub fn inside(&self, h: DVec4) -> bool {
-        h.is_finite() && self.planes().iter().all(|&(c, k)| c.dot(h) + k >= 0.0)
+        let g = fixed::GUARD_PX;
+        h.is_finite()
+            && h.z - self.near >= 0.0
+            && h.x + g * h.w >= 0.0
+            && (self.width + g) * h.w - h.x >= 0.0
+            && h.y + g * h.w >= 0.0
+            && (self.height + g) * h.w - h.y >= 0.0
     }
 
     /// Clips triangle `h` to the inside of every plane (Sutherland–Hodgman), each new vertex

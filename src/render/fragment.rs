@@ -128,8 +128,11 @@ impl Band {
                 *c += 1;
             }
         }
-        for p in 0..pixels as usize {
-            starts[p + 1] += starts[p];
+        // Running sums: the start of each pixel's run (the loop has no bounds checks).
+        let mut sum = 0;
+        for s in starts.iter_mut() {
+            sum += *s;
+            *s = sum;
         }
         fragments.clear();
         fragments.resize(starts[pixels as usize] as usize, Fragment::default());

@@ -23,7 +23,7 @@ impl Canvas<'_> {
         let a = alpha.clamp(0.0, 1.0);
         let i = 4 * (y as usize * self.width as usize + x as usize);
         for (d, &c) in self.rgba[i..i + 3].iter_mut().zip(&c) {
-            *d = (*d as f64 + (c as f64 - *d as f64) * a).round() as u8;
+            *d = round_channel(*d as f64 + (c as f64 - *d as f64) * a);
         }
     }
 
@@ -49,6 +49,14 @@ impl Canvas<'_> {
             self.blend(x, y, c, cov as f64)
         });
     }
+}
+
+/// `v.round() as u8` for a channel value (NaN gives 0), without the library call the
+/// baseline x86-64 needs for `round`: the panel blends every pixel it covers.
+#[inline]
+fn round_channel(v: f64) -> u8 {
+    let t = v as u8;
+    t.saturating_add(u8::from(v - t as f64 >= 0.5))
 }
 
 /// One row of the legend.
@@ -225,5 +233,19 @@ mod tests {
         assert_eq!(nice_ceiling(0.0), 1.0);
         assert_eq!(format_tick(0.25), "0.25");
         assert_eq!(format_tick(2.0), "2");
+        for v in [
+            0.0,
+            0.49,
+            0.5,
+            1.5,
+            2.4999,
+            127.5,
+            254.5,
+            254.6,
+            255.0,
+            f64::NAN,
+        ] {
+            assert_eq!(round_channel(v), v.round() as u8, "{v}");
+        }
     }
 }

@@ -14,7 +14,7 @@ use super::frame::{Frame, RenderOptions, RenderStats};
 use super::legend::{self, nice_ceiling, Canvas};
 use super::lod;
 use super::optics::Media;
-use super::overlay::{Painter, Sizes};
+use super::overlay::{Overlay, Painter, Sizes};
 use super::raster::{scan, MeshRef, BAND_ROWS};
 use super::specular::Specular;
 use super::sweep::{sweep_image, zeros, RaySink, SweepCounts};
@@ -70,7 +70,11 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
             solid: *k,
         })
         .collect();
-    let scanned = scan(&refs, camera);
+    // The overlay needs only the camera: it is painted while the meshes are scanned.
+    let (scanned, overlay) = rayon::join(
+        || scan(&refs, camera),
+        || paint_overlay(scene, camera, opts, &ClipSpace::new(camera)),
+    );
     let raster_s = t1.elapsed().as_secs_f64();
 
     let specular = opts.specular.then(|| {
@@ -85,7 +89,7 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
         clip: &scanned.clip,
         solids,
     };
-    let mut frame = compose(scene, camera, opts, &scanned.clip, specular, &source);
+    let mut frame = compose_over(scene, camera, opts, &overlay, specular, &source);
     frame.stats.triangles = scanned.triangles;
     frame.stats.fragments = scanned.lists.len();
     frame.stats.tessellate_s = tessellate_s;
@@ -136,10 +140,21 @@ pub fn compose(
     specular: Option<Specular<'_>>,
     source: &impl StretchSource,
 ) -> Frame {
-    let (w, h) = (camera.width, camera.height);
-    let solids = scene.solids.len();
-    let pixels = w as usize * h as usize;
     let t2 = Instant::now();
+    let overlay = paint_overlay(scene, camera, opts, clip);
+    let mut frame = compose_over(scene, camera, opts, &overlay, specular, source);
+    frame.stats.composite_s = t2.elapsed().as_secs_f64();
+    frame
+}
+
+/// The overlay of the view (prism edges and labels, sample icons) as `opts` asks for it.
+fn paint_overlay(
+    scene: &Scene,
+    camera: &Camera,
+    opts: &RenderOptions,
+    clip: &ClipSpace,
+) -> Overlay {
+    let (w, h) = (camera.width, camera.height);
     let sizes = Sizes::for_height(h);
     let mut painter = Painter::new(clip, w, h);
     if opts.prism {
@@ -148,11 +163,26 @@ pub fn compose(
     if opts.icons {
         painter.samples(&scene.samples, sizes);
     }
-    let overlay = painter.finish();
+    painter.finish()
+}
+
+/// [`compose`] with the overlay already painted.
+fn compose_over(
+    scene: &Scene,
+    camera: &Camera,
+    opts: &RenderOptions,
+    overlay: &Overlay,
+    specular: Option<Specular<'_>>,
+    source: &impl StretchSource,
+) -> Frame {
+    let (w, h) = (camera.width, camera.height);
+    let solids = scene.solids.len();
+    let pixels = w as usize * h as usize;
+    let t2 = Instant::now();
     let look = Look {
         media: Media::new(scene, opts.mode, opts.density_scale),
         specular,
-        overlay: &overlay,
+        overlay,
         background: linear(BACKGROUND),
         encoder: SrgbEncoder::new(),
         width: w,

@@ -306,6 +306,8 @@ fn sweep_band<S: RaySink>(
     };
     let f = &band.fragments;
     let (mut a, mut next) = (0usize, 0u32);
+    // The row of the current pixel and its first pixel, stepped (pixels only increase).
+    let (mut row, mut row_start) = (0u32, 0u32);
     while a < f.len() {
         let p = f[a].pixel;
         let mut b = a + 1;
@@ -313,7 +315,11 @@ fn sweep_band<S: RaySink>(
             b += 1;
         }
         gap(sink, out, next, p);
-        let (x, y) = (p % width, band.y0 + p / width);
+        while p >= row_start + width {
+            row += 1;
+            row_start += width;
+        }
+        let (x, y) = (p - row_start, band.y0 + row);
         let factor = clip.ray_factor(x, y);
         sink.begin(x, y);
         let status = sweeper.sweep(&f[a..b], clip.near() * factor, factor, sink);
