@@ -2,15 +2,18 @@
 //! half-block frame ≤ 2 ms, an 800×600 sixel frame ≤ 16 ms, render included).
 //!
 //! `cargo bench --bench encoders` times each encoder on a render-like image (two overlapping
-//! translucent blobs shaded by thickness over a dark background, with thin bright edges); the
-//! cell encoders' time includes turning the buffer into escape sequences, as a full redraw
-//! (every cell changed, as while rotating) through the app's backend (`tui::backend`). The bytes a
-//! frame costs are printed once per case. The `frames` group adds the renderer: the embedded
-//! demo scene rendered and encoded as the app does it.
+//! translucent blobs shaded by thickness over the renderer's background, with thin dark
+//! edges); the cell encoders' time includes turning the buffer into escape sequences, as a
+//! full redraw (every cell changed, as while rotating) through the app's backend
+//! (`tui::backend`). The bytes a frame costs are printed once per case. The `frames` group adds
+//! the renderer: the embedded demo scene rendered and encoded as the app does it, with the
+//! tessellation levels the view asks for already built (as the app has them once it has
+//! refined: `render` picks the same level of detail as the app).
 
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use prismview::render::pipeline::BACKGROUND;
 use prismview::render::{render, RenderOptions};
 use prismview::scene::{self, OrbitView, SceneSource};
 use prismview::tui::backend::encode_cells;
@@ -39,7 +42,7 @@ fn render_like(w: u32, h: u32) -> Vec<u8> {
             let b = blob(x, y, 0.6, 0.55, 0.25);
             let ta = 1.0 - (-2.0 * a).exp();
             let tb = 1.0 - (-2.5 * b).exp();
-            let bg = [20.0, 20.0, 24.0];
+            let bg = BACKGROUND.0.map(f64::from);
             let mut c = [0.0; 3];
             for k in 0..3 {
                 let pa = [59.0, 130.0, 246.0][k];
@@ -48,7 +51,7 @@ fn render_like(w: u32, h: u32) -> Vec<u8> {
             }
             let edge = ((x - 0.1).abs() < 0.003) || ((y - 0.9).abs() < 0.004);
             let px = if edge {
-                [200, 200, 200, 255]
+                [0x33, 0x41, 0x55, 255]
             } else {
                 [c[0] as u8, c[1] as u8, c[2] as u8, 255]
             };
@@ -112,7 +115,8 @@ fn images(c: &mut Criterion) {
     let (w, h) = (800u32, 600u32);
     let pixels = render_like(w, h);
     let image = RgbaImage::new(w, h, &pixels).unwrap();
-    let mut sixel = SixelEncoder::new();
+    // As the app makes it: the renderer's background shown exactly.
+    let mut sixel = SixelEncoder::with_exact_colors(&[BACKGROUND.0]);
     println!(
         "bytes per frame sixel/800x600: {}",
         sixel.encode(image).len()
@@ -186,7 +190,7 @@ fn frames(c: &mut Criterion) {
     }
     let camera = view.camera(800, 600);
     let _ = render(&scene, &camera, &RenderOptions::default());
-    let mut sixel = SixelEncoder::new();
+    let mut sixel = SixelEncoder::with_exact_colors(&[BACKGROUND.0]);
     group.bench_function("render+encode/sixel/800x600", |b| {
         b.iter(|| {
             let frame = render(&scene, &camera, &RenderOptions::default());

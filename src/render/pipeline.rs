@@ -37,6 +37,13 @@ pub const MIN_LEGEND_SIZE: (u32, u32) = (240, 160);
 /// its colour follows `opts.mode`. An invalid camera (see [`Camera::validate`]) gives a
 /// background frame whose every pixel counts as NaN.
 pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
+    // On a thread of the pool: the stages' parallel loops then start without handing work
+    // over from outside the pool each time (a handoff a stage costs more than a small
+    // frame's stage itself on a busy machine).
+    rayon::scope(|_| render_on_pool(scene, camera, opts))
+}
+
+fn render_on_pool(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
     let t0 = Instant::now();
     let solids = scene.solids.len();
     if camera.validate().is_err() {
