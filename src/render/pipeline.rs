@@ -14,7 +14,7 @@ use super::frame::{Frame, RenderOptions, RenderStats};
 use super::legend::{self, nice_ceiling, Canvas};
 use super::lod;
 use super::optics::Media;
-use super::overlay::{Painter, Sizes};
+use super::overlay::{Overlay, Painter, Sizes};
 use super::raster::{scan, MeshRef, BAND_ROWS};
 use super::specular::Specular;
 use super::sweep::{sweep_image, zeros, RaySink, SweepCounts};
@@ -31,11 +31,19 @@ pub const MIN_LEGEND_SIZE: (u32, u32) = (240, 160);
 /// Renders `scene` as seen by `camera` (DESIGN.md §5–§7).
 ///
 /// Each visible solid is tessellated at the level the view needs (about a quarter pixel of
-/// chordal error at its nearest point, [`lod::error_for`]) or at `opts.max_error`; hidden
-/// solids keep their (zero) thickness channels. The frame's thickness has one channel per
-/// scene solid plus the overlap channel; its colour follows `opts.mode`. An invalid camera
-/// (see [`Camera::validate`]) gives a background frame whose every pixel counts as NaN.
+/// chordal error at its nearest point, [`lod::error_for`]), unless `opts.solid_errors[k]` or
+/// else `opts.max_error` gives a positive error; hidden solids keep their (zero) thickness
+/// channels. The frame's thickness has one channel per scene solid plus the overlap channel;
+/// its colour follows `opts.mode`. An invalid camera (see [`Camera::validate`]) gives a
+/// background frame whose every pixel counts as NaN.
 pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
+    // On a thread of the pool: the stages' parallel loops then start without handing work
+    // over from outside the pool each time (a handoff a stage costs more than a small
+    // frame's stage itself on a busy machine).
+    rayon::scope(|_| render_on_pool(scene, camera, opts))
+}
+
+fn render_on_pool(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
     let t0 = Instant::now();
     let solids = scene.solids.len();
     if camera.validate().is_err() {
@@ -49,8 +57,12 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
         .filter(|(_, s)| s.visible)
         .map(|(k, s)| {
             let error = opts
-                .max_error
+                .solid_errors
+                .get(k)
+                .copied()
+                .flatten()
                 .filter(|e| *e > 0.0)
+                .or(opts.max_error.filter(|e| *e > 0.0))
                 .unwrap_or_else(|| lod::error_for(camera, s.surface().bounds()));
             (k as u32, s.levels.for_error(error))
         })
@@ -65,7 +77,11 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
             solid: *k,
         })
         .collect();
-    let scanned = scan(&refs, camera);
+    // The overlay needs only the camera: it is painted while the meshes are scanned.
+    let (scanned, overlay) = rayon::join(
+        || scan(&refs, camera),
+        || paint_overlay(scene, camera, opts, &ClipSpace::new(camera)),
+    );
     let raster_s = t1.elapsed().as_secs_f64();
 
     let specular = opts.specular.then(|| {
@@ -80,7 +96,7 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
         clip: &scanned.clip,
         solids,
     };
-    let mut frame = compose(scene, camera, opts, &scanned.clip, specular, &source);
+    let mut frame = compose_over(scene, camera, opts, &overlay, specular, &source);
     frame.stats.triangles = scanned.triangles;
     frame.stats.fragments = scanned.lists.len();
     frame.stats.tessellate_s = tessellate_s;
@@ -131,10 +147,21 @@ pub fn compose(
     specular: Option<Specular<'_>>,
     source: &impl StretchSource,
 ) -> Frame {
-    let (w, h) = (camera.width, camera.height);
-    let solids = scene.solids.len();
-    let pixels = w as usize * h as usize;
     let t2 = Instant::now();
+    let overlay = paint_overlay(scene, camera, opts, clip);
+    let mut frame = compose_over(scene, camera, opts, &overlay, specular, source);
+    frame.stats.composite_s = t2.elapsed().as_secs_f64();
+    frame
+}
+
+/// The overlay of the view (prism edges and labels, sample icons) as `opts` asks for it.
+fn paint_overlay(
+    scene: &Scene,
+    camera: &Camera,
+    opts: &RenderOptions,
+    clip: &ClipSpace,
+) -> Overlay {
+    let (w, h) = (camera.width, camera.height);
     let sizes = Sizes::for_height(h);
     let mut painter = Painter::new(clip, w, h);
     if opts.prism {
@@ -143,11 +170,26 @@ pub fn compose(
     if opts.icons {
         painter.samples(&scene.samples, sizes);
     }
-    let overlay = painter.finish();
+    painter.finish()
+}
+
+/// [`compose`] with the overlay already painted.
+fn compose_over(
+    scene: &Scene,
+    camera: &Camera,
+    opts: &RenderOptions,
+    overlay: &Overlay,
+    specular: Option<Specular<'_>>,
+    source: &impl StretchSource,
+) -> Frame {
+    let (w, h) = (camera.width, camera.height);
+    let solids = scene.solids.len();
+    let pixels = w as usize * h as usize;
+    let t2 = Instant::now();
     let look = Look {
         media: Media::new(scene, opts.mode, opts.density_scale),
         specular,
-        overlay: &overlay,
+        overlay,
         background: linear(BACKGROUND),
         encoder: SrgbEncoder::new(),
         width: w,
