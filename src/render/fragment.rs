@@ -18,10 +18,12 @@ static FRAGMENTS: Pool<Fragment> = Pool::new();
 static RUNS: Pool<Run> = Pool::new();
 static SOURCES: Pool<Source> = Pool::new();
 
+/// A band's raw buffers: fragments, source ends and planes, per-pixel counts.
+type BandScratch = (Vec<u64>, Vec<u32>, Vec<DepthPlane>, Vec<u32>);
+
 thread_local! {
-    /// A band's raw buffers (fragments, source ends and planes, per-pixel counts), one set per
-    /// thread.
-    static SCRATCH: RefCell<(Vec<u64>, Vec<u32>, Vec<DepthPlane>, Vec<u32>)> =
+    /// One set of band buffers per thread.
+    static SCRATCH: RefCell<BandScratch> =
         const { RefCell::new((Vec::new(), Vec::new(), Vec::new(), Vec::new())) };
 }
 
