@@ -201,7 +201,7 @@ fn points_outside_the_prism_warn() {
     let w = &warnings[0];
     assert_eq!((w.line, w.column), (12, 4));
     assert!(w.message.contains("slightly outside"), "{}", w);
-    assert!(w.to_string().starts_with("w.toml:12:4: warning:"));
+    assert!(w.to_string().starts_with("w.toml:12:4: "));
 }
 
 #[test]

@@ -195,14 +195,16 @@ pub fn crossings(
     // The same crossing reached from several seeds: equal t (to far below 1e-9) and facing.
     let tol = 1e-10 * (1.0 + o.length() + scale) / scale;
     hits.dedup_by(|b, a| b.1 == a.1 && (b.0 - a.0).abs() <= tol);
-    // Newton found fewer crossings than the seed mesh has: the ray grazes a fold, and both
-    // roots of a close pair went to the same one (or nowhere). The mesh's own crossings are
-    // then the better answer, within its chordal error instead of 1e-9.
-    let on_mesh = mesh_crossings(seed, &seeds, d, tol);
-    if hits.len() < on_mesh.len() {
-        hits = on_mesh;
-    }
+    // From outside the seed mesh's box (a camera), both lists are balanced. Newton found
+    // fewer crossings than the seed mesh has: the ray grazes a fold, and both roots of a close
+    // pair went to the same one (or nowhere); the mesh's own crossings are then the better
+    // answer, within its chordal error instead of 1e-9. (From a point nearer the surface than
+    // the mesh's error the mesh may put it on the wrong side, so only from outside.)
     if !seed.bvh[0].bounds.contains(o) {
+        let on_mesh = mesh_crossings(seed, &seeds, d, tol);
+        if hits.len() < on_mesh.len() {
+            hits = on_mesh;
+        }
         alternate(&mut hits);
     }
     hits
