@@ -3,8 +3,8 @@
 //! The csv crate takes a record's line before it skips the line ends in front of the record,
 //! so after a blank line or a CRLF line end it names the line before. A bad row must be named
 //! by its real line, so records are parsed with csv-core directly and lines counted here: a
-//! record's line is 1 + the number of `\n` before its first byte (a quoted field spanning lines
-//! counts all its lines). csv-core accepts every byte sequence (stray quotes are read as data),
+//! record's line is 1 + the number of line breaks (`\n`, `\r\n` or a lone `\r`) before its first
+//! byte (a quoted field spanning lines counts all its lines). csv-core accepts every byte sequence (stray quotes are read as data),
 //! so the only errors are I/O errors.
 
 use std::io::{self, BufRead, BufReader, Read};
@@ -83,12 +83,41 @@ impl Index<usize> for Record {
 pub struct RecordReader<R: Read> {
     input: BufReader<R>,
     core: csv_core::Reader,
-    /// `\n` bytes consumed so far.
-    newlines: u64,
+    breaks: LineBreaks,
 }
 
-fn count_newlines(bytes: &[u8]) -> u64 {
-    bytes.iter().filter(|&&b| b == b'\n').count() as u64
+/// Line breaks consumed so far: `\n`, `\r\n` and a lone `\r` (old Mac files) count one each.
+#[derive(Default)]
+struct LineBreaks {
+    newlines: u64,
+    /// The last byte consumed was `\r` (a `\n` right after it is the same line break).
+    after_cr: bool,
+}
+
+impl LineBreaks {
+    fn count(&mut self, bytes: &[u8]) {
+        if !bytes.contains(&b'\r') {
+            // The common case, vectorized: no carriage return in this stretch.
+            let lf = bytes.iter().filter(|&&b| b == b'\n').count() as u64;
+            let joined = self.after_cr && bytes.first() == Some(&b'\n');
+            self.newlines += lf - u64::from(joined);
+            if !bytes.is_empty() {
+                self.after_cr = false;
+            }
+            return;
+        }
+        for &b in bytes {
+            match b {
+                b'\n' if self.after_cr => self.after_cr = false,
+                b'\n' => self.newlines += 1,
+                b'\r' => {
+                    self.newlines += 1;
+                    self.after_cr = true;
+                }
+                _ => self.after_cr = false,
+            }
+        }
+    }
 }
 
 impl<R: Read> RecordReader<R> {
@@ -98,14 +127,14 @@ impl<R: Read> RecordReader<R> {
         RecordReader {
             input,
             core: csv_core::ReaderBuilder::new().delimiter(delimiter).build(),
-            newlines: 0,
+            breaks: LineBreaks::default(),
         }
     }
 
     /// Reads the next record into `record`; `Ok(false)` at the end of the input.
     pub fn read(&mut self, record: &mut Record) -> io::Result<bool> {
         self.skip_line_ends()?;
-        record.line = self.newlines + 1;
+        record.line = self.breaks.newlines + 1;
         if record.data.len() < 256 {
             record.data.resize(256, 0);
         }
@@ -118,7 +147,7 @@ impl<R: Read> RecordReader<R> {
             let (result, nin, nout, nend) =
                 self.core
                     .read_record(input, &mut record.data[out..], &mut record.ends[ends..]);
-            self.newlines += count_newlines(&input[..nin]);
+            self.breaks.count(&input[..nin]);
             self.input.consume(nin);
             out += nout;
             ends += nend;
@@ -153,7 +182,7 @@ impl<R: Read> RecordReader<R> {
                 .position(|&b| b != b'\n' && b != b'\r')
                 .unwrap_or(input.len());
             let exhausted = skip == input.len();
-            self.newlines += count_newlines(&input[..skip]);
+            self.breaks.count(&input[..skip]);
             self.input.consume(skip);
             if !exhausted || skip == 0 {
                 return Ok(());
@@ -179,6 +208,13 @@ mod tests {
             all.push((record.line(), fields));
         }
         all
+    }
+
+    #[test]
+    fn a_lone_carriage_return_is_a_line_break() {
+        let got = records(b"a,b\r1,2\r\n3,4\n\r5,6");
+        let lines: Vec<u64> = got.iter().map(|r| r.0).collect();
+        assert_eq!(lines, [1, 2, 3, 5]);
     }
 
     #[test]
