@@ -36,11 +36,14 @@ impl ChunkBins {
         SETUPS.take()
     }
 
-    /// Bins a chunk's `setups` (in order) into `bands` bands of `band_rows` rows.
+    /// Bins a chunk's `setups` (in order) into `bands` bands of `band_rows` rows (a power of
+    /// two).
     pub fn new(setups: Vec<TriSetup>, bands: usize, band_rows: u32) -> ChunkBins {
+        assert!(band_rows.is_power_of_two());
+        let shift = band_rows.trailing_zeros();
         let range = |s: &TriSetup| {
-            let last = (u32::from(s.y1) / band_rows) as usize;
-            (u32::from(s.y0) / band_rows) as usize..(last + 1).min(bands)
+            let last = (u32::from(s.y1) >> shift) as usize;
+            (u32::from(s.y0) >> shift) as usize..(last + 1).min(bands)
         };
         let mut offsets = vec![0u32; bands + 1];
         for s in &setups {

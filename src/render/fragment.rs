@@ -366,6 +366,44 @@ impl Band {
     }
 }
 
+/// Where a sweep gets the bands of an image: made ahead ([`FragmentLists`]) or made when asked
+/// for (the rasterizer's `Prepared`).
+///
+/// # Guarantees
+/// Band b covers rows `b · band_rows` up to the next band or `height`; its pixels are numbered
+/// row-major from its first row, `width` a row. Asking twice for a band gives the same band.
+pub trait BandSource: Sync {
+    fn width(&self) -> u32;
+    fn height(&self) -> u32;
+    fn band_rows(&self) -> u32;
+
+    /// How many bands cover the image.
+    fn bands(&self) -> usize {
+        self.height().div_ceil(self.band_rows()) as usize
+    }
+
+    /// Calls `f` with band `b`.
+    fn with_band<R>(&self, b: usize, f: impl FnOnce(&Band) -> R) -> R;
+}
+
+impl BandSource for FragmentLists {
+    fn width(&self) -> u32 {
+        self.width
+    }
+
+    fn height(&self) -> u32 {
+        self.height
+    }
+
+    fn band_rows(&self) -> u32 {
+        self.band_rows
+    }
+
+    fn with_band<R>(&self, b: usize, f: impl FnOnce(&Band) -> R) -> R {
+        f(&self.bands[b])
+    }
+}
+
 /// Every pixel's fragment list for one view.
 #[derive(Debug, Clone)]
 pub struct FragmentLists {

@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use super::frame::RenderStats;
-use super::raster::{scan, MeshRef};
+use super::raster::{MeshRef, Prepared};
 use super::sweep::{sweep_image, RaySink};
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
@@ -100,33 +100,37 @@ pub fn segments(meshes: &[&TriangleMesh], camera: &Camera) -> (PixelIntervals, R
             solid: k as u32,
         })
         .collect();
-    let s = scan(&refs, camera);
+    let prepared = Prepared::new(&refs, camera);
     let raster_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let (w, h) = (camera.width, camera.height);
     let mut counts = vec![0u32; (w * h) as usize];
-    let (sinks, sweep_counts) =
-        sweep_image(&s.lists, &s.clip, meshes.len(), &mut counts, 1, |_, _| {
-            IntervalSink {
-                intervals: Vec::new(),
-                open: vec![usize::MAX; meshes.len()],
-                pixel_start: 0,
-            }
-        });
+    let swept = sweep_image(
+        &prepared,
+        &prepared.clip,
+        meshes.len(),
+        &mut counts,
+        1,
+        |_, _| IntervalSink {
+            intervals: Vec::new(),
+            open: vec![usize::MAX; meshes.len()],
+            pixel_start: 0,
+        },
+    );
     let mut offsets = Vec::with_capacity(counts.len() + 1);
     offsets.push(0);
     for c in &counts {
         offsets.push(offsets.last().copied().unwrap_or(0) + *c as usize);
     }
-    let intervals: Vec<Interval> = sinks.into_iter().flat_map(|s| s.intervals).collect();
+    let intervals: Vec<Interval> = swept.sinks.into_iter().flat_map(|s| s.intervals).collect();
     let composite_s = t1.elapsed().as_secs_f64();
     let stats = RenderStats {
         width: w,
         height: h,
-        triangles: s.triangles,
-        fragments: s.lists.len(),
-        unbalanced_pixels: sweep_counts.unbalanced,
-        nan_pixels: sweep_counts.nan,
+        triangles: prepared.triangles,
+        fragments: swept.fragments,
+        unbalanced_pixels: swept.counts.unbalanced,
+        nan_pixels: swept.counts.nan,
         tessellate_s: 0.0,
         raster_s,
         composite_s,

@@ -1,6 +1,7 @@
 //! `render`: a scene and a camera to a finished frame — tessellate at the level the view
 //! needs, scan-convert, stamp the overlay, composite, encode sRGB, draw the legend.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -9,13 +10,12 @@ use rayon::prelude::*;
 use super::clip::ClipSpace;
 use super::color::{linear, SrgbEncoder};
 use super::composite::{CompositeSink, Look};
-use super::fragment::FragmentLists;
 use super::frame::{Frame, RenderOptions, RenderStats};
 use super::legend::{self, nice_ceiling, Canvas};
 use super::lod;
 use super::optics::Media;
 use super::overlay::{Painter, Sizes};
-use super::raster::{scan, MeshRef, BAND_ROWS};
+use super::raster::{MeshRef, Prepared, BAND_ROWS};
 use super::specular::Specular;
 use super::sweep::{sweep_image, zeros, RaySink, SweepCounts};
 use crate::scene::{Camera, Mode, Rgb, Scene};
@@ -65,24 +65,24 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
             solid: *k,
         })
         .collect();
-    let scanned = scan(&refs, camera);
+    let prepared = Prepared::new(&refs, camera);
     let raster_s = t1.elapsed().as_secs_f64();
 
     let specular = opts.specular.then(|| {
         Specular::new(
             camera,
             meshes.iter().map(|(_, t)| &t.mesh).collect(),
-            &scanned.tag_base,
+            &prepared.tag_base,
         )
     });
     let source = ScanSource {
-        lists: &scanned.lists,
-        clip: &scanned.clip,
+        prepared: &prepared,
         solids,
+        fragments: AtomicUsize::new(0),
     };
-    let mut frame = compose(scene, camera, opts, &scanned.clip, specular, &source);
-    frame.stats.triangles = scanned.triangles;
-    frame.stats.fragments = scanned.lists.len();
+    let mut frame = compose(scene, camera, opts, &prepared.clip, specular, &source);
+    frame.stats.triangles = prepared.triangles;
+    frame.stats.fragments = source.fragments.load(Ordering::Relaxed);
     frame.stats.tessellate_s = tessellate_s;
     frame.stats.raster_s = raster_s;
     frame.stats.total_s = t0.elapsed().as_secs_f64();
@@ -102,11 +102,12 @@ pub trait StretchSource: Sync {
         F: Fn(u32, u32) -> S + Sync;
 }
 
-/// The scan converter's fragment lists, swept.
+/// The scan converter's bands, rasterized and swept one at a time.
 struct ScanSource<'a> {
-    lists: &'a FragmentLists,
-    clip: &'a ClipSpace,
+    prepared: &'a Prepared,
     solids: usize,
+    /// The fragments swept (set by `drive`).
+    fragments: AtomicUsize,
 }
 
 impl StretchSource for ScanSource<'_> {
@@ -115,7 +116,10 @@ impl StretchSource for ScanSource<'_> {
         S: RaySink + Send,
         F: Fn(u32, u32) -> S + Sync,
     {
-        sweep_image(self.lists, self.clip, self.solids, out, per_pixel, make)
+        let p = self.prepared;
+        let swept = sweep_image(p, &p.clip, self.solids, out, per_pixel, make);
+        self.fragments.store(swept.fragments, Ordering::Relaxed);
+        (swept.sinks, swept.counts)
     }
 }
 

@@ -1,24 +1,25 @@
 //! Scan conversion: a binned half-space rasterizer over bands of rows, run on every core.
 //!
-//! Each band walks its triangles in setup order, evaluates the three integer edge functions at
-//! every pixel centre of the triangle's bounds (stepping them exactly), and records a fragment
-//! per covered centre; then it groups fragments by pixel (a counting sort) and sorts each
-//! pixel's list. Nothing depends on which thread ran which band, and each pixel's list is sorted
-//! by (depth, solid, facing, tag), so the lists do not depend on the thread count; only the tag
-//! of two fragments equal in all else follows triangle order.
+//! [`Prepared`] sets the triangles up and bins them by band; each band then walks its
+//! triangles in setup order, evaluates the three integer edge functions at every pixel centre
+//! of the triangle's bounds (stepping them exactly), and records a fragment per covered centre;
+//! then it groups fragments by pixel (a counting sort) and sorts each pixel's list by depth.
+//! A band's triangles come in an order fixed by the input alone, so the lists do not depend on
+//! the thread count. Bands can be made all at once ([`scan`]) or one at a time as a sweep asks
+//! for them (`Prepared` is a [`BandSource`]), so each band's lists are swept while in cache.
 
 use rayon::prelude::*;
 
 use super::bin::{Bins, ChunkBins};
 use super::clip::ClipSpace;
 use super::fixed;
-use super::fragment::{self, Band, DepthPlane, FragmentLists, RawBand, Source};
+use super::fragment::{self, Band, BandSource, DepthPlane, FragmentLists, RawBand, Source};
 use super::setup::{project_vertices, setup_chunk, MeshChunk, TriSetup, Viewport};
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
 
 /// Rows per band: small enough for many bands per core, large enough that few triangles
-/// straddle two.
+/// straddle two; a power of two, so rows find their band by a shift.
 pub const BAND_ROWS: u32 = 16;
 
 /// Triangles per chunk of setup and binning: enough work to be worth a task, few enough for
@@ -51,67 +52,111 @@ impl Scan {
     }
 }
 
-/// Scan-converts `meshes` as seen by `camera` (which must be valid, see
-/// [`Camera::validate`]) into per-pixel sorted fragment lists.
-pub fn scan(meshes: &[MeshRef<'_>], camera: &Camera) -> Scan {
-    let clip = ClipSpace::new(camera);
-    let viewport = Viewport {
-        width: camera.width,
-        height: camera.height,
-    };
-    let mut tag_base = Vec::with_capacity(meshes.len());
-    let mut next = 0u32;
-    for m in meshes {
-        tag_base.push(next);
-        next = next.saturating_add(m.mesh.triangles.len() as u32);
-    }
-    let vertices: Vec<_> = meshes
-        .iter()
-        .map(|m| project_vertices(&clip, m.mesh))
-        .collect();
-    let mut chunks = Vec::new();
-    for ((m, vertices), &tag_base) in meshes.iter().zip(&vertices).zip(&tag_base) {
-        let n = m.mesh.triangles.len();
-        chunks.extend((0..n).step_by(CHUNK_TRIANGLES).map(|a| MeshChunk {
-            mesh: m.mesh,
-            vertices,
-            solid: m.solid,
+/// Meshes set up and binned for one camera, ready to be rasterized band by band.
+#[derive(Debug)]
+pub struct Prepared {
+    pub clip: ClipSpace,
+    bins: Bins,
+    viewport: Viewport,
+    /// Input triangles over all meshes.
+    pub triangles: usize,
+    /// `tag_base[k]` is the tag of mesh k's first triangle (tags number triangles across meshes).
+    pub tag_base: Vec<u32>,
+}
+
+impl Prepared {
+    /// Transforms, clips, snaps and sets up the triangles of `meshes` as seen by `camera`
+    /// (which must be valid, see [`Camera::validate`]), and bins them by band, on all cores.
+    pub fn new(meshes: &[MeshRef<'_>], camera: &Camera) -> Prepared {
+        let clip = ClipSpace::new(camera);
+        let viewport = Viewport {
+            width: camera.width,
+            height: camera.height,
+        };
+        let mut tag_base = Vec::with_capacity(meshes.len());
+        let mut next = 0u32;
+        for m in meshes {
+            tag_base.push(next);
+            next = next.saturating_add(m.mesh.triangles.len() as u32);
+        }
+        let vertices: Vec<_> = meshes
+            .iter()
+            .map(|m| project_vertices(&clip, m.mesh))
+            .collect();
+        let mut chunks = Vec::new();
+        for ((m, vertices), &tag_base) in meshes.iter().zip(&vertices).zip(&tag_base) {
+            let n = m.mesh.triangles.len();
+            chunks.extend((0..n).step_by(CHUNK_TRIANGLES).map(|a| MeshChunk {
+                mesh: m.mesh,
+                vertices,
+                solid: m.solid,
+                tag_base,
+                triangles: a..(a + CHUNK_TRIANGLES).min(n),
+            }));
+        }
+        let bands = viewport.height.div_ceil(BAND_ROWS) as usize;
+        let bins = Bins::new(
+            chunks
+                .par_iter()
+                .map(|c| {
+                    let mut setups = ChunkBins::buffer();
+                    setup_chunk(&clip, c, viewport, &mut setups);
+                    ChunkBins::new(setups, bands, BAND_ROWS)
+                })
+                .collect(),
+        );
+        Prepared {
+            clip,
+            bins,
+            viewport,
+            triangles: meshes.iter().map(|m| m.mesh.triangles.len()).sum(),
             tag_base,
-            triangles: a..(a + CHUNK_TRIANGLES).min(n),
-        }));
+        }
     }
-    let bands = viewport.height.div_ceil(BAND_ROWS) as usize;
-    let bins = Bins::new(
-        chunks
-            .par_iter()
-            .map(|c| {
-                let mut setups = ChunkBins::buffer();
-                setup_chunk(&clip, c, viewport, &mut setups);
-                ChunkBins::new(setups, bands, BAND_ROWS)
-            })
-            .collect(),
-    );
-    let lists = rasterize(&clip, &bins, viewport);
-    Scan {
-        clip,
-        lists,
-        triangles: meshes.iter().map(|m| m.mesh.triangles.len()).sum(),
-        tag_base,
+
+    /// Covers the pixel centres of band `b` (rows from `b · BAND_ROWS`) and sorts its lists.
+    pub fn band(&self, b: usize) -> Band {
+        raster_band(&self.clip, &self.bins, self.viewport, b as u32)
     }
 }
 
-/// Covers the pixel centres of the binned setups and returns the sorted per-pixel lists.
-pub fn rasterize(clip: &ClipSpace, bins: &Bins, viewport: Viewport) -> FragmentLists {
-    let bands = viewport.height.div_ceil(BAND_ROWS) as usize;
-    let bands = (0..bands)
+impl BandSource for Prepared {
+    fn width(&self) -> u32 {
+        self.viewport.width
+    }
+
+    fn height(&self) -> u32 {
+        self.viewport.height
+    }
+
+    fn band_rows(&self) -> u32 {
+        BAND_ROWS
+    }
+
+    fn with_band<R>(&self, b: usize, f: impl FnOnce(&Band) -> R) -> R {
+        f(&self.band(b))
+    }
+}
+
+/// Scan-converts `meshes` as seen by `camera` (which must be valid, see
+/// [`Camera::validate`]) into per-pixel sorted fragment lists.
+pub fn scan(meshes: &[MeshRef<'_>], camera: &Camera) -> Scan {
+    let prepared = Prepared::new(meshes, camera);
+    let bands = (0..prepared.viewport.height.div_ceil(BAND_ROWS) as usize)
         .into_par_iter()
-        .map(|b| raster_band(clip, bins, viewport, b as u32))
+        .map(|b| prepared.band(b))
         .collect();
-    FragmentLists {
-        width: viewport.width,
-        height: viewport.height,
+    let lists = FragmentLists {
+        width: prepared.viewport.width,
+        height: prepared.viewport.height,
         band_rows: BAND_ROWS,
         bands,
+    };
+    Scan {
+        clip: prepared.clip,
+        lists,
+        triangles: prepared.triangles,
+        tag_base: prepared.tag_base,
     }
 }
 

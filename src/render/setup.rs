@@ -91,35 +91,33 @@ pub struct Viewport {
 
 /// Sets up a triangle of snapped vertices; `None` when its snapped area is zero or it covers
 /// no pixel centre of the viewport (by its bounds).
+#[inline(always)]
 pub fn setup(v: [ScreenVertex; 3], solid: u32, tag: u32, viewport: Viewport) -> Option<TriSetup> {
     let area2 = (v[1].x - v[0].x) * (v[2].y - v[0].y) - (v[1].y - v[0].y) * (v[2].x - v[0].x);
     if area2 == 0 {
         return None;
     }
-    // Seen counter-clockwise (outward, facing the viewer) is negative with y down.
+    // Seen counter-clockwise (outward, facing the viewer) is negative with y down; then the
+    // positive order is 0, 2, 1.
     let entering = area2 < 0;
-    let mut v = v;
-    if entering {
-        v.swap(1, 2);
-    }
-    let first = if (v[1].y, v[1].x) < (v[0].y, v[0].x) {
-        1
-    } else {
-        0
-    };
-    let first = if (v[2].y, v[2].x) < (v[first].y, v[first].x) {
+    let order = if entering { [0, 2, 1] } else { [0, 1, 2] };
+    // (y, x) in one integer (|x| < 2³¹), to find the least vertex.
+    let key = |i: usize| (v[i].y << 32) + v[i].x;
+    let first = if key(order[1]) < key(order[0]) { 1 } else { 0 };
+    let first = if key(order[2]) < key(order[first]) {
         2
     } else {
         first
     };
-    // A cyclic rotation keeps the orientation (by index: `rotate_left` calls memmove).
-    let v = [v[first], v[(first + 1) % 3], v[(first + 2) % 3]];
-    let minx = v[0].x.min(v[1].x).min(v[2].x);
-    let maxx = v[0].x.max(v[1].x).max(v[2].x);
-    let maxy = v[1].y.max(v[2].y);
+    // A cyclic rotation keeps the orientation.
+    let at = [order[first], order[(first + 1) % 3], order[(first + 2) % 3]];
+    let (x, y, z) = (at.map(|i| v[i].x), at.map(|i| v[i].y), at.map(|i| v[i].z));
+    let minx = x[0].min(x[1]).min(x[2]);
+    let maxx = x[0].max(x[1]).max(x[2]);
+    let maxy = y[1].max(y[2]);
     let x0 = fixed::first_centre_at_or_after(minx).max(0);
     let x1 = fixed::last_centre_at_or_before(maxx).min(viewport.width as i64 - 1);
-    let y0 = fixed::first_centre_at_or_after(v[0].y).max(0);
+    let y0 = fixed::first_centre_at_or_after(y[0]).max(0);
     let y1 = fixed::last_centre_at_or_before(maxy).min(viewport.height as i64 - 1);
     if x0 > x1 || y0 > y1 {
         return None;
@@ -127,16 +125,16 @@ pub fn setup(v: [ScreenVertex; 3], solid: u32, tag: u32, viewport: Viewport) -> 
     let mut bias = 0u8;
     for k in 0..3 {
         let (a, b) = ((k + 1) % 3, (k + 2) % 3);
-        let (dx, dy) = (v[b].x - v[a].x, v[b].y - v[a].y);
+        let (dx, dy) = (x[b] - x[a], y[b] - y[a]);
         if !(dy > 0 || (dy == 0 && dx > 0)) {
             bias |= 1 << k;
         }
     }
     let inv = 1.0 / area2.abs() as f64;
     Some(TriSetup {
-        x: v.map(|p| p.x as i32),
-        y: v.map(|p| p.y as i32),
-        w: v.map(|p| p.z * inv),
+        x: x.map(|c| c as i32),
+        y: y.map(|c| c as i32),
+        w: z.map(|z| z * inv),
         x0: x0 as u16,
         x1: x1 as u16,
         y0: y0 as u16,

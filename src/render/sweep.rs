@@ -11,7 +11,7 @@
 use rayon::prelude::*;
 
 use super::clip::ClipSpace;
-use super::fragment::{Band, Fragment, FragmentLists, Source};
+use super::fragment::{Band, BandSource, Fragment, Source};
 
 /// What a pixel's sweep reports, in the order along the ray.
 pub trait RaySink {
@@ -254,14 +254,23 @@ impl Sweeper {
         if (before > 0) == (w > 0) {
             return;
         }
-        let k = self.inside.partition_point(|&i| (i as usize) < s);
+        // `inside` holds a few solids: shift by hand (`Vec::insert` and `remove` call memmove).
+        let inside = &mut self.inside;
         if w > 0 {
-            self.inside.insert(k, s as u32);
+            inside.push(s as u32);
+            let mut k = inside.len() - 1;
+            while k > 0 && inside[k - 1] > s as u32 {
+                inside.swap(k - 1, k);
+                k -= 1;
+            }
             if entry != u32::MAX {
                 sink.enter(s as u32, at, entry);
             }
-        } else {
-            self.inside.remove(k);
+        } else if let Some(k) = inside.iter().position(|&i| i == s as u32) {
+            for j in k..inside.len() - 1 {
+                inside[j] = inside[j + 1];
+            }
+            inside.pop();
         }
     }
 }
@@ -276,52 +285,61 @@ fn past(distance: f64, near: f64) -> f64 {
     }
 }
 
-/// `n` zeros, written on all cores (a large image's zeroing is otherwise a sequential pass).
-pub fn zeros<T: Default + Send>(n: usize) -> Vec<T> {
-    let mut v = Vec::with_capacity(n);
-    v.par_extend(
-        (0..n)
-            .into_par_iter()
-            .with_min_len(1 << 16)
-            .map(|_| T::default()),
-    );
-    v
+/// `n` zeros. For a number type this is a zeroed allocation: a large one gets fresh pages from
+/// the system, already zero, so the stretches of an image that no sink writes cost nothing.
+pub fn zeros<T: Clone + Default>(n: usize) -> Vec<T> {
+    vec![T::default(); n]
 }
 
-/// Sweeps every pixel of `lists` on all cores: a sink per band from `make(first row, rows)`, writing
-/// `per_pixel` values a pixel into `out` (row-major, `out.len() == per_pixel · width · height`,
-/// zero-filled: sinks may leave empty pixels alone).
-/// Returns the sinks in band order and the counts of unbalanced and NaN pixels.
-pub fn sweep_image<S, F>(
-    lists: &FragmentLists,
+/// What [`sweep_image`] returns: the sinks in band order, the counts of unbalanced and NaN
+/// pixels, and the number of fragments swept.
+pub struct Swept<S> {
+    pub sinks: Vec<S>,
+    pub counts: SweepCounts,
+    pub fragments: usize,
+}
+
+/// Sweeps every pixel of the bands of `lists` on all cores, each band as soon as it is had: a
+/// sink per band from `make(first row, rows)`, writing `per_pixel` values a pixel into `out`
+/// (row-major, `out.len() == per_pixel · width · height`, zero-filled: sinks may leave empty
+/// pixels alone). The result does not depend on the thread count.
+pub fn sweep_image<L, S, F>(
+    lists: &L,
     clip: &ClipSpace,
     solids: usize,
     out: &mut [S::Value],
     per_pixel: usize,
     make: F,
-) -> (Vec<S>, SweepCounts)
+) -> Swept<S>
 where
+    L: BandSource,
     S: RaySink + Send,
     F: Fn(u32, u32) -> S + Sync,
 {
-    let width = lists.width;
-    assert!(per_pixel > 0 && out.len() == per_pixel * (width * lists.height) as usize);
-    let chunk = per_pixel * (width * lists.band_rows) as usize;
-    let results: Vec<(S, SweepCounts)> = lists
-        .bands
-        .par_iter()
-        .zip(out.par_chunks_mut(chunk))
-        .map(|(band, out)| {
-            let mut sink = make(band.y0, band.rows);
-            let counts = sweep_band(band, width, clip, solids, out, per_pixel, &mut sink);
-            (sink, counts)
+    let (width, height, band_rows) = (lists.width(), lists.height(), lists.band_rows());
+    assert!(per_pixel > 0 && out.len() == per_pixel * (width * height) as usize);
+    let chunk = per_pixel * (width * band_rows) as usize;
+    let results: Vec<(S, SweepCounts, usize)> = out
+        .par_chunks_mut(chunk)
+        .enumerate()
+        .map(|(b, out)| {
+            lists.with_band(b, |band| {
+                let mut sink = make(band.y0, band.rows);
+                let counts = sweep_band(band, width, clip, solids, out, per_pixel, &mut sink);
+                (sink, counts, band.len())
+            })
         })
         .collect();
     let counts = SweepCounts {
         unbalanced: results.iter().map(|r| r.1.unbalanced).sum(),
         nan: results.iter().map(|r| r.1.nan).sum(),
     };
-    (results.into_iter().map(|r| r.0).collect(), counts)
+    let fragments = results.iter().map(|r| r.2).sum();
+    Swept {
+        sinks: results.into_iter().map(|r| r.0).collect(),
+        counts,
+        fragments,
+    }
 }
 
 /// Sweeps the pixels of one band into its rows of the output.

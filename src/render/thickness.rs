@@ -4,8 +4,8 @@
 use std::time::Instant;
 
 use super::frame::RenderStats;
-use super::raster::{scan, MeshRef, Scan};
-use super::sweep::{sweep_image, zeros, RaySink, SweepCounts};
+use super::raster::{MeshRef, Prepared};
+use super::sweep::{sweep_image, zeros, RaySink};
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
 
@@ -56,16 +56,6 @@ impl RaySink for ThicknessSink {
     }
 }
 
-/// Sweeps a scan into a thickness image of `solids + 1` channels.
-pub(crate) fn thickness_of_scan(s: &Scan, solids: usize) -> (Vec<f32>, SweepCounts) {
-    let (w, h) = (s.lists.width as usize, s.lists.height as usize);
-    let mut out = zeros(w * h * (solids + 1));
-    let (_, counts) = sweep_image(&s.lists, &s.clip, solids, &mut out, solids + 1, |_, _| {
-        ThicknessSink::new(solids)
-    });
-    (out, counts)
-}
-
 /// The thickness image of `meshes` (solid k is `meshes[k]`) as seen by a valid `camera`.
 ///
 /// Returns the image as f32, laid out (row, column, channel) with `meshes.len() + 1` channels
@@ -73,7 +63,8 @@ pub(crate) fn thickness_of_scan(s: &Scan, solids: usize) -> (Vec<f32>, SweepCoun
 /// centre, from the eye — or from the near plane where the ray starts inside a solid — with no
 /// far limit) inside mesh k; the last channel is the length inside two or more meshes. The
 /// stats give width, height, triangles, fragments, unbalanced and NaN pixels, `raster_s` (clip,
-/// setup, coverage, sorting), `composite_s` (the sweep) and `total_s`; `tessellate_s` is 0.
+/// setup and binning), `composite_s` (coverage, sorting and the sweep, band by band) and
+/// `total_s`; `tessellate_s` is 0.
 ///
 /// Meshes are used as they are: one that is not closed and consistently oriented gives
 /// unbalanced pixels, which the stats count.
@@ -87,18 +78,27 @@ pub fn thickness_image(meshes: &[&TriangleMesh], camera: &Camera) -> (Vec<f32>, 
             solid: k as u32,
         })
         .collect();
-    let s = scan(&refs, camera);
+    let prepared = Prepared::new(&refs, camera);
     let raster_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let (image, counts) = thickness_of_scan(&s, meshes.len());
+    let solids = meshes.len();
+    let mut image = zeros(camera.width as usize * camera.height as usize * (solids + 1));
+    let swept = sweep_image(
+        &prepared,
+        &prepared.clip,
+        solids,
+        &mut image,
+        solids + 1,
+        |_, _| ThicknessSink::new(solids),
+    );
     let composite_s = t1.elapsed().as_secs_f64();
     let stats = RenderStats {
         width: camera.width,
         height: camera.height,
-        triangles: s.triangles,
-        fragments: s.lists.len(),
-        unbalanced_pixels: counts.unbalanced,
-        nan_pixels: counts.nan,
+        triangles: prepared.triangles,
+        fragments: swept.fragments,
+        unbalanced_pixels: swept.counts.unbalanced,
+        nan_pixels: swept.counts.nan,
         tessellate_s: 0.0,
         raster_s,
         composite_s,
