@@ -285,10 +285,17 @@ fn past(distance: f64, near: f64) -> f64 {
     }
 }
 
-/// `n` zeros. For a number type this is a zeroed allocation: a large one gets fresh pages from
-/// the system, already zero, so the stretches of an image that no sink writes cost nothing.
-pub fn zeros<T: Clone + Default>(n: usize) -> Vec<T> {
-    vec![T::default(); n]
+/// `n` zeros, written on all cores. (A zeroed allocation is no cheaper: the allocator reuses
+/// the last frame's memory and clears it on one core.)
+pub fn zeros<T: Default + Send>(n: usize) -> Vec<T> {
+    let mut v = Vec::with_capacity(n);
+    v.par_extend(
+        (0..n)
+            .into_par_iter()
+            .with_min_len(1 << 16)
+            .map(|_| T::default()),
+    );
+    v
 }
 
 /// What [`sweep_image`] returns: the sinks in band order, the counts of unbalanced and NaN
