@@ -18,11 +18,20 @@ static FRAGMENTS: Pool<Fragment> = Pool::new();
 static RUNS: Pool<Run> = Pool::new();
 static SOURCES: Pool<Source> = Pool::new();
 
+/// A band's raw buffers, kept by each thread from band to band.
+///
+/// # Guarantees
+/// `counts` is all zero between bands.
+#[derive(Default)]
+struct Scratch {
+    raw: Vec<u64>,
+    ends: Vec<u32>,
+    planes: Vec<DepthPlane>,
+    counts: Vec<u32>,
+}
+
 thread_local! {
-    /// A band's raw buffers (fragments, source ends and planes, per-pixel counts), one set per
-    /// thread.
-    static SCRATCH: RefCell<(Vec<u64>, Vec<u32>, Vec<DepthPlane>, Vec<u32>)> =
-        const { RefCell::new((Vec::new(), Vec::new(), Vec::new(), Vec::new())) };
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
 }
 
 /// One fragment, packed for sorting: `depth_bits << 32 | source`, so fragments order by depth,
@@ -132,13 +141,13 @@ impl Crossing {
 /// sorts last, so it shows as a NaN pixel instead of vanishing.
 #[inline]
 pub fn depth_bits(depth: f64) -> u32 {
-    let d = depth as f32;
-    if d.is_nan() {
+    // On the bits, so that it compiles to selects: a positive f32 is a positive i32.
+    let bits = (depth as f32).to_bits();
+    let kept = if (bits as i32) > 0 { bits } else { 0 };
+    if bits & 0x7fff_ffff > f32::INFINITY.to_bits() {
         f32::NAN.to_bits()
-    } else if d > 0.0 {
-        d.to_bits()
     } else {
-        0
+        kept
     }
 }
 
@@ -217,11 +226,15 @@ pub struct RawBand {
 impl RawBand {
     /// Empty buffers (recycled when possible) for a band of `pixels` pixels.
     pub fn new(pixels: u32) -> RawBand {
-        let (raw, mut ends, mut planes, mut counts) =
-            SCRATCH.with(|s| std::mem::take(&mut *s.borrow_mut()));
+        let Scratch {
+            raw,
+            mut ends,
+            mut planes,
+            mut counts,
+        } = SCRATCH.with(|s| std::mem::take(&mut *s.borrow_mut()));
         ends.clear();
         planes.clear();
-        counts.clear();
+        // The scratch counts are all zero (see `Band::new`).
         counts.resize(pixels as usize, 0);
         RawBand {
             raw,
@@ -319,7 +332,18 @@ impl Band {
             }
             a = b;
         }
-        SCRATCH.with(|s| *s.borrow_mut() = (raw, ends, planes, counts));
+        // Back to all zero for the next band: only the counts of pixels with fragments moved.
+        for run in &runs {
+            counts[run.pixel as usize] = 0;
+        }
+        SCRATCH.with(|s| {
+            *s.borrow_mut() = Scratch {
+                raw,
+                ends,
+                planes,
+                counts,
+            }
+        });
         Band {
             y0,
             rows,
@@ -474,6 +498,9 @@ mod tests {
         assert!(a < b && b < c);
         assert_eq!((b.source(), b.depth()), (0, 1.5));
         assert_eq!(Fragment::new(-1e-9, 0).depth(), 0.0);
+        assert_eq!(Fragment::new(-0.0, 0).depth_bits(), 0);
+        assert_eq!(Fragment::new(f64::INFINITY, 0).depth(), f32::INFINITY);
+        assert!(Fragment::new(-f64::NAN, 0).depth().is_nan());
         let nan = Fragment::new(f64::NAN, 0);
         assert!(nan > Fragment::new(f64::INFINITY, 3));
         let mut v = vec![c, a, b, a];

@@ -11,7 +11,10 @@
 //! (optics, specular, overlay) ─► pipeline (sRGB, legend: the frame)
 //! ```
 //!
-//! [`fixed`] holds every conversion to and from fixed-point screen coordinates.
+//! Setup and binning run over chunks of the input on all cores; then each band of rows is
+//! rasterized and swept at once by one core (its lists are swept while in cache), except for
+//! [`raster::scan`], which keeps every band. [`fixed`] holds every conversion to and from
+//! fixed-point screen coordinates.
 //!
 //! # Entry points
 //! - [`render`]: a [`crate::scene::Scene`] and a camera to a [`Frame`] (sRGB picture, thickness
@@ -24,8 +27,9 @@
 //!
 //! # Accuracy
 //! Snapping moves each projected vertex by at most 1/512 pixel, so a face seen at slope s
-//! (depth change per pixel) can move by s/512 along a ray; depth is stored as f32 (relative
-//! 2⁻²⁴). At 1920×1080 the two-sphere scene of ../shared/peers agrees with the analytic chords
+//! (depth change per pixel) can move by s/512 along a ray. A triangle's depth interpolant is
+//! exact (from the integer edge functions) at a corner of its bounds and a plane in f64 from
+//! there; depth is stored as f32 (relative 2⁻²⁴). At 1920×1080 the two-sphere scene of ../shared/peers agrees with the analytic chords
 //! to a mean of 2e-5 of the scene size (the rest is faceting). The near plane of a perspective
 //! view lies at [`clip::NEAR_FRACTION`] of the eye–target distance: a ray that starts inside a
 //! solid counts from there.

@@ -210,11 +210,11 @@ fn cover(t: &TriSetup, ya: u32, yb: u32, y_lo: u32, width: u32, raw: &mut RawBan
     for dy in ya - t.y0 as u32..yb + 1 - t.y0 as u32 {
         let (mut e0, mut e1, mut e2) = (r0, r1, r2);
         let mut candidate = fragment::raw_fragment(row_pixel, 0, dy);
-        for p in row_pixel as usize..row_pixel as usize + columns {
+        for count in &mut counts[row_pixel as usize..row_pixel as usize + columns] {
             let inside = (e0 | e1 | e2) >= 0;
             // Write every candidate; only the covered ones advance past it.
             slots[kept] = candidate;
-            counts[p] += u32::from(inside);
+            *count += u32::from(inside);
             kept += usize::from(inside);
             candidate += fragment::RAW_NEXT_COLUMN;
             e0 += s0.0;

@@ -110,7 +110,8 @@ pub fn setup(v: [ScreenVertex; 3], solid: u32, tag: u32, viewport: Viewport) -> 
         first
     };
     // A cyclic rotation keeps the orientation.
-    let at = [order[first], order[(first + 1) % 3], order[(first + 2) % 3]];
+    const ROTATIONS: [[usize; 3]; 3] = [[0, 1, 2], [1, 2, 0], [2, 0, 1]];
+    let at = ROTATIONS[first].map(|k| order[k]);
     let (x, y, z) = (at.map(|i| v[i].x), at.map(|i| v[i].y), at.map(|i| v[i].z));
     let minx = x[0].min(x[1]).min(x[2]);
     let maxx = x[0].max(x[1]).max(x[2]);
