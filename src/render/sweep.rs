@@ -132,6 +132,41 @@ impl Sweeper {
                 };
             }
         }
+        // The next commonest: two solids, each entered once and left once.
+        if let [f0, f1, f2, f3] = fragments {
+            let src = [f0, f1, f2, f3].map(|f| sources[f.source() as usize]);
+            if two_intervals(&[f0, f1, f2, f3].map(|f| f.depth_bits()), &src, self.solids) {
+                let mut inside = [0u32; 2];
+                let mut n = 0;
+                let mut from = near;
+                for (f, src) in fragments.iter().zip(src) {
+                    let at = past(f64::from(f.depth()) * factor, near);
+                    if n > 0 && at > from {
+                        sink.segment(from, at, &inside[..n]);
+                    }
+                    let s = src.solid();
+                    if src.entering() {
+                        // Kept increasing.
+                        inside[n] = s;
+                        if n == 1 && inside[0] > s {
+                            inside.swap(0, 1);
+                        }
+                        n += 1;
+                        sink.enter(s, at, src.tag());
+                    } else {
+                        if inside[0] == s {
+                            inside[0] = inside[1];
+                        }
+                        n -= 1;
+                    }
+                    from = at;
+                }
+                return PixelStatus {
+                    balanced: true,
+                    nan: false,
+                };
+            }
+        }
         self.sweep_general(fragments, sources, near, factor, sink)
     }
 
@@ -273,6 +308,44 @@ impl Sweeper {
             inside.pop();
         }
     }
+}
+
+/// Whether four fragments of increasing, distinct, non-NaN depths (`bits`) from `src` are two
+/// solids below `solids`, each entered once and then left once, the first entered first (so
+/// the general sweep would start outside both, apply one event a depth and find the pixel
+/// balanced).
+#[inline]
+fn two_intervals(bits: &[u32; 4], src: &[Source; 4], solids: usize) -> bool {
+    if !(bits[0] < bits[1]
+        && bits[1] < bits[2]
+        && bits[2] < bits[3]
+        && bits[3] <= f32::INFINITY.to_bits()
+        && src[0].entering())
+    {
+        return false;
+    }
+    let s = src[0].solid();
+    // The other solid's two fragments, and the first solid's exit.
+    let (mut other, mut exit) = ([0usize; 2], 0usize);
+    let mut k = 0;
+    for (i, f) in src.iter().enumerate().skip(1) {
+        if f.solid() == s {
+            exit = i;
+        } else if k < 2 {
+            other[k] = i;
+            k += 1;
+        } else {
+            return false;
+        }
+    }
+    let t = src[other[0]].solid();
+    k == 2
+        && src[other[1]].solid() == t
+        && src[other[0]].entering()
+        && !src[other[1]].entering()
+        && !src[exit].entering()
+        && (s as usize) < solids
+        && (t as usize) < solids
 }
 
 /// `distance`, or `near` where it lies in front of the near plane (no NaN comes here).
@@ -419,6 +492,8 @@ mod tests {
     struct Log {
         segments: Vec<(f64, f64, Vec<u32>)>,
         entered: Vec<(u32, f64)>,
+        /// Stretches (false) and entries (true) in the order reported.
+        order: Vec<bool>,
     }
 
     impl RaySink for Log {
@@ -426,9 +501,11 @@ mod tests {
         fn begin(&mut self, _: u32, _: u32) {}
         fn segment(&mut self, a: f64, b: f64, inside: &[u32]) {
             self.segments.push((a, b, inside.to_vec()));
+            self.order.push(false);
         }
         fn enter(&mut self, s: u32, d: f64, _: u32) {
             self.entered.push((s, d));
+            self.order.push(true);
         }
         fn finish(&mut self, _: &mut [()]) {}
     }
@@ -526,5 +603,37 @@ mod tests {
         v.sort();
         let s = Sweeper::new(1).sweep(&v, &sources, 0.0, 1.0, &mut Log::default());
         assert!(s.nan);
+    }
+
+    #[test]
+    fn short_cuts_agree_with_the_general_sweep() {
+        // Every assignment of depths from {1, 2, 3, 4} (ties and a stretch in front of the
+        // near plane included) to the events of up to two solids, and both facings.
+        let events = [(0, true), (0, false), (1, true), (1, false)];
+        let mut cases = 0;
+        for n in [2usize, 4] {
+            for code in 0..4usize.pow(n as u32) * (1 << n) {
+                let depth = |k: usize| 0.5 + (code / 4usize.pow(k as u32) % 4) as f64;
+                let flip = |k: usize| (code / 4usize.pow(n as u32)) >> k & 1 == 1;
+                let sources: Vec<Source> = (0..n)
+                    .map(|k| {
+                        let (s, e) = events[k];
+                        Source::new(s, e != flip(k), k as u32)
+                    })
+                    .collect();
+                let mut v: Vec<Fragment> =
+                    (0..n).map(|k| Fragment::new(depth(k), k as u32)).collect();
+                v.sort();
+                let (mut fast, mut general) = (Log::default(), Log::default());
+                let a = Sweeper::new(2).sweep(&v, &sources, 1.0, 1.5, &mut fast);
+                let b = Sweeper::new(2).sweep_general(&v, &sources, 1.0, 1.5, &mut general);
+                assert_eq!(a, b, "{v:?} {sources:?}");
+                assert_eq!(fast.segments, general.segments, "{v:?} {sources:?}");
+                assert_eq!(fast.entered, general.entered, "{v:?} {sources:?}");
+                assert_eq!(fast.order, general.order, "{v:?} {sources:?}");
+                cases += 1;
+            }
+        }
+        assert_eq!(cases, 16 * 4 + 256 * 16);
     }
 }
