@@ -11,7 +11,7 @@
 use rayon::prelude::*;
 
 use super::clip::ClipSpace;
-use super::fragment::{Band, Fragment, FragmentLists, Source};
+use super::fragment::{Band, BandSource, Fragment, Source};
 
 /// What a pixel's sweep reports, in the order along the ray.
 pub trait RaySink {
@@ -125,6 +125,41 @@ impl Sweeper {
                 sink.enter(s, enter, sa.tag());
                 if exit > enter {
                     sink.segment(enter, exit, &[s]);
+                }
+                return PixelStatus {
+                    balanced: true,
+                    nan: false,
+                };
+            }
+        }
+        // The next commonest: two solids, each entered once and left once.
+        if let [f0, f1, f2, f3] = fragments {
+            let src = [f0, f1, f2, f3].map(|f| sources[f.source() as usize]);
+            if two_intervals(&[f0, f1, f2, f3].map(|f| f.depth_bits()), &src, self.solids) {
+                let mut inside = [0u32; 2];
+                let mut n = 0;
+                let mut from = near;
+                for (f, src) in fragments.iter().zip(src) {
+                    let at = past(f64::from(f.depth()) * factor, near);
+                    if n > 0 && at > from {
+                        sink.segment(from, at, &inside[..n]);
+                    }
+                    let s = src.solid();
+                    if src.entering() {
+                        // Kept increasing.
+                        inside[n] = s;
+                        if n == 1 && inside[0] > s {
+                            inside.swap(0, 1);
+                        }
+                        n += 1;
+                        sink.enter(s, at, src.tag());
+                    } else {
+                        if inside[0] == s {
+                            inside[0] = inside[1];
+                        }
+                        n -= 1;
+                    }
+                    from = at;
                 }
                 return PixelStatus {
                     balanced: true,
@@ -254,16 +289,63 @@ impl Sweeper {
         if (before > 0) == (w > 0) {
             return;
         }
-        let k = self.inside.partition_point(|&i| (i as usize) < s);
+        // `inside` holds a few solids: shift by hand (`Vec::insert` and `remove` call memmove).
+        let inside = &mut self.inside;
         if w > 0 {
-            self.inside.insert(k, s as u32);
+            inside.push(s as u32);
+            let mut k = inside.len() - 1;
+            while k > 0 && inside[k - 1] > s as u32 {
+                inside.swap(k - 1, k);
+                k -= 1;
+            }
             if entry != u32::MAX {
                 sink.enter(s as u32, at, entry);
             }
-        } else {
-            self.inside.remove(k);
+        } else if let Some(k) = inside.iter().position(|&i| i == s as u32) {
+            for j in k..inside.len() - 1 {
+                inside[j] = inside[j + 1];
+            }
+            inside.pop();
         }
     }
+}
+
+/// Whether four fragments of increasing, distinct, non-NaN depths (`bits`) from `src` are two
+/// solids below `solids`, each entered once and then left once, the first entered first (so
+/// the general sweep would start outside both, apply one event a depth and find the pixel
+/// balanced).
+#[inline]
+fn two_intervals(bits: &[u32; 4], src: &[Source; 4], solids: usize) -> bool {
+    if !(bits[0] < bits[1]
+        && bits[1] < bits[2]
+        && bits[2] < bits[3]
+        && bits[3] <= f32::INFINITY.to_bits()
+        && src[0].entering())
+    {
+        return false;
+    }
+    let s = src[0].solid();
+    // The other solid's two fragments, and the first solid's exit.
+    let (mut other, mut exit) = ([0usize; 2], 0usize);
+    let mut k = 0;
+    for (i, f) in src.iter().enumerate().skip(1) {
+        if f.solid() == s {
+            exit = i;
+        } else if k < 2 {
+            other[k] = i;
+            k += 1;
+        } else {
+            return false;
+        }
+    }
+    let t = src[other[0]].solid();
+    k == 2
+        && src[other[1]].solid() == t
+        && src[other[0]].entering()
+        && !src[other[1]].entering()
+        && !src[exit].entering()
+        && (s as usize) < solids
+        && (t as usize) < solids
 }
 
 /// `distance`, or `near` where it lies in front of the near plane (no NaN comes here).
@@ -276,7 +358,8 @@ fn past(distance: f64, near: f64) -> f64 {
     }
 }
 
-/// `n` zeros, written on all cores (a large image's zeroing is otherwise a sequential pass).
+/// `n` zeros, written on all cores. (A zeroed allocation is no cheaper: the allocator reuses
+/// the last frame's memory and clears it on one core.)
 pub fn zeros<T: Default + Send>(n: usize) -> Vec<T> {
     let mut v = Vec::with_capacity(n);
     v.par_extend(
@@ -288,40 +371,55 @@ pub fn zeros<T: Default + Send>(n: usize) -> Vec<T> {
     v
 }
 
-/// Sweeps every pixel of `lists` on all cores: a sink per band from `make(first row, rows)`, writing
-/// `per_pixel` values a pixel into `out` (row-major, `out.len() == per_pixel · width · height`,
-/// zero-filled: sinks may leave empty pixels alone).
-/// Returns the sinks in band order and the counts of unbalanced and NaN pixels.
-pub fn sweep_image<S, F>(
-    lists: &FragmentLists,
+/// What [`sweep_image`] returns: the sinks in band order, the counts of unbalanced and NaN
+/// pixels, and the number of fragments swept.
+pub struct Swept<S> {
+    pub sinks: Vec<S>,
+    pub counts: SweepCounts,
+    pub fragments: usize,
+}
+
+/// Sweeps every pixel of the bands of `lists` on all cores, each band as soon as it is had: a
+/// sink per band from `make(first row, rows)`, writing `per_pixel` values a pixel into `out`
+/// (row-major, `out.len() == per_pixel · width · height`, zero-filled: sinks may leave empty
+/// pixels alone). The result does not depend on the thread count.
+pub fn sweep_image<L, S, F>(
+    lists: &L,
     clip: &ClipSpace,
     solids: usize,
     out: &mut [S::Value],
     per_pixel: usize,
     make: F,
-) -> (Vec<S>, SweepCounts)
+) -> Swept<S>
 where
+    L: BandSource,
     S: RaySink + Send,
     F: Fn(u32, u32) -> S + Sync,
 {
-    let width = lists.width;
-    assert!(per_pixel > 0 && out.len() == per_pixel * (width * lists.height) as usize);
-    let chunk = per_pixel * (width * lists.band_rows) as usize;
-    let results: Vec<(S, SweepCounts)> = lists
-        .bands
-        .par_iter()
-        .zip(out.par_chunks_mut(chunk))
-        .map(|(band, out)| {
-            let mut sink = make(band.y0, band.rows);
-            let counts = sweep_band(band, width, clip, solids, out, per_pixel, &mut sink);
-            (sink, counts)
+    let (width, height, band_rows) = (lists.width(), lists.height(), lists.band_rows());
+    assert!(per_pixel > 0 && out.len() == per_pixel * (width * height) as usize);
+    let chunk = per_pixel * (width * band_rows) as usize;
+    let results: Vec<(S, SweepCounts, usize)> = out
+        .par_chunks_mut(chunk)
+        .enumerate()
+        .map(|(b, out)| {
+            lists.with_band(b, |band| {
+                let mut sink = make(band.y0, band.rows);
+                let counts = sweep_band(band, width, clip, solids, out, per_pixel, &mut sink);
+                (sink, counts, band.len())
+            })
         })
         .collect();
     let counts = SweepCounts {
         unbalanced: results.iter().map(|r| r.1.unbalanced).sum(),
         nan: results.iter().map(|r| r.1.nan).sum(),
     };
-    (results.into_iter().map(|r| r.0).collect(), counts)
+    let fragments = results.iter().map(|r| r.2).sum();
+    Swept {
+        sinks: results.into_iter().map(|r| r.0).collect(),
+        counts,
+        fragments,
+    }
 }
 
 /// Sweeps the pixels of one band into its rows of the output.
@@ -394,6 +492,8 @@ mod tests {
     struct Log {
         segments: Vec<(f64, f64, Vec<u32>)>,
         entered: Vec<(u32, f64)>,
+        /// Stretches (false) and entries (true) in the order reported.
+        order: Vec<bool>,
     }
 
     impl RaySink for Log {
@@ -401,9 +501,11 @@ mod tests {
         fn begin(&mut self, _: u32, _: u32) {}
         fn segment(&mut self, a: f64, b: f64, inside: &[u32]) {
             self.segments.push((a, b, inside.to_vec()));
+            self.order.push(false);
         }
         fn enter(&mut self, s: u32, d: f64, _: u32) {
             self.entered.push((s, d));
+            self.order.push(true);
         }
         fn finish(&mut self, _: &mut [()]) {}
     }
@@ -501,5 +603,37 @@ mod tests {
         v.sort();
         let s = Sweeper::new(1).sweep(&v, &sources, 0.0, 1.0, &mut Log::default());
         assert!(s.nan);
+    }
+
+    #[test]
+    fn short_cuts_agree_with_the_general_sweep() {
+        // Every assignment of depths from {1, 2, 3, 4} (ties and a stretch in front of the
+        // near plane included) to the events of up to two solids, and both facings.
+        let events = [(0, true), (0, false), (1, true), (1, false)];
+        let mut cases = 0;
+        for n in [2usize, 4] {
+            for code in 0..4usize.pow(n as u32) * (1 << n) {
+                let depth = |k: usize| 0.5 + (code / 4usize.pow(k as u32) % 4) as f64;
+                let flip = |k: usize| (code / 4usize.pow(n as u32)) >> k & 1 == 1;
+                let sources: Vec<Source> = (0..n)
+                    .map(|k| {
+                        let (s, e) = events[k];
+                        Source::new(s, e != flip(k), k as u32)
+                    })
+                    .collect();
+                let mut v: Vec<Fragment> =
+                    (0..n).map(|k| Fragment::new(depth(k), k as u32)).collect();
+                v.sort();
+                let (mut fast, mut general) = (Log::default(), Log::default());
+                let a = Sweeper::new(2).sweep(&v, &sources, 1.0, 1.5, &mut fast);
+                let b = Sweeper::new(2).sweep_general(&v, &sources, 1.0, 1.5, &mut general);
+                assert_eq!(a, b, "{v:?} {sources:?}");
+                assert_eq!(fast.segments, general.segments, "{v:?} {sources:?}");
+                assert_eq!(fast.entered, general.entered, "{v:?} {sources:?}");
+                assert_eq!(fast.order, general.order, "{v:?} {sources:?}");
+                cases += 1;
+            }
+        }
+        assert_eq!(cases, 16 * 4 + 256 * 16);
     }
 }
