@@ -1,6 +1,8 @@
-//! End to end in tmux: the real binary in a detached 120×40 session, driven by keys, read back
-//! with capture-pane; the terminal must leave the alternate screen after `q`, SIGTERM and
-//! SIGHUP. Skipped (with a message) when tmux is not installed.
+//! End to end in tmux: the real binary on the embedded demo scene in a detached 120×40
+//! session, driven by keys, read back with capture-pane; the terminal must leave the alternate
+//! screen after `q`, SIGTERM and SIGHUP, also while the background still tessellates. Every
+//! wait polls the screen (generous limits, for a loaded machine). Skipped (with a message)
+//! when tmux is not installed.
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -94,16 +96,18 @@ impl Tmux {
         }
     }
 
-    fn wait_dead(&self, name: &str) {
+    /// Waits until prismview has exited (at most `limit`); returns how long that took.
+    fn wait_dead(&self, name: &str, limit: Duration) -> Duration {
         let start = Instant::now();
         while self.display(name, "#{pane_dead}") != "1" {
             assert!(
-                start.elapsed() < Duration::from_secs(10),
-                "prismview did not exit; the screen:\n{}",
+                start.elapsed() < limit,
+                "prismview did not exit within {limit:?}; the screen:\n{}",
                 self.screen(name)
             );
-            std::thread::sleep(Duration::from_millis(50));
+            std::thread::sleep(Duration::from_millis(20));
         }
+        start.elapsed()
     }
 
     fn status_line(screen: &str) -> &str {
@@ -132,12 +136,17 @@ fn keys_drive_the_view_and_q_restores_the_terminal() {
         "1",
         "the view uses the alternate screen"
     );
-    // The first picture may wait for the tessellation; then the frame time shows.
+    // The first picture comes from the coarsest levels; then the frame time shows.
     let s = t.wait_for("v", "the first picture", |s| {
         Tmux::status_line(s).contains(" ms │")
     });
     assert!(s.contains('▀'), "half blocks fill the view:\n{s}");
     assert!(s.contains("MgAl₂O₄"), "corner labels:\n{s}");
+    // The levels the view asks for are built in the background and replace them.
+    t.wait_for("v", "the refined picture", |s| {
+        let status = Tmux::status_line(s);
+        status.contains(" ms │") && !status.contains("refining") && !status.contains("tessellating")
+    });
 
     t.keys("v", &["Right"]);
     t.wait_for("v", "the turn", |s| s.contains("yaw 25° pitch 20°"));
@@ -163,7 +172,7 @@ fn keys_drive_the_view_and_q_restores_the_terminal() {
     assert_eq!((image.width(), image.height()), (160, 120));
 
     t.keys("v", &["q"]);
-    t.wait_dead("v");
+    t.wait_dead("v", Duration::from_secs(10));
     assert_eq!(
         t.display("v", "#{alternate_on}"),
         "0",
@@ -184,11 +193,30 @@ fn signals_restore_the_terminal() {
         let pid = t.display(name, "#{pane_pid}");
         let killed = Command::new("kill").args([signal, &pid]).status().unwrap();
         assert!(killed.success());
-        t.wait_dead(name);
+        t.wait_dead(name, Duration::from_secs(10));
         assert_eq!(
             t.display(name, "#{alternate_on}"),
             "0",
             "{signal}: left the alternate screen"
         );
     }
+}
+
+#[test]
+fn q_quits_at_once_while_the_background_tessellates() {
+    let Some(t) = Tmux::new("quit") else { return };
+    // Zoomed far in, the view asks for a fine level of the sample solid: seconds of work.
+    t.start("z", &["--graphics", "halfblock", "--zoom", "12"]);
+    t.wait_for("z", "a picture while refining", |s| {
+        let status = Tmux::status_line(s);
+        status.contains(" ms │") && status.contains("refining")
+    });
+    // Keys act meanwhile.
+    t.keys("z", &["Left"]);
+    t.wait_for("z", "the turn", |s| s.contains("yaw 35° pitch 20°"));
+    t.keys("z", &["q"]);
+    // Quitting does not wait for the tessellation (which takes seconds more).
+    let took = t.wait_dead("z", Duration::from_secs(10));
+    assert!(took < Duration::from_secs(2), "quitting took {took:?}");
+    assert_eq!(t.display("z", "#{alternate_on}"), "0");
 }

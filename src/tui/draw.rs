@@ -56,7 +56,8 @@ impl App {
         self.refiner.failed()
     }
 
-    /// The (solid, tessellation level) pairs of the picture shown.
+    /// The (solid, tessellation level) pairs of the last full-resolution choice (a preview
+    /// may draw coarser ones).
     pub fn drawn_levels(&self) -> &[(usize, u32)] {
         &self.drawn.levels
     }
@@ -74,7 +75,10 @@ impl App {
     }
 
     /// Paints the view and draws the screen. `factor` > 1 renders at that fraction of the
-    /// resolution (while the view moves), at the tessellation levels of the full picture.
+    /// resolution (while the view moves), at levels no finer than the full picture's and no
+    /// coarser than the preview needs (see [`Refiner::choose_preview`]).
+    ///
+    /// [`Refiner::choose_preview`]: super::refine::Refiner::choose_preview
     ///
     /// Each solid is drawn at a level already built, the one the full picture asks for if it
     /// is there, else the nearest (the coarsest at first); the background builds what is
@@ -109,13 +113,21 @@ impl App {
                 self.refiner
                     .choose(&self.scene, &camera, self.options.max_error, Purpose::View);
             if !choice.missing {
-                let mut options = self.options.clone();
-                // The cell encoders draw the legend in text (see `legend`).
-                options.legend &= !self.graphics.is_cells();
-                options.solid_errors = choice.errors.clone();
                 let target = PaintTarget { factor, ..full };
                 let (rw, rh) = target.render_size();
                 let camera = self.camera_at(rw, rh);
+                let mut options = self.options.clone();
+                // The cell encoders draw the legend in text (see `legend`).
+                options.legend &= !self.graphics.is_cells();
+                options.solid_errors = if factor > 1 {
+                    // Fewer pixels, and coarser meshes where they are built already.
+                    let preview =
+                        self.refiner
+                            .choose_preview(&camera, self.options.max_error, &choice);
+                    preview.errors
+                } else {
+                    choice.errors.clone()
+                };
                 let t0 = Instant::now();
                 let rendered =
                     worker::render(self.render, &self.scene, camera.clone(), options, interrupt);

@@ -31,11 +31,13 @@ pub enum Want {
     Bounds(usize),
 }
 
-/// What a picture is for: the view's wants come before a PNG's.
+/// What a picture is for: the view's wants come first, then a PNG's, then the coarser levels
+/// of the previews drawn while the view moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Purpose {
     View,
     Png,
+    Preview,
 }
 
 /// The levels to draw now, for one camera.
@@ -70,7 +72,27 @@ enum Done {
 struct Wants {
     view: Vec<Want>,
     png: Vec<Want>,
+    preview: Vec<Want>,
     stop: bool,
+}
+
+impl Wants {
+    fn of(&mut self, purpose: Purpose) -> &mut Vec<Want> {
+        match purpose {
+            Purpose::View => &mut self.view,
+            Purpose::Png => &mut self.png,
+            Purpose::Preview => &mut self.preview,
+        }
+    }
+
+    /// Every want, in the order they are worked off.
+    fn all(&self) -> impl Iterator<Item = Want> + '_ {
+        self.view
+            .iter()
+            .chain(&self.png)
+            .chain(&self.preview)
+            .copied()
+    }
 }
 
 struct Shared {
@@ -182,8 +204,7 @@ impl Refiner {
 
     /// Whether some want of the last choices is not met yet.
     pub fn has_work(&self) -> bool {
-        let w = lock(&self.shared.wants);
-        w.view.iter().chain(&w.png).any(|&want| !self.met(want))
+        lock(&self.shared.wants).all().any(|want| !self.met(want))
     }
 
     fn met(&self, want: Want) -> bool {
@@ -247,28 +268,64 @@ impl Refiner {
                 }
             }
         }
-        let list: Vec<Want> = first.into_iter().chain(bounds).chain(needed).collect();
-        let mut wants = lock(&self.shared.wants);
-        match purpose {
-            Purpose::View => wants.view = list,
-            Purpose::Png => wants.png = list,
+        self.request(
+            purpose,
+            first.into_iter().chain(bounds).chain(needed).collect(),
+        );
+        choice
+    }
+
+    /// The levels for a preview (a picture at a fraction of the resolution while the view
+    /// moves) seen by `camera`: each solid of the `full` picture's choice at the coarsest
+    /// level built between the one the preview asks for and the full picture's, so a preview
+    /// is never coarser than it needs nor finer than the full picture. Asks the thread for the
+    /// preview's levels last of all.
+    pub fn choose_preview(
+        &mut self,
+        camera: &Camera,
+        max_error: Option<f64>,
+        full: &Choice,
+    ) -> Choice {
+        self.collect();
+        let mut choice = Choice {
+            errors: vec![None; full.errors.len()],
+            ..full.clone()
+        };
+        choice.levels.clear();
+        let mut wants = Vec::new();
+        for &(k, full_level) in &full.levels {
+            let asked = match (max_error.filter(|e| *e > 0.0), self.bounds[k]) {
+                (Some(e), _) => TessellationLevels::level_for(e),
+                (None, Some(b)) => TessellationLevels::level_for(lod::error_for(camera, b)),
+                (None, None) => full_level,
+            }
+            .min(full_level);
+            if self.levels[k].cached(asked).is_none() {
+                wants.push(Want::Level(k, asked));
+            }
+            let l = (asked..=full_level)
+                .find(|&l| self.levels[k].cached(l).is_some())
+                .unwrap_or(full_level);
+            choice.errors[k] = Some(TessellationLevels::level_error(l));
+            choice.levels.push((k, l));
         }
-        drop(wants);
+        self.request(Purpose::Preview, wants);
+        choice
+    }
+
+    /// Replaces the wants for `purpose` and wakes the thread (or, without one, does them).
+    fn request(&mut self, purpose: Purpose, wants: Vec<Want>) {
+        *lock(&self.shared.wants).of(purpose) = wants;
         self.shared.changed.notify_all();
         if let Some(worker) = &mut self.inline {
             while worker.step() {}
             self.collect();
         }
-        choice
     }
 
     /// Forgets the wants for `purpose` (a PNG saved or given up).
     pub fn drop_wants(&mut self, purpose: Purpose) {
-        let mut wants = lock(&self.shared.wants);
-        match purpose {
-            Purpose::View => wants.view.clear(),
-            Purpose::Png => wants.png.clear(),
-        }
+        lock(&self.shared.wants).of(purpose).clear();
     }
 }
 
@@ -324,15 +381,10 @@ impl Worker {
     }
 
     fn next(&self, wants: &Wants) -> Option<Want> {
-        wants
-            .view
-            .iter()
-            .chain(&wants.png)
-            .copied()
-            .find(|&w| match w {
-                Want::Level(k, l) => self.levels[k].cached(l).is_none(),
-                Want::Bounds(k) => !self.bounded.contains(&k),
-            })
+        wants.all().find(|&w| match w {
+            Want::Level(k, l) => self.levels[k].cached(l).is_none(),
+            Want::Bounds(k) => !self.bounded.contains(&k),
+        })
     }
 
     /// Does `want` and reports it; `false` if nobody listens any more.
@@ -420,5 +472,30 @@ mod tests {
         let c = r.choose(&scene, &camera, Some(e), Purpose::View);
         assert_eq!(c.levels, vec![(0, 6), (1, 5)]);
         assert!(c.is_exact());
+    }
+
+    #[test]
+    fn previews_are_never_coarser_than_they_need_nor_finer_than_the_view() {
+        let scene = scene();
+        let view = OrbitView::default().camera(400, 300);
+        let preview = OrbitView::default().camera(100, 75);
+        let mut r = Refiner::new(&scene);
+        let mut full = r.choose(&scene, &view, None, Purpose::View);
+        while !full.is_exact() {
+            assert!(r.settle(Duration::from_secs(10)));
+            full = r.choose(&scene, &view, None, Purpose::View);
+        }
+        let asked = |c: &Camera| {
+            TessellationLevels::level_for(lod::error_for(c, scene.solids[0].surface().bounds()))
+        };
+        let (lv, lp) = (asked(&view), asked(&preview));
+        assert!(lp + 1 < lv, "{lp} {lv}");
+        // Only level 0 and the view's are built: the preview draws the view's.
+        let p = r.choose_preview(&preview, None, &full);
+        assert_eq!(p.levels[0], (0, lv));
+        assert!(r.settle(Duration::from_secs(10)));
+        let p = r.choose_preview(&preview, None, &full);
+        assert_eq!(p.levels[0], (0, lp), "its own level, once built");
+        assert_eq!(p.errors[0], Some(TessellationLevels::level_error(lp)));
     }
 }

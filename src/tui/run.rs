@@ -124,6 +124,8 @@ pub struct Pacing {
     budget: Duration,
     /// The last full picture's cost: render, encode and write.
     full_cost: Option<Duration>,
+    /// The cost of the last preview at each factor since that full picture.
+    preview_cost: [Option<Duration>; MAX_FACTOR as usize + 1],
 }
 
 impl Pacing {
@@ -131,6 +133,7 @@ impl Pacing {
         Pacing {
             budget: Duration::from_secs_f64(1.0 / fps.clamp(1, 240) as f64),
             full_cost: None,
+            preview_cost: [None; MAX_FACTOR as usize + 1],
         }
     }
 
@@ -139,19 +142,30 @@ impl Pacing {
     }
 
     pub fn record(&mut self, factor: u32, cost: Duration) {
-        if factor == 1 {
-            self.full_cost = Some(cost);
+        match factor {
+            0 | 1 => {
+                self.full_cost = Some(cost);
+                self.preview_cost = [None; MAX_FACTOR as usize + 1];
+            }
+            f => self.preview_cost[f.min(MAX_FACTOR) as usize] = Some(cost),
         }
     }
 
-    /// The smallest factor (1…4) whose picture, costing about 1/factor² of a full one, takes
-    /// at most half the frame budget.
+    /// The smallest factor (1…4) whose picture takes at most half the frame budget: as the
+    /// last preview at that factor took, or else about 1/factor² of a full one (pixels; a
+    /// mesh's triangles do not shrink with them, which the measured previews show).
     pub fn preview_factor(&self) -> u32 {
         let Some(full) = self.full_cost else {
             return 1;
         };
         (1..=MAX_FACTOR)
-            .find(|f| full / (f * f) <= self.budget / 2)
+            .find(|&f| {
+                let cost = match f {
+                    1 => full,
+                    f => self.preview_cost[f as usize].unwrap_or(full / (f * f)),
+                };
+                cost <= self.budget / 2
+            })
             .unwrap_or(MAX_FACTOR)
     }
 }
@@ -293,7 +307,11 @@ mod tests {
         p.record(1, Duration::from_millis(40));
         assert_eq!(p.preview_factor(), 2);
         p.record(2, Duration::from_millis(1));
-        assert_eq!(p.preview_factor(), 2, "previews do not count");
+        assert_eq!(p.preview_factor(), 2, "a cheap preview keeps its factor");
+        p.record(2, Duration::from_millis(30));
+        assert_eq!(p.preview_factor(), 3, "a slow one steps down");
+        p.record(1, Duration::from_millis(40));
+        assert_eq!(p.preview_factor(), 2, "a full picture starts over");
         p.record(1, Duration::from_secs(2));
         assert_eq!(p.preview_factor(), 4);
     }
