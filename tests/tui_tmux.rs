@@ -220,3 +220,38 @@ fn q_quits_at_once_while_the_background_tessellates() {
     assert!(took < Duration::from_secs(2), "quitting took {took:?}");
     assert_eq!(t.display("z", "#{alternate_on}"), "0");
 }
+
+/// Whether process `pid` has ended (gone, or a zombie waiting for its parent).
+fn ended(pid: &str) -> bool {
+    match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
+        // The state follows the parenthesised command name.
+        Ok(stat) => stat
+            .rsplit_once(") ")
+            .is_some_and(|(_, rest)| rest.starts_with('Z') || rest.starts_with('X')),
+        Err(_) => true,
+    }
+}
+
+#[test]
+fn a_terminal_that_hangs_up_ends_the_app() {
+    let Some(t) = Tmux::new("hangup") else { return };
+    if !Path::new("/proc/self/stat").exists() {
+        eprintln!("no /proc: skipping the hang-up test");
+        return;
+    }
+    t.start("h", &["--graphics", "halfblock"]);
+    t.wait_for("h", "the status line", |s| s.contains(" physical "));
+    let pid = t.display("h", "#{pane_pid}");
+    assert!(!ended(&pid));
+    // As when an SSH connection drops: the terminal goes away (and SIGHUP comes).
+    assert!(t.tmux(&["kill-session", "-t", "h"]).status.success());
+    let start = Instant::now();
+    while !ended(&pid) {
+        if start.elapsed() > Duration::from_secs(10) {
+            // Not left behind spinning.
+            let _ = Command::new("kill").args(["-KILL", &pid]).status();
+            panic!("prismview {pid} still ran 10 s after its terminal hung up");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}

@@ -1,11 +1,14 @@
 //! Taking the terminal over and giving it back, whatever happens: on quit (the [`Session`] is
 //! dropped), on panic (a hook restores before the message is printed), and on SIGTERM, SIGHUP
 //! (a dropped SSH session) and SIGINT (flags the event loop checks; it then returns and the
-//! session is dropped).
+//! session is dropped). Should the loop not get there within [`SIGNAL_GRACE`] (a terminal that
+//! hung up leaves crossterm's input poll spinning on end of file, and a write to a stalled link
+//! blocks), a watchdog thread restores what it can and ends the process.
 
 use std::io::{self, Stdout, Write};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Once};
+use std::time::Duration;
 
 use crossterm::cursor::{Hide, Show};
 use crossterm::execute;
@@ -78,11 +81,15 @@ fn install_panic_hook() {
     });
 }
 
-/// The signals that end the app, caught into flags while it lives (their handlers are removed
-/// when it is dropped).
+/// How long the event loop has to end the app after a signal before the watchdog does.
+pub const SIGNAL_GRACE: Duration = Duration::from_secs(1);
+
+/// The signals that end the app, caught into flags while it lives (their handlers, and the
+/// watchdog, are removed when it is dropped).
 pub struct Signals {
     flags: Vec<(&'static str, Arc<AtomicBool>)>,
     ids: Vec<signal_hook::SigId>,
+    watchdog: Option<signal_hook::iterator::Handle>,
 }
 
 impl Drop for Signals {
@@ -90,23 +97,46 @@ impl Drop for Signals {
         for id in self.ids.drain(..) {
             signal_hook::low_level::unregister(id);
         }
+        if let Some(handle) = self.watchdog.take() {
+            handle.close();
+        }
     }
 }
 
 impl Signals {
     pub fn register() -> io::Result<Signals> {
         use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+        const CAUGHT: [(&str, i32); 3] =
+            [("SIGTERM", SIGTERM), ("SIGHUP", SIGHUP), ("SIGINT", SIGINT)];
         let mut signals = Signals {
             flags: Vec::new(),
             ids: Vec::new(),
+            watchdog: None,
         };
-        for (name, sig) in [("SIGTERM", SIGTERM), ("SIGHUP", SIGHUP), ("SIGINT", SIGINT)] {
+        for (name, sig) in CAUGHT {
             let flag = Arc::new(AtomicBool::new(false));
             signals
                 .ids
                 .push(signal_hook::flag::register(sig, flag.clone())?);
             signals.flags.push((name, flag));
         }
+        let mut caught = signal_hook::iterator::Signals::new(CAUGHT.map(|(_, s)| s))?;
+        signals.watchdog = Some(caught.handle());
+        std::thread::Builder::new()
+            .name("prismview-signals".into())
+            .spawn(move || {
+                if let Some(sig) = caught.forever().next() {
+                    std::thread::sleep(SIGNAL_GRACE);
+                    restore();
+                    let name = CAUGHT
+                        .iter()
+                        .find(|c| c.1 == sig)
+                        .map_or("a signal", |c| c.0);
+                    // Not `eprintln!`: it panics when the terminal has gone.
+                    let _ = writeln!(io::stderr(), "prismview: stopped by {name}");
+                    std::process::exit(1);
+                }
+            })?;
         Ok(signals)
     }
 
