@@ -135,8 +135,39 @@ fn images(c: &mut Criterion) {
     group.finish();
 }
 
+/// CPU time of the calling thread so far (ns), where Linux reports it.
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
+/// Milliseconds of CPU a frame costs on one thread (a pool of one: every parallel stage runs
+/// on it), over 30 frames: a figure a busy machine disturbs far less than the wall time.
+fn cpu_ms_per_frame(frame: &mut (dyn FnMut() + Send)) -> Option<f64> {
+    const FRAMES: u32 = 30;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .ok()?;
+    pool.install(|| {
+        frame();
+        let start = thread_cpu_ns()?;
+        for _ in 0..FRAMES {
+            frame();
+        }
+        Some((thread_cpu_ns()? - start) as f64 / f64::from(FRAMES) / 1e6)
+    })
+}
+
+fn print_cpu(id: &str, frame: &mut (dyn FnMut() + Send)) {
+    if let Some(ms) = cpu_ms_per_frame(frame) {
+        println!("cpu per frame on one thread {id}: {ms:.2} ms");
+    }
+}
+
 /// Render plus encode of the embedded demo scene, as the app does it (the tessellation is built
-/// before timing: the app builds each level once).
+/// before timing: the app builds each level once). Besides criterion's wall times it prints
+/// the bytes of each frame and its CPU time on one thread.
 fn frames(c: &mut Criterion) {
     let scene = match scene::load(&SceneSource::default()) {
         Ok(loaded) => loaded.scene,
@@ -183,6 +214,9 @@ fn frames(c: &mut Criterion) {
             let bytes = frame_once(&mut buf, &mut out);
             let id = format!("{name}/{cols}x{rows}");
             println!("bytes per frame (demo, truecolor) {id}: {bytes}");
+            print_cpu(&id, &mut || {
+                black_box(frame_once(&mut buf, &mut out));
+            });
             group.bench_function(BenchmarkId::new("render+encode+write", &id), |b| {
                 b.iter(|| black_box(frame_once(&mut buf, &mut out)))
             });
@@ -191,6 +225,11 @@ fn frames(c: &mut Criterion) {
     let camera = view.camera(800, 600);
     let _ = render(&scene, &camera, &RenderOptions::default());
     let mut sixel = SixelEncoder::with_exact_colors(&[BACKGROUND.0]);
+    print_cpu("sixel/800x600", &mut || {
+        let frame = render(&scene, &camera, &RenderOptions::default());
+        let image = RgbaImage::new(frame.width, frame.height, &frame.rgba).unwrap();
+        black_box(sixel.encode(image).len());
+    });
     group.bench_function("render+encode/sixel/800x600", |b| {
         b.iter(|| {
             let frame = render(&scene, &camera, &RenderOptions::default());
