@@ -103,6 +103,8 @@ struct Candidate {
     /// Knot indices, ascending.
     w: [u8; 3],
     d: f64,
+    /// 1/d.
+    inverse: f64,
     /// ∇λⱼ, the gradients of the barycentric coordinates in w (constant in u).
     grads: [DVec2; 3],
     /// The node of S ∖ {wⱼ}.
@@ -206,6 +208,7 @@ impl KnotFrame {
                     .map(|(w, d)| Candidate {
                         w: w.map(|i| i as u8),
                         d,
+                        inverse: 1.0 / d,
                         grads: self.lambda_gradients(w, d),
                         children: w.map(|i| self.compile(mask & !(1 << i), index)),
                     })
@@ -352,9 +355,9 @@ impl KnotFrame {
                 };
                 let w = c.w.map(usize::from);
                 let lambda = [
-                    s.side(w[1], w[2]) / c.d,
-                    s.side(w[2], w[0]) / c.d,
-                    s.side(w[0], w[1]) / c.d,
+                    s.side(w[1], w[2]) * c.inverse,
+                    s.side(w[2], w[0]) * c.inverse,
+                    s.side(w[0], w[1]) * c.inverse,
                 ];
                 let (mut value, mut gradient) = (0.0, DVec2::ZERO);
                 for j in 0..3 {

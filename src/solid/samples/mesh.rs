@@ -258,18 +258,28 @@ impl Mesher<'_> {
         for (e, r) in edges.into_iter().zip(roots) {
             self.rims.insert(e, r);
         }
-        let results: Vec<(LeafResult, NewErrors)> = fans
-            .par_iter()
-            .map(|fan| self.clip_and_measure(fan, max_error, !exhaustive))
-            .collect();
-        for (k, (r, new)) in dirty.into_iter().zip(results) {
-            self.results[k] = Some(r);
-            // Entries two leaves both measured are equal: each is a function of its key.
-            for (key, e) in new.edges {
-                self.edge_errors.entry(key).or_insert(e);
-            }
-            for (key, e) in new.triangles {
-                self.triangle_errors.entry(key).or_insert(e);
+        // In two passes, checkerboard by leaf position, so that neighbours of one size are
+        // measured in different passes and the second finds their shared edges cached.
+        for colour in 0..2 {
+            let group: Vec<usize> = (0..dirty.len())
+                .filter(|&i| {
+                    let l = &self.leaves[dirty[i]];
+                    (l.x / l.size + l.y / l.size).rem_euclid(2) == colour
+                })
+                .collect();
+            let results: Vec<(LeafResult, NewErrors)> = group
+                .par_iter()
+                .map(|&i| self.clip_and_measure(&fans[i], max_error, !exhaustive))
+                .collect();
+            for (i, (r, new)) in group.into_iter().zip(results) {
+                self.results[dirty[i]] = Some(r);
+                // Entries two leaves both measured are equal: each is a function of its key.
+                for (key, e) in new.edges {
+                    self.edge_errors.entry(key).or_insert(e);
+                }
+                for (key, e) in new.triangles {
+                    self.triangle_errors.entry(key).or_insert(e);
+                }
             }
         }
     }
@@ -297,9 +307,7 @@ impl Mesher<'_> {
         max_error: f64,
         stop_early: bool,
     ) -> (LeafResult, NewErrors) {
-        let mut new = NewErrors::default();
         let mut triangles = Vec::new();
-        let mut error: f64 = 0.0;
         for t in fan {
             // The clipped polygon on the top sheet.
             let mut poly: Vec<VKey> = Vec::with_capacity(4);
@@ -313,10 +321,21 @@ impl Mesher<'_> {
                 }
             }
             for k in 1..poly.len().saturating_sub(1) {
-                let top = [poly[0], poly[k], poly[k + 1]];
-                error = error.max(self.triangle_error(top, max_error, &mut new));
-                triangles.push(top);
+                triangles.push([poly[0], poly[k], poly[k + 1]]);
             }
+        }
+        // A leaf that fails is split and its triangles dropped: measuring the likeliest to
+        // fail first (by the normals' turn, which costs no evaluation) wastes the least.
+        let mut order: Vec<(f64, usize)> = triangles
+            .iter()
+            .enumerate()
+            .map(|(k, &t)| (if stop_early { self.turn(t) } else { 0.0 }, k))
+            .collect();
+        order.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        let mut new = NewErrors::default();
+        let mut error: f64 = 0.0;
+        for (_, k) in order {
+            error = error.max(self.triangle_error(triangles[k], max_error, &mut new));
             if stop_early && error > max_error {
                 break;
             }
@@ -330,6 +349,39 @@ impl Mesher<'_> {
             },
             new,
         )
+    }
+
+    /// How far a top triangle's exact normals turn, as the largest over its edges and both
+    /// sheets of L·|n₁ − n₂| (8 times a circular arc's deviation from the chord L).
+    fn turn(&self, top: [VKey; 3]) -> f64 {
+        let mut worst: f64 = 0.0;
+        for sheet in [top, top.map(VKey::mirror)] {
+            let at = sheet.map(|v| {
+                let ((u, s), (nu, ns)) = (self.position(v), self.normal(v));
+                (DVec3::new(u.x, u.y, s), DVec3::new(nu.x, nu.y, ns))
+            });
+            for k in 0..3 {
+                let (a, b) = (at[k], at[(k + 1) % 3]);
+                worst = worst.max(a.0.distance(b.0) * a.1.distance(b.1));
+            }
+        }
+        worst
+    }
+
+    /// The unit outward normal, in domain components, of the exact surface at a mesh vertex:
+    /// −∇F normalized (straight up on the top sheet, down elsewhere, where ∇F vanishes).
+    fn normal(&self, v: VKey) -> (DVec2, f64) {
+        let (_, s) = self.position(v);
+        let ((gu, gs), fallback) = match v {
+            VKey::Sheet(p, top) => (self.values[&p].grad_f(s), if top { 1.0 } else { -1.0 }),
+            VKey::Rim(a, b) => (self.rims[&(a.min(b), a.max(b))].field.grad_f(s), -1.0),
+        };
+        let length = (gu.length_squared() + gs * gs).sqrt();
+        if length > 0.0 && length.is_finite() {
+            (-gu / length, -gs / length)
+        } else {
+            (DVec2::ZERO, fallback)
+        }
     }
 
     /// The error bound of a top triangle and its bottom mirror: the largest at its centroid
@@ -468,16 +520,8 @@ impl Mesher<'_> {
         for v in keys {
             let (u, s) = self.position(v);
             mesh.positions.push(frame.to_prism(u, s));
-            let (gu, gs) = match v {
-                VKey::Sheet(p, _) => self.values[&p].grad_f(s),
-                VKey::Rim(a, b) => self.rims[&(a.min(b), a.max(b))].field.grad_f(s),
-            };
-            let n = -frame.vector_to_prism(gu, gs);
-            let fallback = match v {
-                VKey::Sheet(_, true) => frame.axes[2],
-                _ => -frame.axes[2],
-            };
-            mesh.normals.push(n.try_normalize().unwrap_or(fallback));
+            let (nu, ns) = self.normal(v);
+            mesh.normals.push(frame.vector_to_prism(nu, ns));
         }
         Tessellation {
             mesh,
