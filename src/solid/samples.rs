@@ -280,5 +280,3 @@ fn empty_tessellation() -> Tessellation {
         chordal_error: 0.0,
     }
 }
-
-

@@ -151,12 +151,14 @@ impl KnotFrame {
             .collect();
         // Every side a node reads is between two knots of one of its triples.
         let mut used = vec![false; MAX_KNOTS * MAX_KNOTS];
-        let triples = frame.candidates.iter().map(|c| c.w).chain(
-            frame.nodes.iter().filter_map(|n| match n {
+        let triples = frame
+            .candidates
+            .iter()
+            .map(|c| c.w)
+            .chain(frame.nodes.iter().filter_map(|n| match n {
                 Node::Triangle { w, .. } => Some(*w),
                 _ => None,
-            }),
-        );
+            }));
         for w in triples.collect::<Vec<_>>() {
             for (a, b) in [(w[0], w[1]), (w[1], w[2]), (w[0], w[2])] {
                 used[a as usize * MAX_KNOTS + b as usize] = true;
@@ -270,9 +272,10 @@ impl KnotFrame {
     pub fn locate(&self, u: DVec2, scratch: &mut SimplexScratch) -> bool {
         scratch.next_generation(self.nodes.len());
         scratch.u = u;
-        let outside = self.hull.iter().any(|&[a, b]| {
-            orient(self.knots[a as usize], self.knots[b as usize], u) < 0.0
-        });
+        let outside = self
+            .hull
+            .iter()
+            .any(|&[a, b]| orient(self.knots[a as usize], self.knots[b as usize], u) < 0.0);
         scratch.outside = outside;
         if outside {
             return false;

@@ -64,7 +64,10 @@ mod tests {
         let vertices: Vec<DVec2> = (0..25)
             .map(|k| {
                 let (i, j) = ((k % 5) as f64, (k / 5) as f64);
-                DVec2::new(i + 0.3 * (k as f64 * 1.7).sin(), j + 0.3 * (k as f64 * 2.3).cos())
+                DVec2::new(
+                    i + 0.3 * (k as f64 * 1.7).sin(),
+                    j + 0.3 * (k as f64 * 2.3).cos(),
+                )
             })
             .collect();
         for degree in 2..=3 {

@@ -100,8 +100,7 @@ pub(super) fn distance_bound(
         best = best.min((s - (field.c + sheet * field.w.sqrt())).abs());
     }
     if best > max_error {
-        if let Some(d) = projected_distance(solid, u, s, *field, PROJECTION_TOLERANCE * max_error)
-        {
+        if let Some(d) = projected_distance(solid, u, s, *field, PROJECTION_TOLERANCE * max_error) {
             best = best.min(d);
         }
     }
