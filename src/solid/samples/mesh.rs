@@ -32,6 +32,11 @@ use crate::solid::{Tessellation, TriangleMesh};
 
 /// Deepest split of a root cell: leaves down to cell/2^MAX_DEPTH.
 const MAX_DEPTH: u32 = 11;
+/// Triangles whose exact normals turn by more than this (|n₁ − n₂|, about radians) get
+/// three more probes: on the strongly curved parts next to the rim, the distance between the
+/// centroid and edge-midpoint probes rose up to 30% over theirs at 1 in 5,000 random points
+/// of the demo mesh at 2e-3; with them, none did.
+const MORE_PROBES_TURN: f64 = 0.5;
 /// Splitting stops past this many leaves (the error reached is then reported as it is).
 const MAX_LEAVES: usize = 300_000;
 
@@ -329,7 +334,7 @@ impl Mesher<'_> {
         let mut order: Vec<(f64, usize)> = triangles
             .iter()
             .enumerate()
-            .map(|(k, &t)| (if stop_early { self.turn(t) } else { 0.0 }, k))
+            .map(|(k, &t)| (if stop_early { self.turn(t).0 } else { 0.0 }, k))
             .collect();
         order.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
         let mut new = NewErrors::default();
@@ -351,10 +356,11 @@ impl Mesher<'_> {
         )
     }
 
-    /// How far a top triangle's exact normals turn, as the largest over its edges and both
-    /// sheets of L·|n₁ − n₂| (8 times a circular arc's deviation from the chord L).
-    fn turn(&self, top: [VKey; 3]) -> f64 {
-        let mut worst: f64 = 0.0;
+    /// How far a top triangle's exact normals turn, over its edges and both sheets: the
+    /// largest L·|n₁ − n₂| (8 times a circular arc's deviation from the chord L) and the
+    /// largest |n₁ − n₂| (about the angle).
+    fn turn(&self, top: [VKey; 3]) -> (f64, f64) {
+        let mut worst = (0.0f64, 0.0f64);
         for sheet in [top, top.map(VKey::mirror)] {
             let at = sheet.map(|v| {
                 let ((u, s), (nu, ns)) = (self.position(v), self.normal(v));
@@ -362,7 +368,9 @@ impl Mesher<'_> {
             });
             for k in 0..3 {
                 let (a, b) = (at[k], at[(k + 1) % 3]);
-                worst = worst.max(a.0.distance(b.0) * a.1.distance(b.1));
+                let angle = a.1.distance(b.1);
+                worst.0 = worst.0.max(a.0.distance(b.0) * angle);
+                worst.1 = worst.1.max(angle);
             }
         }
         worst
@@ -385,12 +393,20 @@ impl Mesher<'_> {
     }
 
     /// The error bound of a top triangle and its bottom mirror: the largest at its centroid
-    /// and edge midpoints.
+    /// and edge midpoints, and where the exact normals turn by more than
+    /// [`MORE_PROBES_TURN`] also halfway from the centroid to each vertex.
     fn triangle_error(&self, top: [VKey; 3], max_error: f64, new: &mut NewErrors) -> f64 {
         if let Some(&e) = self.triangle_errors.get(&top) {
             return e;
         }
         let mut worst = self.probe(top, [1.0 / 3.0; 3], max_error);
+        if self.turn(top).1 > MORE_PROBES_TURN {
+            for k in 0..3 {
+                let mut w = [1.0 / 6.0; 3];
+                w[k] = 2.0 / 3.0;
+                worst = worst.max(self.probe(top, w, max_error));
+            }
+        }
         for k in 0..3 {
             let key = edge_key(top[k], top[(k + 1) % 3]);
             let e = match self.edge_errors.get(&key) {
