@@ -150,7 +150,7 @@ impl KnotFrame {
             .map(|&m| frame.compile(m & all, &mut index))
             .collect();
         // Every side a node reads is between two knots of one of its triples.
-        let mut used = vec![false; MAX_KNOTS * MAX_KNOTS];
+        let mut used = [false; MAX_KNOTS * MAX_KNOTS];
         let triples = frame
             .candidates
             .iter()
@@ -363,11 +363,11 @@ impl KnotFrame {
                     s.side(w[0], w[1]) * c.inverse,
                 ];
                 let (mut value, mut gradient) = (0.0, DVec2::ZERO);
-                for j in 0..3 {
-                    let (v, _) = self.node_value(c.children[j], s);
+                for ((&child, l), g) in c.children.iter().zip(lambda).zip(c.grads) {
+                    let (v, _) = self.node_value(child, s);
                     // λ ≥ 0: its sign comes from exact predicates, so no term is negative.
-                    value += lambda[j] * v;
-                    gradient += c.grads[j] * v;
+                    value += l * v;
+                    gradient += g * v;
                 }
                 (value, gradient * degree as f64)
             }
