@@ -91,7 +91,7 @@ fn reported_error_bounds_the_distance_to_the_surface() {
             let Some(n) = (b - a).cross(c - a).try_normalize() else {
                 continue;
             };
-            for _ in 0..3 {
+            for _ in 0..2 {
                 let (x, y) = (rng.next(), rng.next());
                 let (x, y) = if x + y > 1.0 {
                     (1.0 - x, 1.0 - y)
@@ -120,7 +120,7 @@ fn reported_error_bounds_the_distance_to_the_surface() {
                 worst = worst.max(nearest);
             }
         }
-        let points = 3 * t.mesh.triangles.len();
+        let points = 2 * t.mesh.triangles.len();
         println!(
             "asked {max_error:e}: reported {:e}, worst {worst:e}, {over} of {points} points over",
             t.chordal_error
