@@ -331,16 +331,16 @@ impl Mesher<'_> {
         }
         // A leaf that fails is split and its triangles dropped: measuring the likeliest to
         // fail first (by the normals' turn, which costs no evaluation) wastes the least.
-        let mut order: Vec<(f64, usize)> = triangles
-            .iter()
-            .enumerate()
-            .map(|(k, &t)| (if stop_early { self.turn(t).0 } else { 0.0 }, k))
-            .collect();
-        order.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        let turns: Vec<(f64, f64)> = triangles.iter().map(|&t| self.turn(t)).collect();
+        let mut order: Vec<usize> = (0..triangles.len()).collect();
+        if stop_early {
+            order.sort_by(|&a, &b| turns[b].0.total_cmp(&turns[a].0).then(a.cmp(&b)));
+        }
         let mut new = NewErrors::default();
         let mut error: f64 = 0.0;
-        for (_, k) in order {
-            error = error.max(self.triangle_error(triangles[k], max_error, &mut new));
+        for k in order {
+            let e = self.triangle_error(triangles[k], turns[k].1, max_error, &mut new);
+            error = error.max(e);
             if stop_early && error > max_error {
                 break;
             }
@@ -362,10 +362,7 @@ impl Mesher<'_> {
     fn turn(&self, top: [VKey; 3]) -> (f64, f64) {
         let mut worst = (0.0f64, 0.0f64);
         for sheet in [top, top.map(VKey::mirror)] {
-            let at = sheet.map(|v| {
-                let ((u, s), (nu, ns)) = (self.position(v), self.normal(v));
-                (DVec3::new(u.x, u.y, s), DVec3::new(nu.x, nu.y, ns))
-            });
+            let at = sheet.map(|v| self.vertex(v));
             for k in 0..3 {
                 let (a, b) = (at[k], at[(k + 1) % 3]);
                 let angle = a.1.distance(b.1);
@@ -376,31 +373,48 @@ impl Mesher<'_> {
         worst
     }
 
-    /// The unit outward normal, in domain components, of the exact surface at a mesh vertex:
-    /// −∇F normalized (straight up on the top sheet, down elsewhere, where ∇F vanishes).
-    fn normal(&self, v: VKey) -> (DVec2, f64) {
-        let (_, s) = self.position(v);
-        let ((gu, gs), fallback) = match v {
-            VKey::Sheet(p, top) => (self.values[&p].grad_f(s), if top { 1.0 } else { -1.0 }),
-            VKey::Rim(a, b) => (self.rims[&(a.min(b), a.max(b))].field.grad_f(s), -1.0),
+    /// A mesh vertex as (u₁, u₂, s) and the unit outward normal there, in domain components,
+    /// of the exact surface: −∇F normalized (straight up on the top sheet, down elsewhere,
+    /// where ∇F vanishes).
+    fn vertex(&self, v: VKey) -> (DVec3, DVec3) {
+        let (u, s, field, fallback) = match v {
+            VKey::Sheet(p, top) => {
+                let f = &self.values[&p];
+                let r = f.w.max(0.0).sqrt();
+                let (s, up) = if top { (f.c + r, 1.0) } else { (f.c - r, -1.0) };
+                (self.domain(p), s, f, up)
+            }
+            VKey::Rim(a, b) => {
+                let r = &self.rims[&(a.min(b), a.max(b))];
+                (r.u, r.field.c, &r.field, -1.0)
+            }
         };
+        let (gu, gs) = field.grad_f(s);
         let length = (gu.length_squared() + gs * gs).sqrt();
-        if length > 0.0 && length.is_finite() {
-            (-gu / length, -gs / length)
+        let normal = if length > 0.0 && length.is_finite() {
+            DVec3::new(-gu.x, -gu.y, -gs) / length
         } else {
-            (DVec2::ZERO, fallback)
-        }
+            DVec3::new(0.0, 0.0, fallback)
+        };
+        (DVec3::new(u.x, u.y, s), normal)
     }
 
     /// The error bound of a top triangle and its bottom mirror: the largest at its centroid
     /// and edge midpoints, and where the exact normals turn by more than
-    /// [`MORE_PROBES_TURN`] also halfway from the centroid to each vertex.
-    fn triangle_error(&self, top: [VKey; 3], max_error: f64, new: &mut NewErrors) -> f64 {
+    /// [`MORE_PROBES_TURN`] (`turn`, from [`Mesher::turn`]) also halfway from the centroid to
+    /// each vertex.
+    fn triangle_error(
+        &self,
+        top: [VKey; 3],
+        turn: f64,
+        max_error: f64,
+        new: &mut NewErrors,
+    ) -> f64 {
         if let Some(&e) = self.triangle_errors.get(&top) {
             return e;
         }
         let mut worst = self.probe(top, [1.0 / 3.0; 3], max_error);
-        if self.turn(top).1 > MORE_PROBES_TURN {
+        if turn > MORE_PROBES_TURN {
             for k in 0..3 {
                 let mut w = [1.0 / 6.0; 3];
                 w[k] = 2.0 / 3.0;
@@ -536,8 +550,8 @@ impl Mesher<'_> {
         for v in keys {
             let (u, s) = self.position(v);
             mesh.positions.push(frame.to_prism(u, s));
-            let (nu, ns) = self.normal(v);
-            mesh.normals.push(frame.vector_to_prism(nu, ns));
+            let n = self.vertex(v).1;
+            mesh.normals.push(frame.vector_to_prism(n.truncate(), n.z));
         }
         Tessellation {
             mesh,
