@@ -32,6 +32,11 @@ use crate::solid::{Tessellation, TriangleMesh};
 
 /// Deepest split of a root cell: leaves down to cell/2^MAX_DEPTH.
 const MAX_DEPTH: u32 = 11;
+/// Triangles whose exact normals turn by more than this (|n₁ − n₂|, about radians) get
+/// three more probes: on the strongly curved parts next to the rim, the distance between the
+/// centroid and edge-midpoint probes rose up to 30% over theirs at 1 in 5,000 random points
+/// of the demo mesh at 2e-3; with them, none did.
+const MORE_PROBES_TURN: f64 = 0.5;
 /// Splitting stops past this many leaves (the error reached is then reported as it is).
 const MAX_LEAVES: usize = 300_000;
 
@@ -258,18 +263,28 @@ impl Mesher<'_> {
         for (e, r) in edges.into_iter().zip(roots) {
             self.rims.insert(e, r);
         }
-        let results: Vec<(LeafResult, NewErrors)> = fans
-            .par_iter()
-            .map(|fan| self.clip_and_measure(fan, max_error, !exhaustive))
-            .collect();
-        for (k, (r, new)) in dirty.into_iter().zip(results) {
-            self.results[k] = Some(r);
-            // Entries two leaves both measured are equal: each is a function of its key.
-            for (key, e) in new.edges {
-                self.edge_errors.entry(key).or_insert(e);
-            }
-            for (key, e) in new.triangles {
-                self.triangle_errors.entry(key).or_insert(e);
+        // In two passes, checkerboard by leaf position, so that neighbours of one size are
+        // measured in different passes and the second finds their shared edges cached.
+        for colour in 0..2 {
+            let group: Vec<usize> = (0..dirty.len())
+                .filter(|&i| {
+                    let l = &self.leaves[dirty[i]];
+                    (l.x / l.size + l.y / l.size).rem_euclid(2) == colour
+                })
+                .collect();
+            let results: Vec<(LeafResult, NewErrors)> = group
+                .par_iter()
+                .map(|&i| self.clip_and_measure(&fans[i], max_error, !exhaustive))
+                .collect();
+            for (i, (r, new)) in group.into_iter().zip(results) {
+                self.results[dirty[i]] = Some(r);
+                // Entries two leaves both measured are equal: each is a function of its key.
+                for (key, e) in new.edges {
+                    self.edge_errors.entry(key).or_insert(e);
+                }
+                for (key, e) in new.triangles {
+                    self.triangle_errors.entry(key).or_insert(e);
+                }
             }
         }
     }
@@ -297,9 +312,7 @@ impl Mesher<'_> {
         max_error: f64,
         stop_early: bool,
     ) -> (LeafResult, NewErrors) {
-        let mut new = NewErrors::default();
         let mut triangles = Vec::new();
-        let mut error: f64 = 0.0;
         for t in fan {
             // The clipped polygon on the top sheet.
             let mut poly: Vec<VKey> = Vec::with_capacity(4);
@@ -313,10 +326,21 @@ impl Mesher<'_> {
                 }
             }
             for k in 1..poly.len().saturating_sub(1) {
-                let top = [poly[0], poly[k], poly[k + 1]];
-                error = error.max(self.triangle_error(top, max_error, &mut new));
-                triangles.push(top);
+                triangles.push([poly[0], poly[k], poly[k + 1]]);
             }
+        }
+        // A leaf that fails is split and its triangles dropped: measuring the likeliest to
+        // fail first (by the normals' turn, which costs no evaluation) wastes the least.
+        let turns: Vec<(f64, f64)> = triangles.iter().map(|&t| self.turn(t)).collect();
+        let mut order: Vec<usize> = (0..triangles.len()).collect();
+        if stop_early {
+            order.sort_by(|&a, &b| turns[b].0.total_cmp(&turns[a].0).then(a.cmp(&b)));
+        }
+        let mut new = NewErrors::default();
+        let mut error: f64 = 0.0;
+        for k in order {
+            let e = self.triangle_error(triangles[k], turns[k].1, max_error, &mut new);
+            error = error.max(e);
             if stop_early && error > max_error {
                 break;
             }
@@ -332,13 +356,71 @@ impl Mesher<'_> {
         )
     }
 
+    /// How far a top triangle's exact normals turn, over its edges and both sheets: the
+    /// largest L·|n₁ − n₂| (8 times a circular arc's deviation from the chord L) and the
+    /// largest |n₁ − n₂| (about the angle).
+    fn turn(&self, top: [VKey; 3]) -> (f64, f64) {
+        let mut worst = (0.0f64, 0.0f64);
+        for sheet in [top, top.map(VKey::mirror)] {
+            let at = sheet.map(|v| self.vertex(v));
+            for k in 0..3 {
+                let (a, b) = (at[k], at[(k + 1) % 3]);
+                let angle = a.1.distance(b.1);
+                worst.0 = worst.0.max(a.0.distance(b.0) * angle);
+                worst.1 = worst.1.max(angle);
+            }
+        }
+        worst
+    }
+
+    /// A mesh vertex as (u₁, u₂, s) and the unit outward normal there, in domain components,
+    /// of the exact surface: −∇F normalized (straight up on the top sheet, down elsewhere,
+    /// where ∇F vanishes).
+    fn vertex(&self, v: VKey) -> (DVec3, DVec3) {
+        let (u, s, field, fallback) = match v {
+            VKey::Sheet(p, top) => {
+                let f = &self.values[&p];
+                let r = f.w.max(0.0).sqrt();
+                let (s, up) = if top { (f.c + r, 1.0) } else { (f.c - r, -1.0) };
+                (self.domain(p), s, f, up)
+            }
+            VKey::Rim(a, b) => {
+                let r = &self.rims[&(a.min(b), a.max(b))];
+                (r.u, r.field.c, &r.field, -1.0)
+            }
+        };
+        let (gu, gs) = field.grad_f(s);
+        let length = (gu.length_squared() + gs * gs).sqrt();
+        let normal = if length > 0.0 && length.is_finite() {
+            DVec3::new(-gu.x, -gu.y, -gs) / length
+        } else {
+            DVec3::new(0.0, 0.0, fallback)
+        };
+        (DVec3::new(u.x, u.y, s), normal)
+    }
+
     /// The error bound of a top triangle and its bottom mirror: the largest at its centroid
-    /// and edge midpoints.
-    fn triangle_error(&self, top: [VKey; 3], max_error: f64, new: &mut NewErrors) -> f64 {
+    /// and edge midpoints, and where the exact normals turn by more than
+    /// [`MORE_PROBES_TURN`] (`turn`, from [`Mesher::turn`]) also halfway from the centroid to
+    /// each vertex.
+    fn triangle_error(
+        &self,
+        top: [VKey; 3],
+        turn: f64,
+        max_error: f64,
+        new: &mut NewErrors,
+    ) -> f64 {
         if let Some(&e) = self.triangle_errors.get(&top) {
             return e;
         }
         let mut worst = self.probe(top, [1.0 / 3.0; 3], max_error);
+        if turn > MORE_PROBES_TURN {
+            for k in 0..3 {
+                let mut w = [1.0 / 6.0; 3];
+                w[k] = 2.0 / 3.0;
+                worst = worst.max(self.probe(top, w, max_error));
+            }
+        }
         for k in 0..3 {
             let key = edge_key(top[k], top[(k + 1) % 3]);
             let e = match self.edge_errors.get(&key) {
@@ -468,16 +550,8 @@ impl Mesher<'_> {
         for v in keys {
             let (u, s) = self.position(v);
             mesh.positions.push(frame.to_prism(u, s));
-            let (gu, gs) = match v {
-                VKey::Sheet(p, _) => self.values[&p].grad_f(s),
-                VKey::Rim(a, b) => self.rims[&(a.min(b), a.max(b))].field.grad_f(s),
-            };
-            let n = -frame.vector_to_prism(gu, gs);
-            let fallback = match v {
-                VKey::Sheet(_, true) => frame.axes[2],
-                _ => -frame.axes[2],
-            };
-            mesh.normals.push(n.try_normalize().unwrap_or(fallback));
+            let n = self.vertex(v).1;
+            mesh.normals.push(frame.vector_to_prism(n.truncate(), n.z));
         }
         Tessellation {
             mesh,
