@@ -4,7 +4,7 @@
 //! integral of a distant light of unit intensity has the closed form
 //! `C += T·e·(1 − exp(−σL))`, `T ·= exp(−σL)`, with σ = τ Σ_{s∈O} D_s and the colour
 //! e = Σ D_s c_s / Σ D_s (phase function, cos θ and constants folded into c). `1 − exp(−x)` is
-//! computed as `−expm1(−x)`, exact for tiny σL. Everything is linear light.
+//! computed by [`opacity`], as exact as `−expm1(−x)` for tiny σL. Everything is linear light.
 
 use super::color::linear;
 use crate::scene::{Group, Mode, Rgb, Scene};
@@ -123,6 +123,21 @@ impl Media {
     }
 }
 
+/// `1 − e^(−x)` for `x > 0` to a relative error below 2e-13.
+///
+/// `−expm1(−x)` is as exact, but libm's expm1 is several times slower than exp, and a frame
+/// calls this once for every stretch of every ray. Below 1e-3 a Taylor polynomial (its first
+/// omitted term is x⁴/120 < 1e-14 relative) keeps every digit that `1 − exp` would cancel; above
+/// it the cancellation costs at most 1e3 ulp of 1, under 2e-13 relative.
+#[inline]
+pub fn opacity(x: f64) -> f64 {
+    if x < 1e-3 {
+        x * (1.0 - x / 2.0 * (1.0 - x / 3.0 * (1.0 - x / 4.0)))
+    } else {
+        1.0 - (-x).exp()
+    }
+}
+
 /// Light gathered front to back along one ray.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Accumulator {
@@ -150,7 +165,7 @@ impl Accumulator {
         if x.is_nan() || x <= 0.0 {
             return;
         }
-        let opacity = -(-x).exp_m1();
+        let opacity = opacity(x);
         for (c, &e) in self.color.iter_mut().zip(&e) {
             *c += self.transmittance * e * opacity;
         }
@@ -182,6 +197,21 @@ impl Accumulator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn opacity_agrees_with_expm1() {
+        let mut x: f64 = 1e-300;
+        while x < 800.0 {
+            for k in [0.9, 0.99, 1.0, 1.01, 1.1] {
+                let x = x * k;
+                let exact = -(-x).exp_m1();
+                let rel = (opacity(x) - exact).abs() / exact;
+                assert!(rel < 2e-13, "x {x:e}: {} vs {exact} ({rel:e})", opacity(x));
+            }
+            x *= 1.7;
+        }
+        assert_eq!(opacity(f64::INFINITY), 1.0);
+    }
 
     #[test]
     fn tiny_optical_depth_is_exact() {
