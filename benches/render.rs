@@ -2,7 +2,10 @@
 //!
 //! - the two-sphere scene of ../shared/peers (two icospheres of 81,920 triangles, radius 1 and
 //!   0.8, centres 0.9 apart, eye 5 units away, 35° fov) at 1920×1080: the thickness image
-//!   alone (`thickness_image`), and a finished translucent frame (`render`, physical mode);
+//!   alone (`thickness_image`), and a finished translucent frame (`render`, physical mode); and
+//!   the two stages of the thickness image on their own: scan conversion into sorted per-pixel
+//!   fragment lists (`scan`), and the per-pixel resolve of those lists into thickness
+//!   (`sweep_image` with the thickness sink);
 //! - a terminal-sized frame (200×120 pixels: a 200×60 half-block view) of two solids in the
 //!   prism, with the prism's edges.
 //!
@@ -12,6 +15,9 @@ use std::sync::Arc;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::DVec3;
+use prismview::render::raster::{scan, MeshRef};
+use prismview::render::sweep::sweep_image;
+use prismview::render::thickness::ThicknessSink;
 use prismview::render::{render, thickness_image, RenderOptions};
 use prismview::scene::{Camera, OrbitView, Projection, Scene, SceneSolid, SolidKind};
 use prismview::solid::shapes::{ellipsoid, icosphere};
@@ -60,6 +66,34 @@ fn peers(c: &mut Criterion) {
     let refs: Vec<&TriangleMesh> = meshes.iter().collect();
     g.bench_function("thickness_image", |b| {
         b.iter(|| thickness_image(&refs, &camera))
+    });
+    let refs_by_solid: Vec<MeshRef<'_>> = meshes
+        .iter()
+        .enumerate()
+        .map(|(k, mesh)| MeshRef {
+            mesh,
+            solid: k as u32,
+        })
+        .collect();
+    g.bench_function("scan_conversion", |b| {
+        b.iter(|| scan(&refs_by_solid, &camera))
+    });
+    let scanned = scan(&refs_by_solid, &camera);
+    let channels = meshes.len() + 1;
+    let mut image = vec![0f32; channels * (camera.width * camera.height) as usize];
+    g.bench_function("per_pixel_resolve", |b| {
+        b.iter(|| {
+            image.fill(0.0);
+            sweep_image(
+                &scanned.lists,
+                &scanned.clip,
+                meshes.len(),
+                &mut image,
+                channels,
+                |_, _| ThicknessSink::new(meshes.len()),
+            )
+            .counts
+        })
     });
     let scene = scene(meshes.clone());
     let opts = RenderOptions {

@@ -13,12 +13,12 @@ use crate::solid::TriangleMesh;
 ///
 /// # Guarantees
 /// `lengths` is all zeros between pixels: `finish` writes and clears it.
-pub(crate) struct ThicknessSink {
+pub struct ThicknessSink {
     lengths: Vec<f64>,
 }
 
 impl ThicknessSink {
-    pub(crate) fn new(solids: usize) -> Self {
+    pub fn new(solids: usize) -> Self {
         ThicknessSink {
             lengths: vec![0.0; solids + 1],
         }
