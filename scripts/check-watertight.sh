@@ -2,8 +2,8 @@
 # Independent watertightness check (issue 4, 5): exports the demo pattern, the demo sample solid
 # and, when ../shared/data is present, the Norilsk sample solid with `prismview export-mesh`, and
 # has trimesh (from the peers' virtual environment, ../shared/peers/setup.sh) check each PLY:
-# is_watertight and is_winding_consistent, each connected component of positive volume (faces
-# outward), and for the pattern one component of Euler number 2. A sample solid may have several
+# is_watertight and is_winding_consistent, no zero-area face, each connected component of positive
+# volume (faces outward), and for the pattern one component of Euler number 2. A sample solid may have several
 # components (separate clusters of samples) and handles (a ring of samples around a gap).
 #
 #   scripts/check-watertight.sh [OUT_DIR]          (default /tmp/prismview-watertight)
@@ -35,13 +35,14 @@ for path in sys.argv[1:]:
     parts = m.split(only_watertight=False)
     genus = sorted((2 - p.euler_number) // 2 for p in parts)
     outward = all(p.volume > 0 for p in parts)
-    ok = m.is_watertight and m.is_winding_consistent and outward
+    flat = int((m.area_faces == 0).sum())
+    ok = m.is_watertight and m.is_winding_consistent and outward and flat == 0
     if "pattern" in path:  # a pattern is one sphere-like closed surface (issue 4)
         ok = ok and len(parts) == 1 and m.euler_number == 2
     bad += not ok
     print(f"{path}: {len(m.faces)} faces, watertight {m.is_watertight}, "
           f"winding consistent {m.is_winding_consistent}, {len(parts)} component(s) of genus "
-          f"{genus}, every component's volume > 0 {outward}, total volume {m.volume:.6g} "
+          f"{genus}, every component's volume > 0 {outward}, {flat} zero-area faces, total volume {m.volume:.6g} "
           f"-> {'ok' if ok else 'FAIL'}")
 sys.exit(1 if bad else 0)
 PY

@@ -7,6 +7,7 @@ mod common;
 use common::hull::convex_hull_volume;
 use common::real::schoneveld_points;
 use glam::DVec3;
+use prismview::composition::{read_samples, ReadOptions};
 use prismview::solid::samples::{SampleSolid, SampleSolidOptions};
 use prismview::solid::{Surface, TriangleMesh};
 
@@ -96,6 +97,45 @@ fn schoneveld_gives_a_closed_tight_solid() {
         "volume {} against hull {hull}",
         r.volume
     );
+}
+
+/// Where W is exactly 0 over a region (past the support of every basis function), the rim
+/// roots of all the lattice edges ending at such a point lie on it: they must be one vertex,
+/// not several at one position joined by zero-area faces (the real data has such points).
+#[test]
+fn no_two_vertices_coincide_and_no_face_is_flat() {
+    // Through the composition reader, as `--samples` reads the file.
+    let path = std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/data/Schoneveld2020.csv"
+    ));
+    if !path.is_file() {
+        eprintln!("{}: absent, test skipped", path.display());
+        return;
+    }
+    let table = read_samples(path, &ReadOptions::default()).unwrap();
+    let points: Vec<DVec3> = table.rows.iter().map(|r| r.prism).collect();
+    let solid = SampleSolid::build(&points, &SampleSolidOptions::default()).unwrap();
+    let tess = solid.tessellate(1e-3);
+    let mesh = &tess.mesh;
+    mesh.check().expect("closed, outward, watertight");
+    let mut positions: Vec<[u64; 3]> = mesh
+        .positions
+        .iter()
+        .map(|p| p.to_array().map(f64::to_bits))
+        .collect();
+    positions.sort_unstable();
+    let shared = positions.windows(2).filter(|w| w[0] == w[1]).count();
+    assert_eq!(shared, 0, "{shared} vertices share a position with another");
+    let flat = mesh
+        .triangles
+        .iter()
+        .filter(|t| {
+            let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
+            (b - a).cross(c - a).length() == 0.0
+        })
+        .count();
+    assert_eq!(flat, 0, "{flat} of {} faces have zero area", mesh.triangles.len());
 }
 
 #[test]

@@ -7,7 +7,7 @@
 //! W > 0 (marching triangles): vertices where W > 0 carry a top (c + √W) and a bottom (c − √W)
 //! sheet vertex; an edge whose ends differ carries one rim vertex at the root of W on it,
 //! shared by both sheets and by both triangles of the edge, so the two sheets close along the
-//! rim. Leaves split while their chordal error, measured on the exact surface, exceeds the
+//! rim (a root at a lattice point where W is exactly 0 is that point's, see [`VKey`]). Leaves split while their chordal error, measured on the exact surface, exceeds the
 //! request; a split marks same-size or larger neighbours for re-measurement (they gain
 //! boundary vertices), so the reported error is that of the final mesh.
 //!
@@ -49,7 +49,10 @@ type Set<K> = HashSet<K, foldhash::fast::FixedState>;
 type P = (i64, i64);
 
 /// A mesh vertex: on the top (`true`) or bottom sheet over a lattice point, or on the rim
-/// of a lattice edge (ends in ascending order), shared by both sheets.
+/// of a lattice edge (ends in ascending order), shared by both sheets. An edge whose outside
+/// end has W exactly 0 (where the support of every basis function ends, W is 0 over whole
+/// regions) has its root at that end: its rim vertex is `Rim(p, p)` of that lattice point,
+/// shared by every edge that ends there, so no two rim vertices coincide.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 enum VKey {
     Sheet(P, bool),
@@ -217,6 +220,17 @@ impl Mesher<'_> {
         self.values[&p].w > 0.0
     }
 
+    /// The key of the rim vertex on lattice edge a–b (one end inside, one not): the ends in
+    /// ascending order, or the outside end twice where W is exactly 0 there (see [`VKey`]).
+    fn rim_key(&self, a: P, b: P) -> (P, P) {
+        let outside = if self.inside(a) { b } else { a };
+        if self.values[&outside].w == 0.0 {
+            (outside, outside)
+        } else {
+            (a.min(b), a.max(b))
+        }
+    }
+
     /// Measures the leaves without a result; unless `exhaustive`, a leaf's measuring stops
     /// at its first probe over the error (it will be split).
     fn measure_dirty(&mut self, max_error: f64, exhaustive: bool) {
@@ -244,7 +258,7 @@ impl Mesher<'_> {
             for e in 0..3 {
                 let (a, b) = (t[e], t[(e + 1) % 3]);
                 if self.inside(a) != self.inside(b) {
-                    let key = (a.min(b), a.max(b));
+                    let key = self.rim_key(a, b);
                     if !self.rims.contains_key(&key) {
                         edges.push(key);
                     }
@@ -257,7 +271,14 @@ impl Mesher<'_> {
             .par_iter()
             .map(|&(a, b)| {
                 let (fa, fb) = (&self.values[&a], &self.values[&b]);
-                rim_root(self.solid, self.domain(a), fa, self.domain(b), fb)
+                if a == b {
+                    Rim {
+                        u: self.domain(a),
+                        field: *fa,
+                    }
+                } else {
+                    rim_root(self.solid, self.domain(a), fa, self.domain(b), fb)
+                }
             })
             .collect();
         for (e, r) in edges.into_iter().zip(roots) {
@@ -322,8 +343,14 @@ impl Mesher<'_> {
                     poly.push(VKey::Sheet(a, true));
                 }
                 if self.inside(a) != self.inside(b) {
-                    poly.push(VKey::Rim(a.min(b), a.max(b)));
+                    let (p, q) = self.rim_key(a, b);
+                    poly.push(VKey::Rim(p, q));
                 }
+            }
+            // Two edges ending at the same point rim give it twice in a row.
+            poly.dedup();
+            if poly.len() > 1 && poly.first() == poly.last() {
+                poly.pop();
             }
             for k in 1..poly.len().saturating_sub(1) {
                 triangles.push([poly[0], poly[k], poly[k + 1]]);
