@@ -135,7 +135,12 @@ fn no_two_vertices_coincide_and_no_face_is_flat() {
             (b - a).cross(c - a).length() == 0.0
         })
         .count();
-    assert_eq!(flat, 0, "{flat} of {} faces have zero area", mesh.triangles.len());
+    assert_eq!(
+        flat,
+        0,
+        "{flat} of {} faces have zero area",
+        mesh.triangles.len()
+    );
 }
 
 #[test]
