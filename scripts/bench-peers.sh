@@ -42,8 +42,8 @@ print(f"thickness image : prismview {t*1e3:7.1f} ms | Embree listing {embree['ca
       f" -> {embree['cast_s_min']/t:5.1f}x (goal 20x); with Embree's thickness sums "
       f"{embree['total_s_min']/t:5.1f}x")
 print(f"finished frame  : prismview {f*1e3:7.1f} ms (raster+composite "
-      f"{ours['frame_raster_composite_s_min']*1e3:.1f} ms) | VTK {vtk['frame_s_median']*1e3:7.1f} ms"
-      f" -> {vtk['frame_s_median']/f:5.1f}x (goal 25x)")
+      f"{ours['frame_raster_composite_s_min']*1e3:.1f} ms) | VTK {vtk['frame_s_min']*1e3:7.1f} ms (best of 5)"
+      f" -> {vtk['frame_s_min']/f:5.1f}x (goal 25x)")
 for name, c in (("prismview", ca), ("Embree", ce)):
     rows = ", ".join(f"ch{x['channel']} mean {x['mae_rel']:.1e} p99 {x['p99_rel']:.1e} max {x['max_rel']:.1e}"
                      for x in c["channels"])
