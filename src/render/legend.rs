@@ -92,9 +92,39 @@ fn format_tick(v: f64) -> String {
     s.to_string()
 }
 
-/// Draws the legend of `scene` under `mode` in the image corner where it hides least:
-/// `busy(x0, y0, x1, y1)` says how much of the picture a rectangle would cover (the first
-/// corner of top-left, top-right, bottom-left, bottom-right with the least wins).
+/// Where along the border a panel goes: the top-left corner (x, y) with the least `busy(x, y)`
+/// among the four corners (top-left, top-right, bottom-left, bottom-right, in that order of
+/// preference) and, when every corner hides something, points between them along the four
+/// edges (a corner label half covered is worse than a panel off the corner). `far_x` and
+/// `far_y` are the largest x and y that keep the panel `pad` inside the image.
+fn placement(pad: f64, far_x: f64, far_y: f64, busy: impl Fn(f64, f64) -> f64) -> (f64, f64) {
+    const BETWEEN: [f64; 3] = [0.25, 0.5, 0.75];
+    let corners = [(pad, pad), (far_x, pad), (pad, far_y), (far_x, far_y)];
+    let along = |a: f64, b: f64, f: f64| a + (b - a) * f;
+    let edges = BETWEEN.iter().flat_map(|&f| {
+        [
+            (along(pad, far_x, f), pad),
+            (along(pad, far_x, f), far_y),
+            (pad, along(pad, far_y, f)),
+            (far_x, along(pad, far_y, f)),
+        ]
+    });
+    let mut best = (f64::INFINITY, corners[0]);
+    for at in corners.into_iter().chain(edges) {
+        if best.0 == 0.0 {
+            break;
+        }
+        let b = busy(at.0, at.1);
+        if b < best.0 {
+            best = (b, at);
+        }
+    }
+    best.1
+}
+
+/// Draws the legend of `scene` under `mode` along the image border where it hides least:
+/// `busy(x0, y0, x1, y1)` says how much of the picture a rectangle would cover (see
+/// [`placement`]).
 /// `thickness_scale` is the top of the colormap's range in the thickness mode.
 pub fn draw(
     canvas: &mut Canvas<'_>,
@@ -160,15 +190,7 @@ pub fn draw(
         canvas.width as f64 - pad - pw,
         canvas.height as f64 - pad - ph,
     );
-    let corners = [(pad, pad), (far_x, pad), (pad, far_y), (far_x, far_y)];
-    let (mut x0, mut y0) = corners[0];
-    let mut least = f64::INFINITY;
-    for (x, y) in corners {
-        let b = busy(x, y, x + pw, y + ph);
-        if b < least {
-            (least, x0, y0) = (b, x, y);
-        }
-    }
+    let (x0, y0) = placement(pad, far_x, far_y, |x, y| busy(x, y, x + pw, y + ph));
     let (x1, y1) = (x0 + pw, y0 + ph);
     canvas.rect(x0, y0, x1, y1, style::HALO.0, 0.82);
     let ink = style::LABEL.0;
@@ -222,6 +244,31 @@ pub fn draw(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_free_corner_wins_in_order_of_preference() {
+        // Everything free: the top-left corner.
+        assert_eq!(placement(5.0, 100.0, 80.0, |_, _| 0.0), (5.0, 5.0));
+        // Only the bottom-right corner is free (ties go to the first).
+        let busy = |x: f64, y: f64| if x == 100.0 && y == 80.0 { 0.0 } else { 1.0 };
+        assert_eq!(placement(5.0, 100.0, 80.0, busy), (100.0, 80.0));
+    }
+
+    #[test]
+    fn a_panel_leaves_the_corners_when_each_hides_something() {
+        // Labels at every corner; the right edge halfway down is free.
+        let busy = |x: f64, y: f64| {
+            let corner = (x == 5.0 || x == 100.0) && (y == 5.0 || y == 80.0);
+            if corner {
+                3.0
+            } else if x == 100.0 && (y - 42.5).abs() < 1e-9 {
+                0.0
+            } else {
+                1.0
+            }
+        };
+        assert_eq!(placement(5.0, 100.0, 80.0, busy), (100.0, 42.5));
+    }
 
     #[test]
     fn nice_ceilings() {

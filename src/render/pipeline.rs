@@ -224,7 +224,9 @@ fn compose_over(
             width: w,
             height: h,
         };
-        // What a panel would hide: overlay strokes, and pixels that see a solid.
+        // What a panel would hide: overlay strokes and labels (a few pixels of a label carry
+        // more than as many of a solid's inside, hence the weight), and pixels that see a solid.
+        const OVERLAY_WEIGHT: f64 = 4.0;
         let busy = |x0: f64, y0: f64, x1: f64, y1: f64| {
             let (x0, x1) = (x0.max(0.0) as u32, (x1.max(0.0) as u32).min(w));
             let (y0, y1) = (y0.max(0.0) as u32, (y1.max(0.0) as u32).min(h));
@@ -232,7 +234,7 @@ fn compose_over(
             let mut sum = 0.0;
             for y in y0..y1 {
                 let row = overlay.range(y * w + x0, y * w + x1);
-                sum += row.iter().map(|o| f64::from(o.1.alpha)).sum::<f64>();
+                sum += OVERLAY_WEIGHT * row.iter().map(|o| f64::from(o.1.alpha)).sum::<f64>();
                 let t = &thickness[(y * w) as usize * channels..((y + 1) * w) as usize * channels];
                 sum += (x0..x1)
                     .filter(|&x| {
