@@ -223,8 +223,21 @@ fn frames(c: &mut Criterion) {
         }
     }
     let camera = view.camera(800, 600);
-    let _ = render(&scene, &camera, &RenderOptions::default());
+    let frame = render(&scene, &camera, &RenderOptions::default());
+    println!("triangles (demo) sixel/800x600: {}", frame.stats.triangles);
     let mut sixel = SixelEncoder::with_exact_colors(&[BACKGROUND.0]);
+    // Where the frame's time goes: the render alone, then the encode alone.
+    print_cpu("sixel/800x600 render", &mut || {
+        black_box(
+            render(&scene, &camera, &RenderOptions::default())
+                .rgba
+                .len(),
+        );
+    });
+    print_cpu("sixel/800x600 encode", &mut || {
+        let image = RgbaImage::new(frame.width, frame.height, &frame.rgba).unwrap();
+        black_box(sixel.encode(image).len());
+    });
     print_cpu("sixel/800x600", &mut || {
         let frame = render(&scene, &camera, &RenderOptions::default());
         let image = RgbaImage::new(frame.width, frame.height, &frame.rgba).unwrap();

@@ -264,3 +264,27 @@ fn an_empty_image_is_no_sequence() {
     let mut enc = SixelEncoder::new();
     assert!(enc.encode(RgbaImage::new(0, 0, &[]).unwrap()).is_empty());
 }
+
+#[test]
+fn sixel_bytes_do_not_depend_on_the_thread_count() {
+    // Enough bands that every thread of either pool gets several runs of them.
+    let (w, h) = (97u32, 125u32);
+    let data = test_image(w, h);
+    let image = RgbaImage::new(w, h, &data).unwrap();
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            SixelEncoder::with_exact_colors(&[[255, 255, 255]])
+                .encode(image)
+                .to_vec()
+        })
+    };
+    let one = on(1);
+    assert_eq!(on(3), one);
+    let d = decode_sixel(&one);
+    assert_eq!((d.width, d.height), (w as usize, h as usize));
+    assert!(d.writes.iter().all(|&n| n == 1));
+}

@@ -14,7 +14,7 @@
 //!
 //! Output: `ESC P 0;1;0 q`, raster attributes `"1;1;W;H`, the registers the image uses, then one
 //! band of six rows at a time, one line per colour present in the band (from column 0 to the
-//! colour's last column, runs of four or more as `!n`), `$` between colours, `-` between
+//! colour's last column, runs of four or more as `!n`; colours in register order), `$` between colours, `-` between
 //! bands, `ESC \`.
 
 /// Green has the most levels: the eye is most sensitive to it.
@@ -43,12 +43,12 @@ fn levels(n: usize) -> Vec<(u8, u8)> {
 
 /// Per channel: for each Bayer threshold and 8-bit value, the level index times the channel's
 /// stride in the palette index.
-fn dither_table(n: usize, stride: usize) -> Vec<u8> {
+fn dither_table(n: usize, stride: usize) -> Box<[[u8; 256]; 16]> {
     let lv = levels(n);
-    let mut t = vec![0u8; 16 * 256];
-    for (b, &bayer) in BAYER4.iter().enumerate() {
+    let mut t = Box::new([[0u8; 256]; 16]);
+    for (row, &bayer) in t.iter_mut().zip(BAYER4.iter()) {
         let threshold = (bayer as f64 + 0.5) / 16.0;
-        for v in 0..256usize {
+        for (v, entry) in row.iter_mut().enumerate() {
             let k = lv.iter().rposition(|&(_, l)| l as usize <= v).unwrap_or(0);
             let k = if k + 1 < n {
                 let (lo, hi) = (lv[k].1 as f64, lv[k + 1].1 as f64);
@@ -60,7 +60,7 @@ fn dither_table(n: usize, stride: usize) -> Vec<u8> {
             } else {
                 k
             };
-            t[b * 256 + v] = (k * stride) as u8;
+            *entry = (k * stride) as u8;
         }
     }
     t
@@ -94,50 +94,59 @@ pub fn max_channel_error() -> [u8; 3] {
 /// The dithering tables: per channel, Bayer threshold and 8-bit value, the channel's part of
 /// the register index; and the exact colours, as `0xRRGGBB`.
 struct Dither {
-    red: Vec<u8>,
-    green: Vec<u8>,
-    blue: Vec<u8>,
+    red: Box<[[u8; 256]; 16]>,
+    green: Box<[[u8; 256]; 16]>,
+    blue: Box<[[u8; 256]; 16]>,
     exact: Vec<u32>,
 }
 
 impl Dither {
-    /// The register of pixel (x, y) of colour `p`.
+    /// The register of an exact colour `p` (RGB, then any byte), if it is one.
     #[inline]
-    fn register(&self, x: usize, y: usize, p: &[u8]) -> u8 {
+    fn exact_register(&self, p: [u8; 4]) -> Option<u8> {
         let rgb = (p[0] as u32) << 16 | (p[1] as u32) << 8 | p[2] as u32;
-        if let Some(k) = self.exact.iter().position(|&e| e == rgb) {
-            return (PALETTE_SIZE + k) as u8;
+        let k = self.exact.iter().position(|&e| e == rgb)?;
+        Some((PALETTE_SIZE + k) as u8)
+    }
+
+    /// The register of pixel (x, y) of colour `p` (RGB, then any byte).
+    #[inline]
+    fn register(&self, x: usize, y: usize, p: &[u8; 4]) -> u8 {
+        if let Some(c) = self.exact_register(*p) {
+            return c;
         }
-        let t = ((y & 3) * 4 + (x & 3)) * 256;
-        self.red[t + p[0] as usize] + self.green[t + p[1] as usize] + self.blue[t + p[2] as usize]
+        let [r, g, b, _] = *p;
+        let t = ((y & 3) * 4 + (x & 3)) & 15;
+        self.red[t][r as usize] + self.green[t][g as usize] + self.blue[t][b as usize]
     }
 }
 
 /// One worker's buffers: it encodes a run of whole bands into `out`.
+///
+/// A band is read column by column, so each register's columns come in order, and they are
+/// stored sparsely: writing a register's line costs its columns, not the band's width (a
+/// dithered band uses dozens of registers, each in scattered columns). A column of one colour
+/// (the background, mostly) costs one comparison a pixel.
 struct BandWriter {
-    /// The registers of the band's pixels, row by row.
-    indices: Vec<u8>,
-    /// Sixel bits of the current band, a row of the image width per register; all zeros
-    /// between bands (each band clears the bits it set).
-    bits: Vec<u8>,
-    /// Columns of the current band where each register appears first and last.
-    first: Vec<u32>,
-    last: Vec<u32>,
-    in_band: Vec<u8>,
-    /// The registers its bands use.
-    used: Vec<bool>,
+    /// Per register, the columns of the current band where it appears, in order, each as
+    /// `x << 6 | sixel bits`; all empty between bands.
+    columns: Vec<Vec<u32>>,
+    /// Per register, one past the last column of the current band it appears in (0: none).
+    end: Vec<u32>,
+    /// The registers present in the current band, a bit each; all clear between bands.
+    present: [u64; REGISTERS / 64],
+    /// The registers its bands use, a bit each.
+    used: [u64; REGISTERS / 64],
     out: Vec<u8>,
 }
 
 impl BandWriter {
     fn new() -> Self {
         BandWriter {
-            indices: Vec::new(),
-            bits: Vec::new(),
-            first: vec![u32::MAX; REGISTERS],
-            last: vec![0; REGISTERS],
-            in_band: Vec::with_capacity(REGISTERS),
-            used: vec![false; REGISTERS],
+            columns: vec![Vec::new(); REGISTERS],
+            end: vec![0; REGISTERS],
+            present: [0; REGISTERS / 64],
+            used: [0; REGISTERS / 64],
             out: Vec::new(),
         }
     }
@@ -147,73 +156,105 @@ impl BandWriter {
     fn encode(&mut self, image: super::RgbaImage, dither: &Dither, bands: std::ops::Range<usize>) {
         let (w, h) = (image.width() as usize, image.height() as usize);
         self.out.clear();
-        self.used.iter_mut().for_each(|u| *u = false);
-        if self.bits.len() != REGISTERS * w {
-            self.bits.clear();
-            self.bits.resize(REGISTERS * w, 0);
-        }
+        self.used = [0; REGISTERS / 64];
         for band in bands {
             if band > 0 {
                 self.out.push(b'-');
             }
-            let rows = (band * 6..(band * 6 + 6).min(h)).len();
-            self.indices.clear();
-            let data = &image.data()[4 * w * band * 6..4 * w * (band * 6 + rows)];
-            for (dy, row) in data.chunks_exact(4 * w).enumerate() {
-                let y = band * 6 + dy;
-                let registers = row
-                    .chunks_exact(4)
-                    .enumerate()
-                    .map(|(x, p)| dither.register(x, y, p));
-                self.indices.extend(registers);
-            }
-            self.encode_band(w, rows);
+            let y0 = band * 6;
+            let rows = &image.data()[4 * w * y0..4 * w * (y0 + 6).min(h)];
+            self.collect_band(rows, w, y0, dither);
+            self.write_band();
         }
     }
 
-    fn encode_band(&mut self, w: usize, rows: usize) {
-        self.in_band.clear();
-        for dy in 0..rows {
-            let row = &self.indices[dy * w..(dy + 1) * w];
-            for (x, &c) in row.iter().enumerate() {
-                let c = c as usize;
-                self.bits[c * w + x] |= 1 << dy;
-                let x = x as u32;
-                if self.first[c] == u32::MAX {
-                    self.first[c] = x;
-                    self.last[c] = x;
-                    self.in_band.push(c as u8);
-                } else {
-                    // Later rows of the band may start further left.
-                    self.first[c] = self.first[c].min(x);
-                    self.last[c] = self.last[c].max(x);
-                }
-            }
+    /// Dithers the band's `rows` (of `w` pixels, the first at image row `y0`) into the
+    /// registers' column lists.
+    fn collect_band(&mut self, rows: &[u8], w: usize, y0: usize, dither: &Dither) {
+        let mut band: [&[u8]; 6] = [&[]; 6];
+        let mut n = 0;
+        for (slot, row) in band.iter_mut().zip(rows.chunks_exact(4 * w)) {
+            *slot = row;
+            n += 1;
         }
-        for (n, &c) in self.in_band.iter().enumerate() {
-            let c = c as usize;
-            self.used[c] = true;
-            if n > 0 {
-                self.out.push(b'$');
-            }
-            self.out.push(b'#');
-            push_number(&mut self.out, c as u32);
-            let (first, last) = (self.first[c] as usize, self.last[c] as usize);
-            push_run(&mut self.out, b'?', first as u32);
-            let row = &mut self.bits[c * w + first..=c * w + last];
-            let mut run = (row[0], 0u32);
-            for b in row.iter_mut() {
-                if *b != run.0 {
-                    push_run(&mut self.out, 63 + run.0, run.1);
-                    run = (*b, 0);
+        let band = &band[..n];
+        let full = (1u32 << n) - 1;
+        for x in 0..w {
+            let tag = (x as u32) << 6;
+            let pixel = |row: &[u8]| -> [u8; 4] { row[4 * x..4 * x + 4].try_into().unwrap() };
+            let top = pixel(band[0]);
+            // One exact colour down the whole column: one entry, no dithering.
+            if let Some(c) = dither.exact_register(top) {
+                if band[1..].iter().all(|row| pixel(row) == top) {
+                    self.mark(c as usize, tag | full);
+                    continue;
                 }
-                run.1 += 1;
-                *b = 0;
             }
-            push_run(&mut self.out, 63 + run.0, run.1);
-            self.first[c] = u32::MAX;
+            for (dy, row) in band.iter().enumerate() {
+                let c = dither.register(x, y0 + dy, &pixel(row)) as usize;
+                if self.end[c] == x as u32 + 1 {
+                    if let Some(last) = self.columns[c].last_mut() {
+                        *last |= 1 << dy;
+                    }
+                } else {
+                    self.mark(c, tag | 1 << dy);
+                }
+            }
         }
     }
+
+    /// Starts register `c`'s entry `entry` (`x << 6 | bits`) of column x.
+    #[inline]
+    fn mark(&mut self, c: usize, entry: u32) {
+        self.columns[c].push(entry);
+        self.end[c] = (entry >> 6) + 1;
+        self.present[c / 64] |= 1 << (c % 64);
+    }
+
+    /// Writes one line per register present in the band, in register order (from column 0 to
+    /// the register's last column, `$` between them), and clears the band's lists.
+    fn write_band(&mut self) {
+        let mut first = true;
+        for word in 0..self.present.len() {
+            let mut bits = std::mem::take(&mut self.present[word]);
+            self.used[word] |= bits;
+            while bits != 0 {
+                let c = word * 64 + bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                if !first {
+                    self.out.push(b'$');
+                }
+                first = false;
+                self.out.push(b'#');
+                push_number(&mut self.out, c as u32);
+                write_line(&mut self.out, &self.columns[c]);
+                self.columns[c].clear();
+                self.end[c] = 0;
+            }
+        }
+    }
+
+    fn uses(&self, register: usize) -> bool {
+        self.used[register / 64] >> (register % 64) & 1 == 1
+    }
+}
+
+/// One register's line of a band from its columns (`x << 6 | sixel bits`, in order): the
+/// columns between them are empty (`?`), equal neighbours make runs.
+fn write_line(out: &mut Vec<u8>, columns: &[u32]) {
+    // The pending run: sixel bits and length; the columns before `next` are written.
+    let (mut run, mut next) = ((0u8, 0u32), 0u32);
+    for &e in columns {
+        let (x, bits) = (e >> 6, (e & 63) as u8);
+        if x > next || bits != run.0 {
+            push_run(out, 63 + run.0, run.1);
+            push_run(out, b'?', x - next);
+            run = (bits, 0);
+        }
+        run.1 += 1;
+        next = x + 1;
+    }
+    push_run(out, 63 + run.0, run.1);
 }
 
 /// A sixel encoder; it keeps its tables and buffers between frames. Bands are independent
@@ -274,7 +315,8 @@ impl SixelEncoder {
 
     /// The register pixel (x, y) of colour `rgb` dithers to.
     pub fn register(&self, x: u32, y: u32, rgb: [u8; 3]) -> u8 {
-        self.dither.register(x as usize, y as usize, &rgb)
+        let [r, g, b] = rgb;
+        self.dither.register(x as usize, y as usize, &[r, g, b, 0])
     }
 
     /// The complete sixel sequence for `image`. An empty image gives an empty sequence.
@@ -303,7 +345,7 @@ impl SixelEncoder {
         self.out.push(b';');
         push_number(&mut self.out, h as u32);
         for i in 0..self.definitions.len() {
-            if self.writers[..runs].iter().any(|wr| wr.used[i]) {
+            if self.writers[..runs].iter().any(|wr| wr.uses(i)) {
                 self.out.extend_from_slice(&self.definitions[i]);
             }
         }
@@ -318,12 +360,12 @@ impl SixelEncoder {
 /// `count` copies of `ch`, as `!count ch` from four on.
 #[inline]
 fn push_run(out: &mut Vec<u8>, ch: u8, count: u32) {
-    if count >= 4 {
-        out.push(b'!');
-        push_number(out, count);
-        out.push(ch);
-    } else {
-        for _ in 0..count {
+    match count {
+        0 => {}
+        1..=3 => out.extend_from_slice(&[ch; 3][..count as usize]),
+        _ => {
+            out.push(b'!');
+            push_number(out, count);
             out.push(ch);
         }
     }
