@@ -7,20 +7,22 @@
 //! full redraw (every cell changed, as while rotating) through the app's backend
 //! (`tui::backend`). The bytes a frame costs are printed once per case. The `frames` group adds
 //! the renderer: the embedded demo scene rendered and encoded as the app does it, with the
-//! tessellation levels the view asks for already built (as the app has them once it has
-//! refined: `render` picks the same level of detail as the app).
+//! tessellation levels the view asks for already built and drawn at (as the app has them once
+//! it has refined; `tui::refine::view_level`).
 
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use prismview::render::pipeline::BACKGROUND;
 use prismview::render::{render, RenderOptions};
-use prismview::scene::{self, OrbitView, SceneSource};
+use prismview::scene::{self, Camera, OrbitView, Scene, SceneSource};
+use prismview::solid::TessellationLevels;
 use prismview::tui::backend::encode_cells;
 use prismview::tui::encode::kitty::KittyEncoder;
 use prismview::tui::encode::resample::Resampler;
 use prismview::tui::encode::sixel::SixelEncoder;
 use prismview::tui::encode::{halfblock, sextant, ColorDepth, RgbaImage};
+use prismview::tui::refine::view_level;
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
 
@@ -165,6 +167,23 @@ fn print_cpu(id: &str, frame: &mut (dyn FnMut() + Send)) {
     }
 }
 
+/// `options` with each solid at the level the app draws it at for `camera`
+/// ([`view_level`]).
+fn as_the_app(scene: &Scene, camera: &Camera, options: &RenderOptions) -> RenderOptions {
+    let solid_errors = scene
+        .solids
+        .iter()
+        .map(|s| {
+            let level = view_level(camera, s.surface().bounds());
+            Some(TessellationLevels::level_error(level))
+        })
+        .collect();
+    RenderOptions {
+        solid_errors,
+        ..options.clone()
+    }
+}
+
 /// Render plus encode of the embedded demo scene, as the app does it (the tessellation is built
 /// before timing: the app builds each level once). Besides criterion's wall times it prints
 /// the bytes of each frame and its CPU time on one thread.
@@ -198,6 +217,7 @@ fn frames(c: &mut Criterion) {
                 ),
             };
             let camera = view.camera(w, h);
+            let options = as_the_app(&scene, &camera, &options);
             let _ = render(&scene, &camera, &options);
             let mut buf = Buffer::empty(area);
             let mut resampler = Resampler::default();
@@ -223,39 +243,36 @@ fn frames(c: &mut Criterion) {
         }
     }
     let camera = view.camera(800, 600);
-    let frame = render(&scene, &camera, &RenderOptions::default());
+    // The sixel picture has the legend in its pixels.
+    let options = as_the_app(&scene, &camera, &RenderOptions::default());
+    let frame = render(&scene, &camera, &options);
     println!("triangles (demo) sixel/800x600: {}", frame.stats.triangles);
     let mut sixel = SixelEncoder::with_exact_colors(&[BACKGROUND.0]);
+    println!(
+        "bytes per frame (demo) sixel/800x600: {}",
+        sixel
+            .encode(RgbaImage::new(frame.width, frame.height, &frame.rgba).unwrap())
+            .len()
+    );
     // Where the frame's time goes: the render alone, then the encode alone.
     print_cpu("sixel/800x600 render", &mut || {
-        black_box(
-            render(&scene, &camera, &RenderOptions::default())
-                .rgba
-                .len(),
-        );
+        black_box(render(&scene, &camera, &options).rgba.len());
     });
     print_cpu("sixel/800x600 encode", &mut || {
         let image = RgbaImage::new(frame.width, frame.height, &frame.rgba).unwrap();
         black_box(sixel.encode(image).len());
     });
-    print_cpu("sixel/800x600", &mut || {
-        let frame = render(&scene, &camera, &RenderOptions::default());
+    let mut frame_once = || {
+        let frame = render(&scene, &camera, &options);
         let image = RgbaImage::new(frame.width, frame.height, &frame.rgba).unwrap();
-        black_box(sixel.encode(image).len());
+        sixel.encode(image).len()
+    };
+    print_cpu("sixel/800x600", &mut || {
+        black_box(frame_once());
     });
     group.bench_function("render+encode/sixel/800x600", |b| {
-        b.iter(|| {
-            let frame = render(&scene, &camera, &RenderOptions::default());
-            let image = RgbaImage::new(frame.width, frame.height, &frame.rgba).unwrap();
-            black_box(sixel.encode(image).len())
-        })
+        b.iter(|| black_box(frame_once()))
     });
-    let frame = render(&scene, &camera, &RenderOptions::default());
-    let image = RgbaImage::new(frame.width, frame.height, &frame.rgba).unwrap();
-    println!(
-        "bytes per frame (demo) sixel/800x600: {}",
-        sixel.encode(image).len()
-    );
     group.finish();
 }
 

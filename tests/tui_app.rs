@@ -15,7 +15,7 @@ use prismview::composition::PRISM;
 use prismview::render::{Frame, RenderOptions, RenderStats};
 use prismview::scene::{Camera, OrbitView, SampleMark, Scene, SceneSolid, SolidKind};
 use prismview::solid::levels::COARSEST_ERROR;
-use prismview::solid::{Aabb, Surface, Tessellation, TessellationLevels, TriangleMesh};
+use prismview::solid::{Aabb, Surface, Tessellation, TriangleMesh};
 use prismview::tui::canvas::render_size;
 use prismview::tui::keymap::BINDINGS;
 use prismview::tui::{App, AppSettings, Capabilities, ColorDepth, Graphics, UiState};
@@ -364,27 +364,28 @@ fn golden(name: &str, actual: &str) {
     assert_eq!(actual, expected, "{} differs", path.display());
 }
 
-/// The level the renderer's level of detail asks for the unit box at a camera size.
+/// The level the view asks for the unit box at a camera size.
 fn level_asked(width: u32, height: u32) -> u32 {
     let camera = OrbitView::default().camera(width, height);
     let unit = Aabb {
         min: DVec3::ZERO,
         max: DVec3::ONE,
     };
-    TessellationLevels::level_for(prismview::render::lod::error_for(&camera, unit))
+    prismview::tui::refine::view_level(&camera, unit)
 }
 
 #[test]
 fn a_smaller_view_reuses_the_finer_levels_already_built() {
-    let mut h = Harness::new(120, 40);
-    let built = level_asked(120, 78);
+    let mut h = Harness::new(240, 80);
+    let built = level_asked(240, 158);
     assert_eq!(h.app.drawn_levels(), [(0, built), (1, built)]);
-    h.terminal.backend_mut().resize(60, 20);
+    h.terminal.backend_mut().resize(120, 40);
     h.draw();
+    assert!(level_asked(120, 78) < built);
     assert_eq!(
         h.app.drawn_levels(),
         [(0, built), (1, built)],
-        "the levels built for 120×40"
+        "the levels built for 240×80"
     );
     // Much smaller: more than two levels coarser, so a level of its own.
     h.terminal.backend_mut().resize(20, 5);

@@ -22,6 +22,19 @@ use crate::solid::{levels::MAX_LEVEL, Aabb, TessellationLevels};
 /// about doubles the triangles along each direction of the surface).
 pub const FINER_LEVELS: u32 = 2;
 
+/// The level the view draws a solid of `bounds` at for `camera`: the one whose chordal error
+/// is nearest, in ratio, to the error the renderer's level of detail asks for
+/// ([`lod::error_for`], a quarter pixel at the nearest point), i.e. the coarsest whose error
+/// is at most √2 times it, so between 0.18 and 0.35 pixel.
+///
+/// Levels halve the error. The renderer's rule (the coarsest level at or below the error,
+/// which PNGs keep) gives between ⅛ and ¼ pixel and up to twice the triangles (at 800×600
+/// the demo's pattern and sample solid at 0.14 pixel, 82k triangles, instead of 0.27, 37k);
+/// a terminal's pixels, dithered sixels or half-blocks, do not show the difference.
+pub fn view_level(camera: &Camera, bounds: Aabb) -> u32 {
+    TessellationLevels::level_for(std::f64::consts::SQRT_2 * lod::error_for(camera, bounds))
+}
+
 /// One piece of work for the thread.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Want {
@@ -236,11 +249,14 @@ impl Refiner {
             }
             let fixed = max_error.filter(|e| *e > 0.0);
             let asked = match (fixed, self.bounds[k]) {
-                (Some(e), _) => Some(e),
-                (None, Some(b)) => Some(lod::error_for(camera, b)),
+                (Some(e), _) => Some(TessellationLevels::level_for(e)),
+                // A PNG is drawn to the renderer's standard, as `prismview render` draws it.
+                (None, Some(b)) if purpose == Purpose::Png => {
+                    Some(TessellationLevels::level_for(lod::error_for(camera, b)))
+                }
+                (None, Some(b)) => Some(view_level(camera, b)),
                 (None, None) => None,
-            }
-            .map(TessellationLevels::level_for);
+            };
             let built = |l: u32| self.levels[k].cached(l).is_some();
             let drawn = match asked {
                 Some(a) => match (a..=(a + FINER_LEVELS).min(MAX_LEVEL)).find(|&l| built(l)) {
@@ -296,7 +312,7 @@ impl Refiner {
         for &(k, full_level) in &full.levels {
             let asked = match (max_error.filter(|e| *e > 0.0), self.bounds[k]) {
                 (Some(e), _) => TessellationLevels::level_for(e),
-                (None, Some(b)) => TessellationLevels::level_for(lod::error_for(camera, b)),
+                (None, Some(b)) => view_level(camera, b),
                 (None, None) => full_level,
             }
             .min(full_level);
@@ -440,10 +456,7 @@ mod tests {
             last = r.choose(&scene, &camera, None, Purpose::View);
         }
         assert!(last.is_exact(), "{last:?}");
-        let asked = TessellationLevels::level_for(lod::error_for(
-            &camera,
-            scene.solids[0].surface().bounds(),
-        ));
+        let asked = view_level(&camera, scene.solids[0].surface().bounds());
         assert_eq!(last.levels, vec![(0, asked)]);
         assert_eq!(
             last.errors,
@@ -453,6 +466,37 @@ mod tests {
             scene.solids[1].levels.cached(0).is_none(),
             "hidden: not built"
         );
+    }
+
+    #[test]
+    fn the_view_takes_the_level_nearest_its_need_and_a_png_the_renderers() {
+        let scene = scene();
+        let bounds = scene.solids[0].surface().bounds();
+        let mut coarser = 0;
+        for (w, h) in [(80, 46), (200, 118), (640, 480), (800, 600), (1600, 1200)] {
+            let camera = OrbitView::default().camera(w, h);
+            let need = lod::error_for(&camera, bounds);
+            let strict = TessellationLevels::level_for(need);
+            let l = view_level(&camera, bounds);
+            let e = TessellationLevels::level_error(l);
+            assert!(e <= std::f64::consts::SQRT_2 * need, "{w}×{h}");
+            assert!(
+                l == 0 || 2.0 * e > std::f64::consts::SQRT_2 * need,
+                "{w}×{h}"
+            );
+            assert!(l <= strict && l + 1 >= strict, "{w}×{h}: {l} {strict}");
+            coarser += usize::from(l < strict);
+            let mut r = Refiner::new(&scene);
+            for (purpose, asked) in [(Purpose::View, l), (Purpose::Png, strict)] {
+                let mut c = r.choose(&scene, &camera, None, purpose);
+                while !c.is_exact() {
+                    assert!(r.settle(Duration::from_secs(10)));
+                    c = r.choose(&scene, &camera, None, purpose);
+                }
+                assert_eq!(c.levels[0], (0, asked), "{w}×{h} {purpose:?}");
+            }
+        }
+        assert!(coarser > 0, "the two rules never differed");
     }
 
     #[test]
@@ -485,9 +529,7 @@ mod tests {
             assert!(r.settle(Duration::from_secs(10)));
             full = r.choose(&scene, &view, None, Purpose::View);
         }
-        let asked = |c: &Camera| {
-            TessellationLevels::level_for(lod::error_for(c, scene.solids[0].surface().bounds()))
-        };
+        let asked = |c: &Camera| view_level(c, scene.solids[0].surface().bounds());
         let (lv, lp) = (asked(&view), asked(&preview));
         assert!(lp + 1 < lv, "{lp} {lv}");
         // Only level 0 and the view's are built: the preview draws the view's.
