@@ -125,14 +125,17 @@ impl Dither {
 ///
 /// A band is read column by column, so each register's columns come in order, and they are
 /// stored sparsely: writing a register's line costs its columns, not the band's width (a
-/// dithered band uses dozens of registers, each in scattered columns). A column of one colour
-/// (the background, mostly) costs one comparison a pixel.
+/// dithered band uses dozens of registers, each in scattered columns). A column of one exact
+/// colour (the background, mostly) costs a comparison a pixel. Other columns take no branch on
+/// their colours (dithered colours defeat branch prediction): each row writes its colour's
+/// entry for the column at the end of the colour's list, and only the colour's first row in
+/// the column lengthens the list.
 struct BandWriter {
-    /// Per register, the columns of the current band where it appears, in order, each as
-    /// `x << 6 | sixel bits`; all empty between bands.
-    columns: Vec<Vec<u32>>,
-    /// Per register, one past the last column of the current band it appears in (0: none).
-    end: Vec<u32>,
+    /// `width` slots a register (register `c`'s from `c · width`): the columns of the current
+    /// band where it appears, in order, each as `x << 6 | sixel bits`; the first `len[c]` are
+    /// valid. 1 KiB a pixel of width (800 KiB at 800 pixels), allocated once per width.
+    slots: Vec<u32>,
+    len: Vec<u32>,
     /// The registers present in the current band, a bit each; all clear between bands.
     present: [u64; REGISTERS / 64],
     /// The registers its bands use, a bit each.
@@ -143,8 +146,8 @@ struct BandWriter {
 impl BandWriter {
     fn new() -> Self {
         BandWriter {
-            columns: vec![Vec::new(); REGISTERS],
-            end: vec![0; REGISTERS],
+            slots: Vec::new(),
+            len: vec![0; REGISTERS],
             present: [0; REGISTERS / 64],
             used: [0; REGISTERS / 64],
             out: Vec::new(),
@@ -157,6 +160,10 @@ impl BandWriter {
         let (w, h) = (image.width() as usize, image.height() as usize);
         self.out.clear();
         self.used = [0; REGISTERS / 64];
+        if self.slots.len() != REGISTERS * w {
+            self.slots.clear();
+            self.slots.resize(REGISTERS * w, 0);
+        }
         for band in bands {
             if band > 0 {
                 self.out.push(b'-');
@@ -164,7 +171,7 @@ impl BandWriter {
             let y0 = band * 6;
             let rows = &image.data()[4 * w * y0..4 * w * (y0 + 6).min(h)];
             self.collect_band(rows, w, y0, dither);
-            self.write_band();
+            self.write_band(w);
         }
     }
 
@@ -179,41 +186,46 @@ impl BandWriter {
         }
         let band = &band[..n];
         let full = (1u32 << n) - 1;
+        let mut c = [0u8; 6];
         for x in 0..w {
             let tag = (x as u32) << 6;
             let pixel = |row: &[u8]| -> [u8; 4] { row[4 * x..4 * x + 4].try_into().unwrap() };
             let top = pixel(band[0]);
             // One exact colour down the whole column: one entry, no dithering.
-            if let Some(c) = dither.exact_register(top) {
+            if let Some(reg) = dither.exact_register(top) {
                 if band[1..].iter().all(|row| pixel(row) == top) {
-                    self.mark(c as usize, tag | full);
+                    self.put(reg, w, tag | full, true);
                     continue;
                 }
             }
             for (dy, row) in band.iter().enumerate() {
-                let c = dither.register(x, y0 + dy, &pixel(row)) as usize;
-                if self.end[c] == x as u32 + 1 {
-                    if let Some(last) = self.columns[c].last_mut() {
-                        *last |= 1 << dy;
-                    }
-                } else {
-                    self.mark(c, tag | 1 << dy);
+                c[dy] = dither.register(x, y0 + dy, &pixel(row));
+            }
+            for (dy, &reg) in c[..n].iter().enumerate() {
+                let mut bits = 0u32;
+                for (k, &other) in c[..n].iter().enumerate() {
+                    bits |= u32::from(other == reg) << k;
                 }
+                self.put(reg, w, tag | bits, bits & ((1 << dy) - 1) == 0);
             }
         }
     }
 
-    /// Starts register `c`'s entry `entry` (`x << 6 | bits`) of column x.
+    /// Writes register `reg`'s entry (`x << 6 | bits`) for column x past the end of its list,
+    /// and keeps it if `first` (the colour's first row in the column). A later row writes the
+    /// same entry one slot past the list or, the list being full, over its own column's entry.
     #[inline]
-    fn mark(&mut self, c: usize, entry: u32) {
-        self.columns[c].push(entry);
-        self.end[c] = (entry >> 6) + 1;
-        self.present[c / 64] |= 1 << (c % 64);
+    fn put(&mut self, reg: u8, w: usize, entry: u32, first: bool) {
+        let r = reg as usize;
+        let len = self.len[r] as usize;
+        self.slots[r * w + len.min(w - 1)] = entry;
+        self.len[r] += u32::from(first);
+        self.present[r / 64] |= 1 << (r % 64);
     }
 
     /// Writes one line per register present in the band, in register order (from column 0 to
     /// the register's last column, `$` between them), and clears the band's lists.
-    fn write_band(&mut self) {
+    fn write_band(&mut self, w: usize) {
         let mut first = true;
         for word in 0..self.present.len() {
             let mut bits = std::mem::take(&mut self.present[word]);
@@ -227,9 +239,8 @@ impl BandWriter {
                 first = false;
                 self.out.push(b'#');
                 push_number(&mut self.out, c as u32);
-                write_line(&mut self.out, &self.columns[c]);
-                self.columns[c].clear();
-                self.end[c] = 0;
+                let len = std::mem::take(&mut self.len[c]) as usize;
+                write_line(&mut self.out, &self.slots[c * w..c * w + len]);
             }
         }
     }
