@@ -75,6 +75,19 @@ impl Tmux {
         String::from_utf8_lossy(&out.stdout).trim().to_string()
     }
 
+    /// Whether the pane left the alternate screen within a second of its process ending
+    /// (tmux may mark the pane dead before it has read the process's last output).
+    fn left_alternate_screen(&self, name: &str) -> bool {
+        let start = Instant::now();
+        while self.display(name, "#{alternate_on}") != "0" {
+            if start.elapsed() > Duration::from_secs(1) {
+                return false;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        true
+    }
+
     fn keys(&self, name: &str, keys: &[&str]) {
         let mut cmd = vec!["send-keys", "-t", name];
         cmd.extend_from_slice(keys);
@@ -173,11 +186,7 @@ fn keys_drive_the_view_and_q_restores_the_terminal() {
 
     t.keys("v", &["q"]);
     t.wait_dead("v", Duration::from_secs(10));
-    assert_eq!(
-        t.display("v", "#{alternate_on}"),
-        "0",
-        "left the alternate screen"
-    );
+    assert!(t.left_alternate_screen("v"), "left the alternate screen");
     assert!(!t.screen("v").contains(" intersection "));
 }
 
@@ -194,9 +203,8 @@ fn signals_restore_the_terminal() {
         let killed = Command::new("kill").args([signal, &pid]).status().unwrap();
         assert!(killed.success());
         t.wait_dead(name, Duration::from_secs(10));
-        assert_eq!(
-            t.display(name, "#{alternate_on}"),
-            "0",
+        assert!(
+            t.left_alternate_screen(name),
             "{signal}: left the alternate screen"
         );
     }
@@ -218,7 +226,7 @@ fn q_quits_at_once_while_the_background_tessellates() {
     // Quitting does not wait for the tessellation (which takes seconds more).
     let took = t.wait_dead("z", Duration::from_secs(10));
     assert!(took < Duration::from_secs(2), "quitting took {took:?}");
-    assert_eq!(t.display("z", "#{alternate_on}"), "0");
+    assert!(t.left_alternate_screen("z"));
 }
 
 /// Whether process `pid` has ended (gone, or a zombie waiting for its parent).
