@@ -13,9 +13,9 @@
 //! third of the bytes, and less to encode). Their definitions are the nearest whole percents.
 //!
 //! Output: `ESC P 0;1;0 q`, raster attributes `"1;1;W;H`, the registers the image uses, then one
-//! band of six rows at a time, one line per colour present in the band (from column 0 to the
-//! colour's last column, runs of four or more as `!n`; colours in register order), `$` between colours, `-` between
-//! bands, `ESC \`.
+//! band of six rows at a time, one line per colour present in the band, in register order
+//! (from column 0 to the colour's last column, runs of four or more as `!n`), `$` between
+//! colours, `-` between bands, `ESC \`.
 
 /// Green has the most levels: the eye is most sensitive to it.
 const LEVELS_R: usize = 6;
