@@ -375,18 +375,23 @@ fn level_asked(width: u32, height: u32) -> u32 {
 }
 
 #[test]
-fn a_smaller_view_reuses_the_finer_levels_already_built() {
+fn a_smaller_view_draws_the_finer_levels_built_until_its_own_are_built() {
     let mut h = Harness::new(240, 80);
     let built = level_asked(240, 158);
     assert_eq!(h.app.drawn_levels(), [(0, built), (1, built)]);
     h.terminal.backend_mut().resize(120, 40);
     h.draw();
-    assert!(level_asked(120, 78) < built);
+    let next = level_asked(120, 78);
+    assert!(next < built);
     assert_eq!(
         h.app.drawn_levels(),
         [(0, built), (1, built)],
-        "the levels built for 240×80"
+        "at once, the levels built for 240×80"
     );
+    // Its own levels are built in the background, then drawn: fewer triangles a frame.
+    assert!(h.app.settle(Duration::from_secs(30)));
+    h.draw();
+    assert_eq!(h.app.drawn_levels(), [(0, next), (1, next)]);
     // Much smaller: more than two levels coarser, so a level of its own.
     h.terminal.backend_mut().resize(20, 5);
     h.draw();

@@ -18,8 +18,10 @@ use crate::render::lod;
 use crate::scene::{Camera, Scene};
 use crate::solid::{levels::MAX_LEVEL, Aabb, TessellationLevels};
 
-/// How many levels finer than asked a built tessellation may be and still be used (each level
-/// about doubles the triangles along each direction of the surface).
+/// How many levels finer than asked a built tessellation may be and still be drawn without
+/// saying the picture is refining (each level about doubles the triangles). The view asks for
+/// its own level after everything else all the same: a finer mesh costs render time every
+/// frame (at 800×600, two levels finer is four times the triangles).
 pub const FINER_LEVELS: u32 = 2;
 
 /// The level the view draws a solid of `bounds` at for `camera`: the one whose chordal error
@@ -242,7 +244,8 @@ impl Refiner {
             errors: vec![None; scene.solids.len()],
             ..Choice::default()
         };
-        let (mut first, mut bounds, mut needed) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut first, mut bounds, mut needed, mut coarser) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for (k, s) in scene.solids.iter().enumerate() {
             if !s.visible || k >= self.levels.len() {
                 continue;
@@ -260,7 +263,13 @@ impl Refiner {
             let built = |l: u32| self.levels[k].cached(l).is_some();
             let drawn = match asked {
                 Some(a) => match (a..=(a + FINER_LEVELS).min(MAX_LEVEL)).find(|&l| built(l)) {
-                    Some(l) => Some(l),
+                    Some(l) => {
+                        // A PNG is drawn once: a finer level only makes it better.
+                        if l > a && purpose != Purpose::Png {
+                            coarser.push(Want::Level(k, a));
+                        }
+                        Some(l)
+                    }
                     None => {
                         needed.push(Want::Level(k, a));
                         choice.refining = true;
@@ -286,7 +295,12 @@ impl Refiner {
         }
         self.request(
             purpose,
-            first.into_iter().chain(bounds).chain(needed).collect(),
+            first
+                .into_iter()
+                .chain(bounds)
+                .chain(needed)
+                .chain(coarser)
+                .collect(),
         );
         choice
     }
@@ -508,14 +522,21 @@ mod tests {
         scene.solids[1].levels.get(9);
         let e = TessellationLevels::level_error(5);
         let c = r.choose(&scene, &camera, Some(e), Purpose::View);
-        // Solid 0: one level finer is fine. Solid 1: four finer is drawn, but 5 is asked for.
+        // Solid 0: one level finer is drawn as it is. Solid 1: four finer is drawn, but the
+        // picture is refining. Both get level 5 built.
         assert_eq!(c.levels, vec![(0, 6), (1, 9)]);
         assert!(c.refining && !c.missing);
         assert!(r.settle(Duration::from_secs(10)));
+        assert!(scene.solids[0].levels.cached(5).is_some());
         assert!(scene.solids[1].levels.cached(5).is_some());
         let c = r.choose(&scene, &camera, Some(e), Purpose::View);
-        assert_eq!(c.levels, vec![(0, 6), (1, 5)]);
+        assert_eq!(c.levels, vec![(0, 5), (1, 5)]);
         assert!(c.is_exact());
+        // A PNG takes the finer level and asks for nothing.
+        let e = TessellationLevels::level_error(4);
+        let c = r.choose(&scene, &camera, Some(e), Purpose::Png);
+        assert_eq!(c.levels, vec![(0, 5), (1, 5)]);
+        assert!(c.is_exact() && !r.has_work());
     }
 
     #[test]
