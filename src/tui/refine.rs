@@ -18,9 +18,24 @@ use crate::render::lod;
 use crate::scene::{Camera, Scene};
 use crate::solid::{levels::MAX_LEVEL, Aabb, TessellationLevels};
 
-/// How many levels finer than asked a built tessellation may be and still be used (each level
-/// about doubles the triangles along each direction of the surface).
+/// How many levels finer than asked a built tessellation may be and still be drawn without
+/// saying the picture is refining (each level about doubles the triangles). The view asks for
+/// its own level after everything else all the same: a finer mesh costs render time every
+/// frame (at 800×600, two levels finer is four times the triangles).
 pub const FINER_LEVELS: u32 = 2;
+
+/// The level the view draws a solid of `bounds` at for `camera`: the one whose chordal error
+/// is nearest, in ratio, to the error the renderer's level of detail asks for
+/// ([`lod::error_for`], a quarter pixel at the nearest point), i.e. the coarsest whose error
+/// is at most √2 times it, so between 0.18 and 0.35 pixel.
+///
+/// Levels halve the error. The renderer's rule (the coarsest level at or below the error,
+/// which PNGs keep) gives between ⅛ and ¼ pixel and up to twice the triangles (at 800×600
+/// the demo's pattern and sample solid at 0.14 pixel, 82k triangles, instead of 0.27, 37k);
+/// a terminal's pixels, dithered sixels or half-blocks, do not show the difference.
+pub fn view_level(camera: &Camera, bounds: Aabb) -> u32 {
+    TessellationLevels::level_for(std::f64::consts::SQRT_2 * lod::error_for(camera, bounds))
+}
 
 /// One piece of work for the thread.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -229,22 +244,32 @@ impl Refiner {
             errors: vec![None; scene.solids.len()],
             ..Choice::default()
         };
-        let (mut first, mut bounds, mut needed) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut first, mut bounds, mut needed, mut coarser) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for (k, s) in scene.solids.iter().enumerate() {
             if !s.visible || k >= self.levels.len() {
                 continue;
             }
             let fixed = max_error.filter(|e| *e > 0.0);
             let asked = match (fixed, self.bounds[k]) {
-                (Some(e), _) => Some(e),
-                (None, Some(b)) => Some(lod::error_for(camera, b)),
+                (Some(e), _) => Some(TessellationLevels::level_for(e)),
+                // A PNG is drawn to the renderer's standard, as `prismview render` draws it.
+                (None, Some(b)) if purpose == Purpose::Png => {
+                    Some(TessellationLevels::level_for(lod::error_for(camera, b)))
+                }
+                (None, Some(b)) => Some(view_level(camera, b)),
                 (None, None) => None,
-            }
-            .map(TessellationLevels::level_for);
+            };
             let built = |l: u32| self.levels[k].cached(l).is_some();
             let drawn = match asked {
                 Some(a) => match (a..=(a + FINER_LEVELS).min(MAX_LEVEL)).find(|&l| built(l)) {
-                    Some(l) => Some(l),
+                    Some(l) => {
+                        // A PNG is drawn once: a finer level only makes it better.
+                        if l > a && purpose != Purpose::Png {
+                            coarser.push(Want::Level(k, a));
+                        }
+                        Some(l)
+                    }
                     None => {
                         needed.push(Want::Level(k, a));
                         choice.refining = true;
@@ -270,7 +295,12 @@ impl Refiner {
         }
         self.request(
             purpose,
-            first.into_iter().chain(bounds).chain(needed).collect(),
+            first
+                .into_iter()
+                .chain(bounds)
+                .chain(needed)
+                .chain(coarser)
+                .collect(),
         );
         choice
     }
@@ -296,7 +326,7 @@ impl Refiner {
         for &(k, full_level) in &full.levels {
             let asked = match (max_error.filter(|e| *e > 0.0), self.bounds[k]) {
                 (Some(e), _) => TessellationLevels::level_for(e),
-                (None, Some(b)) => TessellationLevels::level_for(lod::error_for(camera, b)),
+                (None, Some(b)) => view_level(camera, b),
                 (None, None) => full_level,
             }
             .min(full_level);
@@ -440,10 +470,7 @@ mod tests {
             last = r.choose(&scene, &camera, None, Purpose::View);
         }
         assert!(last.is_exact(), "{last:?}");
-        let asked = TessellationLevels::level_for(lod::error_for(
-            &camera,
-            scene.solids[0].surface().bounds(),
-        ));
+        let asked = view_level(&camera, scene.solids[0].surface().bounds());
         assert_eq!(last.levels, vec![(0, asked)]);
         assert_eq!(
             last.errors,
@@ -456,6 +483,37 @@ mod tests {
     }
 
     #[test]
+    fn the_view_takes_the_level_nearest_its_need_and_a_png_the_renderers() {
+        let scene = scene();
+        let bounds = scene.solids[0].surface().bounds();
+        let mut coarser = 0;
+        for (w, h) in [(80, 46), (200, 118), (640, 480), (800, 600), (1600, 1200)] {
+            let camera = OrbitView::default().camera(w, h);
+            let need = lod::error_for(&camera, bounds);
+            let strict = TessellationLevels::level_for(need);
+            let l = view_level(&camera, bounds);
+            let e = TessellationLevels::level_error(l);
+            assert!(e <= std::f64::consts::SQRT_2 * need, "{w}×{h}");
+            assert!(
+                l == 0 || 2.0 * e > std::f64::consts::SQRT_2 * need,
+                "{w}×{h}"
+            );
+            assert!(l <= strict && l + 1 >= strict, "{w}×{h}: {l} {strict}");
+            coarser += usize::from(l < strict);
+            let mut r = Refiner::new(&scene);
+            for (purpose, asked) in [(Purpose::View, l), (Purpose::Png, strict)] {
+                let mut c = r.choose(&scene, &camera, None, purpose);
+                while !c.is_exact() {
+                    assert!(r.settle(Duration::from_secs(10)));
+                    c = r.choose(&scene, &camera, None, purpose);
+                }
+                assert_eq!(c.levels[0], (0, asked), "{w}×{h} {purpose:?}");
+            }
+        }
+        assert!(coarser > 0, "the two rules never differed");
+    }
+
+    #[test]
     fn a_fixed_error_needs_no_bounds_and_finer_levels_are_used() {
         let scene = scene();
         let camera = OrbitView::default().camera(20, 15);
@@ -464,14 +522,21 @@ mod tests {
         scene.solids[1].levels.get(9);
         let e = TessellationLevels::level_error(5);
         let c = r.choose(&scene, &camera, Some(e), Purpose::View);
-        // Solid 0: one level finer is fine. Solid 1: four finer is drawn, but 5 is asked for.
+        // Solid 0: one level finer is drawn as it is. Solid 1: four finer is drawn, but the
+        // picture is refining. Both get level 5 built.
         assert_eq!(c.levels, vec![(0, 6), (1, 9)]);
         assert!(c.refining && !c.missing);
         assert!(r.settle(Duration::from_secs(10)));
+        assert!(scene.solids[0].levels.cached(5).is_some());
         assert!(scene.solids[1].levels.cached(5).is_some());
         let c = r.choose(&scene, &camera, Some(e), Purpose::View);
-        assert_eq!(c.levels, vec![(0, 6), (1, 5)]);
+        assert_eq!(c.levels, vec![(0, 5), (1, 5)]);
         assert!(c.is_exact());
+        // A PNG takes the finer level and asks for nothing.
+        let e = TessellationLevels::level_error(4);
+        let c = r.choose(&scene, &camera, Some(e), Purpose::Png);
+        assert_eq!(c.levels, vec![(0, 5), (1, 5)]);
+        assert!(c.is_exact() && !r.has_work());
     }
 
     #[test]
@@ -485,9 +550,7 @@ mod tests {
             assert!(r.settle(Duration::from_secs(10)));
             full = r.choose(&scene, &view, None, Purpose::View);
         }
-        let asked = |c: &Camera| {
-            TessellationLevels::level_for(lod::error_for(c, scene.solids[0].surface().bounds()))
-        };
+        let asked = |c: &Camera| view_level(c, scene.solids[0].surface().bounds());
         let (lv, lp) = (asked(&view), asked(&preview));
         assert!(lp + 1 < lv, "{lp} {lv}");
         // Only level 0 and the view's are built: the preview draws the view's.
