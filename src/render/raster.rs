@@ -18,9 +18,11 @@ use super::setup::{project_vertices, setup_chunk, MeshChunk, TriSetup, Viewport}
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
 
-/// Rows per band: small enough for many bands per core, large enough that few triangles
-/// straddle two; a power of two, so rows find their band by a shift.
-pub const BAND_ROWS: u32 = 16;
+/// Rows per band: small enough for many bands per core (34 at 1080p) and for a band's lists to
+/// stay in cache, large enough that few triangles straddle two; a power of two, so rows find
+/// their band by a shift. (Two-sphere thickness image: 28.6 ms at 8, 28.1 at 16, 26.7 at 32,
+/// 28.1 at 64.)
+pub const BAND_ROWS: u32 = 32;
 
 /// Triangles per chunk of setup and binning: enough work to be worth a task, few enough for
 /// many chunks per core. Chunk boundaries depend on nothing but this and the meshes.
