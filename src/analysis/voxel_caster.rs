@@ -179,7 +179,9 @@ mod tests {
             ]
         });
         let grid = VoxelGrid::from_columns(&cols, vec![Group::Pattern, Group::Samples]).unwrap();
-        let mut camera = OrbitView::default().camera(9, 20);
+        // Two bands of rows: the second four rows deep.
+        let rows = BAND_ROWS + 4;
+        let mut camera = OrbitView::default().camera(9, rows);
         camera.eye = DVec3::new(0.5, 0.5, 3.0);
         camera.target = DVec3::new(0.5, 0.5, 0.0);
         camera.up = DVec3::Y;
@@ -190,15 +192,15 @@ mod tests {
                 clip: ClipSpace::new(&camera),
                 visible,
             };
-            let mut out = vec![0u8; 9 * 20];
+            let mut out = vec![0u8; 9 * rows as usize];
             let (logs, _) = src.drive(&mut out, 1, |_, _| Log::default());
             assert!(out.iter().all(|&v| v == 1), "every pixel finished");
-            assert_eq!(logs.len(), 2, "20 rows in bands of {BAND_ROWS}");
+            assert_eq!(logs.len(), 2, "{rows} rows in bands of {BAND_ROWS}");
             logs.into_iter().flat_map(|l| l.0).collect::<Vec<_>>()
         };
         let centre = |log: &[(u32, u32, f64, f64, Vec<u32>)]| -> Vec<Vec<u32>> {
             log.iter()
-                .filter(|s| (s.0, s.1) == (4, 10))
+                .filter(|s| (s.0, s.1) == (4, rows / 2))
                 .map(|s| s.4.clone())
                 .collect()
         };
@@ -206,7 +208,7 @@ mod tests {
         // With solid 0 hidden the two stretches are one.
         let only1 = run(0b10);
         assert_eq!(centre(&only1), [vec![1]]);
-        let s = only1.iter().find(|s| (s.0, s.1) == (4, 10)).unwrap();
+        let s = only1.iter().find(|s| (s.0, s.1) == (4, rows / 2)).unwrap();
         // The ray is within a degree of vertical: the whole unit height, to 1e-3.
         assert!((s.3 - s.2 - 1.0).abs() < 1e-3, "{s:?}");
     }
