@@ -253,6 +253,29 @@ fn the_status_line_names_the_mode_angles_and_counts() {
 }
 
 #[test]
+fn toggled_options_show_in_the_status_line() {
+    let mut h = Harness::new(120, 40);
+    for word in ["specular", "no icons", "no prism"] {
+        assert!(!h.status().contains(word), "{}", h.status());
+    }
+    h.key(KeyCode::Char('e'));
+    assert!(h.status().contains("│ specular │"), "{}", h.status());
+    h.key(KeyCode::Char('i'));
+    h.key(KeyCode::Char('p'));
+    assert!(
+        h.status().contains("specular · no icons · no prism"),
+        "{}",
+        h.status()
+    );
+    for key in ['e', 'i', 'p'] {
+        h.key(KeyCode::Char(key));
+    }
+    for word in ["specular", "no icons", "no prism"] {
+        assert!(!h.status().contains(word), "{}", h.status());
+    }
+}
+
+#[test]
 fn the_view_fills_the_screen_above_the_status_line() {
     let h = Harness::new(40, 12);
     let buf = h.terminal.backend().buffer();

@@ -206,6 +206,18 @@ impl App {
             _ => "",
         };
         push(6, format!("{}{depth}", self.graphics.name()));
+        // Toggles show only when they differ from the start (e, i, p), so the line stays short.
+        let toggles: Vec<&str> = [
+            (self.options.specular, "specular"),
+            (!self.options.icons, "no icons"),
+            (!self.options.prism, "no prism"),
+        ]
+        .into_iter()
+        .filter_map(|(on, name)| on.then_some(name))
+        .collect();
+        if !toggles.is_empty() {
+            push(6, toggles.join(" · "));
+        }
         let coarse = match self.canvas.factor() {
             0 | 1 => String::new(),
             f => format!(" 1/{f}"),
