@@ -3,8 +3,11 @@
 //! 1080p view meets 1e-3 of the prism height on the demo scene, and the bench's rows carry the
 //! keys §12 names.
 
+mod common;
+
 use std::sync::Arc;
 
+use common::json::sorted_keys;
 use glam::DVec3;
 use prismview::analysis::accuracy::{thickness_error, ThicknessError};
 use prismview::analysis::bench::{bench_scene, default_level, BenchPlan};
@@ -117,14 +120,7 @@ fn bench_rows_have_the_keys_of_design_12() {
     ];
     want.sort();
     for row in rows {
-        let mut keys: Vec<&str> = row
-            .as_object()
-            .unwrap()
-            .keys()
-            .map(|k| k.as_str())
-            .collect();
-        keys.sort();
-        assert_eq!(keys, want);
+        assert_eq!(sorted_keys(row), want);
     }
     let engines = |name: &str| rows.iter().filter(|r| r["engine"] == name).count();
     assert_eq!(engines("reference"), 1);

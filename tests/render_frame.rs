@@ -1,8 +1,11 @@
 //! Whole frames: determinism (thread count, triangle order), the modes, the overlay, and the
 //! `render` command's files.
 
+mod common;
+
 use std::sync::Arc;
 
+use common::json::sorted_keys;
 use glam::DVec3;
 use prismview::commands::render::{run, Engine, RenderArgs, StatsTarget};
 use prismview::commands::UsageError;
@@ -293,13 +296,7 @@ fn the_render_command_writes_png_npy_and_stats() {
     assert!(data.iter().any(|&v| v > 0.0));
     let stats: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("s.json")).unwrap()).unwrap();
-    let mut keys: Vec<&str> = stats
-        .as_object()
-        .unwrap()
-        .keys()
-        .map(|k| k.as_str())
-        .collect();
-    keys.sort();
+    let keys = sorted_keys(&stats);
     let mut want = vec![
         "width",
         "height",

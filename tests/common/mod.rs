@@ -1,7 +1,8 @@
-//! Shared helpers for the DMS and sample-solid tests.
+//! Shared helpers for the tests.
 #![allow(dead_code)]
 
 pub mod hull;
+pub mod json;
 pub mod real;
 
 use glam::DVec2;
