@@ -427,14 +427,12 @@ fn a_smaller_view_draws_the_finer_levels_built_until_its_own_are_built() {
 /// Opened by the test below: until then the box's fine levels cannot be built.
 static GATE: AtomicBool = AtomicBool::new(false);
 
-/// The box, whose levels finer than the coarsest wait for [`GATE`] (a slow tessellation).
-struct GatedBox;
+/// The box, with `before(max_error)` run before each tessellation (to make it slow).
+struct SlowBox(fn(f64));
 
-impl Surface for GatedBox {
+impl Surface for SlowBox {
     fn tessellate(&self, max_error: f64) -> Tessellation {
-        while max_error < COARSEST_ERROR && !GATE.load(Ordering::SeqCst) {
-            std::thread::sleep(Duration::from_millis(2));
-        }
+        (self.0)(max_error);
         BoxSolid.tessellate(max_error)
     }
     fn contains(&self, p: DVec3) -> bool {
@@ -448,10 +446,17 @@ impl Surface for GatedBox {
     }
 }
 
+/// The box, whose levels finer than the coarsest wait for [`GATE`] (a slow tessellation).
+const GATED_BOX: SlowBox = SlowBox(|max_error| {
+    while max_error < COARSEST_ERROR && !GATE.load(Ordering::SeqCst) {
+        std::thread::sleep(Duration::from_millis(2));
+    }
+});
+
 #[test]
 fn the_first_picture_does_not_wait_for_the_fine_levels() {
     let mut scene = scene();
-    scene.solids[1] = SceneSolid::new("slow", SolidKind::Samples, Arc::new(GatedBox));
+    scene.solids[1] = SceneSolid::new("slow", SolidKind::Samples, Arc::new(GATED_BOX));
     let dir = tempfile::tempdir().unwrap();
     let mut app = App::new(scene, gradient, settings(Graphics::Halfblock, dir.path()));
     let mut terminal = Terminal::new(TestBackend::new(120, 40)).unwrap();
@@ -500,27 +505,14 @@ fn the_first_picture_does_not_wait_for_the_fine_levels() {
 
 #[test]
 fn q_quits_while_a_tessellation_runs() {
-    /// Never finishes a fine level: quitting must not wait for it.
-    struct Stuck;
-    impl Surface for Stuck {
-        fn tessellate(&self, max_error: f64) -> Tessellation {
-            if max_error < COARSEST_ERROR {
-                std::thread::sleep(Duration::from_secs(3600));
-            }
-            BoxSolid.tessellate(max_error)
+    // Never finishes a fine level: quitting must not wait for it.
+    let stuck = SlowBox(|max_error| {
+        if max_error < COARSEST_ERROR {
+            std::thread::sleep(Duration::from_secs(3600));
         }
-        fn contains(&self, p: DVec3) -> bool {
-            BoxSolid.contains(p)
-        }
-        fn bounds(&self) -> Aabb {
-            BoxSolid.bounds()
-        }
-        fn crossings(&self, o: DVec3, d: DVec3) -> Vec<(f64, bool)> {
-            BoxSolid.crossings(o, d)
-        }
-    }
+    });
     let scene = Scene {
-        solids: vec![SceneSolid::new("stuck", SolidKind::Mesh, Arc::new(Stuck))],
+        solids: vec![SceneSolid::new("stuck", SolidKind::Mesh, Arc::new(stuck))],
         samples: Vec::new(),
     };
     let dir = tempfile::tempdir().unwrap();
