@@ -10,9 +10,8 @@
 use super::pool::Pool;
 use super::setup::TriSetup;
 
-/// Setup and index buffers of finished frames, for the next one.
+/// Setup buffers of finished frames, for the next one.
 static SETUPS: Pool<TriSetup> = Pool::new();
-static INDICES: Pool<u32> = Pool::new();
 
 /// One chunk's setups grouped by band.
 ///
@@ -55,18 +54,18 @@ impl ChunkBins {
             offsets[b + 1] += offsets[b];
         }
         let mut fill = offsets.clone();
-        let mut indices = INDICES.take();
-        indices.resize(offsets[bands] as usize, 0);
-        for (i, s) in setups.iter().enumerate() {
+        let mut binned = SETUPS.take();
+        if let Some(&first) = setups.first() {
+            // Every slot is overwritten below; `first` only makes the buffer's length.
+            binned.resize(offsets[bands] as usize, first);
+        }
+        for s in &setups {
             for b in range(s) {
-                indices[fill[b] as usize] = i as u32;
+                binned[fill[b] as usize] = *s;
                 fill[b] += 1;
             }
         }
-        let mut binned = SETUPS.take();
-        binned.extend(indices.iter().map(|&i| setups[i as usize]));
         SETUPS.give(setups);
-        INDICES.give(indices);
         ChunkBins {
             setups: binned,
             offsets,
