@@ -48,10 +48,16 @@ pub struct Scan {
 
 impl Scan {
     /// The mesh index and triangle index of a fragment's tag.
-    pub fn source(&self, tag: u32) -> (usize, usize) {
-        let k = self.tag_base.partition_point(|&b| b <= tag) - 1;
-        (k, (tag - self.tag_base[k]) as usize)
+    pub fn source(&self, tag: u32) -> Option<(usize, usize)> {
+        tag_source(&self.tag_base, tag)
     }
+}
+
+/// The mesh index and triangle index of `tag`, where `tag_base[k]` is the tag of mesh k's first
+/// triangle (increasing); `None` when there are no meshes.
+pub fn tag_source(tag_base: &[u32], tag: u32) -> Option<(usize, usize)> {
+    let k = tag_base.partition_point(|&b| b <= tag).checked_sub(1)?;
+    Some((k, (tag - tag_base[k]) as usize))
 }
 
 /// Meshes set up and binned for one camera, ready to be rasterized band by band.

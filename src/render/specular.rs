@@ -4,6 +4,7 @@
 
 use glam::DVec3;
 
+use super::raster::tag_source;
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
 
@@ -34,16 +35,13 @@ impl<'a> Specular<'a> {
 
     /// The highlight where pixel (x, y)'s ray enters through triangle `tag`.
     pub fn highlight(&self, tag: u32, x: u32, y: u32) -> f64 {
-        let k = self
-            .tag_base
-            .partition_point(|&b| b <= tag)
-            .saturating_sub(1);
-        let Some(mesh) = self.meshes.get(k) else {
+        let Some((k, t)) = tag_source(self.tag_base, tag) else {
             return 0.0;
         };
-        let Some(tri) = mesh.triangles.get((tag - self.tag_base[k]) as usize) else {
+        let Some(tri) = self.meshes.get(k).and_then(|m| m.triangles.get(t)) else {
             return 0.0;
         };
+        let mesh = self.meshes[k];
         let (origin, dir) = self.camera.pixel_ray(x as f64, y as f64);
         let [a, b, c] = tri.map(|i| mesh.positions[i as usize]);
         let face = (b - a).cross(c - a);
