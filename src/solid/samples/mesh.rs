@@ -220,10 +220,11 @@ impl Mesher<'_> {
         self.values[&p].w > 0.0
     }
 
-    /// The key of the rim vertex on lattice edge a–b (one end inside, one not): the ends in
-    /// ascending order, or the outside end twice where W is exactly 0 there (see [`VKey`]).
-    fn rim_key(&self, a: P, b: P) -> (P, P) {
-        let outside = if self.inside(a) { b } else { a };
+    /// The key of the rim vertex on lattice edge a–b (`a_inside` says which end is inside): the
+    /// ends in ascending order, or the outside end twice where W is exactly 0 there (see
+    /// [`VKey`]).
+    fn rim_key(&self, a: P, b: P, a_inside: bool) -> (P, P) {
+        let outside = if a_inside { b } else { a };
         if self.values[&outside].w == 0.0 {
             (outside, outside)
         } else {
@@ -257,8 +258,9 @@ impl Mesher<'_> {
         for t in fans.iter().flatten() {
             for e in 0..3 {
                 let (a, b) = (t[e], t[(e + 1) % 3]);
-                if self.inside(a) != self.inside(b) {
-                    let key = self.rim_key(a, b);
+                let a_inside = self.inside(a);
+                if a_inside != self.inside(b) {
+                    let key = self.rim_key(a, b, a_inside);
                     if !self.rims.contains_key(&key) {
                         edges.push(key);
                     }
@@ -337,13 +339,14 @@ impl Mesher<'_> {
         for t in fan {
             // The clipped polygon on the top sheet.
             let mut poly: Vec<VKey> = Vec::with_capacity(4);
+            let inside = t.map(|p| self.inside(p));
             for e in 0..3 {
                 let (a, b) = (t[e], t[(e + 1) % 3]);
-                if self.inside(a) {
+                if inside[e] {
                     poly.push(VKey::Sheet(a, true));
                 }
-                if self.inside(a) != self.inside(b) {
-                    let (p, q) = self.rim_key(a, b);
+                if inside[e] != inside[(e + 1) % 3] {
+                    let (p, q) = self.rim_key(a, b, inside[e]);
                     poly.push(VKey::Rim(p, q));
                 }
             }
