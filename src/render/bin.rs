@@ -54,11 +54,11 @@ impl ChunkBins {
             offsets[b + 1] += offsets[b];
         }
         let mut fill = offsets.clone();
-        let mut binned = SETUPS.take();
-        if let Some(&first) = setups.first() {
-            // Every slot is overwritten below; `first` only makes the buffer's length.
-            binned.resize(offsets[bands] as usize, first);
-        }
+        let mut binned = match setups.first() {
+            // Every slot is written below; `first` only makes the buffer's length.
+            Some(&first) => SETUPS.take_stale(offsets[bands] as usize, first),
+            None => Vec::new(),
+        };
         for s in &setups {
             for b in range(s) {
                 binned[fill[b] as usize] = *s;

@@ -5,6 +5,7 @@
 use super::color::{viridis, SrgbEncoder};
 use super::optics::{Accumulator, Media};
 use super::overlay::{Overlay, OverlaySample};
+use super::pool::Pool;
 use super::specular::Specular;
 use super::sweep::RaySink;
 use super::thickness::ThicknessSink;
@@ -12,6 +13,10 @@ use super::thickness::ThicknessSink;
 /// How strongly the overlay shows through the false colour where it lies behind the first
 /// surface (the thickness mode has no media to attenuate it).
 const BEHIND_FALSE_COLOR: f64 = 0.35;
+
+/// Band buffers of finished frames, for the next frame (fresh pages cost a fault each).
+static COLORS: Pool<[u8; 4]> = Pool::new();
+static LENGTHS: Pool<[f32; 2]> = Pool::new();
 
 /// What every band's compositor shares.
 pub(crate) struct Look<'a> {
@@ -60,16 +65,16 @@ impl<'a> CompositeSink<'a> {
             at: (0, 0),
             union_length: 0.0,
             first_surface: f64::INFINITY,
-            rgba: Vec::with_capacity(if look.false_color {
-                0
+            rgba: if look.false_color {
+                Vec::new()
             } else {
-                (rows * look.width) as usize
-            }),
-            lengths: Vec::with_capacity(if look.false_color {
-                (rows * look.width) as usize
+                COLORS.take()
+            },
+            lengths: if look.false_color {
+                LENGTHS.take()
             } else {
-                0
-            }),
+                Vec::new()
+            },
         }
     }
 
@@ -90,6 +95,13 @@ impl<'a> CompositeSink<'a> {
             self.acc.layer(o.color.map(f64::from), f64::from(o.alpha));
             self.pending = None;
         }
+    }
+}
+
+impl Drop for CompositeSink<'_> {
+    fn drop(&mut self) {
+        COLORS.give(std::mem::take(&mut self.rgba));
+        LENGTHS.give(std::mem::take(&mut self.lengths));
     }
 }
 

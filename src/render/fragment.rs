@@ -312,8 +312,8 @@ impl Band {
                 }
             }
         }
-        let mut fragments = FRAGMENTS.take();
-        fragments.resize(total as usize, Fragment::default());
+        // Every slot is written below.
+        let mut fragments = FRAGMENTS.take_stale(total as usize, Fragment::default());
         let mut start = 0usize;
         for (s, (&end, plane)) in ends.iter().zip(&planes).enumerate() {
             for &r in &raw[start..(end as usize).min(len)] {

@@ -7,12 +7,13 @@ use std::sync::Mutex;
 /// At most this many buffers wait in a pool; beyond it they are freed.
 const MAX_FREE: usize = 1024;
 
-/// A pool of empty vectors with capacity.
-pub struct Pool<T> {
+/// A pool of vectors with capacity, of plain values (so a vector keeps its contents while it
+/// waits: [`Pool::take_stale`] hands them out again instead of writing every slot).
+pub struct Pool<T: Copy> {
     free: Mutex<Vec<Vec<T>>>,
 }
 
-impl<T> Pool<T> {
+impl<T: Copy> Pool<T> {
     pub const fn new() -> Self {
         Pool {
             free: Mutex::new(Vec::new()),
@@ -21,6 +22,21 @@ impl<T> Pool<T> {
 
     /// An empty vector, with the capacity of one given back earlier if there is one.
     pub fn take(&self) -> Vec<T> {
+        let mut v = self.pop();
+        v.clear();
+        v
+    }
+
+    /// A vector of `len` values for a caller that overwrites every one: they are what a
+    /// vector given back earlier held, `fill` only past its length (so a buffer that serves
+    /// frame after frame is not written twice a frame).
+    pub fn take_stale(&self, len: usize, fill: T) -> Vec<T> {
+        let mut v = self.pop();
+        v.resize(len, fill);
+        v
+    }
+
+    fn pop(&self) -> Vec<T> {
         self.free
             .lock()
             .unwrap_or_else(|e| e.into_inner())
@@ -28,12 +44,11 @@ impl<T> Pool<T> {
             .unwrap_or_default()
     }
 
-    /// Gives a vector back (emptied) for a later [`Pool::take`].
-    pub fn give(&self, mut v: Vec<T>) {
+    /// Gives a vector back for a later [`Pool::take`] or [`Pool::take_stale`].
+    pub fn give(&self, v: Vec<T>) {
         if v.capacity() == 0 {
             return;
         }
-        v.clear();
         let mut free = self.free.lock().unwrap_or_else(|e| e.into_inner());
         if free.len() < MAX_FREE {
             free.push(v);
@@ -41,7 +56,7 @@ impl<T> Pool<T> {
     }
 }
 
-impl<T> Default for Pool<T> {
+impl<T: Copy> Default for Pool<T> {
     fn default() -> Self {
         Self::new()
     }
@@ -60,5 +75,12 @@ mod tests {
         pool.give(v);
         let w = pool.take();
         assert!(w.is_empty() && w.capacity() >= 1000);
+        pool.give(w);
+        let mut v = pool.take();
+        v.extend(0..10);
+        pool.give(v);
+        // Stale contents first, the fill value past them.
+        assert_eq!(pool.take_stale(12, 7), [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 7, 7]);
+        assert_eq!(pool.take_stale(3, 7), [7, 7, 7]);
     }
 }

@@ -12,6 +12,10 @@ use rayon::prelude::*;
 
 use super::clip::ClipSpace;
 use super::fragment::{Band, BandSource, Fragment, Source};
+use super::pool::Pool;
+
+/// Ray factor buffers of finished bands, for the next band.
+static FACTORS: Pool<f64> = Pool::new();
 
 /// What a pixel's sweep reports, in the order along the ray.
 pub trait RaySink {
@@ -450,9 +454,8 @@ fn sweep_band<S: RaySink>(
     };
     // The ray factors first, in a pass of their own: the square roots then overlap instead of
     // each stalling its pixel's sweep.
-    let factors: Vec<f64> = rows_of(band, width)
-        .map(|(_, x, y, _)| clip.ray_factor(x, y))
-        .collect();
+    let mut factors = FACTORS.take();
+    factors.extend(rows_of(band, width).map(|(_, x, y, _)| clip.ray_factor(x, y)));
     let sources = band.sources();
     let mut next = 0u32;
     for ((p, x, y, list), &factor) in rows_of(band, width).zip(&factors) {
@@ -467,6 +470,7 @@ fn sweep_band<S: RaySink>(
         next = p + 1;
     }
     gap(sink, out, next, pixels);
+    FACTORS.give(factors);
     counts
 }
 
