@@ -9,26 +9,20 @@
 //! - a terminal-sized frame (200×120 pixels: a 200×60 half-block view) of two solids in the
 //!   prism, with the prism's edges.
 //!
-//! `scripts/bench-peers.sh` runs the same scene side by side with Open3D and VTK.
+//! `prismview bench --peers` runs the same scene side by side with Open3D and VTK.
 
 use std::sync::Arc;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::DVec3;
+use prismview::analysis::peers::TwoSpheres;
 use prismview::render::raster::{scan, MeshRef};
 use prismview::render::sweep::sweep_image;
 use prismview::render::thickness::ThicknessSink;
 use prismview::render::{render, thickness_image, RenderOptions};
-use prismview::scene::{Camera, OrbitView, Projection, Scene, SceneSolid, SolidKind};
+use prismview::scene::{OrbitView, Scene, SceneSolid, SolidKind};
 use prismview::solid::shapes::{ellipsoid, icosphere};
 use prismview::solid::{MeshSolid, TriangleMesh};
-
-fn spheres() -> Vec<TriangleMesh> {
-    [(-0.45, 1.0), (0.45, 0.8)]
-        .iter()
-        .map(|&(x, r)| icosphere(6, DVec3::new(x, 0.0, 0.0), r))
-        .collect()
-}
 
 fn scene(meshes: Vec<TriangleMesh>) -> Scene {
     Scene {
@@ -50,17 +44,8 @@ fn scene(meshes: Vec<TriangleMesh>) -> Scene {
 }
 
 fn peers(c: &mut Criterion) {
-    let meshes = spheres();
-    let camera = Camera {
-        eye: DVec3::new(0.0, -5.0, 0.0),
-        target: DVec3::ZERO,
-        up: DVec3::Z,
-        fov_y_deg: 35.0,
-        width: 1920,
-        height: 1080,
-        projection: Projection::Perspective,
-        ortho_height: 2.0,
-    };
+    let spheres = TwoSpheres::new(1920, 1080);
+    let (meshes, camera) = (&spheres.meshes, spheres.camera.clone());
     let mut g = c.benchmark_group("two_spheres_1920x1080");
     g.sample_size(10);
     let refs: Vec<&TriangleMesh> = meshes.iter().collect();
@@ -95,7 +80,7 @@ fn peers(c: &mut Criterion) {
             .counts
         })
     });
-    let scene = scene(meshes.clone());
+    let scene = spheres.scene().expect("closed icospheres");
     let opts = RenderOptions {
         prism: false,
         ..Default::default()

@@ -239,6 +239,10 @@ struct BenchCmd {
     /// Folder of the real data (Schoneveld2020.csv); benched beside the demo when present.
     #[arg(long, value_name = "DIR", default_value = "../shared/data")]
     data: PathBuf,
+    /// Also run the peers (Open3D/Embree, VTK) of this folder on the two-sphere scene, for the
+    /// ratios of the speed goals; their Python environment is installed when missing.
+    #[arg(long, value_name = "DIR", num_args = 0..=1, default_missing_value = "../shared/peers")]
+    peers: Option<PathBuf>,
 }
 
 /// Parses `WxH`, such as `1600x1200`.
@@ -365,6 +369,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 json: cmd.json,
                 plot: cmd.plot,
                 data_dir: cmd.data,
+                peers: cmd.peers,
             };
             commands::bench::run(&args, given)
         }

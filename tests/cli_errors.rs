@@ -120,6 +120,15 @@ fn bad_usage_exits_2() {
 }
 
 #[test]
+fn bench_names_a_missing_peers_folder_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let (code, stderr) = prismview(&["bench", "--peers", "no-such-peers"], dir.path());
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("no-such-peers/setup.sh"), "{stderr}");
+    assert!(!stderr.contains("panicked"));
+}
+
+#[test]
 fn help_lists_every_subcommand() {
     let out = Command::new(env!("CARGO_BIN_EXE_prismview"))
         .arg("--help")

@@ -1,8 +1,12 @@
-//! `prismview bench [--json] [--plot FILE.png] [SCENE]` (DESIGN.md §12): the speed-against-error
-//! table of [`crate::analysis::bench`].
+//! `prismview bench [--json] [--plot FILE.png] [--peers [DIR]] [SCENE]` (DESIGN.md §12, §14):
+//! the speed-against-error table of [`crate::analysis::bench`], and the two-sphere section of
+//! [`crate::analysis::peers`].
 //!
 //! Without SCENE arguments it measures the embedded demo scene and, when the real data folder
-//! is present, the Norilsk–Talnakh scene of [`norilsk_scene`]; with them, that scene only.
+//! is present, the Norilsk–Talnakh scene of [`norilsk_scene`]; with them, that scene only. The
+//! two-sphere section runs without SCENE arguments or with `--peers`; `--peers` also runs the
+//! peers' scripts on it (their environment is made by their `setup.sh` when missing) and
+//! reports the ratios against the §14 goals.
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -12,6 +16,7 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::analysis::bench::{bench_scene, BenchPlan, BenchRow};
+use crate::analysis::peers::{self, OwnFigures, PeerFigures, TwoSpheres};
 use crate::composition::{read_samples, ReadOptions, SampleTable};
 use crate::io::plot::{write_speed_error_plot, PlotPoint};
 use crate::scene::{Scene, SceneSolid, SolidKind};
@@ -35,10 +40,34 @@ pub struct BenchArgs {
     pub plot: Option<PathBuf>,
     /// Where the real data lives (its absence is a note, not an error).
     pub data_dir: PathBuf,
+    /// The peers' folder (../shared/peers), to run them beside the two-sphere section.
+    pub peers: Option<PathBuf>,
+}
+
+/// Runs of the two-sphere section: best of this many, for prismview and the peers.
+const TWO_SPHERE_RUNS: usize = 7;
+const PEER_RUNS: usize = 5;
+
+/// The two-sphere section's figures.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct TwoSphereSection {
+    pub prismview: OwnFigures,
+    pub peers: Option<PeerFigures>,
+    /// Embree's listing time over prismview's thickness image (§14 goal: ≥ 20).
+    pub thickness_ratio: Option<f64>,
+    /// VTK's frame over prismview's finished frame (§14 goal: ≥ 25).
+    pub frame_ratio: Option<f64>,
 }
 
 /// Runs the bench on `given` (a scene and its name) or on the default scenes.
 pub fn run(args: &BenchArgs, given: Option<(String, Scene)>) -> anyhow::Result<()> {
+    let two_spheres = given.is_none() || args.peers.is_some();
+    // The peers' environment first: a missing folder fails at once, and an install happens
+    // before the measurements, not between them.
+    let peers = match &args.peers {
+        Some(dir) => Some((dir.as_path(), peers::peers_python(dir)?)),
+        None => None,
+    };
     let scenes = match given {
         Some(named) => vec![named],
         None => default_scenes(&args.data_dir)?,
@@ -58,18 +87,110 @@ pub fn run(args: &BenchArgs, given: Option<(String, Scene)>) -> anyhow::Result<(
         }));
         bar.finish_and_clear();
     }
+    let section = if two_spheres {
+        Some(two_sphere_section(peers)?)
+    } else {
+        None
+    };
     let mut out = std::io::stdout().lock();
     if args.json {
-        serde_json::to_writer(&mut out, &serde_json::json!({ "rows": rows }))?;
+        let mut json = serde_json::json!({ "rows": rows });
+        if let Some(section) = &section {
+            json["two_spheres"] = serde_json::to_value(section)?;
+        }
+        serde_json::to_writer(&mut out, &json)?;
         writeln!(out)?;
     } else {
         write!(out, "{}", table(&rows))?;
+        if let Some(section) = &section {
+            write!(out, "\n{}", two_sphere_table(section))?;
+        }
     }
     if let Some(path) = &args.plot {
         write_speed_error_plot(path, &plot_points(&rows))?;
         eprintln!("plot written to {}", path.display());
     }
     Ok(())
+}
+
+/// Measures the two-sphere scene at 1920×1080, and beside it the peers of the folder given,
+/// with its python.
+fn two_sphere_section(peers: Option<(&Path, PathBuf)>) -> anyhow::Result<TwoSphereSection> {
+    let note = |what: &str| eprintln!("bench: two spheres: {what}");
+    note("prismview");
+    let spheres = TwoSpheres::new(1920, 1080);
+    let analytic = spheres.analytic_thickness();
+    let (ours, _) = peers::measure(&spheres, &analytic, TWO_SPHERE_RUNS)?;
+    let peer = match peers {
+        None => None,
+        Some((dir, python)) => {
+            let work = std::env::temp_dir().join("prismview-peers");
+            note(&format!(
+                "Open3D/Embree and VTK (inputs and outputs in {})",
+                work.display()
+            ));
+            Some(peers::run_peers(
+                &python, dir, &work, &spheres, &analytic, PEER_RUNS,
+            )?)
+        }
+    };
+    Ok(TwoSphereSection {
+        thickness_ratio: peer.as_ref().map(|p| p.embree_listing_s / ours.thickness_s),
+        frame_ratio: peer.as_ref().map(|p| p.vtk_frame_s / ours.frame_s),
+        prismview: ours,
+        peers: peer,
+    })
+}
+
+/// The two-sphere section as text.
+pub fn two_sphere_table(s: &TwoSphereSection) -> String {
+    let o = &s.prismview;
+    let ms = |t: f64| format!("{:.1} ms", t * 1e3);
+    let errors = |e: &crate::analysis::accuracy::ThicknessError| {
+        format!(
+            "mean {:.1e}, p99 {:.1e}, max {:.1e}",
+            e.mae_rel, e.p99_rel, e.max_rel
+        )
+    };
+    let mut t = format!(
+        "two spheres of ../shared/peers: {} triangles, {}×{}, {} threads, best of {TWO_SPHERE_RUNS}\n",
+        o.triangles, o.width, o.height, o.threads
+    );
+    let ratio = |r: Option<f64>, goal: f64| {
+        r.map_or(String::new(), |r| format!("  {r:.1}× (goal {goal}×)"))
+    };
+    let (embree, vtk) = match &s.peers {
+        Some(p) => (
+            format!("  Embree listing {}", ms(p.embree_listing_s)),
+            format!("  VTK depth peeling {}", ms(p.vtk_frame_s)),
+        ),
+        None => (String::new(), String::new()),
+    };
+    t += &format!(
+        "  thickness image    prismview {}{embree}{}\n",
+        ms(o.thickness_s),
+        ratio(s.thickness_ratio, peers::THICKNESS_GOAL)
+    );
+    t += &format!(
+        "  translucent frame  prismview {}{vtk}{}\n",
+        ms(o.frame_s),
+        ratio(s.frame_ratio, peers::FRAME_GOAL)
+    );
+    t += &format!(
+        "  thickness error / scene size vs the analytic chords: prismview {}",
+        errors(&o.error)
+    );
+    if let Some(p) = &s.peers {
+        t += &format!("; Embree {}", errors(&p.embree_error));
+    }
+    t += &format!(
+        "\n  unbalanced pixels {}, NaN pixels {}\n",
+        o.unbalanced_pixels, o.nan_pixels
+    );
+    if s.peers.is_none() {
+        t += "  (--peers runs Open3D/Embree and VTK from ../shared/peers beside it, for the ratios)\n";
+    }
+    t
 }
 
 /// The demo scene, and the real-data scene when `data_dir` holds it.
@@ -192,4 +313,66 @@ fn plot_points(rows: &[BenchRow]) -> Vec<PlotPoint> {
             })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::accuracy::ThicknessError;
+
+    fn section(peers: Option<PeerFigures>) -> TwoSphereSection {
+        let error = ThicknessError {
+            mae_rel: 7.7e-5,
+            p99_rel: 3.3e-4,
+            max_rel: 9.2e-4,
+            silhouette_px: 0,
+            counted: 1,
+        };
+        TwoSphereSection {
+            prismview: OwnFigures {
+                width: 1920,
+                height: 1080,
+                threads: 2,
+                triangles: 163_840,
+                fragments: 1,
+                unbalanced_pixels: 0,
+                nan_pixels: 0,
+                thickness_s: 0.025,
+                frame_s: 0.040,
+                error,
+            },
+            thickness_ratio: peers.as_ref().map(|p| p.embree_listing_s / 0.025),
+            frame_ratio: peers.as_ref().map(|p| p.vtk_frame_s / 0.040),
+            peers,
+        }
+    }
+
+    #[test]
+    fn the_two_sphere_section_shows_the_ratios_when_the_peers_ran() {
+        let alone = two_sphere_table(&section(None));
+        assert!(alone.contains("prismview 25.0 ms") && alone.contains("prismview 40.0 ms"));
+        assert!(
+            alone.contains("--peers") && !alone.contains("goal"),
+            "{alone}"
+        );
+        let peers = PeerFigures {
+            embree_listing_s: 0.5,
+            embree_with_sums_s: 1.0,
+            embree_error: ThicknessError::default(),
+            vtk_frame_s: 1.2,
+        };
+        let side_by_side = two_sphere_table(&section(Some(peers)));
+        assert!(
+            side_by_side.contains("Embree listing 500.0 ms  20.0× (goal 20×)"),
+            "{side_by_side}"
+        );
+        assert!(
+            side_by_side.contains("VTK depth peeling 1200.0 ms  30.0× (goal 25×)"),
+            "{side_by_side}"
+        );
+        assert!(!side_by_side.contains("--peers"));
+        let json = serde_json::to_value(section(None)).unwrap();
+        assert!(json["peers"].is_null() && json["thickness_ratio"].is_null());
+        assert_eq!(json["prismview"]["frame_s"], 0.04);
+    }
 }
