@@ -148,8 +148,9 @@ pub struct OwnFigures {
     pub error: ThicknessError,
 }
 
-/// Measures prismview on `spheres`, best of `repeat` runs each; returns the figures and the
-/// thickness image.
+/// Measures prismview on `spheres`, best of `repeat` runs each, with errors against
+/// `analytic` (from [`TwoSpheres::analytic_thickness`]); returns the figures and the thickness
+/// image.
 pub fn measure(
     spheres: &TwoSpheres,
     analytic: &[f32],
