@@ -69,7 +69,7 @@ impl TwoSpheres {
         for (k, m) in self.meshes.iter().enumerate() {
             let solid = MeshSolid::new(m.clone()).context("an icosphere is not closed")?;
             scene.solids.push(SceneSolid::new(
-                format!("sphere {k}"),
+                sphere_name(k),
                 SolidKind::Mesh,
                 Arc::new(solid),
             ));
@@ -109,11 +109,11 @@ impl TwoSpheres {
     pub fn write_inputs(&self, dir: &Path) -> anyhow::Result<(PathBuf, PathBuf)> {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("{}: cannot create", dir.display()))?;
-        let names = ["sphere-0", "sphere-1"];
+        let names: Vec<String> = (0..self.meshes.len()).map(sphere_name).collect();
         let parts: Vec<MeshPart<'_>> = self
             .meshes
             .iter()
-            .zip(names)
+            .zip(&names)
             .map(|(mesh, name)| MeshPart {
                 name,
                 kind: SolidKind::Mesh,
@@ -128,6 +128,11 @@ impl TwoSpheres {
             .with_context(|| format!("{}: cannot write", camera.display()))?;
         Ok((ply, camera))
     }
+}
+
+/// The name of sphere `k`, in the scene and in its PLY.
+fn sphere_name(k: usize) -> String {
+    format!("sphere-{k}")
 }
 
 /// prismview on the scene.
@@ -158,6 +163,7 @@ pub fn measure(
 ) -> anyhow::Result<(OwnFigures, Vec<f32>)> {
     let cam = &spheres.camera;
     let refs: Vec<&TriangleMesh> = spheres.meshes.iter().collect();
+    // A first run fills the renderer's buffer pools, as rotating a view would.
     let (mut image, mut stats) = thickness_image(&refs, cam);
     let mut thickness_s = f64::INFINITY;
     for _ in 0..repeat.max(1) {
@@ -285,9 +291,8 @@ pub fn peers_python(peers: &Path) -> anyhow::Result<PathBuf> {
         .stderr(std::process::Stdio::inherit())
         .output()
         .with_context(|| format!("{}: cannot run", setup.display()))?;
-    let text = String::from_utf8_lossy(&out.stdout);
-    match text.lines().rev().find(|l| !l.trim().is_empty()) {
-        Some(line) if out.status.success() => Ok(PathBuf::from(line.trim())),
+    match last_line(&out.stdout) {
+        Some(line) if out.status.success() => Ok(PathBuf::from(line)),
         _ => bail!("{}: failed ({})", setup.display(), out.status),
     }
 }
@@ -313,13 +318,19 @@ fn run_script(
             tail.into_iter().rev().collect::<Vec<_>>().join(" | ")
         );
     }
-    let text = String::from_utf8_lossy(&out.stdout);
-    let last = text
-        .lines()
+    let last = last_line(&out.stdout).with_context(|| format!("{name}: printed nothing"))?;
+    serde_json::from_str(&last)
+        .with_context(|| format!("{name}: its last line is not JSON: {last}"))
+}
+
+/// The last line of a program's output that is not blank, trimmed.
+fn last_line(output: &[u8]) -> Option<String> {
+    let text = String::from_utf8_lossy(output);
+    text.lines()
         .rev()
-        .find(|l| !l.trim().is_empty())
-        .with_context(|| format!("{name}: printed nothing"))?;
-    serde_json::from_str(last).with_context(|| format!("{name}: its last line is not JSON: {last}"))
+        .map(str::trim)
+        .find(|l| !l.is_empty())
+        .map(str::to_owned)
 }
 
 fn number(v: &serde_json::Value, key: &str) -> anyhow::Result<f64> {
