@@ -15,7 +15,7 @@ use std::sync::Arc;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::DVec3;
-use prismview::analysis::peers::TwoSpheres;
+use prismview::analysis::peers::{self, TwoSpheres};
 use prismview::render::raster::{scan, MeshRef};
 use prismview::render::sweep::sweep_image;
 use prismview::render::thickness::ThicknessSink;
@@ -81,10 +81,7 @@ fn peers(c: &mut Criterion) {
         })
     });
     let scene = spheres.scene().expect("closed icospheres");
-    let opts = RenderOptions {
-        prism: false,
-        ..Default::default()
-    };
+    let opts = peers::frame_options();
     render(&scene, &camera, &opts); // tessellation levels are cached from here on
     g.bench_function("frame_physical", |b| {
         b.iter(|| render(&scene, &camera, &opts))

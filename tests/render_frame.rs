@@ -125,6 +125,44 @@ fn identical_bytes_for_shuffled_triangle_order() {
 }
 
 #[test]
+fn the_picture_does_not_depend_on_carrying_the_thickness_channels() {
+    let scene = demo();
+    let cam = OrbitView::default().camera(320, 200);
+    for mode in [Mode::Physical, Mode::Intersection, Mode::Thickness] {
+        let with = RenderOptions {
+            mode,
+            specular: true,
+            ..Default::default()
+        };
+        let without = RenderOptions {
+            thickness_channels: false,
+            ..with.clone()
+        };
+        let (a, b) = (render(&scene, &cam, &with), render(&scene, &cam, &without));
+        assert!(a.rgba == b.rgba, "{mode:?}");
+        assert!(b.thickness.is_empty() && a.thickness.len() == 3 * 320 * 200);
+        assert_eq!(a.color_top, b.color_top);
+        // The thickness mode's scale tops at the nice ceiling of the largest union
+        // (Σ solids − overlap, exact where at most two solids overlap).
+        let union = a
+            .thickness
+            .chunks(3)
+            .map(|t| t[0] + t[1] - t[2])
+            .fold(0f32, f32::max);
+        assert!(union > 0.1);
+        let top = a.color_top.unwrap_or(f64::NAN);
+        if mode == Mode::Thickness {
+            assert!(
+                top >= f64::from(union) && top < 2.5 * f64::from(union),
+                "{top} {union}"
+            );
+        } else {
+            assert!(a.color_top.is_none());
+        }
+    }
+}
+
+#[test]
 fn frames_hold_the_documented_layout() {
     let scene = demo();
     let cam = OrbitView::default().camera(200, 150);

@@ -13,7 +13,7 @@ use crossterm::event::{
 use glam::DVec3;
 use prismview::composition::PRISM;
 use prismview::render::{Frame, RenderOptions, RenderStats};
-use prismview::scene::{Camera, OrbitView, SampleMark, Scene, SceneSolid, SolidKind};
+use prismview::scene::{Camera, Mode, OrbitView, SampleMark, Scene, SceneSolid, SolidKind};
 use prismview::solid::levels::COARSEST_ERROR;
 use prismview::solid::{Aabb, Surface, Tessellation, TriangleMesh};
 use prismview::tui::canvas::render_size;
@@ -73,6 +73,8 @@ fn gradient(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
         rgba,
         solids,
         thickness: vec![0.0; (solids + 1) * (w * h) as usize],
+        // As the renderer: in thickness mode, the nice ceiling of no thickness.
+        color_top: (opts.mode == Mode::Thickness).then_some(1.0),
         stats: RenderStats {
             width: w,
             height: h,

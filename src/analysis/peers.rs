@@ -153,6 +153,16 @@ pub struct OwnFigures {
     pub error: ThicknessError,
 }
 
+/// The options of the timed frame: the finished picture, as VTK's (no prism, no thickness
+/// channels beside it).
+pub fn frame_options() -> RenderOptions {
+    RenderOptions {
+        prism: false,
+        thickness_channels: false,
+        ..RenderOptions::default()
+    }
+}
+
 /// Measures prismview on `spheres`, best of `repeat` runs each, with errors against
 /// `analytic` (from [`TwoSpheres::analytic_thickness`]); returns the figures and the thickness
 /// image.
@@ -172,10 +182,7 @@ pub fn measure(
         thickness_s = thickness_s.min(t.elapsed().as_secs_f64());
     }
     let scene = spheres.scene()?;
-    let opts = RenderOptions {
-        prism: false,
-        ..RenderOptions::default()
-    };
+    let opts = frame_options();
     render(&scene, cam, &opts); // the solids' levels are made on first use
     let mut frame_s = f64::INFINITY;
     for _ in 0..repeat.max(1) {

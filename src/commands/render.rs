@@ -69,13 +69,17 @@ pub fn run(args: &RenderArgs, scene: &Scene) -> anyhow::Result<()> {
     camera
         .validate()
         .map_err(|m| UsageError(format!("render: {m}")))?;
+    let options = RenderOptions {
+        thickness_channels: args.thickness_out.is_some(),
+        ..args.options.clone()
+    };
     let frame = match args.engine {
         Engine::Voxels => {
             let v = voxelize_scene(scene, VOXEL_ENGINE_RES)?;
-            render_voxels(&v.voxels, scene, &camera, &args.options)
+            render_voxels(&v.voxels, scene, &camera, &options)
         }
-        Engine::Reference => render_reference(scene, &camera, &args.options),
-        Engine::Raster => render(scene, &camera, &args.options),
+        Engine::Reference => render_reference(scene, &camera, &options),
+        Engine::Raster => render(scene, &camera, &options),
     };
     png::write_rgba(&args.out, w, h, &frame.rgba, Existing::Overwrite)?;
     if let Some(path) = &args.thickness_out {

@@ -1,6 +1,6 @@
 //! The compositor: a ray sink that turns each pixel's stretches into light (front to back,
-//! overlay at its depth, highlights where the ray enters a solid) while it fills the thickness
-//! channels of the frame.
+//! overlay at its depth, highlights where the ray enters a solid), writes it as sRGB into the
+//! frame and, when the frame carries them, fills its thickness channels.
 
 use super::color::{viridis, SrgbEncoder};
 use super::optics::{Accumulator, Media};
@@ -15,7 +15,6 @@ use super::thickness::ThicknessSink;
 const BEHIND_FALSE_COLOR: f64 = 0.35;
 
 /// Band buffers of finished frames, for the next frame (fresh pages cost a fault each).
-static COLORS: Pool<[u8; 4]> = Pool::new();
 static LENGTHS: Pool<[f32; 2]> = Pool::new();
 
 /// What every band's compositor shares.
@@ -32,50 +31,59 @@ pub(crate) struct Look<'a> {
     pub solids: usize,
 }
 
-/// The compositor of one band of rows.
+/// The compositor of one band of rows. Its output values are the band's sRGB RGBA bytes, four
+/// a pixel (in the thickness mode they are left for [`CompositeSink::paint_false_color`]).
 pub(crate) struct CompositeSink<'a> {
     look: &'a Look<'a>,
-    thickness: ThicknessSink,
+    /// The band's thickness channels ((row, column, channel), zero on entry) and what fills
+    /// them, when the frame carries them.
+    channels: Option<(ThicknessSink, &'a mut [f32])>,
     overlay: &'a [(u32, OverlaySample)],
     band_first_pixel: u32,
     cursor: usize,
     pending: Option<OverlaySample>,
     acc: Accumulator,
     at: (u32, u32),
+    /// The band pixel of `at`.
+    pixel: u32,
     union_length: f64,
     first_surface: f64,
-    /// Per pixel of the band: the sRGB colour (RGBA), except in the thickness mode.
-    pub rgba: Vec<[u8; 4]>,
+    /// Bit p of word p / 64: band pixel p sees a solid (a stretch inside one).
+    seen: Vec<u64>,
     /// Per pixel of the band in the thickness mode: [union thickness, distance of the first
     /// surface].
     pub lengths: Vec<[f32; 2]>,
 }
 
 impl<'a> CompositeSink<'a> {
-    pub fn new(look: &'a Look<'a>, y0: u32, rows: u32) -> Self {
+    /// The compositor of the band of `rows` rows from `y0`; `channels` are the band's thickness
+    /// channels (all zero), if the frame carries them.
+    pub fn new(look: &'a Look<'a>, y0: u32, rows: u32, channels: Option<&'a mut [f32]>) -> Self {
         let (first, end) = (y0 * look.width, (y0 + rows) * look.width);
         CompositeSink {
             look,
-            thickness: ThicknessSink::new(look.solids),
+            channels: channels.map(|c| (ThicknessSink::new(look.solids), c)),
             overlay: look.overlay.range(first, end),
             band_first_pixel: first,
             cursor: 0,
             pending: None,
             acc: Accumulator::default(),
             at: (0, 0),
+            pixel: 0,
             union_length: 0.0,
             first_surface: f64::INFINITY,
-            rgba: if look.false_color {
-                Vec::new()
-            } else {
-                COLORS.take()
-            },
+            seen: vec![0; (end - first).div_ceil(64) as usize],
             lengths: if look.false_color {
                 LENGTHS.take()
             } else {
                 Vec::new()
             },
         }
+    }
+
+    /// Whether the band's pixel `p` sees a solid.
+    pub fn sees(&self, p: u32) -> bool {
+        self.seen[(p / 64) as usize] >> (p % 64) & 1 == 1
     }
 
     /// The overlay sample of pixel `p`; pixels come in increasing order.
@@ -100,25 +108,32 @@ impl<'a> CompositeSink<'a> {
 
 impl Drop for CompositeSink<'_> {
     fn drop(&mut self) {
-        COLORS.give(std::mem::take(&mut self.rgba));
         LENGTHS.give(std::mem::take(&mut self.lengths));
     }
 }
 
 impl RaySink for CompositeSink<'_> {
-    type Value = f32;
+    type Value = u8;
 
     fn begin(&mut self, x: u32, y: u32) {
-        self.thickness.begin(x, y);
+        if let Some((t, _)) = &mut self.channels {
+            t.begin(x, y);
+        }
         self.at = (x, y);
+        let p = y * self.look.width + x;
+        self.pixel = p - self.band_first_pixel;
         self.acc = Accumulator::default();
         self.union_length = 0.0;
         self.first_surface = f64::INFINITY;
-        self.pending = self.overlay_at(y * self.look.width + x);
+        self.pending = self.overlay_at(p);
     }
 
     fn segment(&mut self, start: f64, end: f64, inside: &[u32]) {
-        self.thickness.segment(start, end, inside);
+        if let Some((t, _)) = &mut self.channels {
+            t.segment(start, end, inside);
+        }
+        let p = self.pixel;
+        self.seen[(p / 64) as usize] |= 1 << (p % 64);
         if self.look.false_color {
             self.union_length += end - start;
             self.first_surface = self.first_surface.min(start);
@@ -151,41 +166,50 @@ impl RaySink for CompositeSink<'_> {
     }
 
     fn invalid(&mut self) {
-        self.thickness.invalid();
+        if let Some((t, _)) = &mut self.channels {
+            t.invalid();
+        }
         self.acc.color = [f64::NAN; 3];
     }
 
-    fn empty(&mut self, x: u32, y: u32, n: u32, _: &mut [f32]) {
-        let row = y * self.look.width;
+    fn empty(&mut self, x: u32, y: u32, n: u32, out: &mut [u8]) {
+        // The thickness channels are zero already.
         if self.look.false_color {
             self.lengths
                 .extend(std::iter::repeat_n([0.0, f32::INFINITY], n as usize));
             return;
         }
         let background = self.encode_light(self.look.background);
+        let first = y * self.look.width + x;
+        let (mut p, end) = (first, first + n);
+        let byte = |p: u32| 4 * (p - first) as usize;
         // Runs of plain background between the overlay's pixels, written in bulk.
-        let (mut p, end) = (row + x, row + x + n);
         while p < end {
             while self.cursor < self.overlay.len() && self.overlay[self.cursor].0 < p {
                 self.cursor += 1;
             }
             let next = self.overlay.get(self.cursor).map_or(end, |o| o.0.min(end));
-            self.rgba
-                .extend(std::iter::repeat_n(background, (next - p) as usize));
+            for o in out[byte(p)..byte(next)].chunks_exact_mut(4) {
+                o.copy_from_slice(&background);
+            }
             if next == end {
                 break;
             }
             let o = self.overlay[self.cursor].1;
             let mut acc = Accumulator::default();
             acc.layer(o.color.map(f64::from), f64::from(o.alpha));
-            self.rgba
-                .push(self.encode_light(acc.over(self.look.background)));
+            out[byte(next)..byte(next + 1)]
+                .copy_from_slice(&self.encode_light(acc.over(self.look.background)));
             p = next + 1;
         }
     }
 
-    fn finish(&mut self, out: &mut [f32]) {
-        self.thickness.finish(out);
+    fn finish(&mut self, out: &mut [u8]) {
+        if let Some((t, channels)) = &mut self.channels {
+            let c = self.look.solids + 1;
+            let p = self.pixel as usize;
+            t.finish(&mut channels[p * c..(p + 1) * c]);
+        }
         if self.look.false_color {
             self.lengths
                 .push([self.union_length as f32, self.first_surface as f32]);
@@ -193,7 +217,7 @@ impl RaySink for CompositeSink<'_> {
         }
         self.overlay_before(f64::INFINITY);
         let c = self.encode_light(self.acc.over(self.look.background));
-        self.rgba.push(c);
+        out.copy_from_slice(&c);
     }
 }
 
@@ -208,22 +232,17 @@ impl CompositeSink<'_> {
         ]
     }
 
-    /// Writes this band's pixels as sRGB RGBA into `out` (the band's rows of the frame). In the
-    /// thickness mode, `scale` is the thickness at the top of the colormap; the overlay is laid
-    /// over the false colour, faint where it lies behind the first surface.
-    pub fn encode(&self, scale: f64, out: &mut [u8]) {
+    /// In the thickness mode, writes this band's pixels as sRGB RGBA into `out` (the band's
+    /// rows of the frame), once the sweep is done: `top` is the thickness at the top of the
+    /// colormap; the overlay is laid over the false colour, faint where it lies behind the
+    /// first surface.
+    pub fn paint_false_color(&self, top: f64, out: &mut [u8]) {
         let look = self.look;
-        if !look.false_color {
-            for (o, c) in out.chunks_exact_mut(4).zip(&self.rgba) {
-                o.copy_from_slice(c);
-            }
-            return;
-        }
         let mut overlay = self.overlay.iter().peekable();
         for (i, (px, rgba)) in self.lengths.iter().zip(out.chunks_exact_mut(4)).enumerate() {
             let [length, front] = *px;
             let mut c = if length > 0.0 {
-                viridis(f64::from(length) / scale)
+                viridis(f64::from(length) / top)
             } else {
                 look.background
             };

@@ -22,6 +22,9 @@ pub struct RenderOptions {
     pub solid_errors: Vec<Option<f64>>,
     /// Density multiplier applied to every solid (the terminal's `[` and `]`).
     pub density_scale: f64,
+    /// Fill [`Frame::thickness`]. A frame that is only looked at does without: the channels
+    /// are a quarter of a 1080p frame's time (25 MB to clear and write for two solids).
+    pub thickness_channels: bool,
 }
 
 impl Default for RenderOptions {
@@ -35,6 +38,7 @@ impl Default for RenderOptions {
             max_error: None,
             solid_errors: Vec::new(),
             density_scale: 1.0,
+            thickness_channels: true,
         }
     }
 }
@@ -60,7 +64,9 @@ pub struct RenderStats {
 /// - `rgba.len() == 4 · width · height`, sRGB, row 0 at the top, alpha 255;
 /// - `thickness.len() == (solids + 1) · width · height`, laid out (row, column, channel):
 ///   channel k is the length (prism units) inside solid k along the pixel's ray, channel
-///   `solids` the length inside two or more solids — the NPY layout of DESIGN.md §11.
+///   `solids` the length inside two or more solids — the NPY layout of DESIGN.md §11; empty
+///   when [`RenderOptions::thickness_channels`] was not asked for (an invalid camera's frame
+///   has them, all NaN).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
     pub width: u32,
@@ -68,6 +74,9 @@ pub struct Frame {
     pub rgba: Vec<u8>,
     pub solids: usize,
     pub thickness: Vec<f32>,
+    /// In the thickness mode, the length (prism units) at the top of the colour map: a "nice"
+    /// ceiling of the largest length inside any solid. `None` in the other modes.
+    pub color_top: Option<f64>,
     pub stats: RenderStats,
 }
 

@@ -2,7 +2,7 @@
 //! needs, scan-convert, stamp the overlay, composite, encode sRGB, draw the legend.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -200,24 +200,36 @@ fn compose_over(
         false_color: opts.mode == Mode::Thickness,
         solids,
     };
-    let mut thickness = zeros(pixels * (solids + 1));
-    let (sinks, counts) = source.drive(&mut thickness, solids + 1, |y0, rows| {
-        CompositeSink::new(&look, y0, rows)
+    let channels = solids + 1;
+    let mut thickness = if opts.thickness_channels {
+        zeros(pixels * channels)
+    } else {
+        Vec::new()
+    };
+    // Each band's rows of the thickness channels, for its compositor to fill.
+    let band_channels: Vec<Mutex<Option<&mut [f32]>>> = thickness
+        .chunks_mut(channels * (w * BAND_ROWS) as usize)
+        .map(|c| Mutex::new(Some(c)))
+        .collect();
+    let mut rgba = zeros(4 * pixels);
+    let (sinks, counts) = source.drive(&mut rgba, 4, |y0, rows| {
+        let band = band_channels.get((y0 / BAND_ROWS) as usize);
+        let channels = band.and_then(|c| c.lock().ok()?.take());
+        CompositeSink::new(&look, y0, rows, channels)
     });
-    let scale = if look.false_color {
+    let color_top = look.false_color.then(|| {
         let top = sinks
             .iter()
             .flat_map(|s| s.lengths.iter().map(|p| p[0]))
             .filter(|v| v.is_finite())
             .fold(0f32, f32::max);
         nice_ceiling(f64::from(top))
-    } else {
-        1.0
-    };
-    let mut rgba = zeros(4 * pixels);
-    rgba.par_chunks_mut(4 * (w * BAND_ROWS) as usize)
-        .zip(sinks.par_iter())
-        .for_each(|(out, sink)| sink.encode(scale, out));
+    });
+    if let Some(top) = color_top {
+        rgba.par_chunks_mut(4 * (w * BAND_ROWS) as usize)
+            .zip(sinks.par_iter())
+            .for_each(|(out, sink)| sink.paint_false_color(top, out));
+    }
     if opts.legend && w >= MIN_LEGEND_SIZE.0 && h >= MIN_LEGEND_SIZE.1 {
         let mut canvas = Canvas {
             rgba: &mut rgba,
@@ -230,24 +242,21 @@ fn compose_over(
         let busy = |x0: f64, y0: f64, x1: f64, y1: f64| {
             let (x0, x1) = (x0.max(0.0) as u32, (x1.max(0.0) as u32).min(w));
             let (y0, y1) = (y0.max(0.0) as u32, (y1.max(0.0) as u32).min(h));
-            let channels = solids + 1;
             let mut sum = 0.0;
             for y in y0..y1 {
                 let row = overlay.range(y * w + x0, y * w + x1);
                 sum += OVERLAY_WEIGHT * row.iter().map(|o| f64::from(o.1.alpha)).sum::<f64>();
-                let t = &thickness[(y * w) as usize * channels..((y + 1) * w) as usize * channels];
-                sum += (x0..x1)
-                    .filter(|&x| {
-                        t[x as usize * channels..][..solids]
-                            .iter()
-                            .any(|&v| v > 0.0)
-                    })
-                    .count() as f64;
+                let (band, first) = (&sinks[(y / BAND_ROWS) as usize], y % BAND_ROWS * w);
+                sum += (x0..x1).filter(|&x| band.sees(first + x)).count() as f64;
             }
             sum
         };
-        legend::draw(&mut canvas, scene, opts.mode, opts.specular, scale, busy);
+        let top = color_top.unwrap_or(1.0);
+        legend::draw(&mut canvas, scene, opts.mode, opts.specular, top, busy);
     }
+    // The compositors hold the bands of the thickness channels.
+    drop(sinks);
+    drop(band_channels);
     let composite_s = t2.elapsed().as_secs_f64();
 
     Frame {
@@ -256,6 +265,7 @@ fn compose_over(
         rgba,
         solids,
         thickness,
+        color_top,
         stats: RenderStats {
             width: w,
             height: h,
@@ -282,6 +292,7 @@ pub fn invalid_frame(scene: &Scene, camera: &Camera, t0: Instant) -> Frame {
         rgba,
         solids,
         thickness: vec![f32::NAN; pixels * (solids + 1)],
+        color_top: None,
         stats: RenderStats {
             width: w,
             height: h,

@@ -100,19 +100,21 @@ pub fn setup(v: [ScreenVertex; 3], solid: u32, tag: u32, viewport: Viewport) -> 
     // Seen counter-clockwise (outward, facing the viewer) is negative with y down; then the
     // positive order is 0, 2, 1.
     let entering = area2 < 0;
-    let order = if entering { [0, 2, 1] } else { [0, 1, 2] };
-    // (y, x) in one integer (|x| < 2³¹), to find the least vertex.
-    let key = |i: usize| (v[i].y << 32) + v[i].x;
-    let first = if key(order[1]) < key(order[0]) { 1 } else { 0 };
-    let first = if key(order[2]) < key(order[first]) {
-        2
+    let [a, b, c] = v;
+    let (b, c) = if entering { (c, b) } else { (b, c) };
+    // (y, x) in one integer (|x| < 2³¹), to find the least vertex (no two are equal: the
+    // area is not zero). A cyclic rotation keeps the orientation; selects, not indexing, so
+    // the vertices stay in registers.
+    let key = |p: &ScreenVertex| (p.y << 32) + p.x;
+    let (ka, kb, kc) = (key(&a), key(&b), key(&c));
+    let [a, b, c] = if kc < ka.min(kb) {
+        [c, a, b]
+    } else if kb < ka {
+        [b, c, a]
     } else {
-        first
+        [a, b, c]
     };
-    // A cyclic rotation keeps the orientation.
-    const ROTATIONS: [[usize; 3]; 3] = [[0, 1, 2], [1, 2, 0], [2, 0, 1]];
-    let at = ROTATIONS[first].map(|k| order[k]);
-    let (x, y, z) = (at.map(|i| v[i].x), at.map(|i| v[i].y), at.map(|i| v[i].z));
+    let (x, y, z) = ([a.x, b.x, c.x], [a.y, b.y, c.y], [a.z, b.z, c.z]);
     let minx = x[0].min(x[1]).min(x[2]);
     let maxx = x[0].max(x[1]).max(x[2]);
     let maxy = y[1].max(y[2]);

@@ -135,7 +135,11 @@ impl App {
         App {
             scene: Arc::new(scene),
             render,
-            options: settings.options,
+            // The view shows colour only; the thickness mode's scale comes with the frame.
+            options: RenderOptions {
+                thickness_channels: false,
+                ..settings.options
+            },
             view: settings.view,
             camera: settings.camera.clone(),
             home: (settings.view, settings.camera),

@@ -9,11 +9,9 @@ use ratatui::Terminal;
 
 use super::app::{App, UiState};
 use super::canvas::PaintTarget;
-use super::legend;
 use super::refine::Purpose;
 use super::widgets::Screen;
 use super::worker;
-use crate::scene::Mode;
 
 impl App {
     /// Writes what the image protocols have pending (see [`Canvas::write_pending`]).
@@ -135,8 +133,7 @@ impl App {
                     self.ui = UiState::Quit;
                     return Ok(());
                 };
-                self.thickness_top =
-                    (self.options.mode == Mode::Thickness).then(|| legend::thickness_top(&frame));
+                self.thickness_top = frame.color_top;
                 self.canvas.paint(&frame, camera, t0.elapsed(), &target);
             }
             self.drawn = choice;

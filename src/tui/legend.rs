@@ -8,29 +8,10 @@ use ratatui::style::{Color, Style};
 
 use super::encode::ColorDepth;
 use crate::render::color::{linear_to_srgb, viridis};
-use crate::render::legend::nice_ceiling;
-use crate::render::Frame;
 use crate::scene::Scene;
 
 /// Cells of colour in the bar.
 const BAR_CELLS: u16 = 12;
-
-/// The top of the thickness mode's colour scale for `frame`, as the renderer chooses it: the
-/// "nice" ceiling of the largest union thickness. The union is Σ thickness − overlap, exact
-/// where at most two solids overlap (the overlap channel counts length inside two or more).
-pub fn thickness_top(frame: &Frame) -> f64 {
-    let channels = frame.solids + 1;
-    let top = frame
-        .thickness
-        .chunks_exact(channels)
-        .map(|px| {
-            let (solids, overlap) = px.split_at(frame.solids);
-            solids.iter().sum::<f32>() - overlap[0]
-        })
-        .filter(|v| v.is_finite())
-        .fold(0f32, f32::max);
-    nice_ceiling(top as f64)
-}
 
 /// `thickness 0 ▕bar▏ TOP` on the bottom row of `view`, right-aligned, when it fits.
 pub fn render_scale(view: Rect, top: f64, depth: ColorDepth, buf: &mut Buffer) {
@@ -81,21 +62,6 @@ pub fn render_key(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::RenderStats;
-
-    #[test]
-    fn the_top_is_the_nice_ceiling_of_the_union() {
-        // Two solids: (0.3, 0.1, overlap 0.05) → union 0.35; (0.0, 0.2, 0) → 0.2.
-        let frame = Frame {
-            width: 2,
-            height: 1,
-            rgba: vec![0; 8],
-            solids: 2,
-            thickness: vec![0.3, 0.1, 0.05, 0.0, 0.2, 0.0],
-            stats: RenderStats::default(),
-        };
-        assert_eq!(thickness_top(&frame), 0.5);
-    }
 
     #[test]
     fn the_bar_runs_from_dark_to_light() {

@@ -63,6 +63,7 @@ mod tests {
             rgba: (0..24).collect(),
             solids: 0,
             thickness: vec![0.0; 6],
+            color_top: None,
             stats: RenderStats::default(),
         }
     }

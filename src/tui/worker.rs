@@ -66,6 +66,7 @@ mod tests {
             rgba: vec![9; 4 * n],
             solids: 0,
             thickness: vec![0.0; n],
+            color_top: None,
             stats: RenderStats::default(),
         }
     }
