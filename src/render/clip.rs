@@ -215,14 +215,31 @@ impl ClipSpace {
     /// Euclidean distance along that pixel's ray (from the eye, or from the eye's plane).
     #[inline]
     pub fn ray_factor(&self, i: u32, j: u32) -> f64 {
+        (1.0 + self.tangent2(i, j)).sqrt()
+    }
+
+    /// [`ClipSpace::ray_factor`] of each pixel (column, row) of `pixels`, appended to `out`;
+    /// the square roots are taken in a loop of their own, which runs them two at a time.
+    pub fn ray_factors(&self, pixels: impl Iterator<Item = (u32, u32)>, out: &mut Vec<f64>) {
+        let from = out.len();
+        out.extend(pixels.map(|(i, j)| self.tangent2(i, j)));
+        for f in &mut out[from..] {
+            *f = (1.0 + *f).sqrt();
+        }
+    }
+
+    /// The squared tangent of the angle between the ray through the centre of pixel (i, j)
+    /// and the view axis (0 for orthographic views).
+    #[inline]
+    fn tangent2(&self, i: u32, j: u32) -> f64 {
         match self.projection {
             Projection::Perspective => {
-                // Tangents of the pixel centre off the view axis, times the pixel size.
+                // Offsets of the pixel centre from the view axis, in pixels.
                 let sx = i as f64 + 0.5 - 0.5 * self.width;
                 let sy = j as f64 + 0.5 - 0.5 * self.height;
-                (1.0 + (sx * sx + sy * sy) * self.inv_scale2).sqrt()
+                (sx * sx + sy * sy) * self.inv_scale2
             }
-            Projection::Orthographic => 1.0,
+            Projection::Orthographic => 0.0,
         }
     }
 
