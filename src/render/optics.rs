@@ -40,7 +40,13 @@ pub struct Media {
     highlight: Medium,
     /// [`Media::medium`] of each solid alone, the common case.
     alone: Vec<Option<(f64, [f64; 3])>>,
+    /// [`Media::medium`] of solids s < t together at `s · solids + t`, the next commonest
+    /// (where a pattern and a sample solid overlap); empty past [`PAIRED_SOLIDS`] solids.
+    pairs: Vec<Option<(f64, [f64; 3])>>,
 }
+
+/// Scenes of at most this many solids have the media of every pair made ahead.
+const PAIRED_SOLIDS: usize = 16;
 
 impl Media {
     pub fn new(scene: &Scene, mode: Mode, density_scale: f64) -> Media {
@@ -69,10 +75,18 @@ impl Media {
                 group: Group::Pattern,
             },
             alone: Vec::new(),
+            pairs: Vec::new(),
         };
-        media.alone = (0..media.solids.len() as u32)
-            .map(|s| media.mix(&[s]))
-            .collect();
+        let n = media.solids.len() as u32;
+        media.alone = (0..n).map(|s| media.mix(&[s])).collect();
+        if n as usize <= PAIRED_SOLIDS {
+            media.pairs = (0..n * n)
+                .map(|k| {
+                    let (s, t) = (k / n, k % n);
+                    (s < t).then(|| media.mix(&[s, t])).flatten()
+                })
+                .collect();
+        }
         media
     }
 
@@ -92,6 +106,10 @@ impl Media {
     pub fn medium(&self, inside: &[u32]) -> Option<(f64, [f64; 3])> {
         match inside {
             [s] => self.alone.get(*s as usize).copied().flatten(),
+            [s, t] if !self.pairs.is_empty() => {
+                let k = *s as usize * self.solids.len() + *t as usize;
+                self.pairs.get(k).copied().flatten()
+            }
             _ => self.mix(inside),
         }
     }
@@ -197,6 +215,45 @@ impl Accumulator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn media_of_pairs_made_ahead_are_the_mixed_ones() {
+        use crate::scene::{SceneSolid, SolidKind};
+        use crate::solid::{shapes::icosphere, MeshSolid};
+        use glam::DVec3;
+        use std::sync::Arc;
+        let solid = |kind, k: u32| {
+            let mesh = icosphere(1, DVec3::splat(0.3 + 0.1 * f64::from(k)), 0.1);
+            let mut s = SceneSolid::new("s", kind, Arc::new(MeshSolid::new(mesh).unwrap()));
+            s.density = 0.5 + f64::from(k);
+            s
+        };
+        let scene = Scene {
+            solids: vec![
+                solid(SolidKind::Pattern, 0),
+                solid(SolidKind::Samples, 1),
+                solid(SolidKind::Samples, 2),
+            ],
+            ..Scene::default()
+        };
+        for mode in [
+            Mode::Physical,
+            Mode::PatternFirst,
+            Mode::SamplesFirst,
+            Mode::Intersection,
+            Mode::Thickness,
+        ] {
+            let media = Media::new(&scene, mode, 1.3);
+            for (s, t) in [(0, 1), (0, 2), (1, 2)] {
+                assert_eq!(
+                    media.medium(&[s, t]),
+                    media.mix(&[s, t]),
+                    "{mode:?} {s} {t}"
+                );
+                assert!(media.medium(&[s, t]).is_some());
+            }
+        }
+    }
 
     #[test]
     fn opacity_agrees_with_expm1() {

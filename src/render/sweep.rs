@@ -455,7 +455,10 @@ fn sweep_band<S: RaySink>(
     // The ray factors first, in a pass of their own: the square roots then overlap instead of
     // each stalling its pixel's sweep.
     let mut factors = FACTORS.take();
-    clip.ray_factors(rows_of(band, width).map(|(_, x, y, _)| (x, y)), &mut factors);
+    clip.ray_factors(
+        rows_of(band, width).map(|(_, x, y, _)| (x, y)),
+        &mut factors,
+    );
     let sources = band.sources();
     let mut next = 0u32;
     for ((p, x, y, list), &factor) in rows_of(band, width).zip(&factors) {
