@@ -196,8 +196,9 @@ fn frames(c: &mut Criterion) {
         }
     };
     let options = RenderOptions {
-        // The app's cell encoders draw the legend in text.
+        // The app's cell encoders draw the legend in text, and it shows colour only.
         legend: false,
+        thickness_channels: false,
         ..RenderOptions::default()
     };
     let view = OrbitView::default();
