@@ -22,8 +22,8 @@ pub struct RenderOptions {
     pub solid_errors: Vec<Option<f64>>,
     /// Density multiplier applied to every solid (the terminal's `[` and `]`).
     pub density_scale: f64,
-    /// Fill [`Frame::thickness`]. A frame that is only looked at does without: the channels
-    /// are a quarter of a 1080p frame's time (25 MB to clear and write for two solids).
+    /// Fill [`Frame::thickness`]. A frame that is only looked at does without: at 1080p the
+    /// channels of two solids are 25 MB to clear and fill, 7 % of the two-sphere frame.
     pub thickness_channels: bool,
 }
 
@@ -75,7 +75,8 @@ pub struct Frame {
     pub solids: usize,
     pub thickness: Vec<f32>,
     /// In the thickness mode, the length (prism units) at the top of the colour map: a "nice"
-    /// ceiling of the largest length inside any solid. `None` in the other modes.
+    /// ceiling of the largest length of a pixel's ray inside the union of the solids. `None`
+    /// in the other modes.
     pub color_top: Option<f64>,
     pub stats: RenderStats,
 }
