@@ -73,16 +73,23 @@ fn with_threads<T: Send>(n: usize, f: impl FnOnce() -> T + Send) -> T {
         .install(f)
 }
 
+/// A mode of each kind of compositing (media, highlight medium, false colour), with the
+/// specular highlights on.
+fn specular_modes() -> impl Iterator<Item = RenderOptions> {
+    [Mode::Physical, Mode::Intersection, Mode::Thickness]
+        .into_iter()
+        .map(|mode| RenderOptions {
+            mode,
+            specular: true,
+            ..Default::default()
+        })
+}
+
 #[test]
 fn identical_bytes_for_one_two_and_four_threads() {
     let scene = demo();
     let cam = OrbitView::default().camera(320, 200);
-    for mode in [Mode::Physical, Mode::Intersection, Mode::Thickness] {
-        let opts = RenderOptions {
-            mode,
-            specular: true,
-            ..Default::default()
-        };
+    for opts in specular_modes() {
         let one = with_threads(1, || bits(&render(&scene, &cam, &opts)));
         for n in [2, 4] {
             assert!(
@@ -128,12 +135,8 @@ fn identical_bytes_for_shuffled_triangle_order() {
 fn the_picture_does_not_depend_on_carrying_the_thickness_channels() {
     let scene = demo();
     let cam = OrbitView::default().camera(320, 200);
-    for mode in [Mode::Physical, Mode::Intersection, Mode::Thickness] {
-        let with = RenderOptions {
-            mode,
-            specular: true,
-            ..Default::default()
-        };
+    for with in specular_modes() {
+        let mode = with.mode;
         let without = RenderOptions {
             thickness_channels: false,
             ..with.clone()
