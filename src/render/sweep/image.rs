@@ -1,0 +1,140 @@
+//! The sweep of a whole image: every band of rows on all cores, a sink per band, each pixel's
+//! ray factor and sorted list handed to the per-pixel [`Sweeper`].
+
+use rayon::prelude::*;
+
+use super::{RaySink, SweepCounts, Sweeper};
+use crate::render::clip::ClipSpace;
+use crate::render::fragment::{Band, BandSource, Fragment};
+use crate::render::pool::Pool;
+
+/// Ray factor buffers of finished bands, for the next band.
+static FACTORS: Pool<f64> = Pool::new();
+
+/// `n` zeros, written on all cores. (A zeroed allocation is no cheaper: the allocator reuses
+/// the last frame's memory and clears it on one core.)
+pub fn zeros<T: Default + Send>(n: usize) -> Vec<T> {
+    let mut v = Vec::with_capacity(n);
+    v.par_extend(
+        (0..n)
+            .into_par_iter()
+            .with_min_len(1 << 16)
+            .map(|_| T::default()),
+    );
+    v
+}
+
+/// What [`sweep_image`] returns: the sinks in band order, the counts of unbalanced and NaN
+/// pixels, and the number of fragments swept.
+pub struct Swept<S> {
+    pub sinks: Vec<S>,
+    pub counts: SweepCounts,
+    pub fragments: usize,
+}
+
+/// Sweeps every pixel of the bands of `lists` on all cores, each band as soon as it is had: a
+/// sink per band from `make(first row, rows)`, writing `per_pixel` values a pixel into `out`
+/// (row-major, `out.len() == per_pixel · width · height`, zero-filled: sinks may leave empty
+/// pixels alone). The result does not depend on the thread count.
+pub fn sweep_image<L, S, F>(
+    lists: &L,
+    clip: &ClipSpace,
+    solids: usize,
+    out: &mut [S::Value],
+    per_pixel: usize,
+    make: F,
+) -> Swept<S>
+where
+    L: BandSource,
+    S: RaySink + Send,
+    F: Fn(u32, u32) -> S + Sync,
+{
+    let (width, height, band_rows) = (lists.width(), lists.height(), lists.band_rows());
+    assert!(per_pixel > 0 && out.len() == per_pixel * (width * height) as usize);
+    let chunk = per_pixel * (width * band_rows) as usize;
+    let results: Vec<(S, SweepCounts, usize)> = out
+        .par_chunks_mut(chunk)
+        .enumerate()
+        .map(|(b, out)| {
+            lists.with_band(b, |band| {
+                let mut sink = make(band.y0, band.rows);
+                let counts = sweep_band(band, width, clip, solids, out, per_pixel, &mut sink);
+                (sink, counts, band.len())
+            })
+        })
+        .collect();
+    let counts = SweepCounts {
+        unbalanced: results.iter().map(|r| r.1.unbalanced).sum(),
+        nan: results.iter().map(|r| r.1.nan).sum(),
+    };
+    let fragments = results.iter().map(|r| r.2).sum();
+    Swept {
+        sinks: results.into_iter().map(|r| r.0).collect(),
+        counts,
+        fragments,
+    }
+}
+
+/// Sweeps the pixels of one band into its rows of the output.
+// Out of line: one call a band, and profiles then name the stage.
+#[inline(never)]
+fn sweep_band<S: RaySink>(
+    band: &Band,
+    width: u32,
+    clip: &ClipSpace,
+    solids: usize,
+    out: &mut [S::Value],
+    per_pixel: usize,
+    sink: &mut S,
+) -> SweepCounts {
+    let mut sweeper = Sweeper::new(solids);
+    let mut counts = SweepCounts::default();
+    let pixels = band.rows * width;
+    // The empty pixels from `from` up to `to` (band pixel indices), split at row ends.
+    let gap = |sink: &mut S, out: &mut [S::Value], from: u32, to: u32| {
+        let mut p = from;
+        while p < to {
+            let (row, x) = (p / width, p % width);
+            let n = (width - x).min(to - p);
+            let span = &mut out[p as usize * per_pixel..(p + n) as usize * per_pixel];
+            sink.empty(x, band.y0 + row, n, span);
+            p += n;
+        }
+    };
+    // The ray factors first, in a pass of their own: the square roots then overlap instead of
+    // each stalling its pixel's sweep.
+    let mut factors = FACTORS.take();
+    clip.ray_factors(
+        rows_of(band, width).map(|(_, x, y, _)| (x, y)),
+        &mut factors,
+    );
+    let sources = band.sources();
+    let mut next = 0u32;
+    for ((p, x, y, list), &factor) in rows_of(band, width).zip(&factors) {
+        if p > next {
+            gap(sink, out, next, p);
+        }
+        sink.begin(x, y);
+        let status = sweeper.sweep(list, sources, clip.near() * factor, factor, sink);
+        counts.unbalanced += usize::from(!status.balanced);
+        counts.nan += usize::from(status.nan);
+        sink.finish(&mut out[p as usize * per_pixel..(p as usize + 1) * per_pixel]);
+        next = p + 1;
+    }
+    gap(sink, out, next, pixels);
+    FACTORS.give(factors);
+    counts
+}
+
+/// The band's pixels with fragments as (band pixel, column, image row, sorted list).
+fn rows_of(band: &Band, width: u32) -> impl Iterator<Item = (u32, u32, u32, &[Fragment])> + '_ {
+    // Rows by counting (pixels increase), not by dividing.
+    let (mut row, mut row_start) = (0u32, 0u32);
+    band.pixels().map(move |(p, list)| {
+        while p >= row_start + width {
+            row += 1;
+            row_start += width;
+        }
+        (p, p - row_start, band.y0 + row, list)
+    })
+}
