@@ -2,7 +2,7 @@
 //! and compared with the exact reference engine.
 //!
 //! One row per raster tessellation level, per voxel resolution, and one for the reference
-//! itself. Errors come from [`accuracy::thickness_error`] on thickness images at
+//! itself. Errors come from [`super::accuracy::thickness_error`] on thickness images at
 //! [`BenchPlan::accuracy_size`] (the view of the 1080p frame at a size the reference can afford);
 //! times are the best of a few repetitions of the whole frame (tessellation cached, as in the
 //! terminal view after the first frame).

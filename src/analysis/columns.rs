@@ -14,7 +14,7 @@ use crate::solid::Aabb;
 /// # Guarantees
 /// - `spacing.x == spacing.y > 0`, `spacing.z > 0`, every dimension ≥ 1;
 /// - cell (i, j, k) has its centre at `min + (i + ½, j + ½, k + ½) · spacing` (j grows with y);
-/// - the column of cell (i, j) is the ray through pixel (i, dims[1] − 1 − j) of
+/// - the column of cell (i, j) is the ray through pixel (i, `dims[1]` − 1 − j) of
 ///   [`ColumnGrid::camera`] (pixel rows grow downwards).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ColumnGrid {
@@ -110,7 +110,7 @@ impl ColumnGrid {
         }
     }
 
-    /// The smallest cell index k whose centre z is at or above `z`, clamped to 0..=dims[2]:
+    /// The smallest cell index k whose centre z is at or above `z`, clamped to `0..=dims[2]`:
     /// the cells `first_at_or_above(z0)..first_at_or_above(z1)` are those whose
     /// centres lie in [z0, z1).
     pub fn first_at_or_above(&self, z: f64) -> usize {

@@ -140,7 +140,7 @@ impl ClipSpace {
     }
 
     /// Whether `h` is finite and inside every clip plane, so it can be snapped as it is: the
-    /// planes of [`ClipSpace::planes`] written out (their zero coefficients add nothing).
+    /// planes of `ClipSpace::planes` written out (their zero coefficients add nothing).
     #[inline]
     pub fn inside(&self, h: DVec4) -> bool {
         let g = fixed::GUARD_PX;

@@ -124,7 +124,7 @@ fn placement(pad: f64, far_x: f64, far_y: f64, busy: impl Fn(f64, f64) -> f64) -
 
 /// Draws the legend of `scene` under `mode` along the image border where it hides least:
 /// `busy(x0, y0, x1, y1)` says how much of the picture a rectangle would cover (see
-/// [`placement`]).
+/// `placement`).
 /// `thickness_scale` is the top of the colormap's range in the thickness mode.
 pub fn draw(
     canvas: &mut Canvas<'_>,

@@ -159,14 +159,14 @@ pub fn clamped_knots(degree: usize, count: usize) -> Vec<f64> {
 }
 
 /// Periodic uniform knots over `count + degree` wrapped control points: knot k at
-/// (k − p)/count, so the domain [knots[p], knots[count + p]] is [0, 1].
+/// (k − p)/count, so the domain `[knots[p], knots[count + p]]` is [0, 1].
 pub fn periodic_knots(degree: usize, count: usize) -> Vec<f64> {
     (0..count + 2 * degree + 1)
         .map(|k| (k as f64 - degree as f64) / count as f64)
         .collect()
 }
 
-/// The knot span index i with knots[i] ≤ t < knots[i+1], for `n_basis` functions of degree p
+/// The knot span index i with `knots[i] ≤ t < knots[i+1]`, for `n_basis` functions of degree p
 /// (Piegl & Tiller A2.1). At the end of the domain the last non-empty span is returned.
 pub fn find_span(knots: &[f64], degree: usize, n_basis: usize, t: f64) -> usize {
     let n = n_basis - 1;
