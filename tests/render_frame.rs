@@ -294,6 +294,14 @@ fn tiny_odd_and_invalid_cameras_do_not_panic() {
     bad.target = bad.eye;
     let f = render(&scene, &bad, &RenderOptions::default());
     assert_eq!(f.stats.nan_pixels, 100);
+    assert_eq!(f.thickness.len(), 100 * (scene.solids.len() + 1));
+    assert!(f.thickness.iter().all(|t| t.is_nan()));
+    let looked_at = RenderOptions {
+        thickness_channels: false,
+        ..RenderOptions::default()
+    };
+    let f = render(&scene, &bad, &looked_at);
+    assert_eq!((f.stats.nan_pixels, f.thickness.len()), (100, 0));
     // A camera inside the pattern.
     let mut inside = OrbitView::default().camera(64, 48);
     inside.eye = DVec3::new(0.55, 0.25, 0.45);

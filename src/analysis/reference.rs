@@ -227,7 +227,7 @@ impl StretchSource for ReferenceSource<'_> {
 pub fn render_reference(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
     let t0 = Instant::now();
     if camera.validate().is_err() {
-        return invalid_frame(scene, camera, t0);
+        return invalid_frame(scene, camera, opts, t0);
     }
     let source = ReferenceSource::new(scene, camera);
     let mut frame = compose(scene, camera, opts, &source.clip, None, &source);

@@ -110,7 +110,7 @@ pub fn render_voxels(
 ) -> Frame {
     let t0 = Instant::now();
     if camera.validate().is_err() {
-        return invalid_frame(scene, camera, t0);
+        return invalid_frame(scene, camera, opts, t0);
     }
     let visible = scene
         .solids

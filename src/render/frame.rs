@@ -65,8 +65,8 @@ pub struct RenderStats {
 /// - `thickness.len() == (solids + 1) · width · height`, laid out (row, column, channel):
 ///   channel k is the length (prism units) inside solid k along the pixel's ray, channel
 ///   `solids` the length inside two or more solids — the NPY layout of DESIGN.md §11; empty
-///   when [`RenderOptions::thickness_channels`] was not asked for (an invalid camera's frame
-///   has them, all NaN).
+///   when [`RenderOptions::thickness_channels`] was not asked for (an invalid camera's
+///   channels are all NaN).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
     pub width: u32,

@@ -47,7 +47,7 @@ fn render_on_pool(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame
     let t0 = Instant::now();
     let solids = scene.solids.len();
     if camera.validate().is_err() {
-        return invalid_frame(scene, camera, t0);
+        return invalid_frame(scene, camera, opts, t0);
     }
 
     let meshes: Vec<(u32, Arc<Tessellation>)> = scene
@@ -277,8 +277,9 @@ fn compose_over(
     }
 }
 
-/// The frame of an invalid camera: background, every pixel NaN.
-pub fn invalid_frame(scene: &Scene, camera: &Camera, t0: Instant) -> Frame {
+/// The frame of an invalid camera: background, every pixel NaN (so are the thickness
+/// channels, when `opts` asks for them).
+pub fn invalid_frame(scene: &Scene, camera: &Camera, opts: &RenderOptions, t0: Instant) -> Frame {
     let (w, h) = (camera.width, camera.height);
     let solids = scene.solids.len();
     let pixels = w as usize * h as usize;
@@ -291,7 +292,11 @@ pub fn invalid_frame(scene: &Scene, camera: &Camera, t0: Instant) -> Frame {
         height: h,
         rgba,
         solids,
-        thickness: vec![f32::NAN; pixels * (solids + 1)],
+        thickness: if opts.thickness_channels {
+            vec![f32::NAN; pixels * (solids + 1)]
+        } else {
+            Vec::new()
+        },
         color_top: None,
         stats: RenderStats {
             width: w,
