@@ -52,14 +52,7 @@ fn peers(c: &mut Criterion) {
     g.bench_function("thickness_image", |b| {
         b.iter(|| thickness_image(&refs, &camera))
     });
-    let refs_by_solid: Vec<MeshRef<'_>> = meshes
-        .iter()
-        .enumerate()
-        .map(|(k, mesh)| MeshRef {
-            mesh,
-            solid: k as u32,
-        })
-        .collect();
+    let refs_by_solid = MeshRef::numbered(&refs);
     g.bench_function("scan_conversion", |b| {
         b.iter(|| scan(&refs_by_solid, &camera))
     });

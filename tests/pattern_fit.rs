@@ -1,54 +1,16 @@
 //! fit-pattern: coverage on the real Schoneveld et al. (2020) spinels, checked again through the
 //! written TOML with the exact inside test; degenerate inputs give an error or a thin solid.
 
+mod common;
+
 use std::path::Path;
 
+use common::real::{schoneveld_points, SCHONEVELD};
 use glam::DVec3;
-use prismview::composition::{read_samples, Ratios, ReadOptions};
+use prismview::composition::{read_samples, ReadOptions};
 use prismview::solid::fit::{fit_pattern, fit_pattern_report, FitError, FitOptions};
 use prismview::solid::pattern_file::PatternSpec;
 use prismview::solid::{PatternSolid, Surface};
-
-const SCHONEVELD: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../shared/data/Schoneveld2020.csv"
-);
-
-/// Prism points from the authors' own apfu columns (an input independent of our
-/// recalculation): Cr# = Cr/(Cr+Al), Fe3# = Fe3/(Fe3+Cr+Al), Fe2# = Fe2/(Fe2+Mg). Rows with a
-/// blank, non-numeric or negative cation (15 have a negative published Fe3+) are left out.
-fn schoneveld_points() -> Option<Vec<DVec3>> {
-    if !Path::new(SCHONEVELD).exists() {
-        println!("skipped: {SCHONEVELD} is absent");
-        return None;
-    }
-    let mut reader = csv::Reader::from_path(SCHONEVELD).unwrap();
-    let headers = reader.headers().unwrap().clone();
-    let col = |name: &str| headers.iter().position(|h| h == name).unwrap();
-    let cols = ["Cr_apfu", "Al_apfu", "Fe3_apfu", "Fe2_apfu", "Mg_apfu"].map(col);
-    let mut points = Vec::new();
-    for row in reader.records() {
-        let row = row.unwrap();
-        let v: Option<Vec<f64>> = cols
-            .iter()
-            .map(|&c| row[c].trim().parse::<f64>().ok())
-            .collect();
-        let Some(v) = v else { continue };
-        let [cr, al, fe3, fe2, mg] = [v[0], v[1], v[2], v[3], v[4]];
-        if v.iter().any(|&x| x.is_nan() || x < 0.0) || cr + al == 0.0 || fe2 + mg == 0.0 {
-            continue;
-        }
-        points.push(
-            Ratios {
-                cr_num: cr / (cr + al),
-                fe3_num: fe3 / (fe3 + cr + al),
-                fe2_num: fe2 / (fe2 + mg),
-            }
-            .to_prism(),
-        );
-    }
-    Some(points)
-}
 
 #[test]
 fn coverage_on_schoneveld_2020() {

@@ -27,14 +27,7 @@ fn top_view(w: u32, h: u32) -> Camera {
 
 /// Entering and leaving fragments at each pixel.
 fn counts(meshes: &[&TriangleMesh], cam: &Camera) -> Vec<(u32, u32)> {
-    let refs: Vec<_> = meshes
-        .iter()
-        .enumerate()
-        .map(|(k, &mesh)| MeshRef {
-            mesh,
-            solid: k as u32,
-        })
-        .collect();
+    let refs = MeshRef::numbered(meshes);
     let s = scan(&refs, cam);
     let mut out = Vec::new();
     for y in 0..cam.height {

@@ -17,11 +17,8 @@
 
 use std::time::Instant;
 
-use rayon::prelude::*;
-
 use crate::render::clip::ClipSpace;
-use crate::render::pipeline::{compose, invalid_frame, StretchSource};
-use crate::render::raster::BAND_ROWS;
+use crate::render::pipeline::{cast_each_pixel, compose, invalid_frame, StretchSource};
 use crate::render::sweep::{PixelStatus, RaySink, SweepCounts};
 use crate::render::thickness::ThicknessSink;
 use crate::render::{Frame, RenderOptions, RenderStats};
@@ -190,32 +187,14 @@ impl StretchSource for ReferenceSource<'_> {
         S: RaySink + Send,
         F: Fn(u32, u32) -> S + Sync,
     {
-        let (w, h) = (self.camera.width, self.camera.height);
-        let chunk = per_pixel * (w * BAND_ROWS) as usize;
-        let results: Vec<(S, SweepCounts)> = out
-            .par_chunks_mut(chunk)
-            .enumerate()
-            .map(|(band, out)| {
-                let y0 = band as u32 * BAND_ROWS;
-                let mut sink = make(y0, BAND_ROWS.min(h - y0));
-                let mut scratch = self.scratch();
-                let mut counts = SweepCounts::default();
-                for (p, px) in out.chunks_mut(per_pixel).enumerate() {
-                    let (x, y) = (p as u32 % w, y0 + p as u32 / w);
-                    sink.begin(x, y);
-                    let status = self.cast(x, y, &mut scratch, &mut sink);
-                    counts.unbalanced += usize::from(!status.balanced);
-                    counts.nan += usize::from(status.nan);
-                    sink.finish(px);
-                }
-                (sink, counts)
-            })
-            .collect();
-        let counts = SweepCounts {
-            unbalanced: results.iter().map(|r| r.1.unbalanced).sum(),
-            nan: results.iter().map(|r| r.1.nan).sum(),
-        };
-        (results.into_iter().map(|r| r.0).collect(), counts)
+        cast_each_pixel(
+            self.camera.width,
+            out,
+            per_pixel,
+            make,
+            || self.scratch(),
+            |x, y, scratch, sink| self.cast(x, y, scratch, sink),
+        )
     }
 }
 

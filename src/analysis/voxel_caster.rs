@@ -10,14 +10,11 @@
 
 use std::time::Instant;
 
-use rayon::prelude::*;
-
 use super::voxel_dda::ray_segments;
 use super::voxel_grid::VoxelGrid;
 use crate::render::clip::ClipSpace;
-use crate::render::pipeline::{compose, invalid_frame, StretchSource};
-use crate::render::raster::BAND_ROWS;
-use crate::render::sweep::{RaySink, SweepCounts};
+use crate::render::pipeline::{cast_each_pixel, compose, invalid_frame, StretchSource};
+use crate::render::sweep::{PixelStatus, RaySink, SweepCounts};
 use crate::render::{Frame, RenderOptions};
 use crate::scene::{Camera, Scene};
 
@@ -72,27 +69,22 @@ impl StretchSource for VoxelSource<'_> {
         S: RaySink + Send,
         F: Fn(u32, u32) -> S + Sync,
     {
-        let (w, h) = (self.camera.width, self.camera.height);
-        let chunk = per_pixel * (w * BAND_ROWS) as usize;
-        let sinks = out
-            .par_chunks_mut(chunk)
-            .enumerate()
-            .map(|(band, out)| {
-                let y0 = band as u32 * BAND_ROWS;
-                let rows = BAND_ROWS.min(h - y0);
-                let mut sink = make(y0, rows);
-                let mut inside = Vec::with_capacity(8);
-                for (p, px) in out.chunks_mut(per_pixel).enumerate() {
-                    let (x, y) = (p as u32 % w, y0 + p as u32 / w);
-                    sink.begin(x, y);
-                    self.cast(x, y, &mut sink, &mut inside);
-                    sink.finish(px);
-                }
-                sink
-            })
-            .collect();
         // Voxel stretches are balanced by construction and their distances finite.
-        (sinks, SweepCounts::default())
+        let balanced = PixelStatus {
+            balanced: true,
+            nan: false,
+        };
+        cast_each_pixel(
+            self.camera.width,
+            out,
+            per_pixel,
+            make,
+            || Vec::with_capacity(8),
+            |x, y, inside, sink| {
+                self.cast(x, y, sink, inside);
+                balanced
+            },
+        )
     }
 }
 
@@ -134,6 +126,7 @@ pub fn render_voxels(
 mod tests {
     use super::*;
     use crate::analysis::columns::{ColumnGrid, Columns, ZInterval};
+    use crate::render::raster::BAND_ROWS;
     use crate::scene::{Group, OrbitView, SceneSolid, SolidKind};
     use crate::solid::MeshSolid;
     use glam::DVec3;

@@ -92,14 +92,7 @@ impl RaySink for IntervalSink {
 /// `camera`, with the stats of [`super::thickness::thickness_image`].
 pub fn segments(meshes: &[&TriangleMesh], camera: &Camera) -> (PixelIntervals, RenderStats) {
     let t0 = Instant::now();
-    let refs: Vec<MeshRef<'_>> = meshes
-        .iter()
-        .enumerate()
-        .map(|(k, &mesh)| MeshRef {
-            mesh,
-            solid: k as u32,
-        })
-        .collect();
+    let refs = MeshRef::numbered(meshes);
     let prepared = Prepared::new(&refs, camera);
     let raster_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();

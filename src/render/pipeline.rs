@@ -17,7 +17,7 @@ use super::optics::Media;
 use super::overlay::{Overlay, Painter, Sizes};
 use super::raster::{MeshRef, Prepared, BAND_ROWS};
 use super::specular::Specular;
-use super::sweep::{sweep_image, zeros, RaySink, SweepCounts};
+use super::sweep::{sweep_image, zeros, PixelStatus, RaySink, SweepCounts};
 use crate::scene::{Camera, Mode, Rgb, Scene};
 use crate::solid::Tessellation;
 
@@ -116,6 +116,50 @@ pub trait StretchSource: Sync {
     where
         S: RaySink + Send,
         F: Fn(u32, u32) -> S + Sync;
+}
+
+/// [`StretchSource::drive`] for an engine that casts each pixel's ray on its own: bands of
+/// [`BAND_ROWS`] rows of the `width`-wide image on all cores, each with a sink from `make` and
+/// a scratch from `scratch()`; `cast(x, y, scratch, sink)` sends pixel (x, y)'s stretches to
+/// the sink between its `begin` and `finish`.
+pub fn cast_each_pixel<S, F, T>(
+    width: u32,
+    out: &mut [S::Value],
+    per_pixel: usize,
+    make: F,
+    scratch: impl Fn() -> T + Sync,
+    cast: impl Fn(u32, u32, &mut T, &mut S) -> PixelStatus + Sync,
+) -> (Vec<S>, SweepCounts)
+where
+    S: RaySink + Send,
+    F: Fn(u32, u32) -> S + Sync,
+{
+    let height = (out.len() / per_pixel) as u32 / width;
+    let chunk = per_pixel * (width * BAND_ROWS) as usize;
+    let results: Vec<(S, SweepCounts)> = out
+        .par_chunks_mut(chunk)
+        .enumerate()
+        .map(|(band, out)| {
+            let y0 = band as u32 * BAND_ROWS;
+            let mut sink = make(y0, BAND_ROWS.min(height - y0));
+            let mut scratch = scratch();
+            let mut counts = SweepCounts::default();
+            for (p, px) in out.chunks_mut(per_pixel).enumerate() {
+                let (x, y) = (p as u32 % width, y0 + p as u32 / width);
+                sink.begin(x, y);
+                let status = cast(x, y, &mut scratch, &mut sink);
+                counts.unbalanced += usize::from(!status.balanced);
+                counts.nan += usize::from(status.nan);
+                sink.finish(px);
+            }
+            (sink, counts)
+        })
+        .collect();
+    let counts = SweepCounts {
+        unbalanced: results.iter().map(|r| r.1.unbalanced).sum(),
+        nan: results.iter().map(|r| r.1.nan).sum(),
+    };
+    (results.into_iter().map(|r| r.0).collect(), counts)
 }
 
 /// The scan converter's bands, rasterized and swept one at a time.

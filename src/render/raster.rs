@@ -35,6 +35,16 @@ pub struct MeshRef<'a> {
     pub solid: u32,
 }
 
+impl<'a> MeshRef<'a> {
+    /// Each of `meshes` as its own solid, numbered in order.
+    pub fn numbered(meshes: &[&'a TriangleMesh]) -> Vec<MeshRef<'a>> {
+        (0u32..)
+            .zip(meshes)
+            .map(|(solid, &mesh)| MeshRef { mesh, solid })
+            .collect()
+    }
+}
+
 /// The result of scan-converting some meshes for one camera.
 #[derive(Debug, Clone)]
 pub struct Scan {

@@ -70,14 +70,7 @@ impl RaySink for ThicknessSink {
 /// unbalanced pixels, which the stats count.
 pub fn thickness_image(meshes: &[&TriangleMesh], camera: &Camera) -> (Vec<f32>, RenderStats) {
     let t0 = Instant::now();
-    let refs: Vec<MeshRef<'_>> = meshes
-        .iter()
-        .enumerate()
-        .map(|(k, &mesh)| MeshRef {
-            mesh,
-            solid: k as u32,
-        })
-        .collect();
+    let refs = MeshRef::numbered(meshes);
     let prepared = Prepared::new(&refs, camera);
     let raster_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();

@@ -223,26 +223,7 @@ pub(crate) mod tests {
 
     /// A unit cube [0,1]³ with outward faces; used by tests across the crate.
     pub fn cube() -> TriangleMesh {
-        let positions = (0..8)
-            .map(|i| DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64))
-            .collect();
-        let quads = [
-            [0, 2, 3, 1], // z = 0, seen from below
-            [4, 5, 7, 6], // z = 1
-            [0, 1, 5, 4], // y = 0
-            [2, 6, 7, 3], // y = 1
-            [0, 4, 6, 2], // x = 0
-            [1, 3, 7, 5], // x = 1
-        ];
-        let triangles = quads
-            .iter()
-            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
-            .collect();
-        TriangleMesh {
-            positions,
-            normals: vec![],
-            triangles,
-        }
+        crate::solid::shapes::cuboid(DVec3::ZERO, DVec3::ONE)
     }
 
     #[test]

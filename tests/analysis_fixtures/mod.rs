@@ -3,77 +3,11 @@
 //! chordal error is measured, not assumed.
 #![allow(dead_code)] // each test file uses a different part
 
-use std::collections::HashMap;
-
 use glam::DVec3;
 use prismview::analysis::bvh::closest_point_on_triangle;
 use prismview::analysis::{ColumnGrid, Columns, ZInterval};
+use prismview::solid::shapes::icosphere;
 use prismview::solid::{Aabb, Surface, Tessellation, TriangleMesh};
-
-/// An icosahedron subdivided `level` times, vertices on the unit sphere, outward.
-pub fn icosphere(level: u32) -> TriangleMesh {
-    let t = (1.0 + 5f64.sqrt()) / 2.0;
-    let mut positions: Vec<DVec3> = [
-        (-1.0, t, 0.0),
-        (1.0, t, 0.0),
-        (-1.0, -t, 0.0),
-        (1.0, -t, 0.0),
-        (0.0, -1.0, t),
-        (0.0, 1.0, t),
-        (0.0, -1.0, -t),
-        (0.0, 1.0, -t),
-        (t, 0.0, -1.0),
-        (t, 0.0, 1.0),
-        (-t, 0.0, -1.0),
-        (-t, 0.0, 1.0),
-    ]
-    .iter()
-    .map(|&(x, y, z)| DVec3::new(x, y, z).normalize())
-    .collect();
-    let mut triangles: Vec<[u32; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for _ in 0..level {
-        let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
-        let mut next = Vec::with_capacity(triangles.len() * 4);
-        for [a, b, c] in triangles {
-            let mut m = |u: u32, v: u32| {
-                *mid.entry((u.min(v), u.max(v))).or_insert_with(|| {
-                    let p = ((positions[u as usize] + positions[v as usize]) * 0.5).normalize();
-                    positions.push(p);
-                    positions.len() as u32 - 1
-                })
-            };
-            let (ab, bc, ca) = (m(a, b), m(b, c), m(c, a));
-            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        triangles = next;
-    }
-    TriangleMesh {
-        normals: positions.clone(),
-        positions,
-        triangles,
-    }
-}
 
 /// An exact sphere.
 #[derive(Debug, Clone, Copy)]
@@ -91,7 +25,7 @@ impl Sphere {
 impl Surface for Sphere {
     fn tessellate(&self, max_error: f64) -> Tessellation {
         for level in 0..=8 {
-            let mut mesh = icosphere(level);
+            let mut mesh = icosphere(level, DVec3::ZERO, 1.0);
             mesh.positions
                 .iter_mut()
                 .for_each(|p| *p = self.centre + *p * self.radius);
@@ -247,7 +181,7 @@ impl Blob {
 impl Surface for Blob {
     fn tessellate(&self, max_error: f64) -> Tessellation {
         for level in 0..=7 {
-            let mut mesh = icosphere(level);
+            let mut mesh = icosphere(level, DVec3::ZERO, 1.0);
             mesh.normals.clear();
             mesh.positions
                 .iter_mut()

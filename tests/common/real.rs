@@ -8,8 +8,10 @@ pub const SCHONEVELD: &str = concat!(
     "/../shared/data/Schoneveld2020.csv"
 );
 
-/// Prism points of the rows with Cr, Al, Fe³⁺, Fe²⁺ and Mg present and Fe³⁺ ≥ 0, or `None`
-/// (with a message) when the file is absent.
+/// Prism points from the authors' own apfu columns (an input independent of our
+/// recalculation): Cr# = Cr/(Cr+Al), Fe3# = Fe3/(Fe3+Cr+Al), Fe2# = Fe2/(Fe2+Mg), or `None`
+/// (with a message) when the file is absent. Rows with a blank, non-numeric, NaN or negative
+/// cation (15 have a negative published Fe³⁺) are left out.
 pub fn schoneveld_points() -> Option<Vec<DVec3>> {
     let Ok(mut reader) = csv::Reader::from_path(SCHONEVELD) else {
         println!("skipped: {SCHONEVELD} is not there");
@@ -27,7 +29,7 @@ pub fn schoneveld_points() -> Option<Vec<DVec3>> {
             .collect();
         let Some(v) = v else { continue };
         let [cr, al, fe3, fe2, mg] = [v[0], v[1], v[2], v[3], v[4]];
-        if fe3 < 0.0 || cr + al <= 0.0 || fe2 + mg <= 0.0 {
+        if v.iter().any(|&x| x.is_nan() || x < 0.0) || cr + al == 0.0 || fe2 + mg == 0.0 {
             continue;
         }
         points.push(
