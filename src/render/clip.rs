@@ -54,6 +54,18 @@ pub struct ScreenVertex {
     pub z: f64,
 }
 
+#[cfg(test)]
+impl ScreenVertex {
+    /// The vertex snapped from pixel coordinates (x, y), depth interpolant 1 (for tests).
+    pub(crate) fn at(x: f64, y: f64) -> ScreenVertex {
+        ScreenVertex {
+            x: super::fixed::snap(x),
+            y: super::fixed::snap(y),
+            z: 1.0,
+        }
+    }
+}
+
 /// A convex polygon left by clipping a triangle.
 #[derive(Debug, Clone, Copy)]
 pub struct Polygon {

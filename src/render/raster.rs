@@ -253,14 +253,6 @@ mod tests {
     use crate::render::clip::ScreenVertex;
     use crate::render::setup::setup;
 
-    fn sv(x: f64, y: f64) -> ScreenVertex {
-        ScreenVertex {
-            x: fixed::snap(x),
-            y: fixed::snap(y),
-            z: 1.0,
-        }
-    }
-
     /// How many of `tris` cover each centre of a w×h grid.
     fn counts(tris: &[[ScreenVertex; 3]], w: u32, h: u32) -> Vec<u32> {
         let vp = Viewport {
@@ -282,7 +274,12 @@ mod tests {
     #[test]
     fn a_square_split_any_way_covers_each_centre_once() {
         // Corners on pixel centres, so the square's edges and diagonals run through centres.
-        let (a, b, c, d) = (sv(1.5, 1.5), sv(6.5, 1.5), sv(6.5, 6.5), sv(1.5, 6.5));
+        let (a, b, c, d) = (
+            ScreenVertex::at(1.5, 1.5),
+            ScreenVertex::at(6.5, 1.5),
+            ScreenVertex::at(6.5, 6.5),
+            ScreenVertex::at(1.5, 6.5),
+        );
         for tris in [
             [[a, b, c], [a, c, d]],
             [[a, b, d], [b, c, d]],
@@ -305,11 +302,11 @@ mod tests {
 
     #[test]
     fn a_fan_around_a_centre_covers_it_once() {
-        let o = sv(4.5, 4.5);
+        let o = ScreenVertex::at(4.5, 4.5);
         let ring: Vec<ScreenVertex> = (0..7)
             .map(|k| {
                 let a = k as f64 / 7.0 * std::f64::consts::TAU;
-                sv(4.5 + 3.0 * a.cos(), 4.5 + 3.0 * a.sin())
+                ScreenVertex::at(4.5 + 3.0 * a.cos(), 4.5 + 3.0 * a.sin())
             })
             .collect();
         let tris: Vec<_> = (0..7).map(|k| [o, ring[k], ring[(k + 1) % 7]]).collect();

@@ -246,14 +246,6 @@ pub fn setup_chunk(
 mod tests {
     use super::*;
 
-    fn sv(x: f64, y: f64) -> ScreenVertex {
-        ScreenVertex {
-            x: fixed::snap(x),
-            y: fixed::snap(y),
-            z: 1.0,
-        }
-    }
-
     const VP: Viewport = Viewport {
         width: 8,
         height: 8,
@@ -262,15 +254,49 @@ mod tests {
     #[test]
     fn zero_snapped_area_is_culled() {
         // Collinear after snapping: the middle vertex is off the line by less than 1/512 px.
-        assert!(setup([sv(1.0, 1.0), sv(3.0, 3.0 + 1e-4), sv(5.0, 5.0)], 0, 0, VP).is_none());
-        assert!(setup([sv(1.0, 1.0), sv(1.0, 1.0), sv(5.0, 2.0)], 0, 0, VP).is_none());
+        assert!(setup(
+            [
+                ScreenVertex::at(1.0, 1.0),
+                ScreenVertex::at(3.0, 3.0 + 1e-4),
+                ScreenVertex::at(5.0, 5.0)
+            ],
+            0,
+            0,
+            VP
+        )
+        .is_none());
+        assert!(setup(
+            [
+                ScreenVertex::at(1.0, 1.0),
+                ScreenVertex::at(1.0, 1.0),
+                ScreenVertex::at(5.0, 2.0)
+            ],
+            0,
+            0,
+            VP
+        )
+        .is_none());
         // Entirely outside the viewport's centres.
-        assert!(setup([sv(-3.0, 1.0), sv(-1.0, 1.0), sv(-2.0, 5.0)], 0, 0, VP).is_none());
+        assert!(setup(
+            [
+                ScreenVertex::at(-3.0, 1.0),
+                ScreenVertex::at(-1.0, 1.0),
+                ScreenVertex::at(-2.0, 5.0)
+            ],
+            0,
+            0,
+            VP
+        )
+        .is_none());
     }
 
     #[test]
     fn setup_is_canonical_and_faces_the_right_way() {
-        let (a, b, c) = (sv(1.0, 1.0), sv(6.0, 1.5), sv(2.0, 6.0));
+        let (a, b, c) = (
+            ScreenVertex::at(1.0, 1.0),
+            ScreenVertex::at(6.0, 1.5),
+            ScreenVertex::at(2.0, 6.0),
+        );
         // a, b, c runs clockwise on the screen as seen: a back face, the ray leaves there.
         let s1 = setup([a, b, c], 0, 0, VP).unwrap();
         let s2 = setup([b, c, a], 0, 0, VP).unwrap();
