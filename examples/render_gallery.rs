@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use glam::DVec3;
-use prismview::io::png::{write_rgba, Existing};
+use prismview::io::png::write_rgba;
 use prismview::render::{render, RenderOptions};
 use prismview::scene::{Mode, OrbitView, SampleMark, Scene, SceneSolid, SolidKind};
 use prismview::solid::shapes::ellipsoid;
@@ -92,12 +92,12 @@ fn main() -> anyhow::Result<()> {
                 mode.name(),
                 if specular { "-specular" } else { "" }
             );
-            write_rgba(&dir.join(&name), w, h, &f.rgba, Existing::Overwrite)?;
+            write_rgba(&dir.join(&name), w, h, &f.rgba)?;
             println!("{name}: {:?}", f.stats);
         }
     }
     let empty = Scene::default();
     let f = render(&empty, &cam, &RenderOptions::default());
-    write_rgba(&dir.join("prism.png"), w, h, &f.rgba, Existing::Overwrite)?;
+    write_rgba(&dir.join("prism.png"), w, h, &f.rgba)?;
     Ok(())
 }

@@ -99,7 +99,12 @@ struct ViewArgs {
     )]
     pitch: f64,
     /// Zoom factor; 1 fits the whole prism.
-    #[arg(long, value_name = "Z", default_value_t = 1.0)]
+    #[arg(
+        long,
+        value_name = "Z",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
     zoom: f64,
     /// Orthographic instead of perspective projection.
     #[arg(long)]
@@ -111,7 +116,7 @@ struct ViewArgs {
     #[arg(long)]
     specular: bool,
     /// Fix the tessellation's chordal error (prism units) instead of choosing it per view.
-    #[arg(long, value_name = "E")]
+    #[arg(long, value_name = "E", allow_negative_numbers = true)]
     max_error: Option<f64>,
     /// Thickness engine: scan conversion, voxel ray casting, or exact ray–surface crossings.
     #[arg(long, value_enum, default_value_t = Engine::Raster)]
@@ -147,9 +152,9 @@ struct RenderCmd {
     /// The PNG to write.
     #[arg(long, value_name = "FILE.png")]
     out: PathBuf,
-    /// Image size, WxH pixels.
-    #[arg(long, value_name = "WxH", default_value = "1600x1200", value_parser = parse_size)]
-    size: (u32, u32),
+    /// Image size, WxH pixels [default: the --camera file's width and height, else 1600x1200].
+    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    size: Option<(u32, u32)>,
     /// Also write the thickness channels as NPY float32 (H, W, S+1).
     #[arg(long, value_name = "FILE.npy")]
     thickness_out: Option<PathBuf>,
@@ -178,8 +183,9 @@ struct ClassifyCmd {
     /// Where to write one row per sample (default: stdout).
     #[arg(long, value_name = "FILE.csv")]
     out: Option<PathBuf>,
-    /// Also write the summary (fractions inside, volumes, overlap, IoU) as JSON.
-    #[arg(long, value_name = "FILE.json")]
+    /// Also write the summary (fractions inside, volumes, overlap, IoU) as JSON to FILE, or
+    /// to stdout with `-` (with --out, so that the rows go to their file).
+    #[arg(long, value_name = "FILE.json|-")]
     summary: Option<PathBuf>,
 }
 
@@ -283,7 +289,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command.unwrap_or(Command::View(cli.view)) {
         Command::View(cmd) => {
             // The view's arguments first: a bad camera should not wait for the scene.
-            let (camera, options) = view_of(&cmd.view, cmd.png_size)?;
+            let (camera, options) = view_of(&cmd.view, Some(cmd.png_size))?;
             let view = orbit_of(&cmd.view)?;
             let scene = load_scene(&cmd.scene)?;
             let args = commands::view::ViewArgs {
@@ -300,6 +306,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Render(cmd) => {
             let scene = load_scene(&cmd.scene)?;
             let (camera, options) = view_of(&cmd.view, cmd.size)?;
+            let size = (camera.width, camera.height);
             let stats = cmd.stats.map(|p| {
                 if p.as_os_str() == "-" {
                     StatsTarget::Stdout
@@ -309,7 +316,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             });
             let args = commands::render::RenderArgs {
                 out: cmd.out,
-                size: cmd.size,
+                size,
                 camera,
                 options,
                 thickness_out: cmd.thickness_out,
@@ -426,11 +433,22 @@ fn report_warnings(warnings: &[String]) {
     }
 }
 
-/// The camera (at `size`) and render options that the VIEW arguments describe.
-fn view_of(args: &ViewArgs, size: (u32, u32)) -> anyhow::Result<(Camera, RenderOptions)> {
+/// The image size when neither `--size` nor a camera file gives one.
+const DEFAULT_SIZE: (u32, u32) = (1600, 1200);
+
+/// The camera and render options that the VIEW arguments describe: at `size` if given, else
+/// at the camera file's size, else at [`DEFAULT_SIZE`].
+fn view_of(args: &ViewArgs, size: Option<(u32, u32)>) -> anyhow::Result<(Camera, RenderOptions)> {
     let camera = match &args.camera {
-        Some(path) => Camera::from_json_file(path)?.with_size(size.0, size.1),
-        None => orbit_of(args)?.camera(size.0, size.1),
+        Some(path) => {
+            let camera = Camera::from_json_file(path)?;
+            let (w, h) = size.unwrap_or((camera.width, camera.height));
+            camera.with_size(w, h)
+        }
+        None => {
+            let (w, h) = size.unwrap_or(DEFAULT_SIZE);
+            orbit_of(args)?.camera(w, h)
+        }
     };
     if let Some(e) = args.max_error {
         if !(e > 0.0 && e.is_finite()) {

@@ -1,10 +1,18 @@
 //! Every subcommand fed a missing file, an empty file, a directory and binary garbage: exit
 //! code 1 (never a panic's 101), a message on stderr that names the file, and no output file.
+//! Outputs: checked before the work, never two onto one file, an old file kept when a run
+//! fails; the camera file's size.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn prismview(args: &[&str], dir: &Path) -> (i32, String) {
+    let (code, _, stderr) = prismview_out(args, dir);
+    (code, stderr)
+}
+
+/// Exit code, standard output and standard error.
+fn prismview_out(args: &[&str], dir: &Path) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_prismview"))
         .args(args)
         .current_dir(dir)
@@ -13,8 +21,95 @@ fn prismview(args: &[&str], dir: &Path) -> (i32, String) {
         .expect("the binary runs");
     (
         out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
+}
+
+/// The names in `dir`, sorted.
+fn listing(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn outputs_are_checked_before_the_work_and_a_failed_run_keeps_the_old_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("v.png"), b"an earlier picture").unwrap();
+    let kept = || std::fs::read(d.join("v.png")).unwrap() == b"an earlier picture";
+    let render = ["render", "--size", "16x12", "--out", "v.png"];
+    for (extra, code, says) in [
+        (&["--thickness-out", "v.png"][..], 2, "same file"),
+        (&["--stats", "./v.png"][..], 2, "same file"),
+        (&["--thickness-out", "no/such/dir/t.npy"][..], 1, "t.npy"),
+        (&["--stats", "no/such/dir/s.json"][..], 1, "s.json"),
+    ] {
+        let args: Vec<&str> = render.iter().chain(extra).copied().collect();
+        let (got, stderr) = prismview(&args, d);
+        assert_eq!(got, code, "{args:?}: {stderr}");
+        assert!(stderr.contains(says), "{args:?}: {stderr}");
+        assert!(kept(), "{args:?} touched v.png");
+        assert_eq!(listing(d), ["v.png"], "{args:?} left files behind");
+    }
+    let (code, stderr) = prismview(&["classify", "--summary", "-"], d);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("--summary - needs --out"), "{stderr}");
+    let (code, stderr) = prismview(&["render", "--out", "x.png", "--zoom", "-1"], d);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("--zoom positive"), "{stderr}");
+    // A run that succeeds replaces the file, and leaves nothing else.
+    let (code, stderr) = prismview(&render, d);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(!kept());
+    assert_eq!(listing(d), ["v.png"]);
+}
+
+#[test]
+fn render_takes_its_size_from_the_camera_file_unless_told() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(
+        d.join("wide.json"),
+        r#"{"eye":[2,2,1.5],"target":[0.5,0.3,0.5],"up":[0,0,1],"fov_y_deg":35,
+            "width":64,"height":16,"projection":"perspective"}"#,
+    )
+    .unwrap();
+    let size = |name: &str| image::image_dimensions(d.join(name)).unwrap();
+    let (code, stderr) = prismview(&["render", "--camera", "wide.json", "--out", "a.png"], d);
+    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(size("a.png"), (64, 16));
+    let args = [
+        "render",
+        "--camera",
+        "wide.json",
+        "--size",
+        "20x10",
+        "--out",
+        "b.png",
+    ];
+    let (code, stderr) = prismview(&args, d);
+    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(size("b.png"), (20, 10));
+}
+
+#[test]
+fn the_voxel_engine_counts_its_voxelization_in_the_stats() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "render", "--engine", "voxels", "--size", "16x12", "--out", "v.png", "--stats", "-",
+    ];
+    let (code, stdout, stderr) = prismview_out(&args, dir.path());
+    assert_eq!(code, 0, "{stderr}");
+    let stats: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let seconds = |k: &str| stats[k].as_f64().unwrap();
+    // Voxelizing the demo at 256 a side takes far longer than casting 192 rays.
+    assert!(seconds("tessellate_s") > seconds("composite_s"), "{stats}");
+    assert!(seconds("total_s") >= seconds("tessellate_s"), "{stats}");
 }
 
 /// The bad inputs, by name; each is a path inside `dir`.

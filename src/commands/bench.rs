@@ -18,7 +18,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use crate::analysis::bench::{bench_scene, BenchPlan, BenchRow};
 use crate::analysis::peers::{self, OwnFigures, PeerFigures, TwoSpheres};
 use crate::composition::{read_samples, ReadOptions, SampleTable};
-use crate::io::plot::{write_speed_error_plot, PlotPoint};
+use crate::io::output::StagedFile;
+use crate::io::plot::{encode_speed_error_plot, PlotPoint};
 use crate::scene::{Scene, SceneSolid, SolidKind};
 use crate::solid::fit::{fit_pattern, FitOptions};
 use crate::solid::samples::{SampleSolid, SampleSolidOptions};
@@ -68,6 +69,8 @@ pub fn run(args: &BenchArgs, given: Option<(String, Scene)>) -> anyhow::Result<(
         Some(dir) => Some((dir.as_path(), peers::peers_python(dir)?)),
         None => None,
     };
+    // So is an unwritable --plot path.
+    let mut plot = args.plot.as_deref().map(StagedFile::create).transpose()?;
     let scenes = match given {
         Some(named) => vec![named],
         None => default_scenes(&args.data_dir)?,
@@ -106,9 +109,11 @@ pub fn run(args: &BenchArgs, given: Option<(String, Scene)>) -> anyhow::Result<(
             write!(out, "\n{}", two_sphere_table(section))?;
         }
     }
-    if let Some(path) = &args.plot {
-        write_speed_error_plot(path, &plot_points(&rows))?;
-        eprintln!("plot written to {}", path.display());
+    if let Some(mut file) = plot.take() {
+        let shown = file.path().display().to_string();
+        encode_speed_error_plot(file.writer(), &plot_points(&rows)).context(shown.clone())?;
+        file.commit()?;
+        eprintln!("plot written to {shown}");
     }
     Ok(())
 }

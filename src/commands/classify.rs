@@ -19,6 +19,7 @@ use crate::analysis::summary::{
 };
 use crate::analysis::voxelize::{scene_bounds, scene_columns};
 use crate::analysis::{ClassifyInput, ColumnGrid};
+use crate::io::output::{same_file, StagedFile};
 use crate::scene::{Group, Scene};
 
 /// Options of `classify`.
@@ -26,7 +27,7 @@ use crate::scene::{Group, Scene};
 pub struct ClassifyArgs {
     /// Where to write the CSV (stdout when `None`).
     pub out: Option<PathBuf>,
-    /// Where to write the summary as JSON.
+    /// Where to write the summary as JSON (`-`: standard output, which then needs `out`).
     pub summary: Option<PathBuf>,
 }
 
@@ -49,17 +50,35 @@ pub fn run(args: &ClassifyArgs, scene: &Scene, inputs: &[ClassifyInput]) -> anyh
     if inputs.iter().all(|i| i.rows.is_empty()) {
         return Err(UsageError("classify needs samples to classify (--samples)".into()).into());
     }
+    let to_stdout = |p: &PathBuf| p.as_os_str() == "-";
+    let summary_file = args.summary.as_ref().filter(|p| !to_stdout(p));
+    if args.out.is_none() && args.summary.as_ref().is_some_and(to_stdout) {
+        return Err(UsageError(
+            "classify: --summary - needs --out FILE.csv (standard output carries the rows)".into(),
+        )
+        .into());
+    }
+    if let (Some(out), Some(summary)) = (&args.out, summary_file) {
+        if same_file(out, summary) {
+            return Err(UsageError(format!(
+                "classify: --out and --summary are the same file {}",
+                out.display()
+            ))
+            .into());
+        }
+    }
+    // Created before the work, so an unwritable path fails at once; renamed into place only
+    // once everything is written.
+    let mut csv_file = args.out.as_deref().map(StagedFile::create).transpose()?;
+    let mut summary_staged = summary_file.map(|p| StagedFile::create(p)).transpose()?;
     let (solid_ids, patterns): (Vec<usize>, Vec<PatternIndex>) = indexed.into_iter().unzip();
     let verdicts = classify_inputs(&patterns, inputs);
     let table = Table::new(&patterns, inputs);
-    match &args.out {
-        Some(path) => {
-            let shown = path.display().to_string();
-            let mut bytes = Vec::new();
+    match &mut csv_file {
+        Some(f) => {
+            let shown = f.path().display().to_string();
             table
-                .write(&mut bytes, inputs, &verdicts)
-                .with_context(|| format!("{shown}: cannot write the CSV"))?;
-            std::fs::write(path, bytes)
+                .write(f.writer(), inputs, &verdicts)
                 .with_context(|| format!("{shown}: cannot write the CSV"))?;
         }
         None => {
@@ -70,12 +89,18 @@ pub fn run(args: &ClassifyArgs, scene: &Scene, inputs: &[ClassifyInput]) -> anyh
         }
     }
     let summary = summary(scene, &patterns, &solid_ids, &table.slugs, &verdicts);
-    eprint!("{}", in_words(&summary));
-    if let Some(path) = &args.summary {
-        let shown = path.display().to_string();
-        let json = serde_json::to_string_pretty(&summary).context("summary to JSON")?;
-        std::fs::write(path, json + "\n")
+    let json = serde_json::to_string_pretty(&summary).context("summary to JSON")?;
+    if let Some(f) = &mut summary_staged {
+        let shown = f.path().display().to_string();
+        writeln!(f.writer(), "{json}")
             .with_context(|| format!("{shown}: cannot write the summary"))?;
+    }
+    csv_file.map(StagedFile::commit).transpose()?;
+    summary_staged.map(StagedFile::commit).transpose()?;
+    eprint!("{}", in_words(&summary));
+    if args.summary.as_ref().is_some_and(to_stdout) {
+        writeln!(std::io::stdout().lock(), "{json}")
+            .context("standard output: cannot write the summary")?;
     }
     Ok(())
 }

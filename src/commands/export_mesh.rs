@@ -5,12 +5,12 @@
 //! The file is written whole to a temporary name beside it and then renamed, so a failed export
 //! never leaves half a mesh behind; an existing file is replaced.
 
-use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
 use super::UsageError;
+use crate::io::output::write_replacing;
 use crate::io::{obj, ply, MeshPart};
 use crate::scene::Scene;
 
@@ -64,20 +64,13 @@ pub fn run(args: &ExportMeshArgs, scene: &Scene) -> anyhow::Result<()> {
         })
         .collect();
     let shown = args.out.display();
-    let tmp = args.out.with_extension("partial");
-    let write = || -> std::io::Result<()> {
-        let mut w = BufWriter::new(std::fs::File::create(&tmp)?);
+    write_replacing(&args.out, |w| {
         match format {
-            MeshFormat::Ply => ply::write_ply(&mut w, &parts)?,
-            MeshFormat::Obj => obj::write_obj(&mut w, &parts)?,
+            MeshFormat::Ply => ply::write_ply(w, &parts),
+            MeshFormat::Obj => obj::write_obj(w, &parts),
         }
-        w.flush()?;
-        std::fs::rename(&tmp, &args.out)
-    };
-    if let Err(e) = write() {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e).with_context(|| format!("{shown}: cannot write the mesh"));
-    }
+        .with_context(|| format!("{shown}: cannot write the mesh"))
+    })?;
     for (s, t) in scene.solids.iter().zip(&tessellations) {
         eprintln!(
             "{shown}: {} `{}`: {} triangles, chordal error {:.2e} (asked {:.2e})",

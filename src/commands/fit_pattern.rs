@@ -5,14 +5,17 @@
 //! counted with the exact inside test.
 //!
 //! Skipped rows are listed on standard error with their line, then one summary line.
-//! `--out` replaces an existing file; naming the input file is bad usage.
+//! `--out` replaces an existing file, whole or not at all ([`crate::io::output`]); naming the
+//! input file is bad usage.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Context;
 
 use super::UsageError;
 use crate::composition::{read_samples, ReadOptions};
+use crate::io::output::{same_file, StagedFile};
 use crate::solid::fit::{fit_pattern_report, FitError, FitOptions};
 
 /// Options of `prismview fit-pattern`.
@@ -32,7 +35,7 @@ pub struct FitPatternArgs {
 
 /// Runs `prismview fit-pattern`.
 pub fn run(args: &FitPatternArgs) -> anyhow::Result<()> {
-    if args.out == args.input {
+    if same_file(&args.out, &args.input) {
         return Err(UsageError(format!(
             "--out {} would overwrite the input file",
             args.out.display()
@@ -40,6 +43,9 @@ pub fn run(args: &FitPatternArgs) -> anyhow::Result<()> {
         .into());
     }
     let table = read_samples(&args.input, &ReadOptions::default())?;
+    // Created before the fit, so an unwritable path fails at once; renamed into place only
+    // once written whole.
+    let mut out = StagedFile::create(&args.out)?;
     for issue in &table.skipped {
         eprintln!("{}", issue.in_file(&table.source));
     }
@@ -74,8 +80,10 @@ pub fn run(args: &FitPatternArgs) -> anyhow::Result<()> {
         report.coverage(),
         args.coverage
     );
-    std::fs::write(&args.out, spec.to_toml())
-        .with_context(|| format!("writing {}", args.out.display()))?;
+    out.writer()
+        .write_all(spec.to_toml().as_bytes())
+        .with_context(|| format!("{}: cannot write", args.out.display()))?;
+    out.commit()?;
     eprintln!(
         "{}: {} samples ({} skipped); {} inside the fitted surface (coverage {:.4}), written to {}",
         table.source,

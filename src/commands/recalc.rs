@@ -12,12 +12,11 @@
 //! (rayon) while the previous batch is written and the next one read, and the pieces are written
 //! in file order, so the output bytes do not depend on the thread count.
 
-use std::fs::{self, File, OpenOptions};
+use std::fs::{self, File};
 use std::io::{self, Read, Write};
 use std::mem;
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
 use rayon::prelude::*;
 
 use super::UsageError;
@@ -25,6 +24,7 @@ use crate::composition::output::{write_header, LineFormatter};
 use crate::composition::{
     CompositionError, ReadOptions, Record, RowIssue, RowParser, SampleReader,
 };
+use crate::io::output::write_replacing;
 
 /// Options of `prismview recalc`.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -250,34 +250,4 @@ fn check_output(input: &Path, out: &Path) -> Result<(), UsageError> {
         }
     }
     Ok(())
-}
-
-/// Runs `write` on a new temporary file beside `out` and renames it over `out` when it
-/// succeeds; on failure the temporary file is removed and `out` is untouched.
-fn write_replacing<T>(
-    out: &Path,
-    write: impl FnOnce(&mut File) -> anyhow::Result<T>,
-) -> anyhow::Result<T> {
-    let name = out
-        .file_name()
-        .ok_or_else(|| UsageError(format!("--out {}: not a file name", out.display())))?;
-    let tmp = out.with_file_name(format!(
-        ".{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let mut file = OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(&tmp)
-        .with_context(|| format!("{}: cannot create the output", out.display()))?;
-    let result = write(&mut file).and_then(|value| {
-        drop(file);
-        fs::rename(&tmp, out).with_context(|| format!("{}: cannot write", out.display()))?;
-        Ok(value)
-    });
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
 }

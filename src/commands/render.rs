@@ -1,9 +1,10 @@
 //! `prismview render`: one view of a scene to PNG, with optional thickness NPY and stats JSON
 //! (DESIGN.md §10, §11).
 //!
-//! `--out` and `--thickness-out` replace an existing file, as a command line's explicit output
-//! normally does (only the terminal's PNG dumps refuse to overwrite, see
-//! [`crate::io::png::Existing`]).
+//! `--out`, `--thickness-out` and a `--stats` file replace an existing file, as a command
+//! line's explicit output normally does (only the terminal's PNG dumps refuse to overwrite).
+//! Each is written whole or not at all ([`crate::io::output`]), and all of them are created
+//! before the render starts, so an unwritable path fails at once and a failed run writes none.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -14,8 +15,8 @@ use super::UsageError;
 use crate::analysis::reference::render_reference;
 use crate::analysis::render_voxels;
 use crate::analysis::voxelize::{voxelize_scene, VOXEL_ENGINE_RES};
-use crate::io::npy;
-use crate::io::png::{self, Existing};
+use crate::io::output::{first_repeated, StagedFile};
+use crate::io::{npy, png};
 use crate::render::{render, RenderOptions};
 use crate::scene::{Camera, Scene};
 
@@ -61,41 +62,73 @@ pub struct RenderArgs {
 
 /// Renders the view and writes the files asked for.
 ///
-/// Errors: [`UsageError`] (exit 2) for an invalid size or
-/// camera; file errors name the file.
+/// Errors: [`UsageError`] (exit 2) for an invalid size or camera, or two outputs naming one
+/// file; file errors name the file.
 pub fn run(args: &RenderArgs, scene: &Scene) -> anyhow::Result<()> {
     let (w, h) = args.size;
     let camera = args.camera.with_size(w, h);
     camera
         .validate()
         .map_err(|m| UsageError(format!("render: {m}")))?;
+    let stats_file = match &args.stats {
+        Some(StatsTarget::File(path)) => Some(path),
+        _ => None,
+    };
+    let paths: Vec<&std::path::Path> = [Some(&args.out), args.thickness_out.as_ref(), stats_file]
+        .into_iter()
+        .flatten()
+        .map(PathBuf::as_path)
+        .collect();
+    if let Some((a, b)) = first_repeated(&paths) {
+        return Err(UsageError(format!(
+            "render: {} and {} are the same file; give each output its own",
+            a.display(),
+            b.display()
+        ))
+        .into());
+    }
+    let mut png_file = StagedFile::create(&args.out)?;
+    let mut npy_file = args
+        .thickness_out
+        .as_deref()
+        .map(StagedFile::create)
+        .transpose()?;
+    let mut stats_file = stats_file.map(|p| StagedFile::create(p)).transpose()?;
     let options = RenderOptions {
         thickness_channels: args.thickness_out.is_some(),
         ..args.options.clone()
     };
     let frame = match args.engine {
         Engine::Voxels => {
+            // Voxelizing is this engine's model of the solids: its time is the tessellation's.
+            let t0 = std::time::Instant::now();
             let v = voxelize_scene(scene, VOXEL_ENGINE_RES)?;
-            render_voxels(&v.voxels, scene, &camera, &options)
+            let voxelize_s = t0.elapsed().as_secs_f64();
+            let mut frame = render_voxels(&v.voxels, scene, &camera, &options);
+            frame.stats.tessellate_s += voxelize_s;
+            frame.stats.total_s += voxelize_s;
+            frame
         }
         Engine::Reference => render_reference(scene, &camera, &options),
         Engine::Raster => render(scene, &camera, &options),
     };
-    png::write_rgba(&args.out, w, h, &frame.rgba, Existing::Overwrite)?;
-    if let Some(path) = &args.thickness_out {
+    let named = |f: &StagedFile| format!("{}", f.path().display());
+    png::encode_rgba(png_file.writer(), w, h, &frame.rgba).with_context(|| named(&png_file))?;
+    if let Some(f) = &mut npy_file {
         let shape = [h as usize, w as usize, frame.solids + 1];
-        npy::write_f32(path, &shape, &frame.thickness, Existing::Overwrite)?;
+        npy::encode_f32(f.writer(), &shape, &frame.thickness).with_context(|| named(f))?;
     }
-    if let Some(target) = &args.stats {
-        let json = serde_json::to_string(&frame.stats).context("stats: encoding JSON")?;
-        match target {
-            StatsTarget::Stdout => {
-                let mut out = std::io::stdout().lock();
-                writeln!(out, "{json}").context("stats: writing to stdout")?;
-            }
-            StatsTarget::File(path) => std::fs::write(path, format!("{json}\n"))
-                .with_context(|| format!("{}: cannot write stats", path.display()))?,
-        }
+    let json = serde_json::to_string(&frame.stats).context("stats: encoding JSON")?;
+    if let Some(f) = &mut stats_file {
+        writeln!(f.writer(), "{json}").with_context(|| named(f))?;
+    }
+    // Everything is written: only now do the files replace what was there.
+    png_file.commit()?;
+    npy_file.map(StagedFile::commit).transpose()?;
+    stats_file.map(StagedFile::commit).transpose()?;
+    if args.stats == Some(StatsTarget::Stdout) {
+        let mut out = std::io::stdout().lock();
+        writeln!(out, "{json}").context("stats: writing to stdout")?;
     }
     Ok(())
 }

@@ -2,8 +2,7 @@
 //! solids voxelized through the scan converter, written as NRRD labels (bit 1 pattern, bit 2
 //! samples), with each solid's volume three ways on stdout.
 
-use std::fs::File;
-use std::io::{BufWriter, IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
@@ -14,6 +13,7 @@ use crate::analysis::voxel_grid::{LABEL_PATTERN, LABEL_SAMPLES};
 use crate::analysis::voxelize::{voxelize_scene, Voxelization};
 use crate::analysis::VoxelGrid;
 use crate::io::nrrd::{write_u8_volume, NrrdEncoding, NrrdHeader};
+use crate::io::output::write_replacing;
 use crate::scene::{Group, Scene};
 
 /// Largest `--res`: 2048³ voxels are 8 GiB raw, written slice by slice.
@@ -84,12 +84,13 @@ pub fn run(args: &VoxelizeArgs, scene: &Scene) -> anyhow::Result<()> {
     let names: Vec<String> = scene.solids.iter().map(|s| s.name.clone()).collect();
     let header = nrrd_header(&v.voxels, &names);
     let bar = progress(&v, n);
-    write_atomically(&args.out, |w| {
+    write_replacing(&args.out, |w| {
         write_u8_volume(w, &header, NrrdEncoding::Gzip, |k, buf| {
             v.voxels.fill_z_slice(k, buf);
             bar.inc(1);
         })
         .map(|_| ())
+        .with_context(|| format!("{}: cannot write the NRRD", args.out.display()))
     })?;
     bar.finish_and_clear();
     print!("{}", volume_report(scene, &v, &args.out));
@@ -105,29 +106,6 @@ fn progress(v: &Voxelization, n: usize) -> ProgressBar {
         bar.set_style(style);
     }
     bar
-}
-
-/// Writes through `write` into a temporary file beside `path`, renamed over `path` only when
-/// everything was written: a failed run leaves no output.
-fn write_atomically(
-    path: &Path,
-    write: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
-) -> anyhow::Result<()> {
-    let shown = path.display();
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".partial");
-    let tmp = PathBuf::from(tmp);
-    let result = (|| {
-        let mut w = BufWriter::new(File::create(&tmp)?);
-        write(&mut w)?;
-        w.flush()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e).with_context(|| format!("{shown}: cannot write the NRRD"));
-    }
-    Ok(())
 }
 
 /// The table of volumes: per solid from the mesh (divergence theorem), the thickness

@@ -7,6 +7,7 @@
 pub mod npy;
 pub mod nrrd;
 pub mod obj;
+pub mod output;
 pub mod plot;
 pub mod ply;
 pub mod png;

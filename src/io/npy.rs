@@ -1,11 +1,11 @@
 //! NPY arrays (NumPy format 1.0): the float32 thickness images of DESIGN.md §11.
 
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::Path;
 
 use anyhow::{bail, Context};
 
-use super::png::{open, Existing};
+use super::output::write_replacing;
 
 /// The header of a C-ordered little-endian float32 array of `shape`, padded so the data starts
 /// at a multiple of 64 bytes.
@@ -26,31 +26,31 @@ fn header(shape: &[usize]) -> Vec<u8> {
     h
 }
 
-/// Writes `data` (C order) as a float32 array of `shape`.
-pub fn write_f32(
-    path: &Path,
-    shape: &[usize],
-    data: &[f32],
-    existing: Existing,
-) -> anyhow::Result<()> {
-    if shape.iter().product::<usize>() != data.len() {
-        bail!(
-            "{}: shape {shape:?} does not hold {} values",
-            path.display(),
-            data.len()
-        );
+/// Writes `data` (C order) as a float32 array of `shape` to `path`, whole or not at all
+/// ([`super::output`]).
+pub fn write_f32(path: &Path, shape: &[usize], data: &[f32]) -> anyhow::Result<()> {
+    check_shape(shape, data)?;
+    write_replacing(path, |out| {
+        encode_f32(out, shape, data).with_context(|| path.display().to_string())
+    })
+}
+
+/// Encodes the array as NPY into `out` (see [`write_f32`]).
+pub fn encode_f32(mut out: impl Write, shape: &[usize], data: &[f32]) -> anyhow::Result<()> {
+    check_shape(shape, data)?;
+    out.write_all(&header(shape))?;
+    let mut bytes = Vec::with_capacity(data.len() * 4);
+    for v in data {
+        bytes.extend_from_slice(&v.to_le_bytes());
     }
-    let mut out = BufWriter::new(open(path, existing)?);
-    let write = |out: &mut BufWriter<_>| -> std::io::Result<()> {
-        out.write_all(&header(shape))?;
-        let mut bytes = Vec::with_capacity(data.len() * 4);
-        for v in data {
-            bytes.extend_from_slice(&v.to_le_bytes());
-        }
-        out.write_all(&bytes)?;
-        out.flush()
-    };
-    write(&mut out).with_context(|| format!("{}: writing NPY", path.display()))
+    out.write_all(&bytes).context("writing NPY")
+}
+
+fn check_shape(shape: &[usize], data: &[f32]) -> anyhow::Result<()> {
+    if shape.iter().product::<usize>() != data.len() {
+        bail!("shape {shape:?} does not hold {} values", data.len());
+    }
+    Ok(())
 }
 
 /// Reads a float32 array written by [`write_f32`] (little-endian, C order): its shape and data.
@@ -105,10 +105,11 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("t.npy");
         let data: Vec<f32> = (0..24).map(|i| i as f32 * 0.5).collect();
-        write_f32(&p, &[2, 3, 4], &data, Existing::Refuse).unwrap();
+        write_f32(&p, &[2, 3, 4], &data).unwrap();
         let (shape, back) = read_f32(&p).unwrap();
         assert_eq!((shape, back), (vec![2, 3, 4], data.clone()));
-        assert!(write_f32(&p, &[2, 3, 4], &data, Existing::Refuse).is_err());
-        assert!(write_f32(&p, &[5], &data, Existing::Overwrite).is_err());
+        // A shape that does not fit is refused, and the file written before stays.
+        assert!(write_f32(&p, &[5], &data).is_err());
+        assert_eq!(read_f32(&p).unwrap().1, data);
     }
 }

@@ -1,9 +1,9 @@
 //! A log–log chart of render time against error, written as PNG (the figure of README's
 //! "Speed and accuracy"; `prismview bench --plot FILE.png`).
 
-use std::path::Path;
+use std::io::Write;
 
-use super::png::{write_rgba, Existing};
+use super::png::encode_rgba;
 use crate::render::text;
 
 /// One measured point. Points of a series are joined in the order given.
@@ -30,13 +30,12 @@ const PALETTE: [[u8; 3]; 6] = [
     [0x47, 0x55, 0x69],
 ];
 
-/// Draws the chart of `points` (at least one positive pair) and writes it to `path`.
-pub fn write_speed_error_plot(path: &Path, points: &[PlotPoint]) -> anyhow::Result<()> {
+/// Draws the chart of `points` (at least one positive pair) as PNG into `out`.
+pub fn encode_speed_error_plot(out: impl Write, points: &[PlotPoint]) -> anyhow::Result<()> {
     let shown: Vec<&PlotPoint> = points.iter().filter(|p| p.x > 0.0 && p.y > 0.0).collect();
     anyhow::ensure!(
         !shown.is_empty(),
-        "{}: no points with positive error and time to plot",
-        path.display()
+        "no points with positive error and time to plot"
     );
     let decades = |v: &mut dyn Iterator<Item = f64>| {
         let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
@@ -112,13 +111,7 @@ pub fn write_speed_error_plot(path: &Path, points: &[PlotPoint]) -> anyhow::Resu
         c.dot((l + w + 24.0, y), color);
         c.text(name, 15.0, l + w + 36.0, y + 5.0, color);
     }
-    write_rgba(
-        path,
-        SIZE.0 as u32,
-        SIZE.1 as u32,
-        &c.rgba,
-        Existing::Overwrite,
-    )
+    encode_rgba(out, SIZE.0 as u32, SIZE.1 as u32, &c.rgba)
 }
 
 /// An opaque white RGBA image of [`SIZE`].
@@ -174,9 +167,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_plot_is_written_and_empty_input_is_an_error() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("p.png");
+    fn a_plot_is_drawn_and_empty_input_is_an_error() {
         let points: Vec<PlotPoint> = (0..4)
             .map(|k| PlotPoint {
                 series: "demo raster".into(),
@@ -185,8 +176,9 @@ mod tests {
                 label: Some(k.to_string()),
             })
             .collect();
-        write_speed_error_plot(&path, &points).unwrap();
-        let img = image::open(&path).unwrap().to_rgb8();
+        let mut png = Vec::new();
+        encode_speed_error_plot(&mut png, &points).unwrap();
+        let img = image::load_from_memory(&png).unwrap().to_rgb8();
         assert_eq!(img.dimensions(), (SIZE.0 as u32, SIZE.1 as u32));
         // The series colour appears (its dots and lines were drawn).
         assert!(img.pixels().filter(|p| p.0 == PALETTE[0]).count() > 100);
@@ -196,6 +188,6 @@ mod tests {
             y: 1.0,
             label: None,
         }];
-        assert!(write_speed_error_plot(&path, &none).is_err());
+        assert!(encode_speed_error_plot(Vec::new(), &none).is_err());
     }
 }

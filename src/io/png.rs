@@ -1,63 +1,39 @@
 //! PNG output of rendered frames.
 
-use std::fs::{File, OpenOptions};
-use std::io::BufWriter;
+use std::io::Write;
 use std::path::Path;
 
 use anyhow::{bail, Context};
 use image::codecs::png::PngEncoder;
 use image::{ExtendedColorType, ImageEncoder};
 
-/// What to do when the target file exists.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Existing {
-    /// Replace it (an explicit `--out` on the command line).
-    Overwrite,
-    /// Refuse with an error naming the file (the terminal's dumps never clobber a file).
-    Refuse,
+use super::output::write_replacing;
+
+/// Writes an 8-bit sRGB RGBA image (`rgba.len() == 4·width·height`, row 0 at the top) to
+/// `path`, whole or not at all ([`super::output`]).
+pub fn write_rgba(path: &Path, width: u32, height: u32, rgba: &[u8]) -> anyhow::Result<()> {
+    check_size(width, height, rgba)?;
+    write_replacing(path, |out| {
+        encode_rgba(out, width, height, rgba).with_context(|| path.display().to_string())
+    })
 }
 
-/// Writes an 8-bit sRGB RGBA image (`rgba.len() == 4·width·height`, row 0 at the top).
-pub fn write_rgba(
-    path: &Path,
-    width: u32,
-    height: u32,
-    rgba: &[u8],
-    existing: Existing,
-) -> anyhow::Result<()> {
+/// Encodes the image as PNG into `out` (see [`write_rgba`]).
+pub fn encode_rgba(out: impl Write, width: u32, height: u32, rgba: &[u8]) -> anyhow::Result<()> {
+    check_size(width, height, rgba)?;
+    PngEncoder::new(out)
+        .write_image(rgba, width, height, ExtendedColorType::Rgba8)
+        .context("writing PNG")
+}
+
+fn check_size(width: u32, height: u32, rgba: &[u8]) -> anyhow::Result<()> {
     if rgba.len() != 4 * width as usize * height as usize || width == 0 || height == 0 {
         bail!(
-            "{}: cannot write a {width}x{height} image from {} bytes",
-            path.display(),
+            "cannot write a {width}x{height} image from {} bytes",
             rgba.len()
         );
     }
-    let file = open(path, existing)?;
-    let mut out = BufWriter::new(file);
-    PngEncoder::new(&mut out)
-        .write_image(rgba, width, height, ExtendedColorType::Rgba8)
-        .with_context(|| format!("{}: writing PNG", path.display()))?;
-    out.into_inner()
-        .map_err(|e| e.into_error())
-        .with_context(|| format!("{}: writing PNG", path.display()))?;
     Ok(())
-}
-
-/// Opens `path` for writing, honouring `existing`.
-pub(crate) fn open(path: &Path, existing: Existing) -> anyhow::Result<File> {
-    let mut o = OpenOptions::new();
-    o.write(true);
-    match existing {
-        Existing::Overwrite => o.create(true).truncate(true),
-        Existing::Refuse => o.create_new(true),
-    };
-    o.open(path).map_err(|e| {
-        if e.kind() == std::io::ErrorKind::AlreadyExists {
-            anyhow::anyhow!("{}: file exists; not overwriting it", path.display())
-        } else {
-            anyhow::Error::new(e).context(format!("{}: cannot create", path.display()))
-        }
-    })
 }
 
 #[cfg(test)]
@@ -65,25 +41,21 @@ mod tests {
     use super::*;
 
     #[test]
-    fn writes_and_refuses_to_clobber() {
+    fn writes_replaces_and_names_the_file() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("a.png");
         let img: Vec<u8> = (0..4 * 3 * 2).map(|i| (i * 10) as u8).collect();
-        write_rgba(&p, 3, 2, &img, Existing::Refuse).unwrap();
+        write_rgba(&p, 3, 2, &img).unwrap();
         let back = image::open(&p).unwrap().to_rgba8();
         assert_eq!(back.as_raw(), &img);
-        let e = write_rgba(&p, 3, 2, &img, Existing::Refuse).unwrap_err();
-        assert!(e.to_string().contains("a.png: file exists"), "{e}");
-        write_rgba(&p, 3, 2, &img, Existing::Overwrite).unwrap();
-        let e = write_rgba(
-            &dir.path().join("no/such/dir.png"),
-            3,
-            2,
-            &img,
-            Existing::Overwrite,
-        )
-        .unwrap_err();
+        write_rgba(&p, 3, 2, &img).unwrap();
+        let e = write_rgba(&dir.path().join("no/such/dir.png"), 3, 2, &img).unwrap_err();
         assert!(format!("{e:#}").contains("dir.png"), "{e:#}");
-        assert!(write_rgba(&p, 4, 2, &img, Existing::Overwrite).is_err());
+        let e = write_rgba(&p, 4, 2, &img).unwrap_err();
+        assert!(
+            format!("{e:#}").contains("4x2 image from 24 bytes"),
+            "{e:#}"
+        );
+        assert_eq!(image::open(&p).unwrap().to_rgba8().as_raw(), &img);
     }
 }

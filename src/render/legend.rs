@@ -3,6 +3,7 @@
 
 use super::color::linear_to_srgb;
 use super::color::viridis;
+use super::frame::RenderOptions;
 use super::optics::HIGHLIGHT_COLOR;
 use super::overlay::{icon_color, style};
 use super::text;
@@ -122,19 +123,9 @@ fn placement(pad: f64, far_x: f64, far_y: f64, busy: impl Fn(f64, f64) -> f64) -
     best.1
 }
 
-/// Draws the legend of `scene` under `mode` along the image border where it hides least:
-/// `busy(x0, y0, x1, y1)` says how much of the picture a rectangle would cover (see
-/// `placement`).
-/// `thickness_scale` is the top of the colormap's range in the thickness mode.
-pub fn draw(
-    canvas: &mut Canvas<'_>,
-    scene: &Scene,
-    mode: Mode,
-    specular: bool,
-    thickness_scale: f64,
-    busy: impl Fn(f64, f64, f64, f64) -> f64,
-) {
-    let px = (canvas.height as f64 / 42.0).clamp(10.0, 30.0);
+/// The legend's lines, top to bottom (see [`draw`]).
+fn entries(scene: &Scene, opts: &RenderOptions, thickness_scale: f64) -> Vec<Entry> {
+    let (mode, specular) = (opts.mode, opts.specular);
     let mut entries = vec![Entry::Title(format!(
         "mode: {}{}",
         mode.name(),
@@ -151,7 +142,7 @@ pub fn draw(
         (Some(false), "sample outside pattern"),
         (None, "sample"),
     ] {
-        if scene.samples.iter().any(|s| s.inside_pattern == inside) {
+        if opts.icons && scene.samples.iter().any(|s| s.inside_pattern == inside) {
             entries.push(Entry::Icon(icon_color(inside), what.into()));
         }
     }
@@ -161,6 +152,23 @@ pub fn draw(
             scale: thickness_scale,
         });
     }
+    entries
+}
+
+/// Draws the legend of `scene` under `mode` along the image border where it hides least:
+/// `busy(x0, y0, x1, y1)` says how much of the picture a rectangle would cover (see
+/// `placement`).
+/// `thickness_scale` is the top of the colormap's range in the thickness mode. The entries
+/// follow `opts`: its mode, the specular toggle, and the sample icons only when they are drawn.
+pub fn draw(
+    canvas: &mut Canvas<'_>,
+    scene: &Scene,
+    opts: &RenderOptions,
+    thickness_scale: f64,
+    busy: impl Fn(f64, f64, f64, f64) -> f64,
+) {
+    let px = (canvas.height as f64 / 42.0).clamp(10.0, 30.0);
+    let entries = entries(scene, opts, thickness_scale);
     let line = 1.45 * px;
     let pad = 0.6 * px;
     let swatch = 0.9 * px;
@@ -244,6 +252,37 @@ pub fn draw(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::SampleMark;
+
+    #[test]
+    fn sample_entries_only_when_their_icons_are_drawn() {
+        let mark = |inside| SampleMark {
+            position: glam::DVec3::splat(0.3),
+            label: "s".into(),
+            solid: None,
+            inside_pattern: inside,
+        };
+        let scene = Scene {
+            solids: Vec::new(),
+            samples: vec![mark(Some(true)), mark(Some(false))],
+        };
+        let icons = |opts: &RenderOptions| -> Vec<String> {
+            entries(&scene, opts, 1.0)
+                .into_iter()
+                .filter_map(|e| match e {
+                    Entry::Icon(_, what) => Some(what),
+                    _ => None,
+                })
+                .collect()
+        };
+        let on = RenderOptions::default();
+        assert_eq!(
+            icons(&on),
+            ["sample inside pattern", "sample outside pattern"]
+        );
+        let off = RenderOptions { icons: false, ..on };
+        assert!(icons(&off).is_empty());
+    }
 
     #[test]
     fn a_free_corner_wins_in_order_of_preference() {

@@ -296,7 +296,7 @@ fn compose_over(
             sum
         };
         let top = color_top.unwrap_or(1.0);
-        legend::draw(&mut canvas, scene, opts.mode, opts.specular, top, busy);
+        legend::draw(&mut canvas, scene, opts, top, busy);
     }
     // The compositors hold the bands of the thickness channels.
     drop(sinks);

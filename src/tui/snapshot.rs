@@ -7,8 +7,8 @@ use std::io::{BufWriter, ErrorKind, Write};
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use image::ImageEncoder;
 
+use crate::io::png;
 use crate::render::Frame;
 
 /// The highest number tried.
@@ -34,14 +34,7 @@ fn create_new(dir: &Path) -> anyhow::Result<(PathBuf, File)> {
 pub fn save_png(dir: &Path, frame: &Frame) -> anyhow::Result<PathBuf> {
     let (path, file) = create_new(dir)?;
     let mut out = BufWriter::new(file);
-    let written = image::codecs::png::PngEncoder::new(&mut out)
-        .write_image(
-            &frame.rgba,
-            frame.width,
-            frame.height,
-            image::ExtendedColorType::Rgba8,
-        )
-        .map_err(anyhow::Error::from)
+    let written = png::encode_rgba(&mut out, frame.width, frame.height, &frame.rgba)
         .and_then(|()| Ok(out.flush()?));
     if let Err(e) = written {
         // Leave no truncated PNG behind.

@@ -1,0 +1,203 @@
+//! Output files written whole or not at all.
+//!
+//! Every file a command writes goes first to a temporary file beside its path (the same
+//! directory, so on the same file system) and is renamed over the path only once everything is
+//! written: a full disk, a failed encoding or a later error leaves any earlier file at that path
+//! as it was and no partial output. Creating the temporary files before the work starts also
+//! turns an unwritable path into an error before a long render, not after it.
+
+use std::ffi::OsString;
+use std::fs::{self, File, OpenOptions};
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+
+/// An output file being written: a temporary file beside `path` until [`StagedFile::commit`]
+/// renames it over `path`.
+///
+/// # Guarantees
+/// Dropped without a commit (an error, a panic), the temporary file is removed and `path` is
+/// untouched.
+#[derive(Debug)]
+pub struct StagedFile {
+    path: PathBuf,
+    temporary: PathBuf,
+    writer: Option<BufWriter<File>>,
+}
+
+impl StagedFile {
+    /// Creates the temporary file for `path`. Fails when `path` names a directory or its
+    /// directory cannot take a new file.
+    pub fn create(path: &Path) -> anyhow::Result<StagedFile> {
+        let shown = path.display();
+        if path.is_dir() {
+            anyhow::bail!("{shown}: is a directory");
+        }
+        let name = path
+            .file_name()
+            .with_context(|| format!("{shown}: not a file name"))?;
+        // Hidden and named after the process, so neither a listing nor a second run trips on it.
+        let mut temporary = OsString::from(".");
+        temporary.push(name);
+        temporary.push(format!(".{}.partial", std::process::id()));
+        let temporary = path.with_file_name(temporary);
+        let file = OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&temporary)
+            .with_context(|| format!("{shown}: cannot create"))?;
+        Ok(StagedFile {
+            path: path.to_path_buf(),
+            temporary,
+            writer: Some(BufWriter::new(file)),
+        })
+    }
+
+    /// Where the file will be.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The buffered temporary file.
+    pub fn writer(&mut self) -> &mut BufWriter<File> {
+        self.writer
+            .as_mut()
+            .expect("a staged file has its writer until it is committed")
+    }
+
+    /// Flushes the temporary file and renames it over the path. (No fsync: the guarantee is
+    /// against failures of the run, not of the machine.)
+    pub fn commit(mut self) -> anyhow::Result<()> {
+        let shown = self.path.display().to_string();
+        let writer = self.writer.take().expect("committed once");
+        writer
+            .into_inner()
+            .map_err(io::IntoInnerError::into_error)
+            .with_context(|| format!("{shown}: cannot write"))?;
+        fs::rename(&self.temporary, &self.path).with_context(|| format!("{shown}: cannot write"))
+    }
+}
+
+impl Drop for StagedFile {
+    fn drop(&mut self) {
+        if self.writer.take().is_some() {
+            let _ = fs::remove_file(&self.temporary);
+        }
+    }
+}
+
+/// Writes `path` whole through `write`, or not at all (see the module's notes). `write`'s
+/// errors come back as they are: they should name the file.
+pub fn write_replacing<T>(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<File>) -> anyhow::Result<T>,
+) -> anyhow::Result<T> {
+    let mut file = StagedFile::create(path)?;
+    let value = write(file.writer())?;
+    file.commit()?;
+    Ok(value)
+}
+
+/// Whether `a` and `b` name the same file, once links and `..` are resolved (for a file that
+/// does not exist yet, in its directory).
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    resolved(a) == resolved(b)
+}
+
+fn resolved(p: &Path) -> PathBuf {
+    if let Ok(p) = fs::canonicalize(p) {
+        return p;
+    }
+    let parent = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    match (fs::canonicalize(parent), p.file_name()) {
+        (Ok(d), Some(name)) => d.join(name),
+        _ => std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf()),
+    }
+}
+
+/// The first path of `paths` that names the same file as an earlier one, with that earlier one.
+pub fn first_repeated<'a>(paths: &[&'a Path]) -> Option<(&'a Path, &'a Path)> {
+    paths.iter().enumerate().find_map(|(i, &b)| {
+        paths[..i]
+            .iter()
+            .find(|&&a| same_file(a, b))
+            .map(|&a| (a, b))
+    })
+}
+
+/// Writes `bytes` to `path` whole or not at all.
+pub fn write_bytes(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    write_replacing(path, |w| {
+        w.write_all(bytes)
+            .with_context(|| format!("{}: cannot write", path.display()))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn files_in(dir: &Path) -> usize {
+        fs::read_dir(dir).unwrap().count()
+    }
+
+    #[test]
+    fn a_failed_write_keeps_the_old_file_and_leaves_nothing_else() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("out.txt");
+        fs::write(&path, "old").unwrap();
+        let e = write_replacing::<()>(&path, |w| {
+            w.write_all(b"half")?;
+            anyhow::bail!("out.txt: the encoder gave up")
+        })
+        .unwrap_err();
+        assert_eq!(format!("{e:#}"), "out.txt: the encoder gave up");
+        assert_eq!(fs::read_to_string(&path).unwrap(), "old");
+        assert_eq!(files_in(dir.path()), 1);
+        write_bytes(&path, b"new").unwrap();
+        assert_eq!(fs::read_to_string(&path).unwrap(), "new");
+        assert_eq!(files_in(dir.path()), 1);
+    }
+
+    #[test]
+    fn a_staged_file_dropped_uncommitted_leaves_no_trace() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("v.png");
+        let mut staged = StagedFile::create(&path).unwrap();
+        staged.writer().write_all(b"partial").unwrap();
+        assert_eq!(files_in(dir.path()), 1);
+        drop(staged);
+        assert_eq!(files_in(dir.path()), 0);
+    }
+
+    #[test]
+    fn unwritable_paths_fail_at_once() {
+        let dir = tempfile::tempdir().unwrap();
+        let e = StagedFile::create(dir.path()).unwrap_err();
+        assert!(format!("{e:#}").contains("is a directory"), "{e:#}");
+        let e = StagedFile::create(&dir.path().join("no/such/dir/v.png")).unwrap_err();
+        assert!(format!("{e:#}").contains("cannot create"), "{e:#}");
+    }
+
+    #[test]
+    fn repeated_paths_are_found_however_they_are_spelled() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("v.png");
+        let b = dir.path().join("sub/../v.png");
+        fs::create_dir(dir.path().join("sub")).unwrap();
+        let c = dir.path().join("t.npy");
+        assert_eq!(first_repeated(&[&a, &c]), None);
+        // Neither exists yet: compared in their resolved directory.
+        assert!(same_file(&a, &b));
+        assert!(!same_file(&a, &c));
+        fs::write(&a, "x").unwrap();
+        assert_eq!(
+            first_repeated(&[&a, &c, &b]),
+            Some((a.as_path(), b.as_path()))
+        );
+    }
+}
