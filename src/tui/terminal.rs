@@ -21,6 +21,10 @@ use super::backend::LeanBackend;
 
 /// Whether the terminal is ours (raw mode, maybe the alternate screen) and must be restored.
 static ACTIVE: AtomicBool = AtomicBool::new(false);
+/// Whether the restore that took `ACTIVE` has written everything (true while nothing is ours).
+static RESTORED: AtomicBool = AtomicBool::new(true);
+/// How long a thread that finds another restoring waits for it before going on (to exit).
+const RESTORE_WAIT: Duration = Duration::from_millis(500);
 
 /// Mouse reports for presses, releases and motion with a button held (1000, 1002), in the SGR
 /// encoding (1006). Not 1003: reports of every motion would flood a slow link.
@@ -37,6 +41,7 @@ impl Session {
     pub fn start() -> io::Result<Session> {
         install_panic_hook();
         enable_raw_mode()?;
+        RESTORED.store(false, Ordering::SeqCst);
         ACTIVE.store(true, Ordering::SeqCst);
         Ok(Session { _owned: () })
     }
@@ -60,6 +65,11 @@ impl Drop for Session {
 /// Gives the terminal back: mouse reports off, cursor shown, main screen, cooked mode. Safe to
 /// call more than once and from the panic hook; errors are ignored (after SIGHUP there is no
 /// terminal to write to).
+///
+/// One caller restores; another that comes meanwhile waits (up to [`RESTORE_WAIT`]) until it
+/// has written everything. Otherwise the main thread, finding the watchdog at work (it may be
+/// waiting for the stdout lock a frame held), could return and end the process before the
+/// main screen is back.
 pub fn restore() {
     if ACTIVE.swap(false, Ordering::SeqCst) {
         let mut out = io::stdout();
@@ -67,6 +77,12 @@ pub fn restore() {
         let _ = execute!(out, Show, LeaveAlternateScreen);
         let _ = out.flush();
         let _ = disable_raw_mode();
+        RESTORED.store(true, Ordering::SeqCst);
+    } else {
+        let start = std::time::Instant::now();
+        while !RESTORED.load(Ordering::SeqCst) && start.elapsed() < RESTORE_WAIT {
+            std::thread::sleep(Duration::from_millis(1));
+        }
     }
 }
 
