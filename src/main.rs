@@ -465,11 +465,12 @@ fn view_of(args: &ViewArgs, size: Option<(u32, u32)>) -> anyhow::Result<(Camera,
 }
 
 fn orbit_of(args: &ViewArgs) -> anyhow::Result<OrbitView> {
-    let finite = args.yaw.is_finite() && args.pitch.is_finite();
-    if !finite || args.zoom.is_nan() || args.zoom <= 0.0 || args.zoom.is_infinite() {
-        return Err(
-            UsageError("--yaw and --pitch must be finite and --zoom positive".into()).into(),
-        );
+    if !(args.yaw.is_finite() && args.pitch.is_finite()) {
+        return Err(UsageError("--yaw and --pitch must be finite".into()).into());
+    }
+    let (lo, hi) = OrbitView::ZOOM_LIMITS;
+    if !(lo..=hi).contains(&args.zoom) {
+        return Err(UsageError(format!("--zoom {} must lie in [{lo}, {hi}]", args.zoom)).into());
     }
     Ok(OrbitView {
         yaw_deg: args.yaw,

@@ -59,9 +59,11 @@ fn outputs_are_checked_before_the_work_and_a_failed_run_keeps_the_old_file() {
     let (code, stderr) = prismview(&["classify", "--summary", "-"], d);
     assert_eq!(code, 2, "{stderr}");
     assert!(stderr.contains("--summary - needs --out"), "{stderr}");
-    let (code, stderr) = prismview(&["render", "--out", "x.png", "--zoom", "-1"], d);
-    assert_eq!(code, 2, "{stderr}");
-    assert!(stderr.contains("--zoom positive"), "{stderr}");
+    for zoom in ["-1", "0", "1e-300", "1e300", "NaN"] {
+        let (code, stderr) = prismview(&["render", "--out", "x.png", "--zoom", zoom], d);
+        assert_eq!(code, 2, "{zoom}: {stderr}");
+        assert!(stderr.contains("must lie in [0.001, 1000]"), "{stderr}");
+    }
     // A run that succeeds replaces the file, and leaves nothing else.
     let (code, stderr) = prismview(&render, d);
     assert_eq!(code, 0, "{stderr}");

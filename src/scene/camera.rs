@@ -186,12 +186,20 @@ impl Camera {
 /// An orbit around the prism: the view the command line (`--yaw --pitch --zoom --ortho`) and
 /// the terminal app steer. Yaw turns about the prism's z axis (0: looking along +y at the
 /// Al–Cr face), pitch raises the eye (degrees, clamped to ±89), zoom 1 fits the whole prism.
+///
+/// Zooms outside [`OrbitView::ZOOM_LIMITS`] give no useful view (the prism a dot, or the eye
+/// so far that the camera's basis loses its precision); the command line refuses them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OrbitView {
     pub yaw_deg: f64,
     pub pitch_deg: f64,
     pub zoom: f64,
     pub orthographic: bool,
+}
+
+impl OrbitView {
+    /// The zooms a view may ask for.
+    pub const ZOOM_LIMITS: (f64, f64) = (1e-3, 1e3);
 }
 
 impl Default for OrbitView {
