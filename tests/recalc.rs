@@ -111,15 +111,49 @@ fn the_output_reads_back_as_a_ratio_file_at_the_same_points() {
                  b,,,,93,\n\
                  c,20,60,5,15,0.1\n";
     let (out, _) = recalc_str(input);
+    assert_reads_back(input, &out);
+}
+
+/// Reads `out` back as a sample file and checks it gives the rows of `input` at the same
+/// points, without skipping any.
+fn assert_reads_back(input: &str, out: &str) {
     let first = read_samples_str("in.csv", input, &ReadOptions::default()).unwrap();
-    let again = read_samples_str("out.csv", &out, &ReadOptions::default()).unwrap();
+    let again = read_samples_str("out.csv", out, &ReadOptions::default())
+        .unwrap_or_else(|e| panic!("the output does not read back: {e}"));
     assert!(again.skipped.is_empty(), "{:?}", again.skipped);
-    assert_eq!(again.rows.len(), 3);
+    assert_eq!(again.rows.len(), first.rows.len());
     for (a, b) in first.rows.iter().zip(&again.rows) {
-        assert!(b.formula.is_none());
+        assert!(b.formula.is_none(), "read back as ratios");
         assert_eq!(a.prism, b.prism);
         assert_eq!(a.cr_num_defined, b.cr_num_defined);
     }
+}
+
+#[test]
+fn passed_through_ratio_and_oxide_columns_are_renamed_so_the_output_reads_back() {
+    // The oxides are used, so the authors' Mgno and Fe3no are text, and so is FeO (Fe2O3T
+    // is the iron source): written as they are, each would clash with (or, FeO, override)
+    // the columns recalc writes when the output is read back.
+    let input = "Sample,MgO,Al2O3,Cr2O3,FeO,Fe2O3T,Mgno,Fe3no\n\
+                 a,12,20,45,19,23,0.52,0.1\n\
+                 b,20,60,5,13,16,0.72,0.05\n";
+    let (out, skipped) = recalc_str(input);
+    assert!(skipped.is_empty(), "{skipped:?}");
+    let (header, rows) = parse_csv(&out);
+    assert_eq!(
+        header[..5].join(","),
+        "line,Sample,input_FeO,input_Mgno,input_Fe3no"
+    );
+    assert_eq!(rows[0][3], "0.52", "the text is passed through unchanged");
+    assert_reads_back(input, &out);
+}
+
+#[test]
+fn the_real_output_reads_back() {
+    let Some(path) = schoneveld() else { return };
+    let text = fs::read_to_string(&path).unwrap();
+    let (out, _) = recalc_str(&text);
+    assert_reads_back(&text, &out);
 }
 
 #[test]

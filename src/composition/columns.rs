@@ -121,6 +121,12 @@ fn recognise(header: &str) -> Option<Quantity> {
         .map(|&(q, _)| q)
 }
 
+/// Whether the sample reader would read a column called `header` as part of a composition
+/// (an oxide, a total-iron column or a ratio), whichever basis a file ends up using.
+pub fn is_composition_column(header: &str) -> bool {
+    recognise(header).is_some()
+}
+
 fn quantity_name(q: Quantity) -> &'static str {
     SPELLINGS
         .iter()

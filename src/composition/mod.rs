@@ -82,7 +82,7 @@
 //! | column | meaning |
 //! |---|---|
 //! | `line` | the row's 1-based line number in the input (header = line 1) |
-//! | the input's text columns | as in the input, sanitized; a name that equals an output column's, ignoring case (`Cr_apfu`, `x`), gets `input_` in front |
+//! | the input's text columns | as in the input, sanitized; a name that equals an output column's, ignoring case (`Cr_apfu`, `x`), or that names an oxide or ratio (`Fe3no`, `Mgno`, an iron column not used), gets `input_` in front, so the output read back as a sample file uses only the ratios written here |
 //! | `si_apfu ti_apfu al_apfu cr_apfu v_apfu fe3_apfu fe2_apfu mn_apfu mg_apfu ni_apfu zn_apfu co_apfu ca_apfu` | cations per formula unit (3 cations, 4 oxygens); empty for a ratio file |
 //! | `fe3_unclamped` | Fe³⁺ apfu from the charge balance before clamping; empty where Fe³⁺ was measured or for a ratio file |
 //! | `cr_num fe3_num fe2_num mg_num` | Cr/(Cr+Al), Fe³⁺/(Fe³⁺+Cr+Al), Fe²⁺/(Fe²⁺+Mg), Mg/(Mg+Fe²⁺), fractions; `cr_num` empty where Cr+Al = 0 |

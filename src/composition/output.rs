@@ -8,6 +8,7 @@
 use std::io::Write;
 
 use super::cells::sanitize_text;
+use super::columns::is_composition_column;
 use super::oxides::Cation;
 use super::rows::ParsedRow;
 
@@ -47,13 +48,20 @@ fn push_field(out: &mut Vec<u8>, text: &str) {
     }
 }
 
-/// Appends the header line: `line`, the text columns (with `input_` in front of a name that
-/// equals an output column's, ignoring case, so that every output name is unique), then
-/// [`computed_columns`].
+/// Appends the header line: `line`, the text columns, then [`computed_columns`].
+///
+/// # Guarantees
+/// A text column gets `input_` in front when its name equals an output column's, ignoring
+/// case, or when the sample reader would read it as a composition column (an oxide, total
+/// iron or a ratio, such as an authors' `Fe3no` passed through because the oxides were used).
+/// So every output name is unique, and the output read back as a sample file has exactly one
+/// column per ratio, the one written here, and no oxide columns.
 pub fn write_header(out: &mut Vec<u8>, text_headers: &[String]) {
     let computed = computed_columns();
     let clashes = |name: &str| {
-        name.eq_ignore_ascii_case("line") || computed.iter().any(|c| c.eq_ignore_ascii_case(name))
+        name.eq_ignore_ascii_case("line")
+            || computed.iter().any(|c| c.eq_ignore_ascii_case(name))
+            || is_composition_column(name)
     };
     out.extend_from_slice(b"line");
     for h in text_headers {
