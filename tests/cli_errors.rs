@@ -149,3 +149,41 @@ fn help_lists_every_subcommand() {
         assert!(text.contains(sub), "--help lacks {sub}");
     }
 }
+
+const DEMO_PATTERN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/demo-pattern.toml");
+
+#[test]
+fn a_sample_file_without_a_usable_row_names_the_first_reasons() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("outr.csv"),
+        "Cr#,Fe3#,Mg#\n1.5,0.1,0.5\n0.5,-0.1,0.5\n0.5,0.1,x\n,,\n0.5,0.1,inf\n",
+    )
+    .unwrap();
+    let want = "outr.csv: no usable sample rows, 5 skipped:\n  \
+                outr.csv:2:1: Cr#: 1.5 is outside [0, 1]\n  \
+                outr.csv:3:2: Fe3#: -0.1 is outside [0, 1]\n  \
+                outr.csv:4:3: Mg#: 'x' is not a number\n  \
+                … and 2 more\n";
+    for cmd in [
+        &[
+            "classify",
+            "--pattern",
+            DEMO_PATTERN,
+            "--samples",
+            "outr.csv",
+        ][..],
+        &["render", "--samples", "outr.csv", "--out", "o.png"],
+    ] {
+        let (code, stderr) = prismview(cmd, dir.path());
+        assert_eq!(code, 1, "{cmd:?}: {stderr}");
+        assert!(stderr.ends_with(want), "{cmd:?}: {stderr}");
+    }
+    std::fs::write(dir.path().join("header.csv"), "Cr#,Fe3#,Mg#\n").unwrap();
+    let (code, stderr) = prismview(&["classify", "--samples", "header.csv"], dir.path());
+    assert_eq!(code, 1);
+    assert!(
+        stderr.ends_with("header.csv: no usable sample rows (no data rows)\n"),
+        "{stderr}"
+    );
+}

@@ -135,7 +135,7 @@ impl LoadedScene {
         }
         let points: Vec<_> = table.rows.iter().map(|r| r.prism).collect();
         if points.is_empty() {
-            anyhow::bail!("{}: no usable sample rows", table.source);
+            anyhow::bail!(no_usable_rows(&table));
         }
         let solid = SampleSolid::build(&points, opts)
             .with_context(|| format!("{}: cannot build the sample solid", table.source))?;
@@ -178,6 +178,30 @@ impl LoadedScene {
             mark.inside_pattern = Some(patterns.iter().any(|p| p.contains(mark.position)));
         }
     }
+}
+
+/// How many skipped rows the error for a file without a usable row names.
+const REASONS_SHOWN: usize = 3;
+
+/// The error for a sample file none of whose rows is usable: the first
+/// [`REASONS_SHOWN`] reasons (`FILE:LINE:FIELD: reason`), and how many more there are.
+fn no_usable_rows(table: &SampleTable) -> String {
+    let skipped = &table.skipped;
+    if skipped.is_empty() {
+        return format!("{}: no usable sample rows (no data rows)", table.source);
+    }
+    let mut message = format!(
+        "{}: no usable sample rows, {} skipped:",
+        table.source,
+        skipped.len()
+    );
+    for issue in skipped.iter().take(REASONS_SHOWN) {
+        message += &format!("\n  {}", issue.in_file(&table.source));
+    }
+    if skipped.len() > REASONS_SHOWN {
+        message += &format!("\n  … and {} more", skipped.len() - REASONS_SHOWN);
+    }
+    message
 }
 
 /// The text column that best names a sample: one called sample, name, id, spot or analysis.
