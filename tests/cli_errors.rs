@@ -187,3 +187,32 @@ fn a_sample_file_without_a_usable_row_names_the_first_reasons() {
         "{stderr}"
     );
 }
+
+#[test]
+fn pattern_file_errors_name_their_cause_once() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("folder.toml")).unwrap();
+    std::fs::write(
+        dir.path().join("latin1.toml"),
+        b"name = \"trend\"\nsource = \"K\xf6ln\"\n",
+    )
+    .unwrap();
+    for (file, want) in [
+        (
+            "folder.toml",
+            "prismview: folder.toml: cannot read the pattern file: Is a directory (os error 21)\n",
+        ),
+        (
+            "missing.toml",
+            "prismview: missing.toml: cannot read the pattern file: No such file or directory \
+             (os error 2)\n",
+        ),
+        (
+            "latin1.toml",
+            "prismview: latin1.toml:2:12: not UTF-8 text: a pattern file is UTF-8 TOML\n",
+        ),
+    ] {
+        let (code, stderr) = prismview(&["classify", "--pattern", file], dir.path());
+        assert_eq!((code, stderr.as_str()), (1, want));
+    }
+}

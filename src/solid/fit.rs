@@ -73,7 +73,8 @@ pub enum FitError {
     Coincident { count: usize, at: DVec3 },
     #[error("no scale of the rings encloses {wanted} of the points (at most {reached})")]
     Unreachable { wanted: usize, reached: usize },
-    #[error("the fitted net is not a solid: {0}")]
+    /// The cause is the source, not repeated in this message.
+    #[error("the fitted net is not a solid")]
     Geometry(#[from] PatternGeometryError),
 }
 
@@ -400,6 +401,14 @@ fn principal_frame(m: DMat3) -> [DVec3; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_wrapped_error_is_the_source_and_not_repeated() {
+        let inner = PatternGeometryError::PoleNotPoint { ring: 0, points: 2 };
+        let e = FitError::from(inner.clone());
+        let chain = format!("{:#}", anyhow::Error::from(e));
+        assert_eq!(chain, format!("the fitted net is not a solid: {inner}"));
+    }
 
     #[test]
     fn principal_frame_diagonalises() {

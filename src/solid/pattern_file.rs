@@ -79,7 +79,7 @@ pub struct PatternMeta {
 /// What is wrong with a pattern file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PatternErrorKind {
-    /// Not TOML, a wrong type, a missing or unknown key.
+    /// Not UTF-8 TOML, a wrong type, a missing or unknown key.
     Syntax,
     Degree,
     Coordinates,
@@ -96,9 +96,14 @@ pub enum PatternErrorKind {
     NoVolume,
 }
 
+/// Why a pattern file cannot be loaded.
+///
+/// Each message names its cause once: `Read` keeps the I/O error as its
+/// [`source`](std::error::Error::source) and does not repeat it in its own message (anyhow's
+/// `{:#}` prints the chain).
 #[derive(Debug, thiserror::Error)]
 pub enum PatternError {
-    #[error("{file}: cannot read the pattern file: {source}")]
+    #[error("{file}: cannot read the pattern file")]
     Read {
         file: String,
         #[source]
@@ -440,11 +445,22 @@ impl PatternSolid {
         path: &Path,
     ) -> Result<(PatternSolid, PatternMeta, Vec<Warning>), PatternError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| PatternError::Read {
+        let bytes = std::fs::read(path).map_err(|source| PatternError::Read {
             file: file.clone(),
             source,
         })?;
-        PatternSolid::from_toml_str(&file, &text)
+        let text = std::str::from_utf8(&bytes).map_err(|e| {
+            let valid = std::str::from_utf8(&bytes[..e.valid_up_to()]).unwrap_or_default();
+            let (line, column) = line_column(valid, valid.len());
+            PatternError::Invalid {
+                file: file.clone(),
+                line,
+                column,
+                kind: PatternErrorKind::Syntax,
+                message: "not UTF-8 text: a pattern file is UTF-8 TOML".to_string(),
+            }
+        })?;
+        PatternSolid::from_toml_str(&file, text)
     }
 }
 

@@ -86,9 +86,11 @@ pub enum SampleSolidError {
     Degree(usize),
     #[error("max_knots must be at least 1")]
     MaxKnots,
-    #[error("the spline space could not be made: {0}")]
+    /// The cause is the source, not repeated in this message.
+    #[error("the spline space could not be made")]
     Spline(#[from] DmsError),
-    #[error("the least-squares system could not be solved: {0}")]
+    /// The cause is the source, not repeated in this message.
+    #[error("the least-squares system could not be solved")]
     Solve(#[from] NotPositiveDefinite),
 }
 
@@ -278,5 +280,26 @@ fn empty_tessellation() -> Tessellation {
     Tessellation {
         mesh: TriangleMesh::default(),
         chordal_error: 0.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_wrapped_error_is_the_source_and_not_repeated() {
+        let inner = NotPositiveDefinite {
+            unknown: 3,
+            pivot: -1.0,
+        };
+        let chain = format!(
+            "{:#}",
+            anyhow::Error::from(SampleSolidError::from(inner.clone()))
+        );
+        assert_eq!(
+            chain,
+            format!("the least-squares system could not be solved: {inner}")
+        );
     }
 }
