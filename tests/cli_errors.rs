@@ -216,3 +216,24 @@ fn pattern_file_errors_name_their_cause_once() {
         assert_eq!((code, stderr.as_str()), (1, want));
     }
 }
+
+#[test]
+fn a_mesh_file_without_faces_is_an_error_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("novert.ply"),
+        "ply\nformat ascii 1.0\nend_header\n",
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("one.csv"), "Cr#,Fe3#,Mg#\n0.5,0.1,0.5\n").unwrap();
+    let want = "prismview: novert.ply: the header declares no vertex element: a PLY scene needs \
+                vertices and faces\n";
+    for cmd in [
+        &["classify", "--mesh", "novert.ply", "--samples", "one.csv"][..],
+        &["export-mesh", "--mesh", "novert.ply", "--out", "out.ply"],
+    ] {
+        let (code, stderr) = prismview(cmd, dir.path());
+        assert_eq!((code, stderr.as_str()), (1, want), "{cmd:?}");
+    }
+    assert!(!dir.path().join("out.ply").exists());
+}

@@ -190,6 +190,34 @@ fn ply_errors_name_the_place() {
 }
 
 #[test]
+fn files_without_vertices_or_faces_are_errors() {
+    let vertices = "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n";
+    let faces = |n: usize| format!("element face {n}\nproperty list uchar int vertex_indices\n");
+    let ply = |elements: &str, body: &str| {
+        format!("ply\nformat ascii 1.0\n{elements}end_header\n{body}").into_bytes()
+    };
+    let cases = [
+        (ply("", ""), "no vertex element"),
+        (ply(vertices, "0 0 0\n1 0 0\n0 1 0\n"), "no face element"),
+        (ply(&faces(1), "3 0 1 2\n"), "no vertex element"),
+        (
+            ply(&format!("{vertices}{}", faces(0)), "0 0 0\n1 0 0\n0 1 0\n"),
+            "no faces",
+        ),
+    ];
+    for (bytes, want) in cases {
+        let e = read_ply_bytes("e.ply", &bytes).unwrap_err();
+        assert!(e.to_string().starts_with("e.ply: "), "{e}");
+        assert!(e.message.contains(want), "{e}");
+    }
+    let e = read_obj_str("e.obj", "v 0 0 0\nv 1 0 0\n").unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "e.obj: the file has no faces: a mesh needs at least one triangle"
+    );
+}
+
+#[test]
 fn obj_round_trips() {
     let (a, mut b) = (pattern_mesh(), tetra());
     let mut buf = Vec::new();
@@ -249,7 +277,8 @@ fn obj_errors_name_the_line() {
 #[test]
 fn huge_counts_without_data_end_quickly() {
     let text = "ply\nformat binary_little_endian 1.0\nelement nothing 999999999999\n\
-        element vertex 99999999999\nproperty float x\nproperty float y\nproperty float z\nend_header\n\
+        element vertex 99999999999\nproperty float x\nproperty float y\nproperty float z\n\
+        element face 1\nproperty list uchar int vertex_indices\nend_header\n\
         \x00\x00\x00\x00";
     let e = read_ply_bytes("huge.ply", text.as_bytes()).unwrap_err();
     assert!(e.message.contains("ends"), "{e}");

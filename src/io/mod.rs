@@ -94,12 +94,24 @@ pub fn one_line(name: &str) -> String {
 /// the vertices they use, renumbered in ascending order of their index in the file.
 /// `names[k]` gives each solid's name and kind (solids without one are "solid K", mesh).
 /// `normals` is empty or one per position; a solid keeps them only when it has them all.
+///
+/// # Errors
+/// A file without a single triangle is an error naming `file`: it holds no solid, and an
+/// empty list of solids would read as if no mesh file had been given.
 pub fn split_solids(
+    file: &str,
     positions: &[DVec3],
     normals: &[DVec3],
     triangles: &[([u32; 3], usize)],
     names: &[(usize, SolidKind, String)],
-) -> Vec<NamedMesh> {
+) -> Result<Vec<NamedMesh>, MeshFileError> {
+    if triangles.is_empty() {
+        return Err(MeshFileError::new(
+            file,
+            Location::Nowhere,
+            "the file has no faces: a mesh needs at least one triangle",
+        ));
+    }
     let count = triangles
         .iter()
         .map(|t| t.1 + 1)
@@ -134,5 +146,5 @@ pub fn split_solids(
         });
         out.push((name, kind, mesh));
     }
-    out
+    Ok(out)
 }

@@ -160,10 +160,5 @@ pub fn read_obj_str(file: &str, text: &str) -> Result<Vec<NamedMesh>, MeshFileEr
         } else {
             Vec::new()
         };
-    Ok(split_solids(
-        &positions,
-        &vertex_normals,
-        &triangles,
-        &names,
-    ))
+    split_solids(file, &positions, &vertex_normals, &triangles, &names)
 }

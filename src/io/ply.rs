@@ -415,6 +415,17 @@ fn header(
 /// Reads a PLY scene from memory; `file` names it in messages.
 pub fn read_ply_bytes(file: &str, bytes: &[u8]) -> Result<Vec<NamedMesh>, MeshFileError> {
     let (format, elements, names, start, header_lines) = header(file, bytes)?;
+    for needed in ["vertex", "face"] {
+        if !elements.iter().any(|e| e.name == needed) {
+            return Err(MeshFileError::new(
+                file,
+                Location::Nowhere,
+                format!(
+                    "the header declares no {needed} element: a PLY scene needs vertices and faces"
+                ),
+            ));
+        }
+    }
     let mut body = Body {
         format,
         data: &bytes[start..],
@@ -522,5 +533,5 @@ pub fn read_ply_bytes(file: &str, bytes: &[u8]) -> Result<Vec<NamedMesh>, MeshFi
             Ok((f.map(|i| i as u32), s))
         })
         .collect::<Result<_, _>>()?;
-    Ok(split_solids(&positions, &normals, &tris, &names))
+    split_solids(file, &positions, &normals, &tris, &names)
 }
