@@ -170,14 +170,17 @@ fn ply_errors_name_the_place() {
         )
     };
     let e = read_ply_bytes("q.ply", header("4 0 1 2 3").as_bytes()).unwrap_err();
-    assert_eq!(e.location, Location::Line(14), "{e}");
+    assert_eq!(e.location, Location::LineColumn(14, 1), "{e}");
     assert!(e.message.contains("face 0 has 4 vertices"), "{e}");
     let e = read_ply_bytes("q.ply", header("3 0 1 7").as_bytes()).unwrap_err();
     assert!(e.message.contains("outside 0..4"), "{e}");
     let e = read_ply_bytes("q.ply", header("3 0 1 x").as_bytes()).unwrap_err();
-    assert_eq!(e.location, Location::Line(14), "{e}");
+    assert_eq!(e.to_string(), "q.ply:14:7: face 0: \"x\" is not a number");
     let e = read_ply_bytes("q.ply", header("3 0 1").as_bytes()).unwrap_err();
-    assert!(e.message.contains("ends"), "{e}");
+    assert_eq!(
+        e.to_string(),
+        "q.ply:14:6: face 0: the line ends before item 3 of its vertex_indices list of 3"
+    );
     let bad = header("3 0 1 2").replace("property double y", "property quad y");
     let e = read_ply_bytes("q.ply", bad.as_bytes()).unwrap_err();
     assert_eq!(e.to_string(), "q.ply:5: unknown type \"quad\"");
@@ -215,6 +218,46 @@ fn files_without_vertices_or_faces_are_errors() {
         e.to_string(),
         "e.obj: the file has no faces: a mesh needs at least one triangle"
     );
+}
+
+#[test]
+fn ascii_ply_errors_point_at_the_line_at_fault() {
+    // Faces with a `solid` property; the second face line lacks it, the third has one too
+    // many values. Read as a stream of values, the first shifted every value after it and
+    // was blamed on the next line.
+    let ply = |faces: &str| {
+        format!(
+            "ply\nformat ascii 1.0\nelement vertex 4\nproperty double x\nproperty double y\n\
+             property double z\nelement face 4\nproperty list uchar int vertex_indices\n\
+             property int solid\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n{faces}"
+        )
+    };
+    let good = "3 0 2 1 0\n3 0 1 3 0\n\n3 0 3 2 0\n3 1 2 3 0\n";
+    assert_eq!(
+        read_ply_bytes("ok.ply", ply(good).as_bytes())
+            .unwrap()
+            .len(),
+        1
+    );
+    let cases = [
+        (
+            good.replace("3 0 1 3 0", "3 0 1 3"),
+            "few.ply:16:8: face 1: the line ends before its solid value",
+        ),
+        (
+            good.replace("3 0 1 3 0", "3 0 1 3 0 7"),
+            "few.ply:16:11: face 1: \"7\" after the last property: the line has more values \
+             than the header declares",
+        ),
+        (
+            good.replace("3 1 2 3 0\n", ""),
+            "few.ply:19:1: the file ends after 3 of the 4 face items the header declares",
+        ),
+    ];
+    for (faces, want) in cases {
+        let e = read_ply_bytes("few.ply", ply(&faces).as_bytes()).unwrap_err();
+        assert_eq!(e.to_string(), want);
+    }
 }
 
 #[test]

@@ -34,6 +34,8 @@ pub type NamedMesh = (String, SolidKind, TriangleMesh);
 pub enum Location {
     /// 1-based line of a text file or of a PLY header.
     Line(usize),
+    /// 1-based line and column (in bytes) of a text file.
+    LineColumn(usize, usize),
     /// Byte offset into binary data.
     Byte(u64),
     Nowhere,
@@ -51,6 +53,9 @@ impl fmt::Display for MeshFileError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self.location {
             Location::Line(l) => write!(f, "{}:{}: {}", self.file, l, self.message),
+            Location::LineColumn(l, c) => {
+                write!(f, "{}:{}:{}: {}", self.file, l, c, self.message)
+            }
             Location::Byte(b) => write!(f, "{}: at byte {}: {}", self.file, b, self.message),
             Location::Nowhere => write!(f, "{}: {}", self.file, self.message),
         }

@@ -4,7 +4,8 @@
 //!
 //! The reader takes ASCII and binary (little and big endian) files, any scalar type for any
 //! property, any list count type, and skips properties and elements it does not use. Faces
-//! must be triangles. Errors name the file and the header line, ASCII line or byte offset.
+//! must be triangles; an ASCII body has one element item per line. Errors name the file and the
+//! header line, the ASCII line and column, or the byte offset.
 
 use std::io::Write;
 use std::path::Path;
@@ -212,26 +213,106 @@ struct Element {
 }
 
 /// Values of the body, ASCII or binary, with the place of the last one read.
+///
+/// An ASCII body has one element item per line (blank lines between items are skipped), so a
+/// line with too few or too many values is an error at that line, not a shift of every value
+/// after it.
 struct Body<'a> {
     format: PlyFormat,
     data: &'a [u8],
     pos: usize,
-    /// For ASCII: the current line (1-based, in the whole file).
+    /// For ASCII: the line of the current item (1-based, in the whole file).
     line: usize,
+    /// For ASCII: the offsets in `data` where the current item's line starts and ends (at its
+    /// `\n`, or the end of the data).
+    line_start: usize,
+    line_end: usize,
+    /// For ASCII: the offset that errors point at (the value being read, or where one is
+    /// missing).
+    at: usize,
     body_offset: usize,
 }
 
 impl Body<'_> {
+    fn new(format: PlyFormat, data: &[u8], body_offset: usize, first_line: usize) -> Body<'_> {
+        Body {
+            format,
+            data,
+            pos: 0,
+            line: first_line,
+            line_start: 0,
+            line_end: 0,
+            at: 0,
+            body_offset,
+        }
+    }
+
     fn location(&self) -> Location {
         match self.format {
-            PlyFormat::Ascii => Location::Line(self.line),
+            PlyFormat::Ascii => Location::LineColumn(self.line, self.at - self.line_start + 1),
             _ => Location::Byte((self.body_offset + self.pos) as u64),
         }
     }
 
-    fn value(&mut self, ty: Scalar) -> Result<f64, String> {
+    /// Starts the next item (for ASCII, the next non-blank line); false when the data ends
+    /// first.
+    fn begin_item(&mut self) -> bool {
+        if self.format != PlyFormat::Ascii {
+            return true;
+        }
+        while let Some(&c) = self.data.get(self.pos) {
+            if !c.is_ascii_whitespace() {
+                break;
+            }
+            if c == b'\n' {
+                self.line += 1;
+            }
+            self.pos += 1;
+        }
+        self.line_start = self.data[..self.pos]
+            .iter()
+            .rposition(|&c| c == b'\n')
+            .map_or(0, |i| i + 1);
+        self.line_end = self.data[self.pos..]
+            .iter()
+            .position(|&c| c == b'\n')
+            .map_or(self.data.len(), |i| self.pos + i);
+        self.at = self.pos;
+        self.pos < self.data.len()
+    }
+
+    /// Ends the current item: for ASCII, nothing but spaces may follow on its line.
+    fn end_item(&mut self) -> Result<(), String> {
+        if self.format != PlyFormat::Ascii {
+            return Ok(());
+        }
+        match self.token() {
+            None => Ok(()),
+            Some(tok) => Err(format!(
+                "{:?} after the last property: the line has more values than the header declares",
+                String::from_utf8_lossy(tok)
+            )),
+        }
+    }
+
+    /// The next token on the current ASCII line, if any; `at` points at it (or at the line's
+    /// end).
+    fn token(&mut self) -> Option<&[u8]> {
+        let line = &self.data[..self.line_end];
+        while line.get(self.pos).is_some_and(u8::is_ascii_whitespace) {
+            self.pos += 1;
+        }
+        self.at = self.pos;
+        while line.get(self.pos).is_some_and(|c| !c.is_ascii_whitespace()) {
+            self.pos += 1;
+        }
+        (self.at < self.pos).then(|| &self.data[self.at..self.pos])
+    }
+
+    /// One value of type `ty`; `what` names it when it is missing.
+    fn value(&mut self, ty: Scalar, what: &dyn Fn() -> String) -> Result<f64, String> {
         if self.format == PlyFormat::Ascii {
-            return self.ascii_value(ty);
+            return self.ascii_value(ty, what);
         }
         let n = ty.size();
         let Some(b) = self.data.get(self.pos..self.pos + n) else {
@@ -255,36 +336,11 @@ impl Body<'_> {
         })
     }
 
-    /// Moves to the next ASCII token, counting lines (so errors name the token's line).
-    fn skip_space(&mut self) {
-        if self.format != PlyFormat::Ascii {
-            return;
-        }
-        while let Some(&c) = self.data.get(self.pos) {
-            if !c.is_ascii_whitespace() {
-                break;
-            }
-            if c == b'\n' {
-                self.line += 1;
-            }
-            self.pos += 1;
-        }
-    }
-
-    fn ascii_value(&mut self, ty: Scalar) -> Result<f64, String> {
-        self.skip_space();
-        let start = self.pos;
-        while self
-            .data
-            .get(self.pos)
-            .is_some_and(|c| !c.is_ascii_whitespace())
-        {
-            self.pos += 1;
-        }
-        if start == self.pos {
-            return Err("the file ends inside the data".to_string());
-        }
-        let tok = String::from_utf8_lossy(&self.data[start..self.pos]);
+    fn ascii_value(&mut self, ty: Scalar, what: &dyn Fn() -> String) -> Result<f64, String> {
+        let Some(tok) = self.token() else {
+            return Err(format!("the line ends before {}", what()));
+        };
+        let tok = String::from_utf8_lossy(tok);
         let v: f64 = tok
             .parse()
             .map_err(|_| format!("{tok:?} is not a number"))?;
@@ -299,14 +355,15 @@ impl Body<'_> {
     fn property(&mut self, p: &Property, out: &mut Vec<f64>) -> Result<(), String> {
         out.clear();
         match p.list {
-            None => out.push(self.value(p.ty)?),
+            None => out.push(self.value(p.ty, &|| format!("its {} value", p.name))?),
             Some(ct) => {
-                let n = self.value(ct)?;
+                let n = self.value(ct, &|| format!("the length of its {} list", p.name))?;
                 if !(0.0..=1e6).contains(&n) {
                     return Err(format!("list of {n} items in property {}", p.name));
                 }
-                for _ in 0..n as usize {
-                    out.push(self.value(p.ty)?);
+                for k in 0..n as usize {
+                    let item = || format!("item {} of its {} list of {n}", k + 1, p.name);
+                    out.push(self.value(p.ty, &item)?);
                 }
             }
         }
@@ -426,13 +483,7 @@ pub fn read_ply_bytes(file: &str, bytes: &[u8]) -> Result<Vec<NamedMesh>, MeshFi
             ));
         }
     }
-    let mut body = Body {
-        format,
-        data: &bytes[start..],
-        pos: 0,
-        line: header_lines + 1,
-        body_offset: start,
-    };
+    let mut body = Body::new(format, &bytes[start..], start, header_lines + 1);
     let mut positions = Vec::new();
     let mut normals = Vec::new();
     let mut triangles = Vec::new();
@@ -471,17 +522,28 @@ pub fn read_ply_bytes(file: &str, bytes: &[u8]) -> Result<Vec<NamedMesh>, MeshFi
         // An element without properties takes no room, whatever its count says.
         let count = if el.props.is_empty() { 0 } else { el.count };
         for item in 0..count {
-            body.skip_space();
+            if !body.begin_item() {
+                return Err(fail(
+                    &body,
+                    format!(
+                        "the file ends after {item} of the {} {} items the header declares",
+                        el.count, el.name
+                    ),
+                ));
+            }
             let at = body.location();
             let mut face = None;
             for (k, p) in el.props.iter().enumerate() {
-                body.property(p, &mut vals).map_err(|m| fail(&body, m))?;
+                body.property(p, &mut vals)
+                    .map_err(|m| fail(&body, format!("{} {item}: {m}", el.name)))?;
                 if is_face && Some(k) == indices {
                     face = Some(vals.clone());
                 } else {
                     row[k] = vals.first().copied().unwrap_or(0.0);
                 }
             }
+            body.end_item()
+                .map_err(|m| fail(&body, format!("{} {item}: {m}", el.name)))?;
             if is_vertex {
                 let p = DVec3::from_array(xyz.map(|i| row[i.expect("checked")]));
                 if !p.is_finite() {
