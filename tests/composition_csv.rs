@@ -315,3 +315,49 @@ fn lines_are_physical_after_blank_lines_and_crlf() {
     assert_eq!(lines, [3, 8]);
     assert_eq!(skipped(&t)[0].0, 6);
 }
+
+#[test]
+fn blank_lines_are_not_rows_but_rows_of_empty_fields_are_named() {
+    let t = read("MgO,Al2O3,Cr2O3\n10,50,30\n\n,,\n10,50,30\n");
+    assert_eq!(t.rows.len(), 2);
+    assert_eq!(skipped(&t), [(4, None, "the row is empty".to_string())]);
+}
+
+#[test]
+fn a_quote_left_open_at_the_end_of_the_file_is_named() {
+    let csv = "MgO,Al2O3,Cr2O3\n10,50,30\n10,50,\"30";
+    let t = read(csv);
+    assert_eq!(t.rows.len(), 1);
+    let issues: Vec<String> = t
+        .skipped
+        .iter()
+        .map(|i| i.in_file("t.csv").to_string())
+        .collect();
+    assert_eq!(
+        issues,
+        ["t.csv:3:3: a quoted field is not closed: the file ends inside it (a missing closing \")"]
+    );
+    // Opened earlier, the quote swallows the rows after it: still one row, named where it
+    // starts.
+    let t = read("MgO,Al2O3,Cr2O3\n10,\"50,30\n10,50,30\n");
+    assert_eq!(
+        (t.rows.len(), skipped(&t)[0].0, skipped(&t)[0].1),
+        (0, 2, Some(2))
+    );
+    let strict = ReadOptions {
+        strict: true,
+        ..ReadOptions::default()
+    };
+    assert!(matches!(
+        read_samples_str("t.csv", csv, &strict),
+        Err(CompositionError::Strict { .. })
+    ));
+    match read_samples_str("h.csv", "MgO,Al2O3,\"Cr2O3\n10,50,30\n", &strict) {
+        Err(e @ CompositionError::UnclosedHeaderQuote { .. }) => assert!(
+            e.to_string()
+                .starts_with("h.csv:1:3: the header: a quoted field is not closed"),
+            "{e}"
+        ),
+        other => panic!("{other:?}"),
+    }
+}

@@ -77,6 +77,10 @@ pub enum CompositionError {
         second: usize,
         second_name: String,
     },
+    /// The header's last field opens a quote that is never closed, so the header swallows
+    /// the whole file.
+    #[error("{path}:1:{column}: the header: {}", super::rows::UNCLOSED_QUOTE)]
+    UnclosedHeaderQuote { path: String, column: usize },
     /// `strict` was asked for and a row was bad.
     #[error("{}: (strict: the first bad row stops the read)", issue.in_file(path))]
     Strict { path: String, issue: RowIssue },

@@ -12,7 +12,8 @@
 //! A sample file is CSV: comma, semicolon or tab separated (the most frequent of the three in
 //! the header line), UTF-8 with or without a byte-order mark, LF or CRLF line ends, fields
 //! quoted with `"` where needed (quoted fields may contain delimiters, doubled quotes and line
-//! breaks). The first line is the header.
+//! breaks). The first line is the header. Blank lines are not rows: they are passed over without
+//! a message, as pandas and R read them (a row of empty fields, `,,`, is a bad row).
 //!
 //! ## Accepted columns
 //!
@@ -69,7 +70,8 @@
 //!
 //! A row is skipped, and named as `FILE:LINE:FIELD: reason`, when an oxide or ratio cell is not
 //! a number, is negative or not finite (`NaN`, `inf`), a ratio is outside [0, 1], the row has
-//! fewer fields than the header (or extra non-empty ones), it is empty, or its Cr+Al+Fe³⁺ or
+//! fewer fields than the header (or extra non-empty ones), its fields are all empty, its last
+//! field opens a quote the file never closes (the header doing so is an error), or its Cr+Al+Fe³⁺ or
 //! Mg+Fe²⁺ is 0 so the ratios are undefined. LINE is the physical line where the row starts
 //! (the header is line 1; a quoted field spanning lines counts all its lines); FIELD is the
 //! 1-based field number. With [`ReadOptions::strict`] the first bad row is an error.

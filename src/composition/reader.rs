@@ -58,6 +58,12 @@ impl<R: Read> SampleReader<R> {
         let mut records = RecordReader::new(input, delimiter);
         let mut header = Record::default();
         records.read(&mut header).map_err(io_error)?;
+        if header.open_quote() {
+            return Err(CompositionError::UnclosedHeaderQuote {
+                path: source,
+                column: header.len(),
+            });
+        }
         let fields: Vec<&[u8]> = header.iter().collect();
         let plan = ColumnPlan::new(&source, &fields, opts.recalculate_fe3)?;
         let ratio_columns = match plan.basis {

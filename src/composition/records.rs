@@ -4,8 +4,10 @@
 //! so after a blank line or a CRLF line end it names the line before. A bad row must be named
 //! by its real line, so records are parsed with csv-core directly and lines counted here: a
 //! record's line is 1 + the number of line breaks (`\n`, `\r\n` or a lone `\r`) before its first
-//! byte (a quoted field spanning lines counts all its lines). csv-core accepts every byte sequence (stray quotes are read as data),
-//! so the only errors are I/O errors.
+//! byte (a quoted field spanning lines counts all its lines). csv-core accepts every byte
+//! sequence (stray quotes are read as data), so the only errors are I/O errors; a quoted field
+//! still open at the end of the input is flagged on its record ([`Record::open_quote`]) for the
+//! caller to report.
 
 use std::io::{self, BufRead, BufReader, Read};
 use std::ops::Index;
@@ -23,6 +25,8 @@ pub struct Record {
     ends: Vec<usize>,
     fields: usize,
     line: u64,
+    /// The input ended inside a quoted field of this record (its last field).
+    open_quote: bool,
 }
 
 impl Record {
@@ -38,6 +42,12 @@ impl Record {
 
     pub fn is_empty(&self) -> bool {
         self.fields == 0
+    }
+
+    /// Whether the input ended inside a quoted field, the last one: its closing quote is
+    /// missing, so everything after the opening quote (later lines included) is in it.
+    pub fn open_quote(&self) -> bool {
+        self.open_quote
     }
 
     /// Field `i`, if there is one.
@@ -61,6 +71,7 @@ impl Record {
             ends: self.ends[..self.fields].to_vec(),
             fields: self.fields,
             line: self.line,
+            open_quote: self.open_quote,
         }
     }
 
@@ -142,13 +153,25 @@ impl<R: Read> RecordReader<R> {
             record.ends.resize(32, 0);
         }
         let (mut out, mut ends) = (0, 0);
+        record.open_quote = false;
+        // At the end of the input one line end is fed before the end itself: it ends the
+        // record, unless a quoted field is still open and csv-core copies it as data. That is
+        // the only way to see csv-core's quote state.
+        let mut probed = false;
         loop {
             let input = self.input.fill_buf()?;
+            let probing = input.is_empty() && !probed;
+            let feed: &[u8] = if probing { b"\n" } else { input };
             let (result, nin, nout, nend) =
                 self.core
-                    .read_record(input, &mut record.data[out..], &mut record.ends[ends..]);
-            self.breaks.count(&input[..nin]);
-            self.input.consume(nin);
+                    .read_record(feed, &mut record.data[out..], &mut record.ends[ends..]);
+            if probing {
+                probed = nin == 1;
+                record.open_quote |= nout == 1;
+            } else {
+                self.breaks.count(&input[..nin]);
+                self.input.consume(nin);
+            }
             out += nout;
             ends += nend;
             match result {
@@ -162,6 +185,10 @@ impl<R: Read> RecordReader<R> {
                     record.ends.resize(2 * n, 0);
                 }
                 ReadRecordResult::Record => {
+                    if record.open_quote {
+                        // The probe's line end is not part of the field.
+                        record.ends[ends - 1] -= 1;
+                    }
                     record.fields = ends;
                     return Ok(true);
                 }
@@ -253,6 +280,25 @@ mod tests {
         assert!(reader.read(&mut small).unwrap());
         assert_eq!(small.iter().collect::<Vec<_>>(), [&b"x\"y"[..], b"z"]);
         assert_eq!(small.line(), 2);
+    }
+
+    #[test]
+    fn a_quote_open_at_the_end_is_flagged() {
+        let flags = |text: &[u8]| -> Vec<bool> {
+            let mut reader = RecordReader::new(BufReader::with_capacity(3, text), b',');
+            let mut record = Record::default();
+            let mut all = Vec::new();
+            while reader.read(&mut record).unwrap() {
+                all.push(record.open_quote());
+            }
+            all
+        };
+        assert_eq!(flags(b"a,b\n10,\"30"), [false, true]);
+        assert_eq!(flags(b"a,b\n10,\"30\n1,2\n"), [false, true]);
+        assert_eq!(flags(b"a,b\n10,\"30\""), [false, false]);
+        assert_eq!(flags(b"a,b\n10,\"3\"\"\"\n\n"), [false, false]);
+        assert_eq!(flags(b"a,b\n10,5\"0"), [false, false]);
+        assert_eq!(records(b"h\n\"x\ny")[1].1, ["x\ny"], "no line end added");
     }
 
     #[test]

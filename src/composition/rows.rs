@@ -10,6 +10,10 @@ use super::records::Record;
 /// A ratio column whose largest value exceeds this is in percent.
 pub const PERCENT_THRESHOLD: f64 = 1.5;
 
+/// Why a record whose quoted field is still open at the end of the file is not read.
+pub const UNCLOSED_QUOTE: &str =
+    "a quoted field is not closed: the file ends inside it (a missing closing \")";
+
 /// The composition of one good row, without its text.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ParsedRow {
@@ -78,6 +82,9 @@ impl Cells<'_> {
 
     fn parse(&self) -> Result<ParsedRow, RowIssue> {
         let (width, n) = (self.plan.width, self.record.len());
+        if self.record.open_quote() {
+            return Err(self.issue(Some(n - 1), UNCLOSED_QUOTE.to_string()));
+        }
         if n < width {
             return Err(self.issue(None, format!("has {n} fields, the header has {width}")));
         }
