@@ -177,6 +177,22 @@ fn unknown_coordinates_and_bad_degrees() {
 }
 
 #[test]
+fn huge_control_points_are_too_large_not_flat() {
+    let text = "name = \"big\"\ndegree = [2, 2]\ncoordinates = \"prism\"\nrings = [\n\
+                [[0.5, 0.3, 0.1]],\n\
+                [[0.4, 0.2, 0.5], [0.6, 0.2, 0.5], [1e300, 0.4, 0.5]],\n\
+                [[0.4, 0.2, 0.6], [0.6, 0.2, 0.6], [0.5, 0.4, 0.6]],\n\
+                [[0.5, 0.3, 0.9]],\n]\n";
+    let (kind, line, column, msg) = invalid(text);
+    assert_eq!(
+        (kind, line, column),
+        (PatternErrorKind::TooLarge, 6, 36),
+        "{msg}"
+    );
+    assert!(msg.ends_with("point 2 of ring 1 is too large: a control net this size has no finite volume in double precision"), "{msg}");
+}
+
+#[test]
 fn flat_rings_are_an_error() {
     // Same Fe2# everywhere: a flat net encloses nothing.
     let flat = vec![

@@ -96,6 +96,8 @@ pub enum MeshDefect {
         forward: u32,
         backward: u32,
     },
+    #[error("the signed volume is not a finite number ({volume}): the coordinates are too large for double precision")]
+    VolumeNotFinite { volume: f64 },
     #[error("the signed volume is {volume:e}, not positive: the faces point inwards")]
     InsideOut { volume: f64 },
 }
@@ -195,7 +197,10 @@ impl TriangleMesh {
             });
         }
         let volume = self.volume();
-        if volume.is_nan() || volume <= 0.0 {
+        if !volume.is_finite() {
+            return Err(MeshDefect::VolumeNotFinite { volume });
+        }
+        if volume <= 0.0 {
             return Err(MeshDefect::InsideOut { volume });
         }
         let used = {
@@ -246,6 +251,11 @@ pub(crate) mod tests {
             t.swap(1, 2);
         }
         assert!(matches!(m.check(), Err(MeshDefect::InsideOut { .. })));
+        let mut m = cube();
+        for p in &mut m.positions {
+            *p *= 1e150;
+        }
+        assert!(matches!(m.check(), Err(MeshDefect::VolumeNotFinite { .. })));
         let mut m = cube();
         m.triangles[0][0] = 99;
         assert!(matches!(m.check(), Err(MeshDefect::IndexOutOfRange { .. })));

@@ -56,6 +56,10 @@ pub enum PatternGeometryError {
     },
     #[error("point {point} of ring {ring} is not finite")]
     NonFinite { ring: usize, point: usize },
+    /// The net is so large that its volume (or its size cubed) is not a finite double;
+    /// `ring` and `point` name the point farthest from the origin.
+    #[error("point {point} of ring {ring} is too large: a control net this size has no finite volume in double precision")]
+    TooLarge { ring: usize, point: usize },
     #[error("the surface encloses no volume ({volume:e} cubic prism units): its points are flat, collinear or coincident")]
     NoVolume { volume: f64 },
 }
@@ -153,7 +157,11 @@ impl PatternSolid {
         let coarse = GridPositions::new(&solid.surface, solid.poles, grid);
         let volume = solid.coarse_volume(&coarse);
         let diag = Aabb::from_points(solid.surface.net()).diagonal();
-        if volume.is_nan() || volume.abs() <= 1e-9 * diag.powi(3) {
+        if !volume.is_finite() || !diag.powi(3).is_finite() {
+            let (ring, point) = farthest_point(rings);
+            return Err(PatternGeometryError::TooLarge { ring, point });
+        }
+        if volume.abs() <= 1e-9 * diag.powi(3) {
             return Err(PatternGeometryError::NoVolume { volume });
         }
         if volume > 0.0 {
@@ -363,4 +371,13 @@ impl Surface for PatternSolid {
             direction,
         )
     }
+}
+
+/// `(ring, point)` of the control point with the largest coordinate in absolute value.
+fn farthest_point(rings: &[Vec<DVec3>]) -> (usize, usize) {
+    let size = |&(r, i): &(usize, usize)| rings[r][i].abs().max_element();
+    (0..rings.len())
+        .flat_map(|r| (0..rings[r].len()).map(move |i| (r, i)))
+        .max_by(|a, b| size(a).total_cmp(&size(b)))
+        .unwrap_or((0, 0))
 }

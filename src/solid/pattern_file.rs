@@ -92,6 +92,8 @@ pub enum PatternErrorKind {
     TooFewPoints,
     Color,
     Density,
+    /// A control point so large that the net's volume is not a finite double.
+    TooLarge,
     /// The rings enclose no volume.
     NoVolume,
 }
@@ -480,6 +482,7 @@ fn geometry_error_place(
         G::RingLength { ring: r, .. } => (K::RingLength, ring(r)),
         G::TooFewPoints { ring: r, .. } => (K::TooFewPoints, ring(r)),
         G::NonFinite { ring: r, point } => (K::NonFinite, spans.points[r][point].clone()),
+        G::TooLarge { ring: r, point } => (K::TooLarge, spans.points[r][point].clone()),
         G::NoVolume { .. } => (K::NoVolume, whole),
     }
 }
