@@ -246,3 +246,91 @@ fn help_lists_every_subcommand() {
         assert!(text.contains(sub), "--help lacks {sub}");
     }
 }
+
+const DEMO_PATTERN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/demo-pattern.toml");
+
+#[test]
+fn a_sample_file_without_a_usable_row_names_the_first_reasons() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("outr.csv"),
+        "Cr#,Fe3#,Mg#\n1.5,0.1,0.5\n0.5,-0.1,0.5\n0.5,0.1,x\n,,\n0.5,0.1,inf\n",
+    )
+    .unwrap();
+    let want = "outr.csv: no usable sample rows, 5 skipped:\n  \
+                outr.csv:2:1: Cr#: 1.5 is outside [0, 1]\n  \
+                outr.csv:3:2: Fe3#: -0.1 is outside [0, 1]\n  \
+                outr.csv:4:3: Mg#: 'x' is not a number\n  \
+                … and 2 more\n";
+    for cmd in [
+        &[
+            "classify",
+            "--pattern",
+            DEMO_PATTERN,
+            "--samples",
+            "outr.csv",
+        ][..],
+        &["render", "--samples", "outr.csv", "--out", "o.png"],
+    ] {
+        let (code, stderr) = prismview(cmd, dir.path());
+        assert_eq!(code, 1, "{cmd:?}: {stderr}");
+        assert!(stderr.ends_with(want), "{cmd:?}: {stderr}");
+    }
+    std::fs::write(dir.path().join("header.csv"), "Cr#,Fe3#,Mg#\n").unwrap();
+    let (code, stderr) = prismview(&["classify", "--samples", "header.csv"], dir.path());
+    assert_eq!(code, 1);
+    assert!(
+        stderr.ends_with("header.csv: no usable sample rows (no data rows)\n"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn pattern_file_errors_name_their_cause_once() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("folder.toml")).unwrap();
+    std::fs::write(
+        dir.path().join("latin1.toml"),
+        b"name = \"trend\"\nsource = \"K\xf6ln\"\n",
+    )
+    .unwrap();
+    for (file, want) in [
+        (
+            "folder.toml",
+            "prismview: folder.toml: cannot read the pattern file: Is a directory (os error 21)\n",
+        ),
+        (
+            "missing.toml",
+            "prismview: missing.toml: cannot read the pattern file: No such file or directory \
+             (os error 2)\n",
+        ),
+        (
+            "latin1.toml",
+            "prismview: latin1.toml:2:12: not UTF-8 text: a pattern file is UTF-8 TOML\n",
+        ),
+    ] {
+        let (code, stderr) = prismview(&["classify", "--pattern", file], dir.path());
+        assert_eq!((code, stderr.as_str()), (1, want));
+    }
+}
+
+#[test]
+fn a_mesh_file_without_faces_is_an_error_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("novert.ply"),
+        "ply\nformat ascii 1.0\nend_header\n",
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("one.csv"), "Cr#,Fe3#,Mg#\n0.5,0.1,0.5\n").unwrap();
+    let want = "prismview: novert.ply: the header declares no vertex element: a PLY scene needs \
+                vertices and faces\n";
+    for cmd in [
+        &["classify", "--mesh", "novert.ply", "--samples", "one.csv"][..],
+        &["export-mesh", "--mesh", "novert.ply", "--out", "out.ply"],
+    ] {
+        let (code, stderr) = prismview(cmd, dir.path());
+        assert_eq!((code, stderr.as_str()), (1, want), "{cmd:?}");
+    }
+    assert!(!dir.path().join("out.ply").exists());
+}

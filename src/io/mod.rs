@@ -35,6 +35,8 @@ pub type NamedMesh = (String, SolidKind, TriangleMesh);
 pub enum Location {
     /// 1-based line of a text file or of a PLY header.
     Line(usize),
+    /// 1-based line and column (in bytes) of a text file.
+    LineColumn(usize, usize),
     /// Byte offset into binary data.
     Byte(u64),
     Nowhere,
@@ -52,6 +54,9 @@ impl fmt::Display for MeshFileError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self.location {
             Location::Line(l) => write!(f, "{}:{}: {}", self.file, l, self.message),
+            Location::LineColumn(l, c) => {
+                write!(f, "{}:{}:{}: {}", self.file, l, c, self.message)
+            }
             Location::Byte(b) => write!(f, "{}: at byte {}: {}", self.file, b, self.message),
             Location::Nowhere => write!(f, "{}: {}", self.file, self.message),
         }
@@ -95,12 +100,24 @@ pub fn one_line(name: &str) -> String {
 /// the vertices they use, renumbered in ascending order of their index in the file.
 /// `names[k]` gives each solid's name and kind (solids without one are "solid K", mesh).
 /// `normals` is empty or one per position; a solid keeps them only when it has them all.
+///
+/// # Errors
+/// A file without a single triangle is an error naming `file`: it holds no solid, and an
+/// empty list of solids would read as if no mesh file had been given.
 pub fn split_solids(
+    file: &str,
     positions: &[DVec3],
     normals: &[DVec3],
     triangles: &[([u32; 3], usize)],
     names: &[(usize, SolidKind, String)],
-) -> Vec<NamedMesh> {
+) -> Result<Vec<NamedMesh>, MeshFileError> {
+    if triangles.is_empty() {
+        return Err(MeshFileError::new(
+            file,
+            Location::Nowhere,
+            "the file has no faces: a mesh needs at least one triangle",
+        ));
+    }
     let count = triangles
         .iter()
         .map(|t| t.1 + 1)
@@ -135,5 +152,5 @@ pub fn split_solids(
         });
         out.push((name, kind, mesh));
     }
-    out
+    Ok(out)
 }
