@@ -98,7 +98,7 @@ struct ViewArgs {
         allow_negative_numbers = true
     )]
     pitch: f64,
-    /// Zoom factor; 1 fits the whole prism.
+    /// Zoom factor, 0.001 … 1000; 1 fits the whole prism.
     #[arg(
         long,
         value_name = "Z",
