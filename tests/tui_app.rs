@@ -342,6 +342,37 @@ fn corner_labels_follow_the_prism() {
     );
 }
 
+/// Whether `c` is part of a corner formula (letters, digits, subscripts).
+fn formula_char(c: char) -> bool {
+    c.is_alphanumeric() || ('₀'..='₉').contains(&c)
+}
+
+#[test]
+fn corner_labels_never_run_into_each_other() {
+    for (w, h) in [(20, 8), (24, 9), (30, 10), (36, 12), (44, 14)] {
+        let mut harness = Harness::new(w, h);
+        for _ in 0..8 {
+            let screen = harness.screen();
+            // The status line (last) and the solids' key (names, no subscripts) aside, every run
+            // of formula characters that holds a subscript is one label, or a part of one cut
+            // by the view's edge.
+            for line in screen.lines().take(h as usize - 1) {
+                let chars: Vec<char> = line.chars().collect();
+                for run in chars.split(|&c| !formula_char(c)) {
+                    let run: String = run.iter().collect();
+                    if run.chars().any(|c| ('₀'..='₉').contains(&c)) {
+                        assert!(
+                            PRISM.corners.iter().any(|k| k.formula.contains(&run)),
+                            "{w}×{h}: labels ran together into {run:?}:\n{screen}"
+                        );
+                    }
+                }
+            }
+            harness.key(KeyCode::Left);
+        }
+    }
+}
+
 #[test]
 fn help_lists_every_key_and_esc_closes_it_first() {
     let mut h = Harness::new(100, 40);

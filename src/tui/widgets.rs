@@ -130,11 +130,14 @@ impl App {
 
     /// The corners' formulas next to where the prism's corners fall, on the side away from
     /// the prism's centre, in text that contrasts with the picture behind it. Cell graphics
-    /// only: an image protocol's picture covers text.
+    /// only: an image protocol's picture covers text. A label that would touch one already
+    /// placed on its row (a small view) is left out rather than run into it.
     fn render_corner_labels(&self, area: Rect, buf: &mut Buffer) {
         let Some((centre_x, _, _)) = self.canvas.cell_of(PRISM.centre()) else {
             return;
         };
+        // (row, first column, last column + 1) of the labels placed.
+        let mut placed: Vec<(u16, f64, f64)> = Vec::new();
         for corner in &PRISM.corners {
             let Some((x, y, depth)) = self.canvas.cell_of(corner.position) else {
                 continue;
@@ -149,6 +152,14 @@ impl App {
                 x - 1.0 - len
             };
             let row = y as u16;
+            // One blank cell at least between two labels.
+            let touches = |&(r, a, b): &(u16, f64, f64)| {
+                r == row && start.floor() <= b && a <= (start + len).floor()
+            };
+            if placed.iter().any(touches) {
+                continue;
+            }
+            placed.push((row, start.floor(), (start + len).floor()));
             for (k, ch) in corner.formula.chars().enumerate() {
                 let col = (start + k as f64).floor();
                 if col < area.left() as f64 || col >= area.right() as f64 {
