@@ -273,15 +273,17 @@ pub fn in_words(s: &ClassifySummary) -> String {
             );
         }
         out += &format!(
-            "\n  volume {:.6} (mesh), {:.6} ± {:.1e} (thickness integral, {n}² columns)\n",
-            p.volume_mesh, p.volume_integrated.value, p.volume_integrated.error_estimate
+            "\n  volume {} (mesh), {} ± {:.1e} (thickness integral, {n}² columns)\n",
+            volume(p.volume_mesh),
+            volume(p.volume_integrated.value),
+            p.volume_integrated.error_estimate
         );
         for o in &p.overlaps {
             out += &format!(
-                "  with samples \"{}\": volume {:.6} (mesh); overlap {:.6} ± {:.1e}; IoU {:.4} ± {:.1e}\n",
+                "  with samples \"{}\": volume {} (mesh); overlap {} ± {:.1e}; IoU {:.4} ± {:.1e}\n",
                 printable(&o.samples_solid),
-                o.samples_volume_mesh,
-                o.overlap.value,
+                volume(o.samples_volume_mesh),
+                volume(o.overlap.value),
                 o.overlap.error_estimate,
                 o.iou.value,
                 o.iou.error_estimate
@@ -289,6 +291,16 @@ pub fn in_words(s: &ClassifySummary) -> String {
         }
     }
     out
+}
+
+/// A volume (cubic prism units) for people: six decimals in the range a prism's solids have,
+/// scientific notation outside it (a mesh in other units), and no "-0".
+fn volume(v: f64) -> String {
+    if v == 0.0 || (1e-4..1e4).contains(&v.abs()) {
+        format!("{:.6}", v + 0.0)
+    } else {
+        format!("{v:.4e}")
+    }
 }
 
 /// The sample files of a loaded scene as classification inputs.
@@ -309,4 +321,18 @@ pub fn inputs_from_tables(tables: &[crate::composition::SampleTable]) -> Vec<Cla
                 .collect(),
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn volumes_read_well_at_any_size() {
+        assert_eq!(volume(0.033496), "0.033496");
+        assert_eq!(volume(-0.0), "0.000000");
+        assert_eq!(volume(3.2e-31), "3.2000e-31");
+        assert_eq!(volume(-2.5e-7), "-2.5000e-7");
+        assert_eq!(volume(4.2e90), "4.2000e90");
+    }
 }
