@@ -206,6 +206,17 @@ fn flat_rings_are_an_error() {
         invalid(&file("[3, 3]", "ratios", &flat)).0,
         PatternErrorKind::NoVolume
     );
+    // Every point the same: a net of size 0, whose surface rounding gives a volume of ~1e-50.
+    let point = vec![
+        "  [[0.5, 0.1, 0.3]],\n".to_string(),
+        ring(3, 0.5, 0.1, 0.3, 0.0),
+        ring(3, 0.5, 0.1, 0.3, 0.0),
+        "  [[0.5, 0.1, 0.3]],\n".to_string(),
+    ];
+    assert_eq!(
+        invalid(&file("[2, 2]", "ratios", &point)).0,
+        PatternErrorKind::NoVolume
+    );
 }
 
 #[test]

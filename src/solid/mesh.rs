@@ -100,6 +100,8 @@ pub enum MeshDefect {
     VolumeNotFinite { volume: f64 },
     #[error("the signed volume is {volume:e}, not positive: the faces point inwards")]
     InsideOut { volume: f64 },
+    #[error("the signed volume is 0: the mesh is flat and encloses nothing")]
+    Flat,
 }
 
 /// Figures from a successful [`TriangleMesh::check`].
@@ -200,7 +202,10 @@ impl TriangleMesh {
         if !volume.is_finite() {
             return Err(MeshDefect::VolumeNotFinite { volume });
         }
-        if volume <= 0.0 {
+        if volume == 0.0 {
+            return Err(MeshDefect::Flat);
+        }
+        if volume < 0.0 {
             return Err(MeshDefect::InsideOut { volume });
         }
         let used = {
@@ -256,6 +261,13 @@ pub(crate) mod tests {
             *p *= 1e150;
         }
         assert!(matches!(m.check(), Err(MeshDefect::VolumeNotFinite { .. })));
+        // A triangle and its back: closed and consistently oriented, but flat.
+        let sheet = TriangleMesh {
+            positions: vec![DVec3::ZERO, DVec3::X, DVec3::Y],
+            normals: vec![],
+            triangles: vec![[0, 1, 2], [0, 2, 1]],
+        };
+        assert_eq!(sheet.check(), Err(MeshDefect::Flat));
         let mut m = cube();
         m.triangles[0][0] = 99;
         assert!(matches!(m.check(), Err(MeshDefect::IndexOutOfRange { .. })));

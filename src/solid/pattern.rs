@@ -161,7 +161,9 @@ impl PatternSolid {
             let (ring, point) = farthest_point(rings);
             return Err(PatternGeometryError::TooLarge { ring, point });
         }
-        if volume.abs() <= 1e-9 * diag.powi(3) {
+        // Relative to the net's size, but never below a net a millionth of the prism across:
+        // coincident points have size 0, and rounding gives their surface a volume of ~1e-50.
+        if volume.abs() <= 1e-9 * diag.max(MIN_NET_SIZE).powi(3) {
             return Err(PatternGeometryError::NoVolume { volume });
         }
         if volume > 0.0 {
@@ -372,6 +374,9 @@ impl Surface for PatternSolid {
         )
     }
 }
+
+/// The smallest control net (diagonal, prism units) whose solid can be told from a point.
+const MIN_NET_SIZE: f64 = 1e-6;
 
 /// `(ring, point)` of the control point with the largest coordinate in absolute value.
 fn farthest_point(rings: &[Vec<DVec3>]) -> (usize, usize) {
