@@ -170,3 +170,26 @@ fn reproduces_polynomials_from_blossoms() {
         }
     }
 }
+
+#[test]
+fn slivers_forced_on_the_hull_are_peeled() {
+    use prismview::spline::dms::{delaunay, DmsSpace};
+    // A long bottom edge of points, one a rounding error inside the hull: the triangulation
+    // must fill the hull with a triangle of area ~1e-17 through it, which no cloud fits in.
+    let mut v: Vec<DVec2> = (0..=10).map(|i| DVec2::new(0.1 * i as f64, 0.0)).collect();
+    v[5].y = 1e-17;
+    v.extend([
+        DVec2::new(0.5, 0.8),
+        DVec2::new(0.2, 0.5),
+        DVec2::new(0.8, 0.5),
+    ]);
+    let flat = |t: &[u32; 3]| {
+        let p = t.map(|i| v[i as usize]);
+        (p[1] - p[0]).perp_dot(p[2] - p[0]).abs() < 1e-12
+    };
+    let triangles = delaunay(&v).unwrap();
+    assert!(!triangles.iter().any(flat), "{triangles:?}");
+    for degree in 1..=3 {
+        assert!(DmsSpace::new(v.clone(), degree, None).is_ok());
+    }
+}

@@ -168,3 +168,39 @@ fn samples_on_the_prism_faces() {
         .collect();
     closed_solid_around(&side, &SampleSolidOptions::default());
 }
+
+#[test]
+fn two_clusters_far_apart_make_a_solid() {
+    // Three magnetites near Fe₃O₄ and six Al-spinels near MgAl₂O₄ (the shape of the
+    // ObesoKelemen2019 file): the ghost rings run straight along the two long hull edges,
+    // whose points, collinear up to rounding, once forced a hull sliver no knot cloud fits in.
+    let ratios = [
+        (0.4, 0.98, 0.99),
+        (0.1, 0.99, 0.998),
+        (0.06, 0.99, 0.999),
+        (0.005, 0.06, 0.75),
+        (0.007, 0.062, 0.78),
+        (0.008, 0.068, 0.81),
+        (0.001, 0.05, 0.81),
+        (0.0013, 0.058, 0.818),
+        (0.0009, 0.068, 0.82),
+    ];
+    let points: Vec<DVec3> = ratios
+        .iter()
+        .map(|&(cr_num, fe3_num, fe2_num)| {
+            prismview::composition::Ratios {
+                cr_num,
+                fe3_num,
+                fe2_num,
+            }
+            .to_prism()
+        })
+        .collect();
+    for domain in [Domain::PrincipalAxes, Domain::Base] {
+        let opts = SampleSolidOptions {
+            domain,
+            ..Default::default()
+        };
+        closed_solid_around(&points, &opts);
+    }
+}

@@ -422,8 +422,49 @@ pub fn delaunay(vertices: &[DVec2]) -> Result<Vec<[u32; 3]>, DmsError> {
         .inner_faces()
         .map(|f| f.vertices().map(|v| v.fix().index() as u32))
         .collect();
+    let triangles = peel_hull_slivers(vertices, triangles);
     if triangles.is_empty() {
         return Err(DmsError::NoTriangle);
     }
     Ok(triangles)
+}
+
+/// Hull triangles flatter than this (twice the area over the longest edge squared) are peeled.
+const HULL_SLIVER: f64 = 1e-9;
+
+/// `triangles` less the slivers on the boundary, peeled until none is left there.
+///
+/// Points along a straight stretch of the hull (a ghost ring beside a long hull edge) are
+/// collinear up to rounding; where one falls a hair inside, the triangulation must fill the
+/// hull with a triangle of area ~1e-17 through it, and no knot cloud fits in that (the DMS
+/// conditions fail however the clouds are moved). Peeling it changes the domain by that area.
+/// Interior slivers are left alone: a Delaunay triangulation has none the hull does not force.
+fn peel_hull_slivers(vertices: &[DVec2], mut triangles: Vec<[u32; 3]>) -> Vec<[u32; 3]> {
+    let flat = |t: &[u32; 3]| {
+        let p = t.map(|i| vertices[i as usize]);
+        let longest = (0..3)
+            .map(|e| p[e].distance_squared(p[(e + 1) % 3]))
+            .fold(0.0, f64::max);
+        (p[1] - p[0]).perp_dot(p[2] - p[0]).abs() <= HULL_SLIVER * longest
+    };
+    loop {
+        let mut uses: std::collections::HashMap<(u32, u32), u32> = std::collections::HashMap::new();
+        for t in &triangles {
+            for e in 0..3 {
+                let (a, b) = (t[e], t[(e + 1) % 3]);
+                *uses.entry((a.min(b), a.max(b))).or_default() += 1;
+            }
+        }
+        let on_boundary = |t: &[u32; 3]| {
+            (0..3).any(|e| {
+                let (a, b) = (t[e], t[(e + 1) % 3]);
+                uses[&(a.min(b), a.max(b))] == 1
+            })
+        };
+        let before = triangles.len();
+        triangles.retain(|t| !(flat(t) && on_boundary(t)));
+        if triangles.len() == before || triangles.is_empty() {
+            return triangles;
+        }
+    }
 }
