@@ -170,8 +170,9 @@ fn unknown_coordinates_and_bad_degrees() {
             "{msg}"
         );
     }
-    let (kind, ..) = invalid(&file("[3]", "ratios", &good_rings()));
+    let (kind, .., msg) = invalid(&file("[3]", "ratios", &good_rings()));
     assert_eq!(kind, PatternErrorKind::Degree);
+    assert!(msg.ends_with("not 1 number"), "{msg}");
     let (kind, ..) = invalid(&file("[3, 3]", "ratios", &good_rings()).replace("#3b82f6", "blue"));
     assert_eq!(kind, PatternErrorKind::Color);
 }

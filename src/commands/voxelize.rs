@@ -127,8 +127,15 @@ pub fn volume_report(scene: &Scene, v: &Voxelization, out: &Path) -> String {
         "volumes, prism units³ (mesh at chordal error {:.2e}):\n",
         v.max_error
     );
+    let names: Vec<String> = scene
+        .solids
+        .iter()
+        .map(|s| super::classify::printable(&s.name))
+        .collect();
+    // As wide as the longest name, so that every row keeps the header's columns.
+    let w = names.iter().map(|n| n.chars().count()).fold(24, usize::max);
     s += &format!(
-        "  {:<24} {:<8} {:>14} {:>14} {:>14} {:>12}\n",
+        "  {:<w$} {:<8} {:>14} {:>14} {:>14} {:>12}\n",
         "solid", "group", "mesh", "thickness", "voxels", "count"
     );
     for (k, solid) in scene.solids.iter().enumerate() {
@@ -138,11 +145,12 @@ pub fn volume_report(scene: &Scene, v: &Voxelization, out: &Path) -> String {
             Group::Samples => "samples",
         };
         s += &format!(
-            "  {:<24} {:<8} {:>14.6e} {:>14.6e} {:>14.6e} {:>12}\n",
-            super::classify::printable(&solid.name),
+            "  {:<w$} {:<8} {:>14.6e} {:>14.6e} {:>14.6e} {:>12}\n",
+            names[k],
             group,
             v.mesh_volumes[k],
-            v.columns.union_volume(&[k]),
+            // + 0.0: no "-0" where a coarse grid's columns miss the solid.
+            v.columns.union_volume(&[k]) + 0.0,
             count as f64 * g.cell_volume(),
             count
         );

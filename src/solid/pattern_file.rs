@@ -271,10 +271,10 @@ fn parse(file: &str, text: &str) -> Result<(PatternSpec, Vec<Warning>, RingSpans
                 return Err(at.error(
                     d.span(),
                     PatternErrorKind::Degree,
-                    format!(
-                        "degree must be [around, along], not {} numbers",
-                        d.get_ref().len()
-                    ),
+                    match d.get_ref().len() {
+                        1 => "degree must be [around, along], not 1 number".to_string(),
+                        n => format!("degree must be [around, along], not {n} numbers"),
+                    },
                 ));
             }
             let mut out = [0; 2];
