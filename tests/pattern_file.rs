@@ -195,29 +195,27 @@ fn huge_control_points_are_too_large_not_flat() {
 
 #[test]
 fn flat_rings_are_an_error() {
+    let encloses_nothing = |degree: &str, rings: &[String]| {
+        assert_eq!(
+            invalid(&file(degree, "ratios", rings)).0,
+            PatternErrorKind::NoVolume
+        );
+    };
     // Same Fe2# everywhere: a flat net encloses nothing.
-    let flat = vec![
-        "  [[0.55, 0.06, 0.40]],\n".to_string(),
-        ring(6, 0.55, 0.06, 0.40, 0.05),
-        ring(6, 0.56, 0.07, 0.40, 0.08),
-        ring(6, 0.57, 0.08, 0.40, 0.06),
-        "  [[0.58, 0.10, 0.40]],\n".to_string(),
-    ];
-    assert_eq!(
-        invalid(&file("[3, 3]", "ratios", &flat)).0,
-        PatternErrorKind::NoVolume
+    encloses_nothing(
+        "[3, 3]",
+        &[
+            "  [[0.55, 0.06, 0.40]],\n".to_string(),
+            ring(6, 0.55, 0.06, 0.40, 0.05),
+            ring(6, 0.56, 0.07, 0.40, 0.08),
+            ring(6, 0.57, 0.08, 0.40, 0.06),
+            "  [[0.58, 0.10, 0.40]],\n".to_string(),
+        ],
     );
     // Every point the same: a net of size 0, whose surface rounding gives a volume of ~1e-50.
-    let point = vec![
-        "  [[0.5, 0.1, 0.3]],\n".to_string(),
-        ring(3, 0.5, 0.1, 0.3, 0.0),
-        ring(3, 0.5, 0.1, 0.3, 0.0),
-        "  [[0.5, 0.1, 0.3]],\n".to_string(),
-    ];
-    assert_eq!(
-        invalid(&file("[2, 2]", "ratios", &point)).0,
-        PatternErrorKind::NoVolume
-    );
+    let pole = "  [[0.5, 0.1, 0.3]],\n".to_string();
+    let point = ring(3, 0.5, 0.1, 0.3, 0.0);
+    encloses_nothing("[2, 2]", &[pole.clone(), point.clone(), point, pole]);
 }
 
 #[test]

@@ -66,7 +66,7 @@ impl Drop for Session {
 /// call more than once and from the panic hook; errors are ignored (after SIGHUP there is no
 /// terminal to write to).
 ///
-/// One caller restores; another that comes meanwhile waits (up to [`RESTORE_WAIT`]) until it
+/// One caller restores; another that comes meanwhile waits (up to half a second) until it
 /// has written everything. Otherwise the main thread, finding the watchdog at work (it may be
 /// waiting for the stdout lock a frame held), could return and end the process before the
 /// main screen is back.
