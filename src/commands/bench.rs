@@ -70,7 +70,7 @@ pub fn run(args: &BenchArgs, given: Option<(String, Scene)>) -> anyhow::Result<(
         None => None,
     };
     // So is an unwritable --plot path.
-    let mut plot = args.plot.as_deref().map(StagedFile::create).transpose()?;
+    let plot = args.plot.as_deref().map(StagedFile::create).transpose()?;
     let scenes = match given {
         Some(named) => vec![named],
         None => default_scenes(&args.data_dir)?,
@@ -109,7 +109,7 @@ pub fn run(args: &BenchArgs, given: Option<(String, Scene)>) -> anyhow::Result<(
             write!(out, "\n{}", two_sphere_table(section))?;
         }
     }
-    if let Some(mut file) = plot.take() {
+    if let Some(mut file) = plot {
         let shown = file.path().display().to_string();
         encode_speed_error_plot(file.writer(), &plot_points(&rows)).context(shown.clone())?;
         file.commit()?;

@@ -12,7 +12,7 @@
 //! (rayon) while the previous batch is written and the next one read, and the pieces are written
 //! in file order, so the output bytes do not depend on the thread count.
 
-use std::fs::{self, File};
+use std::fs::File;
 use std::io::{self, Read, Write};
 use std::mem;
 use std::path::{Path, PathBuf};
@@ -24,7 +24,7 @@ use crate::composition::output::{write_header, LineFormatter};
 use crate::composition::{
     CompositionError, ReadOptions, Record, RowIssue, RowParser, SampleReader,
 };
-use crate::io::output::write_replacing;
+use crate::io::output::{same_file, write_replacing};
 
 /// Options of `prismview recalc`.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -241,13 +241,11 @@ fn check_output(input: &Path, out: &Path) -> Result<(), UsageError> {
             out.display()
         )));
     }
-    if let (Ok(a), Ok(b)) = (fs::canonicalize(input), fs::canonicalize(out)) {
-        if a == b {
-            return Err(UsageError(format!(
-                "--out {} is the input file; write elsewhere",
-                out.display()
-            )));
-        }
+    if same_file(input, out) {
+        return Err(UsageError(format!(
+            "--out {} is the input file; write elsewhere",
+            out.display()
+        )));
     }
     Ok(())
 }

@@ -29,7 +29,6 @@ fn header(shape: &[usize]) -> Vec<u8> {
 /// Writes `data` (C order) as a float32 array of `shape` to `path`, whole or not at all
 /// ([`super::output`]).
 pub fn write_f32(path: &Path, shape: &[usize], data: &[f32]) -> anyhow::Result<()> {
-    check_shape(shape, data)?;
     write_replacing(path, |out| {
         encode_f32(out, shape, data).with_context(|| path.display().to_string())
     })

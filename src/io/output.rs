@@ -8,7 +8,7 @@
 
 use std::ffi::OsString;
 use std::fs::{self, File, OpenOptions};
-use std::io::{self, BufWriter, Write};
+use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
@@ -129,16 +129,10 @@ pub fn first_repeated<'a>(paths: &[&'a Path]) -> Option<(&'a Path, &'a Path)> {
     })
 }
 
-/// Writes `bytes` to `path` whole or not at all.
-pub fn write_bytes(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    write_replacing(path, |w| {
-        w.write_all(bytes)
-            .with_context(|| format!("{}: cannot write", path.display()))
-    })
-}
-
 #[cfg(test)]
 mod tests {
+    use std::io::Write;
+
     use super::*;
 
     fn files_in(dir: &Path) -> usize {
@@ -158,7 +152,7 @@ mod tests {
         assert_eq!(format!("{e:#}"), "out.txt: the encoder gave up");
         assert_eq!(fs::read_to_string(&path).unwrap(), "old");
         assert_eq!(files_in(dir.path()), 1);
-        write_bytes(&path, b"new").unwrap();
+        write_replacing(&path, |w| Ok(w.write_all(b"new")?)).unwrap();
         assert_eq!(fs::read_to_string(&path).unwrap(), "new");
         assert_eq!(files_in(dir.path()), 1);
     }

@@ -12,7 +12,6 @@ use super::output::write_replacing;
 /// Writes an 8-bit sRGB RGBA image (`rgba.len() == 4·width·height`, row 0 at the top) to
 /// `path`, whole or not at all ([`super::output`]).
 pub fn write_rgba(path: &Path, width: u32, height: u32, rgba: &[u8]) -> anyhow::Result<()> {
-    check_size(width, height, rgba)?;
     write_replacing(path, |out| {
         encode_rgba(out, width, height, rgba).with_context(|| path.display().to_string())
     })

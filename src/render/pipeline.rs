@@ -155,10 +155,7 @@ where
             (sink, counts)
         })
         .collect();
-    let counts = SweepCounts {
-        unbalanced: results.iter().map(|r| r.1.unbalanced).sum(),
-        nan: results.iter().map(|r| r.1.nan).sum(),
-    };
+    let counts = results.iter().map(|r| r.1).sum();
     (results.into_iter().map(|r| r.0).collect(), counts)
 }
 

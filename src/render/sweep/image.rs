@@ -63,10 +63,7 @@ where
             })
         })
         .collect();
-    let counts = SweepCounts {
-        unbalanced: results.iter().map(|r| r.1.unbalanced).sum(),
-        nan: results.iter().map(|r| r.1.nan).sum(),
-    };
+    let counts = results.iter().map(|r| r.1).sum();
     let fragments = results.iter().map(|r| r.2).sum();
     Swept {
         sinks: results.into_iter().map(|r| r.0).collect(),

@@ -62,6 +62,15 @@ pub struct SweepCounts {
     pub nan: usize,
 }
 
+impl std::iter::Sum for SweepCounts {
+    fn sum<I: Iterator<Item = SweepCounts>>(counts: I) -> SweepCounts {
+        counts.fold(SweepCounts::default(), |a, b| SweepCounts {
+            unbalanced: a.unbalanced + b.unbalanced,
+            nan: a.nan + b.nan,
+        })
+    }
+}
+
 /// Per-band scratch state of the sweep (reused from pixel to pixel, so nothing is allocated
 /// per pixel).
 ///
