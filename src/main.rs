@@ -306,7 +306,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Render(cmd) => {
             let scene = load_scene(&cmd.scene)?;
             let (camera, options) = view_of(&cmd.view, cmd.size)?;
-            let size = (camera.width, camera.height);
             let stats = cmd.stats.map(|p| {
                 if p.as_os_str() == "-" {
                     StatsTarget::Stdout
@@ -316,7 +315,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             });
             let args = commands::render::RenderArgs {
                 out: cmd.out,
-                size,
                 camera,
                 options,
                 thickness_out: cmd.thickness_out,

@@ -324,8 +324,7 @@ fn level_of_detail_follows_the_image_size() {
 fn args(dir: &std::path::Path, engine: Engine) -> RenderArgs {
     RenderArgs {
         out: dir.join("v.png"),
-        size: (120, 90),
-        camera: OrbitView::default().camera(640, 480),
+        camera: OrbitView::default().camera(120, 90),
         options: RenderOptions::default(),
         thickness_out: Some(dir.join("t.npy")),
         stats: Some(StatsTarget::File(dir.join("s.json"))),
@@ -367,7 +366,7 @@ fn the_render_command_writes_png_npy_and_stats() {
     for engine in [Engine::Voxels, Engine::Reference] {
         let dir = tempfile::tempdir().unwrap();
         let mut small = args(dir.path(), engine);
-        small.size = (24, 18);
+        small.camera = small.camera.with_size(24, 18);
         run(&small, &demo()).unwrap();
         let png = image::open(dir.path().join("v.png")).unwrap();
         assert_eq!((png.width(), png.height()), (24, 18), "{engine:?}");
@@ -382,7 +381,7 @@ fn the_render_command_writes_png_npy_and_stats() {
     assert!(e.contains("missing/dir/v.png"), "{e}");
     // A zero size is a usage error.
     let mut zero = args(dir.path(), Engine::Raster);
-    zero.size = (0, 10);
+    zero.camera = zero.camera.with_size(0, 10);
     assert!(run(&zero, &demo())
         .unwrap_err()
         .downcast_ref::<UsageError>()

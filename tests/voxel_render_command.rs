@@ -43,7 +43,6 @@ fn the_voxel_engine_renders_like_the_raster_engine() {
             );
             let args = RenderArgs {
                 out: png.clone(),
-                size: (160, 120),
                 camera: OrbitView::default().camera(160, 120),
                 // A fine mesh, so the raster engine is the closer of the two to the sphere.
                 options: RenderOptions {

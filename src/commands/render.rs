@@ -47,10 +47,8 @@ pub enum Engine {
 pub struct RenderArgs {
     /// The PNG to write (replaced if it exists).
     pub out: PathBuf,
-    /// Image size in pixels (width, height).
-    pub size: (u32, u32),
-    /// The view, already built by the caller from `--camera` or `--yaw/--pitch/--zoom/--ortho`;
-    /// rendered at `size`.
+    /// The view at its image size, already built by the caller from `--camera` or
+    /// `--yaw/--pitch/--zoom/--ortho` and `--size`.
     pub camera: Camera,
     pub options: RenderOptions,
     /// `--thickness-out`: float32 NPY of shape (H, W, S+1).
@@ -65,8 +63,8 @@ pub struct RenderArgs {
 /// Errors: [`UsageError`] (exit 2) for an invalid size or camera, or two outputs naming one
 /// file; file errors name the file.
 pub fn run(args: &RenderArgs, scene: &Scene) -> anyhow::Result<()> {
-    let (w, h) = args.size;
-    let camera = args.camera.with_size(w, h);
+    let camera = &args.camera;
+    let (w, h) = (camera.width, camera.height);
     camera
         .validate()
         .map_err(|m| UsageError(format!("render: {m}")))?;
@@ -104,13 +102,13 @@ pub fn run(args: &RenderArgs, scene: &Scene) -> anyhow::Result<()> {
             let t0 = std::time::Instant::now();
             let v = voxelize_scene(scene, VOXEL_ENGINE_RES)?;
             let voxelize_s = t0.elapsed().as_secs_f64();
-            let mut frame = render_voxels(&v.voxels, scene, &camera, &options);
+            let mut frame = render_voxels(&v.voxels, scene, camera, &options);
             frame.stats.tessellate_s += voxelize_s;
             frame.stats.total_s += voxelize_s;
             frame
         }
-        Engine::Reference => render_reference(scene, &camera, &options),
-        Engine::Raster => render(scene, &camera, &options),
+        Engine::Reference => render_reference(scene, camera, &options),
+        Engine::Raster => render(scene, camera, &options),
     };
     let named = |f: &StagedFile| format!("{}", f.path().display());
     png::encode_rgba(png_file.writer(), w, h, &frame.rgba).with_context(|| named(&png_file))?;
