@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use prismview::commands::{self, render::Engine, render::StatsTarget, UsageError};
+use prismview::commands::{self, render::Engine, ReportTarget, UsageError};
 use prismview::render::RenderOptions;
 use prismview::scene::{self, Camera, Mode, OrbitView, Scene, SceneSource};
 use prismview::solid::samples::{Domain, SampleSolidOptions};
@@ -306,19 +306,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Render(cmd) => {
             let scene = load_scene(&cmd.scene)?;
             let (camera, options) = view_of(&cmd.view, cmd.size)?;
-            let stats = cmd.stats.map(|p| {
-                if p.as_os_str() == "-" {
-                    StatsTarget::Stdout
-                } else {
-                    StatsTarget::File(p)
-                }
-            });
             let args = commands::render::RenderArgs {
                 out: cmd.out,
                 camera,
                 options,
                 thickness_out: cmd.thickness_out,
-                stats,
+                stats: cmd.stats.map(ReportTarget::from_arg),
                 engine: cmd.view.engine,
             };
             commands::render::run(&args, &scene)
@@ -333,7 +326,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let inputs = commands::classify::inputs_from_tables(&loaded.sample_tables);
             let args = commands::classify::ClassifyArgs {
                 out: cmd.out,
-                summary: cmd.summary,
+                summary: cmd.summary.map(ReportTarget::from_arg),
             };
             commands::classify::run(&args, &loaded.scene, &inputs)
         }

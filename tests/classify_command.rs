@@ -9,7 +9,7 @@ use analysis_fixtures::{Cuboid, Sphere};
 use glam::DVec3;
 use prismview::analysis::{ClassifyInput, SampleRow};
 use prismview::commands::classify::{run, ClassifyArgs};
-use prismview::commands::UsageError;
+use prismview::commands::{ReportTarget, UsageError};
 use prismview::scene::{Scene, SceneSolid, SolidKind};
 use serde_json::Value;
 
@@ -69,7 +69,7 @@ fn csv_rows_and_summary() {
     }];
     let args = ClassifyArgs {
         out: Some(out.clone()),
-        summary: Some(summary.clone()),
+        summary: Some(ReportTarget::File(summary.clone())),
     };
     run(&args, &scene(Arc::new(PATTERN)), &inputs).unwrap();
 
@@ -142,7 +142,7 @@ fn disjoint_sample_solid_has_iou_0_and_errors_are_usage_errors() {
     };
     let args = ClassifyArgs {
         out: Some(dir.path().join("c.csv")),
-        summary: Some(summary.clone()),
+        summary: Some(ReportTarget::File(summary.clone())),
     };
     // Two sample files: a `set` column comes first.
     run(
@@ -200,7 +200,7 @@ fn the_csv_and_summary_do_not_depend_on_the_thread_count() {
             );
             let args = ClassifyArgs {
                 out: Some(out.clone()),
-                summary: Some(summary.clone()),
+                summary: Some(ReportTarget::File(summary.clone())),
             };
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)

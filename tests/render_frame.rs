@@ -7,7 +7,8 @@ use std::sync::Arc;
 
 use common::json::sorted_keys;
 use glam::DVec3;
-use prismview::commands::render::{run, Engine, RenderArgs, StatsTarget};
+use prismview::commands::render::{run, Engine, RenderArgs};
+use prismview::commands::ReportTarget;
 use prismview::commands::UsageError;
 use prismview::render::{render, thickness_image, Frame, RenderOptions};
 use prismview::scene::{Camera, Mode, OrbitView, SampleMark, Scene, SceneSolid, SolidKind};
@@ -327,7 +328,7 @@ fn args(dir: &std::path::Path, engine: Engine) -> RenderArgs {
         camera: OrbitView::default().camera(120, 90),
         options: RenderOptions::default(),
         thickness_out: Some(dir.join("t.npy")),
-        stats: Some(StatsTarget::File(dir.join("s.json"))),
+        stats: Some(ReportTarget::File(dir.join("s.json"))),
         engine,
     }
 }

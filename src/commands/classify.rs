@@ -12,7 +12,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use super::UsageError;
+use super::{ReportTarget, UsageError};
 use crate::analysis::classify::{classify_inputs, slugs, unique, PatternIndex, Verdict};
 use crate::analysis::summary::{
     summarize, ClassifySummary, PatternCounts, SolidVolume, INTEGRATION_RES,
@@ -27,8 +27,8 @@ use crate::scene::{Group, Scene};
 pub struct ClassifyArgs {
     /// Where to write the CSV (stdout when `None`).
     pub out: Option<PathBuf>,
-    /// Where to write the summary as JSON (`-`: standard output, which then needs `out`).
-    pub summary: Option<PathBuf>,
+    /// Where to write the summary as JSON (standard output needs `out` for the rows).
+    pub summary: Option<ReportTarget>,
 }
 
 /// `s` with control characters replaced, safe to print on a terminal.
@@ -50,9 +50,12 @@ pub fn run(args: &ClassifyArgs, scene: &Scene, inputs: &[ClassifyInput]) -> anyh
     if inputs.iter().all(|i| i.rows.is_empty()) {
         return Err(UsageError("classify needs samples to classify (--samples)".into()).into());
     }
-    let to_stdout = |p: &PathBuf| p.as_os_str() == "-";
-    let summary_file = args.summary.as_ref().filter(|p| !to_stdout(p));
-    if args.out.is_none() && args.summary.as_ref().is_some_and(to_stdout) {
+    let summary_file = match &args.summary {
+        Some(ReportTarget::File(path)) => Some(path),
+        _ => None,
+    };
+    let summary_to_stdout = args.summary == Some(ReportTarget::Stdout);
+    if args.out.is_none() && summary_to_stdout {
         return Err(UsageError(
             "classify: --summary - needs --out FILE.csv (standard output carries the rows)".into(),
         )
@@ -98,7 +101,7 @@ pub fn run(args: &ClassifyArgs, scene: &Scene, inputs: &[ClassifyInput]) -> anyh
     csv_file.map(StagedFile::commit).transpose()?;
     summary_staged.map(StagedFile::commit).transpose()?;
     eprint!("{}", in_words(&summary));
-    if args.summary.as_ref().is_some_and(to_stdout) {
+    if summary_to_stdout {
         writeln!(std::io::stdout().lock(), "{json}")
             .context("standard output: cannot write the summary")?;
     }

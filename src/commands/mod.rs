@@ -14,6 +14,25 @@ pub mod voxelize;
 #[error("{0}")]
 pub struct UsageError(pub String);
 
+/// Where a report (`render --stats`, `classify --summary`) goes: a file, or standard output
+/// (`-` on the command line).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ReportTarget {
+    File(std::path::PathBuf),
+    Stdout,
+}
+
+impl ReportTarget {
+    /// The target a command-line path names: `-` is standard output.
+    pub fn from_arg(path: std::path::PathBuf) -> ReportTarget {
+        if path.as_os_str() == "-" {
+            ReportTarget::Stdout
+        } else {
+            ReportTarget::File(path)
+        }
+    }
+}
+
 pub mod export_mesh;
 pub mod fit_pattern;
 pub mod recalc;

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use super::UsageError;
+use super::{ReportTarget, UsageError};
 use crate::analysis::reference::render_reference;
 use crate::analysis::render_voxels;
 use crate::analysis::voxelize::{voxelize_scene, VOXEL_ENGINE_RES};
@@ -19,14 +19,6 @@ use crate::io::output::{first_repeated, StagedFile};
 use crate::io::{npy, png};
 use crate::render::{render, RenderOptions};
 use crate::scene::{Camera, Scene};
-
-/// Where `--stats` goes.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum StatsTarget {
-    File(PathBuf),
-    /// `--stats -`
-    Stdout,
-}
 
 /// Which engine draws the view (`--engine`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
@@ -54,7 +46,7 @@ pub struct RenderArgs {
     /// `--thickness-out`: float32 NPY of shape (H, W, S+1).
     pub thickness_out: Option<PathBuf>,
     /// `--stats`: one JSON object with the keys of DESIGN.md §10.
-    pub stats: Option<StatsTarget>,
+    pub stats: Option<ReportTarget>,
     pub engine: Engine,
 }
 
@@ -69,7 +61,7 @@ pub fn run(args: &RenderArgs, scene: &Scene) -> anyhow::Result<()> {
         .validate()
         .map_err(|m| UsageError(format!("render: {m}")))?;
     let stats_file = match &args.stats {
-        Some(StatsTarget::File(path)) => Some(path),
+        Some(ReportTarget::File(path)) => Some(path),
         _ => None,
     };
     let paths: Vec<&std::path::Path> = [Some(&args.out), args.thickness_out.as_ref(), stats_file]
@@ -124,7 +116,7 @@ pub fn run(args: &RenderArgs, scene: &Scene) -> anyhow::Result<()> {
     png_file.commit()?;
     npy_file.map(StagedFile::commit).transpose()?;
     stats_file.map(StagedFile::commit).transpose()?;
-    if args.stats == Some(StatsTarget::Stdout) {
+    if args.stats == Some(ReportTarget::Stdout) {
         let mut out = std::io::stdout().lock();
         writeln!(out, "{json}").context("stats: writing to stdout")?;
     }
