@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use super::frame::RenderStats;
 use super::raster::{MeshRef, Prepared};
-use super::sweep::{sweep_image, zeros, RaySink};
+use super::sweep::{sweep_image, zeros, OneStretch, RaySink};
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
 
@@ -49,6 +49,11 @@ impl RaySink for ThicknessSink {
             *o = *l as f32;
             *l = 0.0;
         }
+    }
+
+    fn one_stretch(&mut self, one: OneStretch, out: &mut [f32]) {
+        // The other channels are zero already (see `empty`).
+        out[one.solid as usize] = (one.exit - one.enter) as f32;
     }
 
     fn empty(&mut self, _: u32, _: u32, _: u32, _: &mut [f32]) {
@@ -98,4 +103,29 @@ pub fn thickness_image(meshes: &[&TriangleMesh], camera: &Camera) -> (Vec<f32>, 
         total_s: t0.elapsed().as_secs_f64(),
     };
     (image, stats)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_stretch_writes_what_the_sweep_would() {
+        let mut sink = ThicknessSink::new(3);
+        for (solid, enter, exit) in [(0, 1.0, 2.5), (2, 0.1, 0.1), (1, 3.0, 1e9), (2, 1e-9, 2e-9)] {
+            let one = OneStretch {
+                solid,
+                enter,
+                exit,
+                tag: 7,
+            };
+            let (mut fast, mut slow) = ([0f32; 4], [0f32; 4]);
+            sink.begin(0, 0);
+            sink.one_stretch(one, &mut fast);
+            sink.begin(0, 0);
+            one.replay(&mut sink);
+            sink.finish(&mut slow);
+            assert_eq!(fast.map(f32::to_bits), slow.map(f32::to_bits), "{one:?}");
+        }
+    }
 }

@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 
-use super::{RaySink, SweepCounts, Sweeper};
+use super::{OneStretch, RaySink, SweepCounts, Sweeper};
 use crate::render::clip::ClipSpace;
 use crate::render::fragment::{Band, BandSource, Fragment};
 use crate::render::pool::Pool;
@@ -112,10 +112,17 @@ fn sweep_band<S: RaySink>(
             gap(sink, out, next, p);
         }
         sink.begin(x, y);
-        let status = sweeper.sweep(list, sources, clip.near() * factor, factor, sink);
-        counts.unbalanced += usize::from(!status.balanced);
-        counts.nan += usize::from(status.nan);
-        sink.finish(&mut out[p as usize * per_pixel..(p as usize + 1) * per_pixel]);
+        let near = clip.near() * factor;
+        let pixel_out = &mut out[p as usize * per_pixel..(p as usize + 1) * per_pixel];
+        // The commonest pixel without the sweep's bookkeeping.
+        if let Some(one) = OneStretch::of(list, sources, near, factor, solids) {
+            sink.one_stretch(one, pixel_out);
+        } else {
+            let status = sweeper.sweep(list, sources, near, factor, sink);
+            sink.finish(pixel_out);
+            counts.unbalanced += usize::from(!status.balanced);
+            counts.nan += usize::from(status.nan);
+        }
         next = p + 1;
     }
     gap(sink, out, next, pixels);

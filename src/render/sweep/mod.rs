@@ -36,6 +36,14 @@ pub trait RaySink {
     /// The pixel is done: write its values.
     fn finish(&mut self, out: &mut [Self::Value]);
 
+    /// A whole pixel of the commonest kind (begun, not finished): by default what the sweep
+    /// of its fragments calls, then `finish`.
+    #[inline]
+    fn one_stretch(&mut self, one: OneStretch, out: &mut [Self::Value]) {
+        one.replay(self);
+        self.finish(out);
+    }
+
     /// Pixels `x..x + n` of row `y` have no fragments (most of an image). `out` holds their
     /// values, zero on entry; by default each is a pixel with nothing in it.
     fn empty(&mut self, x: u32, y: u32, n: u32, out: &mut [Self::Value]) {
@@ -43,6 +51,57 @@ pub trait RaySink {
         for (k, out) in out.chunks_exact_mut(per_pixel.max(1)).enumerate() {
             self.begin(x + k as u32, y);
             self.finish(out);
+        }
+    }
+}
+
+/// The commonest pixel: its fragments are one solid's, entered once and then left once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OneStretch {
+    pub solid: u32,
+    /// Distances along the ray where it enters and leaves (`enter ≤ exit`).
+    pub enter: f64,
+    pub exit: f64,
+    /// The triangle it enters through.
+    pub tag: u32,
+}
+
+impl OneStretch {
+    /// The stretch of a pixel's sorted `fragments`, if they are one solid (below `solids`)
+    /// entered and then left at distinct, non-NaN depths; `near` and `factor` as for
+    /// [`Sweeper::sweep`].
+    #[inline]
+    pub fn of(
+        fragments: &[Fragment],
+        sources: &[Source],
+        near: f64,
+        factor: f64,
+        solids: usize,
+    ) -> Option<OneStretch> {
+        let [a, b] = fragments else {
+            return None;
+        };
+        let (sa, sb) = (sources[a.source() as usize], sources[b.source() as usize]);
+        let s = sa.solid();
+        (sa.entering()
+            && sb == Source::new(s, false, sb.tag())
+            && a.depth_bits() < b.depth_bits()
+            && b.depth_bits() <= f32::INFINITY.to_bits()
+            && (s as usize) < solids)
+            .then(|| OneStretch {
+                solid: s,
+                enter: past(f64::from(a.depth()) * factor, near),
+                exit: past(f64::from(b.depth()) * factor, near),
+                tag: sa.tag(),
+            })
+    }
+
+    /// What the sweep sends a sink for this pixel.
+    #[inline]
+    pub fn replay(self, sink: &mut (impl RaySink + ?Sized)) {
+        sink.enter(self.solid, self.enter, self.tag);
+        if self.exit > self.enter {
+            sink.segment(self.enter, self.exit, &[self.solid]);
         }
     }
 }
@@ -121,26 +180,12 @@ impl Sweeper {
         sink: &mut impl RaySink,
     ) -> PixelStatus {
         // The commonest pixel: one solid, entered once and left once.
-        if let [a, b] = fragments {
-            let (sa, sb) = (sources[a.source() as usize], sources[b.source() as usize]);
-            let s = sa.solid();
-            if sa.entering()
-                && sb == Source::new(s, false, sb.tag())
-                && a.depth_bits() < b.depth_bits()
-                && b.depth_bits() <= f32::INFINITY.to_bits()
-                && (s as usize) < self.solids
-            {
-                let enter = past(f64::from(a.depth()) * factor, near);
-                let exit = past(f64::from(b.depth()) * factor, near);
-                sink.enter(s, enter, sa.tag());
-                if exit > enter {
-                    sink.segment(enter, exit, &[s]);
-                }
-                return PixelStatus {
-                    balanced: true,
-                    nan: false,
-                };
-            }
+        if let Some(one) = OneStretch::of(fragments, sources, near, factor, self.solids) {
+            one.replay(sink);
+            return PixelStatus {
+                balanced: true,
+                nan: false,
+            };
         }
         // The next commonest: two solids, each entered once and left once.
         if let [f0, f1, f2, f3] = fragments {
