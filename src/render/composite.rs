@@ -7,7 +7,7 @@ use super::optics::{Accumulator, Media};
 use super::overlay::{Overlay, OverlaySample};
 use super::pool::Pool;
 use super::specular::Specular;
-use super::sweep::RaySink;
+use super::sweep::{OneStretch, RaySink};
 use super::thickness::ThicknessSink;
 
 /// How strongly the overlay shows through the false colour where it lies behind the first
@@ -170,6 +170,28 @@ impl RaySink for CompositeSink<'_> {
             t.invalid();
         }
         self.acc.color = [f64::NAN; 3];
+    }
+
+    fn one_stretch(&mut self, one: OneStretch, out: &mut [u8]) {
+        // The commonest pixel, when nothing else lies along its ray: one stretch of one
+        // medium over the background.
+        if self.channels.is_some()
+            || self.pending.is_some()
+            || self.look.specular.is_some()
+            || self.look.false_color
+        {
+            one.replay(self);
+            self.finish(out);
+            return;
+        }
+        if one.exit > one.enter {
+            let p = self.pixel;
+            self.seen[(p / 64) as usize] |= 1 << (p % 64);
+            if let Some((sigma, e)) = self.look.media.medium(&[one.solid]) {
+                self.acc.medium(sigma, e, one.exit - one.enter);
+            }
+        }
+        out.copy_from_slice(&self.encode_light(self.acc.over(self.look.background)));
     }
 
     fn empty(&mut self, x: u32, y: u32, n: u32, out: &mut [u8]) {
