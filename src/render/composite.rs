@@ -287,3 +287,64 @@ impl CompositeSink<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::color::linear;
+    use crate::render::pipeline::BACKGROUND;
+    use crate::scene::{Mode, Scene, SceneSolid, SolidKind};
+    use crate::solid::{shapes::icosphere, MeshSolid};
+    use glam::DVec3;
+    use std::sync::Arc;
+
+    #[test]
+    fn one_stretch_composites_what_the_sweep_would() {
+        let solid = |kind, density| {
+            let mesh = icosphere(1, DVec3::splat(0.5), 0.2);
+            let mut s = SceneSolid::new("s", kind, Arc::new(MeshSolid::new(mesh).unwrap()));
+            s.density = density;
+            s
+        };
+        let scene = Scene {
+            solids: vec![
+                solid(SolidKind::Pattern, 1.0),
+                solid(SolidKind::Samples, 0.0),
+            ],
+            ..Scene::default()
+        };
+        for mode in [Mode::Physical, Mode::Intersection] {
+            let look = Look {
+                media: Media::new(&scene, mode, 1.0),
+                specular: None,
+                overlay: &Overlay::default(),
+                background: linear(BACKGROUND),
+                encoder: SrgbEncoder::new(),
+                width: 4,
+                false_color: false,
+                solids: 2,
+            };
+            let mut sink = CompositeSink::new(&look, 0, 1, None);
+            // Solid 1 has no density: nothing absorbs along it.
+            for (solid, enter, exit) in [(0, 1.0, 1.3), (0, 2.0, 2.0), (1, 0.5, 0.9), (0, 0.1, 1e6)]
+            {
+                let one = OneStretch {
+                    solid,
+                    enter,
+                    exit,
+                    tag: 3,
+                };
+                let (mut fast, mut slow) = ([0u8; 4], [0u8; 4]);
+                sink.begin(1, 0);
+                sink.one_stretch(one, &mut fast);
+                let fast_seen = sink.sees(1);
+                sink.seen.fill(0);
+                sink.begin(1, 0);
+                one.replay(&mut sink);
+                sink.finish(&mut slow);
+                assert_eq!((fast, fast_seen), (slow, sink.sees(1)), "{mode:?} {one:?}");
+                sink.seen.fill(0);
+            }
+        }
+    }
+}
