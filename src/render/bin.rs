@@ -16,11 +16,13 @@ static SETUPS: Pool<TriSetup> = Pool::new();
 /// One chunk's setups grouped by band.
 ///
 /// # Guarantees
-/// Band b's setups are `setups[offsets[b]..offsets[b + 1]]`, in the chunk's order.
+/// Band b's setups are `setups[offsets[b]..offsets[b + 1]]`, in the chunk's order; all are of
+/// the one solid `solid` (a chunk is part of one mesh).
 #[derive(Debug)]
 pub struct ChunkBins {
     setups: Vec<TriSetup>,
     offsets: Vec<u32>,
+    solid: u32,
 }
 
 impl Drop for ChunkBins {
@@ -35,9 +37,9 @@ impl ChunkBins {
         SETUPS.take()
     }
 
-    /// Bins a chunk's `setups` (in order) into `bands` bands of `band_rows` rows (a power of
-    /// two).
-    pub fn new(setups: Vec<TriSetup>, bands: usize, band_rows: u32) -> ChunkBins {
+    /// Bins a chunk's `setups` (in order) of solid `solid` into `bands` bands of `band_rows`
+    /// rows (a power of two).
+    pub fn new(setups: Vec<TriSetup>, solid: u32, bands: usize, band_rows: u32) -> ChunkBins {
         assert!(band_rows.is_power_of_two());
         let shift = band_rows.trailing_zeros();
         let range = |s: &TriSetup| {
@@ -69,6 +71,7 @@ impl ChunkBins {
         ChunkBins {
             setups: binned,
             offsets,
+            solid,
         }
     }
 
@@ -80,9 +83,9 @@ impl ChunkBins {
 /// Every chunk's setups, grouped by band.
 ///
 /// # Guarantees
-/// [`Bins::band`] yields the setups whose rows reach band b, chunk after chunk and in setup
-/// order within a chunk, so a band sees its triangles in the same order whatever the thread
-/// count.
+/// [`Bins::band`] yields the setups whose rows reach band b with their solids, chunk after
+/// chunk and in setup order within a chunk, so a band sees its triangles in the same order
+/// whatever the thread count.
 #[derive(Debug)]
 pub struct Bins {
     chunks: Vec<ChunkBins>,
@@ -94,8 +97,8 @@ impl Bins {
         Bins { chunks }
     }
 
-    /// The setups whose rows reach band `b`, in order.
-    pub fn band(&self, b: usize) -> impl Iterator<Item = &TriSetup> + '_ {
-        self.chunks.iter().flat_map(move |c| c.band(b))
+    /// The setups whose rows reach band `b`, in order, each chunk's as its solid and setups.
+    pub fn band(&self, b: usize) -> impl Iterator<Item = (u32, &[TriSetup])> + '_ {
+        self.chunks.iter().map(move |c| (c.solid, c.band(b)))
     }
 }

@@ -119,7 +119,7 @@ impl Prepared {
                 .map(|c| {
                     let mut setups = ChunkBins::buffer();
                     setup_chunk(&clip, c, viewport, &mut setups);
-                    ChunkBins::new(setups, bands, BAND_ROWS)
+                    ChunkBins::new(setups, c.solid, bands, BAND_ROWS)
                 })
                 .collect(),
         );
@@ -186,15 +186,17 @@ fn raster_band(clip: &ClipSpace, bins: &Bins, viewport: Viewport, band: u32) -> 
     let width = viewport.width;
     let rows = y_hi + 1 - y_lo;
     let mut raw = RawBand::new(rows * width);
-    for t in bins.band(band as usize) {
-        let (ya, yb) = (u32::from(t.y0).max(y_lo), u32::from(t.y1).min(y_hi));
-        cover(t, ya, yb, y_lo, width, &mut raw);
+    for (solid, setups) in bins.band(band as usize) {
+        for t in setups {
+            let (ya, yb) = (u32::from(t.y0).max(y_lo), u32::from(t.y1).min(y_hi));
+            cover(t, solid, ya, yb, y_lo, width, &mut raw);
+        }
     }
     Band::new(y_lo, rows, raw, |z| clip.depth_of(z))
 }
 
-/// Appends a raw fragment to `raw` for every pixel centre of rows `ya..=yb` that `t` covers;
-/// pixels are numbered from row `y_lo`, `width` a row.
+/// Appends a raw fragment to `raw` for every pixel centre of rows `ya..=yb` that `t` (of solid
+/// `solid`) covers; pixels are numbered from row `y_lo`, `width` a row.
 ///
 /// Coverage is exact (integer edge functions, every centre of the bounds tested without a
 /// branch on the outcome, so small triangles cost no mispredictions). The depth interpolant
@@ -202,7 +204,7 @@ fn raster_band(clip: &ClipSpace, bins: &Bins, viewport: Viewport, band: u32) -> 
 /// the triangle and the pixel alone (not on the band), and two copies of a face get the same
 /// depths.
 #[inline]
-fn cover(t: &TriSetup, ya: u32, yb: u32, y_lo: u32, width: u32, raw: &mut RawBand) {
+fn cover(t: &TriSetup, solid: u32, ya: u32, yb: u32, y_lo: u32, width: u32, raw: &mut RawBand) {
     if ya > yb {
         return;
     }
@@ -244,7 +246,7 @@ fn cover(t: &TriSetup, ya: u32, yb: u32, y_lo: u32, width: u32, raw: &mut RawBan
         r2 += s2.1;
         row_pixel += width;
     }
-    raw.commit(kept, Source::new(t.solid, t.entering, t.tag), plane);
+    raw.commit(kept, Source::new(solid, t.entering, t.tag), plane);
 }
 
 #[cfg(test)]
@@ -260,8 +262,8 @@ mod tests {
             height: h,
         };
         let mut raw = RawBand::new(w * h);
-        for t in tris.iter().filter_map(|&t| setup(t, 0, 0, vp)) {
-            cover(&t, t.y0.into(), t.y1.into(), 0, w, &mut raw);
+        for t in tris.iter().filter_map(|&t| setup(t, 0, vp)) {
+            cover(&t, 0, t.y0.into(), t.y1.into(), 0, w, &mut raw);
         }
         let band = Band::new(0, h, raw, |z| z);
         let mut n = vec![0; (w * h) as usize];

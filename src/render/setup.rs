@@ -24,6 +24,7 @@ use crate::solid::TriangleMesh;
 /// least by (y, x) comes first (the same triangle from any solid or vertex rotation has the
 /// same setup, bit for bit); `x0..=x1`, `y0..=y1` is non-empty and inside the viewport.
 #[derive(Debug, Clone, Copy)]
+#[repr(align(64))]
 pub struct TriSetup {
     /// Snapped vertices ([`Fx8`] values, which fit in 30 bits).
     pub x: [i32; 3],
@@ -41,11 +42,13 @@ pub struct TriSetup {
     /// Whether the ray enters the solid here (the triangle faces the viewer, counter-clockwise
     /// as seen).
     pub entering: bool,
-    /// Which solid (its channel).
-    pub solid: u32,
-    /// The source triangle: its index in the concatenation of all meshes.
+    /// The source triangle: its index in the concatenation of all meshes. (Its solid is its
+    /// mesh's, which the chunk of setups it belongs to carries: a setup fits one cache line.)
     pub tag: u32,
 }
+
+// One cache line a setup: binning copies them and every band reads them.
+const _: () = assert!(std::mem::size_of::<TriSetup>() == 64);
 
 impl TriSetup {
     /// Edge function k at the snapped point (px, py); exact.
@@ -92,7 +95,7 @@ pub struct Viewport {
 /// Sets up a triangle of snapped vertices; `None` when its snapped area is zero or it covers
 /// no pixel centre of the viewport (by its bounds).
 #[inline(always)]
-pub fn setup(v: [ScreenVertex; 3], solid: u32, tag: u32, viewport: Viewport) -> Option<TriSetup> {
+pub fn setup(v: [ScreenVertex; 3], tag: u32, viewport: Viewport) -> Option<TriSetup> {
     let area2 = (v[1].x - v[0].x) * (v[2].y - v[0].y) - (v[1].y - v[0].y) * (v[2].x - v[0].x);
     if area2 == 0 {
         return None;
@@ -144,7 +147,6 @@ pub fn setup(v: [ScreenVertex; 3], solid: u32, tag: u32, viewport: Viewport) -> 
         y1: y1 as u16,
         bias,
         entering,
-        solid,
         tag,
     })
 }
@@ -228,7 +230,7 @@ pub fn setup_chunk(
         let tag = chunk.tag_base.saturating_add(t as u32);
         let v = tri.map(|i| vertices[i as usize]);
         if v.iter().all(|p| p.x != i32::MIN) {
-            out.extend(setup(v.map(Projected::screen), chunk.solid, tag, viewport));
+            out.extend(setup(v.map(Projected::screen), tag, viewport));
             continue;
         }
         // The few triangles that cross the near plane or the guard band: clip and fan them.
@@ -237,7 +239,7 @@ pub fn setup_chunk(
         let p: Vec<ScreenVertex> = poly.vertices().iter().map(|&h| clip.project(h)).collect();
         out.extend(
             (1..p.len().saturating_sub(1))
-                .filter_map(|i| setup([p[0], p[i], p[i + 1]], chunk.solid, tag, viewport)),
+                .filter_map(|i| setup([p[0], p[i], p[i + 1]], tag, viewport)),
         );
     }
 }
@@ -261,7 +263,6 @@ mod tests {
                 ScreenVertex::at(5.0, 5.0)
             ],
             0,
-            0,
             VP
         )
         .is_none());
@@ -271,7 +272,6 @@ mod tests {
                 ScreenVertex::at(1.0, 1.0),
                 ScreenVertex::at(5.0, 2.0)
             ],
-            0,
             0,
             VP
         )
@@ -283,7 +283,6 @@ mod tests {
                 ScreenVertex::at(-1.0, 1.0),
                 ScreenVertex::at(-2.0, 5.0)
             ],
-            0,
             0,
             VP
         )
@@ -298,9 +297,9 @@ mod tests {
             ScreenVertex::at(2.0, 6.0),
         );
         // a, b, c runs clockwise on the screen as seen: a back face, the ray leaves there.
-        let s1 = setup([a, b, c], 0, 0, VP).unwrap();
-        let s2 = setup([b, c, a], 0, 0, VP).unwrap();
-        let s3 = setup([a, c, b], 1, 0, VP).unwrap();
+        let s1 = setup([a, b, c], 0, VP).unwrap();
+        let s2 = setup([b, c, a], 0, VP).unwrap();
+        let s3 = setup([a, c, b], 1, VP).unwrap();
         assert!(!s1.entering && !s2.entering && s3.entering);
         assert_eq!((s1.x, s1.y, s1.bias), (s2.x, s2.y, s2.bias));
         assert_eq!((s1.x, s1.y, s1.bias), (s3.x, s3.y, s3.bias));
