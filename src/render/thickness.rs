@@ -3,9 +3,10 @@
 
 use std::time::Instant;
 
+use super::fragment::{Fragment, Source};
 use super::frame::RenderStats;
 use super::raster::{MeshRef, Prepared};
-use super::sweep::{sweep_image, zeros, OneStretch, RaySink};
+use super::sweep::{past, sweep_image, zeros, OneStretch, RaySink};
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
 
@@ -54,6 +55,33 @@ impl RaySink for ThicknessSink {
     fn one_stretch(&mut self, one: OneStretch, out: &mut [f32]) {
         // The other channels are zero already (see `empty`).
         out[one.solid as usize] = (one.exit - one.enter) as f32;
+    }
+
+    fn two_solids(
+        &mut self,
+        fragments: &[Fragment; 4],
+        src: &[Source; 4],
+        near: f64,
+        factor: f64,
+        out: &mut [f32],
+    ) {
+        // The sums `segment` would make, in the same order: the ray enters solid a first and
+        // leaves it at crossing `exit` (1: before b, 2: inside b, 3: after b).
+        let t = fragments.map(|f| past(f64::from(f.depth()) * factor, near));
+        let (a, b) = (
+            src[0].solid(),
+            src[1..].iter().find(|s| s.solid() != src[0].solid()),
+        );
+        let b = b.expect("two solids").solid();
+        let exit = 1 + src[1..]
+            .iter()
+            .position(|s| s.solid() == a)
+            .expect("a leaves");
+        let (s1, s2, s3) = (t[1] - t[0], t[2] - t[1], t[3] - t[2]);
+        let both = if exit >= 2 { s2 } else { 0.0 };
+        out[a as usize] = (s1 + both + if exit == 3 { s3 } else { 0.0 }) as f32;
+        out[b as usize] = (both + if exit <= 2 { s3 } else { 0.0 }) as f32;
+        *out.last_mut().expect("solids + 1 channels") = both as f32;
     }
 
     fn empty(&mut self, _: u32, _: u32, _: u32, _: &mut [f32]) {
@@ -126,6 +154,52 @@ mod tests {
             one.replay(&mut sink);
             sink.finish(&mut slow);
             assert_eq!(fast.map(f32::to_bits), slow.map(f32::to_bits), "{one:?}");
+        }
+    }
+
+    #[test]
+    fn two_solids_write_what_the_sweep_would() {
+        let mut sink = ThicknessSink::new(3);
+        // Crossings as (solid, entering), in depth order: each way two solids can follow each
+        // other along a ray, either solid first.
+        let patterns = [
+            [(0, true), (0, false), (2, true), (2, false)],
+            [(0, true), (2, true), (0, false), (2, false)],
+            [(0, true), (2, true), (2, false), (0, false)],
+            [(2, true), (0, true), (2, false), (0, false)],
+            [(2, true), (0, true), (0, false), (2, false)],
+            [(1, true), (1, false), (0, true), (0, false)],
+        ];
+        for pattern in patterns {
+            for depths in [
+                [1.0, 1.25, 2.5, 3.0],
+                [0.1, 0.2, 0.7, 1e6],
+                [0.01, 0.02, 0.03, 0.5],
+            ] {
+                let sources: Vec<Source> = pattern
+                    .iter()
+                    .zip(5..)
+                    .map(|(&(s, e), tag)| Source::new(s, e, tag))
+                    .collect();
+                let fragments: [Fragment; 4] =
+                    std::array::from_fn(|k| Fragment::new(depths[k], k as u32));
+                let src: [Source; 4] = std::array::from_fn(|k| sources[k]);
+                assert!(crate::render::sweep::two_solids(&fragments, &sources, 3).is_some());
+                // A near plane past the first crossings clamps them to it.
+                for (near, factor) in [(0.0, 1.0), (0.5, 1.3)] {
+                    let (mut fast, mut slow) = ([0f32; 4], [0f32; 4]);
+                    sink.begin(0, 0);
+                    sink.two_solids(&fragments, &src, near, factor, &mut fast);
+                    sink.begin(0, 0);
+                    crate::render::sweep::replay_two(&fragments, &src, near, factor, &mut sink);
+                    sink.finish(&mut slow);
+                    assert_eq!(
+                        fast.map(f32::to_bits),
+                        slow.map(f32::to_bits),
+                        "{pattern:?} {depths:?} {near}"
+                    );
+                }
+            }
         }
     }
 }

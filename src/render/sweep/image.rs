@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 
-use super::{OneStretch, RaySink, SweepCounts, Sweeper};
+use super::{two_solids, OneStretch, RaySink, SweepCounts, Sweeper};
 use crate::render::clip::ClipSpace;
 use crate::render::fragment::{Band, BandSource, Fragment};
 use crate::render::pool::Pool;
@@ -117,6 +117,8 @@ fn sweep_band<S: RaySink>(
         // The commonest pixel without the sweep's bookkeeping.
         if let Some(one) = OneStretch::of(list, sources, near, factor, solids) {
             sink.one_stretch(one, pixel_out);
+        } else if let Some((four, src)) = two_solids(list, sources, solids) {
+            sink.two_solids(four, &src, near, factor, pixel_out);
         } else {
             let status = sweeper.sweep(list, sources, near, factor, sink);
             sink.finish(pixel_out);

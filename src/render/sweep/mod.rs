@@ -44,6 +44,21 @@ pub trait RaySink {
         self.finish(out);
     }
 
+    /// A whole pixel of [`two_solids`] (begun, not finished): by default what the sweep of its
+    /// fragments calls, then `finish`.
+    #[inline]
+    fn two_solids(
+        &mut self,
+        fragments: &[Fragment; 4],
+        src: &[Source; 4],
+        near: f64,
+        factor: f64,
+        out: &mut [Self::Value],
+    ) {
+        replay_two(fragments, src, near, factor, self);
+        self.finish(out);
+    }
+
     /// Pixels `x..x + n` of row `y` have no fragments (most of an image). `out` holds their
     /// values, zero on entry; by default each is a pixel with nothing in it.
     fn empty(&mut self, x: u32, y: u32, n: u32, out: &mut [Self::Value]) {
@@ -188,39 +203,12 @@ impl Sweeper {
             };
         }
         // The next commonest: two solids, each entered once and left once.
-        if let [f0, f1, f2, f3] = fragments {
-            let src = [f0, f1, f2, f3].map(|f| sources[f.source() as usize]);
-            if two_intervals(&[f0, f1, f2, f3].map(|f| f.depth_bits()), &src, self.solids) {
-                let mut inside = [0u32; 2];
-                let mut n = 0;
-                let mut from = near;
-                for (f, src) in fragments.iter().zip(src) {
-                    let at = past(f64::from(f.depth()) * factor, near);
-                    if n > 0 && at > from {
-                        sink.segment(from, at, &inside[..n]);
-                    }
-                    let s = src.solid();
-                    if src.entering() {
-                        // Kept increasing.
-                        inside[n] = s;
-                        if n == 1 && inside[0] > s {
-                            inside.swap(0, 1);
-                        }
-                        n += 1;
-                        sink.enter(s, at, src.tag());
-                    } else {
-                        if inside[0] == s {
-                            inside[0] = inside[1];
-                        }
-                        n -= 1;
-                    }
-                    from = at;
-                }
-                return PixelStatus {
-                    balanced: true,
-                    nan: false,
-                };
-            }
+        if let Some((fragments, src)) = two_solids(fragments, sources, self.solids) {
+            replay_two(fragments, &src, near, factor, sink);
+            return PixelStatus {
+                balanced: true,
+                nan: false,
+            };
         }
         self.sweep_general(fragments, sources, near, factor, sink)
     }
@@ -365,6 +353,58 @@ impl Sweeper {
     }
 }
 
+/// A pixel's four sorted `fragments` and their sources, if they are two solids below `solids`,
+/// each entered once and then left once, at distinct non-NaN depths, the first solid entered
+/// first (so the general sweep would start outside both, apply one event a depth and find the
+/// pixel balanced): the next commonest pixel, where two solids overlap or follow each other.
+#[inline]
+pub fn two_solids<'a>(
+    fragments: &'a [Fragment],
+    sources: &[Source],
+    solids: usize,
+) -> Option<(&'a [Fragment; 4], [Source; 4])> {
+    let four: &[Fragment; 4] = fragments.try_into().ok()?;
+    let src = four.map(|f| sources[f.source() as usize]);
+    two_intervals(&four.map(|f| f.depth_bits()), &src, solids).then_some((four, src))
+}
+
+/// What the sweep sends a sink for a pixel of [`two_solids`]; `near` and `factor` as for
+/// [`Sweeper::sweep`].
+#[inline]
+pub fn replay_two(
+    fragments: &[Fragment; 4],
+    src: &[Source; 4],
+    near: f64,
+    factor: f64,
+    sink: &mut (impl RaySink + ?Sized),
+) {
+    let mut inside = [0u32; 2];
+    let mut n = 0;
+    let mut from = near;
+    for (f, src) in fragments.iter().zip(src) {
+        let at = past(f64::from(f.depth()) * factor, near);
+        if n > 0 && at > from {
+            sink.segment(from, at, &inside[..n]);
+        }
+        let s = src.solid();
+        if src.entering() {
+            // Kept increasing.
+            inside[n] = s;
+            if n == 1 && inside[0] > s {
+                inside.swap(0, 1);
+            }
+            n += 1;
+            sink.enter(s, at, src.tag());
+        } else {
+            if inside[0] == s {
+                inside[0] = inside[1];
+            }
+            n -= 1;
+        }
+        from = at;
+    }
+}
+
 /// Whether four fragments of increasing, distinct, non-NaN depths (`bits`) from `src` are two
 /// solids below `solids`, each entered once and then left once, the first entered first (so
 /// the general sweep would start outside both, apply one event a depth and find the pixel
@@ -405,7 +445,7 @@ fn two_intervals(bits: &[u32; 4], src: &[Source; 4], solids: usize) -> bool {
 
 /// `distance`, or `near` where it lies in front of the near plane (no NaN comes here).
 #[inline]
-fn past(distance: f64, near: f64) -> f64 {
+pub fn past(distance: f64, near: f64) -> f64 {
     if distance > near {
         distance
     } else {
