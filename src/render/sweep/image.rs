@@ -120,7 +120,8 @@ fn sweep_band<S: RaySink>(
         } else if let Some((four, src)) = two_solids(list, sources, solids) {
             sink.two_solids(four, &src, near, factor, pixel_out);
         } else {
-            let status = sweeper.sweep(list, sources, near, factor, sink);
+            // Neither kind (checked just above): the general sweep.
+            let status = sweeper.sweep_general(list, sources, near, factor, sink);
             sink.finish(pixel_out);
             counts.unbalanced += usize::from(!status.balanced);
             counts.nan += usize::from(status.nan);

@@ -213,6 +213,7 @@ impl Sweeper {
         self.sweep_general(fragments, sources, near, factor, sink)
     }
 
+    /// [`Sweeper::sweep`] without looking for the two commonest kinds of pixel first.
     fn sweep_general(
         &mut self,
         fragments: &[Fragment],
