@@ -7,6 +7,11 @@
 //! stretch runs from the near plane. All events of one depth are applied before the next
 //! stretch is emitted; a solid occupies a stretch where its winding is > 0. A pixel is
 //! *unbalanced* when some solid's net count is neither 0 nor −1, or its winding goes negative.
+//!
+//! Most pixels are of two kinds that need none of this bookkeeping: one solid entered and then
+//! left ([`OneStretch`]), and two solids each entered and then left ([`two_solids`]). An image's
+//! sweep hands them to the sink whole ([`RaySink::one_stretch`], [`RaySink::two_solids`]), so
+//! a sink can do in one call what the stretches would tell it.
 
 mod image;
 
