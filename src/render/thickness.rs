@@ -3,10 +3,9 @@
 
 use std::time::Instant;
 
-use super::fragment::{Fragment, Source};
 use super::frame::RenderStats;
 use super::raster::{MeshRef, Prepared};
-use super::sweep::{past, sweep_image, zeros, OneStretch, RaySink};
+use super::sweep::{sweep_image, zeros, OneStretch, RaySink, TwoSolids};
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
 
@@ -57,30 +56,14 @@ impl RaySink for ThicknessSink {
         out[one.solid as usize] = (one.exit - one.enter) as f32;
     }
 
-    fn two_solids(
-        &mut self,
-        fragments: &[Fragment; 4],
-        src: &[Source; 4],
-        near: f64,
-        factor: f64,
-        out: &mut [f32],
-    ) {
-        // The sums `segment` would make, in the same order: the ray enters solid a first and
-        // leaves it at crossing `exit` (1: before b, 2: inside b, 3: after b).
-        let t = fragments.map(|f| past(f64::from(f.depth()) * factor, near));
-        let (a, b) = (
-            src[0].solid(),
-            src[1..].iter().find(|s| s.solid() != src[0].solid()),
-        );
-        let b = b.expect("two solids").solid();
-        let exit = 1 + src[1..]
-            .iter()
-            .position(|s| s.solid() == a)
-            .expect("a leaves");
+    fn two_solids(&mut self, two: &TwoSolids<'_>, near: f64, factor: f64, out: &mut [f32]) {
+        // The sums `segment` would make, in the same order.
+        let t = two.distances(near, factor);
         let (s1, s2, s3) = (t[1] - t[0], t[2] - t[1], t[3] - t[2]);
+        let exit = two.first_exit;
         let both = if exit >= 2 { s2 } else { 0.0 };
-        out[a as usize] = (s1 + both + if exit == 3 { s3 } else { 0.0 }) as f32;
-        out[b as usize] = (both + if exit <= 2 { s3 } else { 0.0 }) as f32;
+        out[two.first as usize] = (s1 + both + if exit == 3 { s3 } else { 0.0 }) as f32;
+        out[two.second as usize] = (both + if exit <= 2 { s3 } else { 0.0 }) as f32;
         *out.last_mut().expect("solids + 1 channels") = both as f32;
     }
 
@@ -136,6 +119,7 @@ pub fn thickness_image(meshes: &[&TriangleMesh], camera: &Camera) -> (Vec<f32>, 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::fragment::{Fragment, Source};
 
     #[test]
     fn one_stretch_writes_what_the_sweep_would() {
@@ -181,17 +165,16 @@ mod tests {
                     .zip(5..)
                     .map(|(&(s, e), tag)| Source::new(s, e, tag))
                     .collect();
-                let fragments: [Fragment; 4] =
-                    std::array::from_fn(|k| Fragment::new(depths[k], k as u32));
-                let src: [Source; 4] = std::array::from_fn(|k| sources[k]);
-                assert!(crate::render::sweep::two_solids(&fragments, &sources, 3).is_some());
+                let fragments: Vec<Fragment> =
+                    (0..4).map(|k| Fragment::new(depths[k], k as u32)).collect();
+                let two = TwoSolids::of(&fragments, &sources, 3).expect("two solids");
                 // A near plane past the first crossings clamps them to it.
                 for (near, factor) in [(0.0, 1.0), (0.5, 1.3)] {
                     let (mut fast, mut slow) = ([0f32; 4], [0f32; 4]);
                     sink.begin(0, 0);
-                    sink.two_solids(&fragments, &src, near, factor, &mut fast);
+                    sink.two_solids(&two, near, factor, &mut fast);
                     sink.begin(0, 0);
-                    crate::render::sweep::replay_two(&fragments, &src, near, factor, &mut sink);
+                    two.replay(near, factor, &mut sink);
                     sink.finish(&mut slow);
                     assert_eq!(
                         fast.map(f32::to_bits),

@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 
-use super::{two_solids, OneStretch, RaySink, SweepCounts, Sweeper};
+use super::{OneStretch, RaySink, SweepCounts, Sweeper, TwoSolids};
 use crate::render::clip::ClipSpace;
 use crate::render::fragment::{Band, BandSource, Fragment};
 use crate::render::pool::Pool;
@@ -117,8 +117,8 @@ fn sweep_band<S: RaySink>(
         // The commonest pixel without the sweep's bookkeeping.
         if let Some(one) = OneStretch::of(list, sources, near, factor, solids) {
             sink.one_stretch(one, pixel_out);
-        } else if let Some((four, src)) = two_solids(list, sources, solids) {
-            sink.two_solids(four, &src, near, factor, pixel_out);
+        } else if let Some(two) = TwoSolids::of(list, sources, solids) {
+            sink.two_solids(&two, near, factor, pixel_out);
         } else {
             // Neither kind (checked just above): the general sweep.
             let status = sweeper.sweep_general(list, sources, near, factor, sink);

@@ -9,7 +9,7 @@
 //! *unbalanced* when some solid's net count is neither 0 nor −1, or its winding goes negative.
 //!
 //! Most pixels are of two kinds that need none of this bookkeeping: one solid entered and then
-//! left ([`OneStretch`]), and two solids each entered and then left ([`two_solids`]). An image's
+//! left ([`OneStretch`]), and two solids each entered and then left ([`TwoSolids`]). An image's
 //! sweep hands them to the sink whole ([`RaySink::one_stretch`], [`RaySink::two_solids`]), so
 //! a sink can do in one call what the stretches would tell it.
 
@@ -49,18 +49,11 @@ pub trait RaySink {
         self.finish(out);
     }
 
-    /// A whole pixel of [`two_solids`] (begun, not finished): by default what the sweep of its
-    /// fragments calls, then `finish`.
+    /// A whole pixel of the next commonest kind (begun, not finished); `near` and `factor` as
+    /// for [`Sweeper::sweep`]. By default what the sweep of its fragments calls, then `finish`.
     #[inline]
-    fn two_solids(
-        &mut self,
-        fragments: &[Fragment; 4],
-        src: &[Source; 4],
-        near: f64,
-        factor: f64,
-        out: &mut [Self::Value],
-    ) {
-        replay_two(fragments, src, near, factor, self);
+    fn two_solids(&mut self, two: &TwoSolids<'_>, near: f64, factor: f64, out: &mut [Self::Value]) {
+        two.replay(near, factor, self);
         self.finish(out);
     }
 
@@ -208,8 +201,8 @@ impl Sweeper {
             };
         }
         // The next commonest: two solids, each entered once and left once.
-        if let Some((fragments, src)) = two_solids(fragments, sources, self.solids) {
-            replay_two(fragments, &src, near, factor, sink);
+        if let Some(two) = TwoSolids::of(fragments, sources, self.solids) {
+            two.replay(near, factor, sink);
             return PixelStatus {
                 balanced: true,
                 nan: false,
@@ -359,71 +352,89 @@ impl Sweeper {
     }
 }
 
-/// A pixel's four sorted `fragments` and their sources, if they are two solids below `solids`,
-/// each entered once and then left once, at distinct non-NaN depths, the first solid entered
-/// first (so the general sweep would start outside both, apply one event a depth and find the
-/// pixel balanced): the next commonest pixel, where two solids overlap or follow each other.
-#[inline]
-pub fn two_solids<'a>(
-    fragments: &'a [Fragment],
-    sources: &[Source],
-    solids: usize,
-) -> Option<(&'a [Fragment; 4], [Source; 4])> {
-    let four: &[Fragment; 4] = fragments.try_into().ok()?;
-    let src = four.map(|f| sources[f.source() as usize]);
-    two_intervals(&four.map(|f| f.depth_bits()), &src, solids).then_some((four, src))
+/// The next commonest pixel, where two solids overlap or follow each other: its four sorted
+/// fragments are two solids', each entered once and then left once, at distinct non-NaN
+/// depths, the first solid entered first (so the general sweep would start outside both, apply
+/// one event a depth and find the pixel balanced).
+#[derive(Debug, Clone, Copy)]
+pub struct TwoSolids<'a> {
+    pub fragments: &'a [Fragment; 4],
+    /// The fragments' sources, in the same order.
+    pub sources: [Source; 4],
+    /// The solid the ray enters first, and the other one.
+    pub first: u32,
+    pub second: u32,
+    /// The crossing (1, 2 or 3) where the ray leaves `first`: before, inside or after `second`.
+    pub first_exit: usize,
 }
 
-/// What the sweep sends a sink for a pixel of [`two_solids`]; `near` and `factor` as for
-/// [`Sweeper::sweep`].
-#[inline]
-pub fn replay_two(
-    fragments: &[Fragment; 4],
-    src: &[Source; 4],
-    near: f64,
-    factor: f64,
-    sink: &mut (impl RaySink + ?Sized),
-) {
-    let mut inside = [0u32; 2];
-    let mut n = 0;
-    let mut from = near;
-    for (f, src) in fragments.iter().zip(src) {
-        let at = past(f64::from(f.depth()) * factor, near);
-        if n > 0 && at > from {
-            sink.segment(from, at, &inside[..n]);
-        }
-        let s = src.solid();
-        if src.entering() {
-            // Kept increasing.
-            inside[n] = s;
-            if n == 1 && inside[0] > s {
-                inside.swap(0, 1);
+impl<'a> TwoSolids<'a> {
+    /// The pixel of sorted `fragments` (sources in `sources`), if it is of this kind with both
+    /// solids below `solids`.
+    #[inline]
+    pub fn of(fragments: &'a [Fragment], sources: &[Source], solids: usize) -> Option<Self> {
+        let four: &[Fragment; 4] = fragments.try_into().ok()?;
+        let src = four.map(|f| sources[f.source() as usize]);
+        let (first_exit, second) = two_intervals(&four.map(|f| f.depth_bits()), &src, solids)?;
+        Some(TwoSolids {
+            fragments: four,
+            sources: src,
+            first: src[0].solid(),
+            second,
+            first_exit,
+        })
+    }
+
+    /// The crossings' distances along the ray; `near` and `factor` as for [`Sweeper::sweep`].
+    #[inline]
+    pub fn distances(&self, near: f64, factor: f64) -> [f64; 4] {
+        self.fragments
+            .map(|f| past(f64::from(f.depth()) * factor, near))
+    }
+
+    /// What the sweep sends a sink for this pixel.
+    #[inline]
+    pub fn replay(&self, near: f64, factor: f64, sink: &mut (impl RaySink + ?Sized)) {
+        let mut inside = [0u32; 2];
+        let mut n = 0;
+        let mut from = near;
+        for (f, src) in self.fragments.iter().zip(self.sources) {
+            let at = past(f64::from(f.depth()) * factor, near);
+            if n > 0 && at > from {
+                sink.segment(from, at, &inside[..n]);
             }
-            n += 1;
-            sink.enter(s, at, src.tag());
-        } else {
-            if inside[0] == s {
-                inside[0] = inside[1];
+            let s = src.solid();
+            if src.entering() {
+                // Kept increasing.
+                inside[n] = s;
+                if n == 1 && inside[0] > s {
+                    inside.swap(0, 1);
+                }
+                n += 1;
+                sink.enter(s, at, src.tag());
+            } else {
+                if inside[0] == s {
+                    inside[0] = inside[1];
+                }
+                n -= 1;
             }
-            n -= 1;
+            from = at;
         }
-        from = at;
     }
 }
 
 /// Whether four fragments of increasing, distinct, non-NaN depths (`bits`) from `src` are two
-/// solids below `solids`, each entered once and then left once, the first entered first (so
-/// the general sweep would start outside both, apply one event a depth and find the pixel
-/// balanced).
+/// solids below `solids`, each entered once and then left once, the first entered first (see
+/// [`TwoSolids`]); if so, where the first is left and which the second solid is.
 #[inline]
-fn two_intervals(bits: &[u32; 4], src: &[Source; 4], solids: usize) -> bool {
+fn two_intervals(bits: &[u32; 4], src: &[Source; 4], solids: usize) -> Option<(usize, u32)> {
     if !(bits[0] < bits[1]
         && bits[1] < bits[2]
         && bits[2] < bits[3]
         && bits[3] <= f32::INFINITY.to_bits()
         && src[0].entering())
     {
-        return false;
+        return None;
     }
     let s = src[0].solid();
     // The other solid's two fragments, and the first solid's exit.
@@ -436,22 +447,23 @@ fn two_intervals(bits: &[u32; 4], src: &[Source; 4], solids: usize) -> bool {
             other[k] = i;
             k += 1;
         } else {
-            return false;
+            return None;
         }
     }
     let t = src[other[0]].solid();
-    k == 2
+    (k == 2
         && src[other[1]].solid() == t
         && src[other[0]].entering()
         && !src[other[1]].entering()
         && !src[exit].entering()
         && (s as usize) < solids
-        && (t as usize) < solids
+        && (t as usize) < solids)
+        .then_some((exit, t))
 }
 
 /// `distance`, or `near` where it lies in front of the near plane (no NaN comes here).
 #[inline]
-pub fn past(distance: f64, near: f64) -> f64 {
+fn past(distance: f64, near: f64) -> f64 {
     if distance > near {
         distance
     } else {
