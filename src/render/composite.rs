@@ -81,6 +81,13 @@ impl<'a> CompositeSink<'a> {
         }
     }
 
+    /// The current pixel sees a solid.
+    #[inline]
+    fn mark_seen(&mut self) {
+        let p = self.pixel;
+        self.seen[(p / 64) as usize] |= 1 << (p % 64);
+    }
+
     /// Whether the band's pixel `p` sees a solid.
     pub fn sees(&self, p: u32) -> bool {
         self.seen[(p / 64) as usize] >> (p % 64) & 1 == 1
@@ -132,8 +139,7 @@ impl RaySink for CompositeSink<'_> {
         if let Some((t, _)) = &mut self.channels {
             t.segment(start, end, inside);
         }
-        let p = self.pixel;
-        self.seen[(p / 64) as usize] |= 1 << (p % 64);
+        self.mark_seen();
         if self.look.false_color {
             self.union_length += end - start;
             self.first_surface = self.first_surface.min(start);
@@ -185,8 +191,7 @@ impl RaySink for CompositeSink<'_> {
             return;
         }
         if one.exit > one.enter {
-            let p = self.pixel;
-            self.seen[(p / 64) as usize] |= 1 << (p % 64);
+            self.mark_seen();
             if let Some((sigma, e)) = self.look.media.medium(&[one.solid]) {
                 self.acc.medium(sigma, e, one.exit - one.enter);
             }
