@@ -48,6 +48,7 @@ pub mod optics;
 pub mod overlay;
 pub mod pipeline;
 mod pool;
+mod queue;
 pub mod raster;
 pub mod setup;
 pub mod specular;

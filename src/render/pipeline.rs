@@ -15,6 +15,7 @@ use super::legend::{self, nice_ceiling, Canvas};
 use super::lod;
 use super::optics::Media;
 use super::overlay::{Overlay, Painter, Sizes};
+use super::queue::map_in_order;
 use super::raster::{MeshRef, Prepared, BAND_ROWS};
 use super::specular::Specular;
 use super::sweep::{sweep_image, zeros, PixelStatus, RaySink, SweepCounts};
@@ -136,25 +137,21 @@ where
 {
     let height = (out.len() / per_pixel) as u32 / width;
     let chunk = per_pixel * (width * BAND_ROWS) as usize;
-    let results: Vec<(S, SweepCounts)> = out
-        .par_chunks_mut(chunk)
-        .enumerate()
-        .map(|(band, out)| {
-            let y0 = band as u32 * BAND_ROWS;
-            let mut sink = make(y0, BAND_ROWS.min(height - y0));
-            let mut scratch = scratch();
-            let mut counts = SweepCounts::default();
-            for (p, px) in out.chunks_mut(per_pixel).enumerate() {
-                let (x, y) = (p as u32 % width, y0 + p as u32 / width);
-                sink.begin(x, y);
-                let status = cast(x, y, &mut scratch, &mut sink);
-                counts.unbalanced += usize::from(!status.balanced);
-                counts.nan += usize::from(status.nan);
-                sink.finish(px);
-            }
-            (sink, counts)
-        })
-        .collect();
+    let results = map_in_order(out.chunks_mut(chunk), |band, out| {
+        let y0 = band as u32 * BAND_ROWS;
+        let mut sink = make(y0, BAND_ROWS.min(height - y0));
+        let mut scratch = scratch();
+        let mut counts = SweepCounts::default();
+        for (p, px) in out.chunks_mut(per_pixel).enumerate() {
+            let (x, y) = (p as u32 % width, y0 + p as u32 / width);
+            sink.begin(x, y);
+            let status = cast(x, y, &mut scratch, &mut sink);
+            counts.unbalanced += usize::from(!status.balanced);
+            counts.nan += usize::from(status.nan);
+            sink.finish(px);
+        }
+        (sink, counts)
+    });
     let counts = results.iter().map(|r| r.1).sum();
     (results.into_iter().map(|r| r.0).collect(), counts)
 }

@@ -14,6 +14,7 @@ use super::bin::{Bins, ChunkBins};
 use super::clip::ClipSpace;
 use super::fixed;
 use super::fragment::{self, Band, BandSource, DepthPlane, FragmentLists, RawBand, Source};
+use super::queue::map_in_order;
 use super::setup::{project_vertices, setup_chunk, MeshChunk, TriSetup, Viewport};
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
@@ -160,10 +161,10 @@ impl BandSource for Prepared {
 /// [`Camera::validate`]) into per-pixel sorted fragment lists.
 pub fn scan(meshes: &[MeshRef<'_>], camera: &Camera) -> Scan {
     let prepared = Prepared::new(meshes, camera);
-    let bands = (0..prepared.viewport.height.div_ceil(BAND_ROWS) as usize)
-        .into_par_iter()
-        .map(|b| prepared.band(b))
-        .collect();
+    let bands = map_in_order(
+        0..prepared.viewport.height.div_ceil(BAND_ROWS) as usize,
+        |_, b| prepared.band(b),
+    );
     let lists = FragmentLists {
         width: prepared.viewport.width,
         height: prepared.viewport.height,

@@ -7,6 +7,7 @@ use super::{OneStretch, RaySink, SweepCounts, Sweeper, TwoSolids};
 use crate::render::clip::ClipSpace;
 use crate::render::fragment::{Band, BandSource, Fragment};
 use crate::render::pool::Pool;
+use crate::render::queue::map_in_order;
 
 /// Ray factor buffers of finished bands, for the next band.
 static FACTORS: Pool<f64> = Pool::new();
@@ -52,17 +53,13 @@ where
     let (width, height, band_rows) = (lists.width(), lists.height(), lists.band_rows());
     assert!(per_pixel > 0 && out.len() == per_pixel * (width * height) as usize);
     let chunk = per_pixel * (width * band_rows) as usize;
-    let results: Vec<(S, SweepCounts, usize)> = out
-        .par_chunks_mut(chunk)
-        .enumerate()
-        .map(|(b, out)| {
-            lists.with_band(b, |band| {
-                let mut sink = make(band.y0, band.rows);
-                let counts = sweep_band(band, width, clip, solids, out, per_pixel, &mut sink);
-                (sink, counts, band.len())
-            })
+    let results = map_in_order(out.chunks_mut(chunk), |b, out| {
+        lists.with_band(b, |band| {
+            let mut sink = make(band.y0, band.rows);
+            let counts = sweep_band(band, width, clip, solids, out, per_pixel, &mut sink);
+            (sink, counts, band.len())
         })
-        .collect();
+    });
     let counts = results.iter().map(|r| r.1).sum();
     let fragments = results.iter().map(|r| r.2).sum();
     Swept {
