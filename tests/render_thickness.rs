@@ -312,3 +312,30 @@ fn orthographic_views_count_from_the_eye_plane() {
         }
     }
 }
+
+#[test]
+fn a_recycled_image_is_overwritten_everywhere() {
+    // Two overlapping spheres fill every channel of most pixels; the image they leave behind
+    // is handed out again for a smaller view of one small sphere (one channel fewer).
+    let (a, b) = (
+        icosphere(3, DVec3::ZERO, 1.0),
+        icosphere(3, DVec3::new(0.5, 0.0, 0.0), 1.0),
+    );
+    let wide = camera(DVec3::new(0.2, -2.6, 0.1), DVec3::ZERO, 120, 90, 70.0);
+    let small = icosphere(3, DVec3::ZERO, 0.2);
+    let narrow = camera(DVec3::new(0.0, -3.0, 0.0), DVec3::ZERO, 100, 80, 30.0);
+    let fresh = thickness_image(&[&small], &narrow).0.to_vec();
+    for _ in 0..3 {
+        let (full, stats) = thickness_image(&[&a, &b], &wide);
+        let filled = full.iter().filter(|&&t| t > 0.0).count();
+        assert!(filled > 5000, "{filled} {stats:?}");
+        drop(full);
+        let (again, _) = thickness_image(&[&small], &narrow);
+        assert_eq!(
+            again.iter().map(|t| t.to_bits()).collect::<Vec<_>>(),
+            fresh.iter().map(|t| t.to_bits()).collect::<Vec<_>>()
+        );
+        // Outside the small sphere's silhouette every channel is exactly zero.
+        assert!(again.iter().filter(|&&t| t == 0.0).count() > 2 * 100 * 80 - 2000);
+    }
+}

@@ -202,7 +202,7 @@ pub fn measure(
         frame_s,
         error: error_against(&image, analytic, cam),
     };
-    Ok((figures, image))
+    Ok((figures, image.into_vec()))
 }
 
 /// The error of a thickness image of the scene against the analytic one, relative to the

@@ -35,8 +35,8 @@ pub(crate) struct Look<'a> {
 /// a pixel (in the thickness mode they are left for [`CompositeSink::paint_false_color`]).
 pub(crate) struct CompositeSink<'a> {
     look: &'a Look<'a>,
-    /// The band's thickness channels ((row, column, channel), zero on entry) and what fills
-    /// them, when the frame carries them.
+    /// The band's thickness channels ((row, column, channel)) and what fills them, when the
+    /// frame carries them.
     channels: Option<(ThicknessSink, &'a mut [f32])>,
     overlay: &'a [(u32, OverlaySample)],
     band_first_pixel: u32,
@@ -57,7 +57,7 @@ pub(crate) struct CompositeSink<'a> {
 
 impl<'a> CompositeSink<'a> {
     /// The compositor of the band of `rows` rows from `y0`; `channels` are the band's thickness
-    /// channels (all zero), if the frame carries them.
+    /// channels, if the frame carries them.
     pub fn new(look: &'a Look<'a>, y0: u32, rows: u32, channels: Option<&'a mut [f32]>) -> Self {
         let (first, end) = (y0 * look.width, (y0 + rows) * look.width);
         CompositeSink {
@@ -200,7 +200,13 @@ impl RaySink for CompositeSink<'_> {
     }
 
     fn empty(&mut self, x: u32, y: u32, n: u32, out: &mut [u8]) {
-        // The thickness channels are zero already.
+        if let Some((t, channels)) = &mut self.channels {
+            let (c, first) = (
+                self.look.solids + 1,
+                (y * self.look.width + x - self.band_first_pixel) as usize,
+            );
+            t.empty(x, y, n, &mut channels[first * c..(first + n as usize) * c]);
+        }
         if self.look.false_color {
             self.lengths
                 .extend(std::iter::repeat_n([0.0, f32::INFINITY], n as usize));

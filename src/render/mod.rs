@@ -59,4 +59,5 @@ pub mod thickness;
 pub use frame::{Frame, RenderOptions, RenderStats};
 pub use intervals::{segments, Interval, PixelIntervals};
 pub use pipeline::render;
+pub use pool::Recycled;
 pub use thickness::thickness_image;

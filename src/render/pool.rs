@@ -6,10 +6,11 @@
 //! core's cache, where another thread's would first have to be fetched from the other core
 //! (2-thread two-sphere sweep: 18.4 → 17.2 ms, median of 60).
 
+use std::ops::{Deref, DerefMut};
 use std::sync::Mutex;
 use std::thread::{self, ThreadId};
 
-/// At most this many buffers wait in a pool; beyond it they are freed.
+/// At most this many buffers wait in a pool by default; beyond it they are freed.
 const MAX_FREE: usize = 1024;
 
 /// A pool of vectors with capacity, of plain values (so a vector keeps its contents while it
@@ -17,12 +18,20 @@ const MAX_FREE: usize = 1024;
 pub struct Pool<T: Copy> {
     /// Buffers given back, each with the thread that gave it.
     free: Mutex<Vec<(ThreadId, Vec<T>)>>,
+    /// At most this many wait in `free`.
+    limit: usize,
 }
 
 impl<T: Copy> Pool<T> {
     pub const fn new() -> Self {
+        Self::with_limit(MAX_FREE)
+    }
+
+    /// A pool that keeps at most `limit` buffers (for large ones, such as whole images).
+    pub const fn with_limit(limit: usize) -> Self {
         Pool {
             free: Mutex::new(Vec::new()),
+            limit,
         }
     }
 
@@ -59,7 +68,7 @@ impl<T: Copy> Pool<T> {
             return;
         }
         let mut free = self.free.lock().unwrap_or_else(|e| e.into_inner());
-        if free.len() < MAX_FREE {
+        if free.len() < self.limit {
             free.push((thread::current().id(), v));
         }
     }
@@ -68,6 +77,82 @@ impl<T: Copy> Pool<T> {
 impl<T: Copy> Default for Pool<T> {
     fn default() -> Self {
         Self::new()
+    }
+}
+
+/// A vector that goes back to its pool when dropped: an output image, so that the next frame's
+/// is neither allocated nor cleared (at 1080p a two-solid thickness image is 25 MB, 0.7 ms of
+/// writing on two cores).
+pub struct Recycled<T: Copy + 'static> {
+    values: Vec<T>,
+    pool: &'static Pool<T>,
+}
+
+impl<T: Copy + 'static> Recycled<T> {
+    /// `len` values from `pool` for a caller that overwrites every one (see
+    /// [`Pool::take_stale`]).
+    pub fn stale(pool: &'static Pool<T>, len: usize, fill: T) -> Self {
+        Recycled {
+            values: pool.take_stale(len, fill),
+            pool,
+        }
+    }
+
+    /// The values as a plain vector, which is not given back.
+    pub fn into_vec(mut self) -> Vec<T> {
+        std::mem::take(&mut self.values)
+    }
+}
+
+impl<T: Copy + 'static> Drop for Recycled<T> {
+    fn drop(&mut self) {
+        self.pool.give(std::mem::take(&mut self.values));
+    }
+}
+
+impl<T: Copy + 'static> Deref for Recycled<T> {
+    type Target = [T];
+
+    fn deref(&self) -> &[T] {
+        &self.values
+    }
+}
+
+impl<T: Copy + 'static> DerefMut for Recycled<T> {
+    fn deref_mut(&mut self) -> &mut [T] {
+        &mut self.values
+    }
+}
+
+impl<'a, T: Copy + 'static> IntoIterator for &'a Recycled<T> {
+    type Item = &'a T;
+    type IntoIter = std::slice::Iter<'a, T>;
+
+    fn into_iter(self) -> Self::IntoIter {
+        self.values.iter()
+    }
+}
+
+impl<T: Copy + 'static> Clone for Recycled<T> {
+    fn clone(&self) -> Self {
+        let mut values = self.pool.take();
+        values.extend_from_slice(&self.values);
+        Recycled {
+            values,
+            pool: self.pool,
+        }
+    }
+}
+
+impl<T: Copy + std::fmt::Debug + 'static> std::fmt::Debug for Recycled<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.values.fmt(f)
+    }
+}
+
+impl<T: Copy + PartialEq + 'static> PartialEq for Recycled<T> {
+    fn eq(&self, other: &Self) -> bool {
+        self.values == other.values
     }
 }
 
@@ -91,6 +176,22 @@ mod tests {
         // Stale contents first, the fill value past them.
         assert_eq!(pool.take_stale(12, 7), [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 7, 7]);
         assert_eq!(pool.take_stale(3, 7), [7, 7, 7]);
+    }
+
+    #[test]
+    fn a_recycled_vector_goes_back_when_dropped() {
+        static POOL: Pool<u16> = Pool::with_limit(1);
+        let a = Recycled::stale(&POOL, 5, 3);
+        let b = a.clone();
+        assert_eq!((&a[..], a == b), (&[3u16; 5][..], true));
+        drop(a);
+        // The pool keeps one: `b` is freed, and `a`'s values come back stale.
+        drop(b);
+        let mut c = Recycled::stale(&POOL, 2, 0);
+        assert_eq!(&c[..], [3, 3]);
+        c[1] = 9;
+        assert_eq!(c.into_vec(), [3, 9]);
+        assert_eq!(POOL.take().capacity(), 0);
     }
 
     #[test]

@@ -4,15 +4,21 @@
 use std::time::Instant;
 
 use super::frame::RenderStats;
+use super::pool::{Pool, Recycled};
 use super::raster::{MeshRef, Prepared};
-use super::sweep::{sweep_image, zeros, OneStretch, RaySink, TwoSolids};
+use super::sweep::{sweep_image, OneStretch, RaySink, TwoSolids};
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
+
+/// Images of finished frames, for the next one: every value is overwritten. Two, so that a
+/// caller holding one image while it makes the next still finds one.
+static IMAGES: Pool<f32> = Pool::with_limit(2);
 
 /// Accumulates per-solid and overlap lengths of one pixel.
 ///
 /// # Guarantees
-/// `lengths` is all zeros between pixels: `finish` writes and clears it.
+/// `lengths` is all zeros between pixels: `finish` writes and clears it. Every call that ends
+/// a pixel writes all its channels, so an output buffer need not be cleared first.
 pub struct ThicknessSink {
     lengths: Vec<f64>,
 }
@@ -52,7 +58,7 @@ impl RaySink for ThicknessSink {
     }
 
     fn one_stretch(&mut self, one: OneStretch, out: &mut [f32]) {
-        // The other channels are zero already (see `empty`).
+        out.fill(0.0);
         out[one.solid as usize] = (one.exit - one.enter) as f32;
     }
 
@@ -62,20 +68,21 @@ impl RaySink for ThicknessSink {
         let (s1, s2, s3) = (t[1] - t[0], t[2] - t[1], t[3] - t[2]);
         let exit = two.first_exit;
         let both = if exit >= 2 { s2 } else { 0.0 };
+        out.fill(0.0);
         out[two.first as usize] = (s1 + both + if exit == 3 { s3 } else { 0.0 }) as f32;
         out[two.second as usize] = (both + if exit <= 2 { s3 } else { 0.0 }) as f32;
         *out.last_mut().expect("solids + 1 channels") = both as f32;
     }
 
-    fn empty(&mut self, _: u32, _: u32, _: u32, _: &mut [f32]) {
-        // Nothing inside: the zeros already there are the answer.
+    fn empty(&mut self, _: u32, _: u32, _: u32, out: &mut [f32]) {
+        out.fill(0.0);
     }
 }
 
 /// The thickness image of `meshes` (solid k is `meshes[k]`) as seen by a valid `camera`.
 ///
-/// Returns the image as f32, laid out (row, column, channel) with `meshes.len() + 1` channels
-/// (row 0 at the top): channel k is the length in prism units of the pixel's ray (through its
+/// Returns the image as f32 (its buffer serves a later call once dropped), laid out (row,
+/// column, channel) with `meshes.len() + 1` channels (row 0 at the top): channel k is the length in prism units of the pixel's ray (through its
 /// centre, from the eye — or from the near plane where the ray starts inside a solid — with no
 /// far limit) inside mesh k; the last channel is the length inside two or more meshes. The
 /// stats give width, height, triangles, fragments, unbalanced and NaN pixels, `raster_s` (clip,
@@ -84,14 +91,15 @@ impl RaySink for ThicknessSink {
 ///
 /// Meshes are used as they are: one that is not closed and consistently oriented gives
 /// unbalanced pixels, which the stats count.
-pub fn thickness_image(meshes: &[&TriangleMesh], camera: &Camera) -> (Vec<f32>, RenderStats) {
+pub fn thickness_image(meshes: &[&TriangleMesh], camera: &Camera) -> (Recycled<f32>, RenderStats) {
     let t0 = Instant::now();
     let refs = MeshRef::numbered(meshes);
     let prepared = Prepared::new(&refs, camera);
     let raster_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let solids = meshes.len();
-    let mut image = zeros(camera.width as usize * camera.height as usize * (solids + 1));
+    let pixels = camera.width as usize * camera.height as usize;
+    let mut image = Recycled::stale(&IMAGES, pixels * (solids + 1), 0.0);
     let swept = sweep_image(
         &prepared,
         &prepared.clip,

@@ -35,8 +35,8 @@ pub struct Swept<S> {
 
 /// Sweeps every pixel of the bands of `lists` on all cores, each band as soon as it is had: a
 /// sink per band from `make(first row, rows)`, writing `per_pixel` values a pixel into `out`
-/// (row-major, `out.len() == per_pixel · width · height`, zero-filled: sinks may leave empty
-/// pixels alone). The result does not depend on the thread count.
+/// (row-major, `out.len() == per_pixel · width · height`; what it holds on entry does not
+/// matter, see [`RaySink`]). The result does not depend on the thread count.
 pub fn sweep_image<L, S, F>(
     lists: &L,
     clip: &ClipSpace,

@@ -20,6 +20,10 @@ pub use image::{sweep_image, zeros, Swept};
 use super::fragment::{Fragment, Source};
 
 /// What a pixel's sweep reports, in the order along the ray.
+///
+/// The calls that end pixels (`finish`, `one_stretch`, `two_solids`, `empty`) write all the
+/// values of those pixels in `out`, or leave them all to a later pass of the sink's own: an
+/// image's output buffer is not cleared first.
 pub trait RaySink {
     /// What the sink writes per pixel into the output image.
     type Value: Send;
@@ -58,7 +62,7 @@ pub trait RaySink {
     }
 
     /// Pixels `x..x + n` of row `y` have no fragments (most of an image). `out` holds their
-    /// values, zero on entry; by default each is a pixel with nothing in it.
+    /// values; by default each is a pixel with nothing in it.
     fn empty(&mut self, x: u32, y: u32, n: u32, out: &mut [Self::Value]) {
         let per_pixel = out.len() / n.max(1) as usize;
         for (k, out) in out.chunks_exact_mut(per_pixel.max(1)).enumerate() {
