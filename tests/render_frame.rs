@@ -61,7 +61,7 @@ fn demo() -> Scene {
 
 fn bits(f: &Frame) -> (Vec<u8>, Vec<u32>) {
     (
-        f.rgba.clone(),
+        f.rgba.to_vec(),
         f.thickness.iter().map(|v| v.to_bits()).collect(),
     )
 }
@@ -162,6 +162,34 @@ fn the_picture_does_not_depend_on_carrying_the_thickness_channels() {
             );
         } else {
             assert!(a.color_top.is_none());
+        }
+    }
+}
+
+#[test]
+fn a_recycled_frame_is_overwritten_everywhere() {
+    // A frame's buffers serve the next frame without being cleared: each of these frames,
+    // made after the others have left their bytes behind, must equal its first making.
+    let cam = OrbitView::default().camera(240, 160);
+    // Different silhouettes, so one leaves values where the other has none.
+    let big = cuboid(DVec3::splat(0.2), DVec3::splat(0.8));
+    let scenes = [demo(), scene_of(big, pattern_mesh())];
+    let options: Vec<RenderOptions> = specular_modes().collect();
+    let first: Vec<Vec<_>> = scenes
+        .iter()
+        .map(|s| options.iter().map(|o| bits(&render(s, &cam, o))).collect())
+        .collect();
+    for (s, scene) in scenes.iter().enumerate().rev() {
+        for (o, opts) in options.iter().enumerate().rev() {
+            // Held while the next is made, so the two pooled buffers take turns.
+            let held = render(&scenes[1 - s], &cam, &options[o]);
+            assert_eq!(
+                bits(&render(scene, &cam, opts)),
+                first[s][o],
+                "{:?}",
+                opts.mode
+            );
+            drop(held);
         }
     }
 }

@@ -54,7 +54,7 @@ fn gradient(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
     let (w, h) = (camera.width, camera.height);
     let dir = (camera.target - camera.eye).normalize();
     let blue = ((dir.x.atan2(dir.y) + std::f64::consts::PI) * 40.0) as u8 ^ (opts.mode as u8 * 50);
-    let rgba = (0..h)
+    let rgba: Vec<u8> = (0..h)
         .flat_map(|y| {
             (0..w).flat_map(move |x| {
                 [
@@ -70,9 +70,9 @@ fn gradient(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
     Frame {
         width: w,
         height: h,
-        rgba,
+        rgba: rgba.into(),
         solids,
-        thickness: vec![0.0; (solids + 1) * (w * h) as usize],
+        thickness: vec![0.0; (solids + 1) * (w * h) as usize].into(),
         // As the renderer: in thickness mode, the nice ceiling of no thickness.
         color_top: (opts.mode == Mode::Thickness).then_some(1.0),
         stats: RenderStats {

@@ -1,5 +1,6 @@
 //! What a render produces and what it is asked for.
 
+use super::pool::Recycled;
 use crate::scene::Mode;
 
 /// How to render a view.
@@ -23,7 +24,7 @@ pub struct RenderOptions {
     /// Density multiplier applied to every solid (the terminal's `[` and `]`).
     pub density_scale: f64,
     /// Fill [`Frame::thickness`]. A frame that is only looked at does without: at 1080p the
-    /// channels of two solids are 25 MB to clear and fill, 7 % of the two-sphere frame.
+    /// channels of two solids are 25 MB to fill.
     pub thickness_channels: bool,
 }
 
@@ -67,13 +68,16 @@ pub struct RenderStats {
 ///   `solids` the length inside two or more solids — the NPY layout of DESIGN.md §11; empty
 ///   when [`RenderOptions::thickness_channels`] was not asked for (an invalid camera's
 ///   channels are all NaN).
+///
+/// A rendered frame's buffers go back to the renderer's pools when it is dropped, for the next
+/// frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
     pub width: u32,
     pub height: u32,
-    pub rgba: Vec<u8>,
+    pub rgba: Recycled<u8>,
     pub solids: usize,
-    pub thickness: Vec<f32>,
+    pub thickness: Recycled<f32>,
     /// In the thickness mode, the length (prism units) at the top of the colour map: a "nice"
     /// ceiling of the largest length of a pixel's ray inside the union of the solids. `None`
     /// in the other modes.

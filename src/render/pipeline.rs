@@ -15,12 +15,18 @@ use super::legend::{self, nice_ceiling, Canvas};
 use super::lod;
 use super::optics::Media;
 use super::overlay::{Overlay, Painter, Sizes};
+use super::pool::{Pool, Recycled};
 use super::queue::map_in_order;
 use super::raster::{MeshRef, Prepared, BAND_ROWS};
 use super::specular::Specular;
-use super::sweep::{sweep_image, zeros, PixelStatus, RaySink, SweepCounts};
+use super::sweep::{sweep_image, PixelStatus, RaySink, SweepCounts};
 use crate::scene::{Camera, Mode, Rgb, Scene};
 use crate::solid::Tessellation;
+
+/// Frames' sRGB pictures and thickness channels, for the next frames (two: a caller may hold
+/// one frame while the next is made).
+static RGBA: Pool<u8> = Pool::with_limit(2);
+static CHANNELS: Pool<f32> = Pool::with_limit(2);
 
 /// The background, composited behind everything (a warm white, like paper).
 pub const BACKGROUND: Rgb = Rgb([0xfb, 0xfb, 0xf8]);
@@ -239,17 +245,18 @@ fn compose_over(
         solids,
     };
     let channels = solids + 1;
+    // Every value of both is written below (see `RaySink`).
     let mut thickness = if opts.thickness_channels {
-        zeros(pixels * channels)
+        Recycled::stale(&CHANNELS, pixels * channels, 0.0)
     } else {
-        Vec::new()
+        Recycled::from(Vec::new())
     };
     // Each band's rows of the thickness channels, for its compositor to fill.
     let band_channels: Vec<Mutex<Option<&mut [f32]>>> = thickness
         .chunks_mut(channels * (w * BAND_ROWS) as usize)
         .map(|c| Mutex::new(Some(c)))
         .collect();
-    let mut rgba = zeros(4 * pixels);
+    let mut rgba = Recycled::stale(&RGBA, 4 * pixels, 0);
     let (sinks, counts) = source.drive(&mut rgba, 4, |y0, rows| {
         let band = band_channels.get((y0 / BAND_ROWS) as usize);
         let channels = band.and_then(|c| c.lock().ok()?.take());
@@ -321,20 +328,20 @@ pub fn invalid_frame(scene: &Scene, camera: &Camera, opts: &RenderOptions, t0: I
     let (w, h) = (camera.width, camera.height);
     let solids = scene.solids.len();
     let pixels = w as usize * h as usize;
-    let mut rgba = vec![255u8; 4 * pixels];
+    let mut rgba = Recycled::stale(&RGBA, 4 * pixels, 255);
     for p in rgba.chunks_exact_mut(4) {
-        p[..3].copy_from_slice(&BACKGROUND.0);
+        p.copy_from_slice(&[BACKGROUND.0[0], BACKGROUND.0[1], BACKGROUND.0[2], 255]);
     }
     Frame {
         width: w,
         height: h,
         rgba,
         solids,
-        thickness: if opts.thickness_channels {
+        thickness: Recycled::from(if opts.thickness_channels {
             vec![f32::NAN; pixels * (solids + 1)]
         } else {
             Vec::new()
-        },
+        }),
         color_top: None,
         stats: RenderStats {
             width: w,

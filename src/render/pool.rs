@@ -82,10 +82,10 @@ impl<T: Copy> Default for Pool<T> {
 
 /// A vector that goes back to its pool when dropped: an output image, so that the next frame's
 /// is neither allocated nor cleared (at 1080p a two-solid thickness image is 25 MB, 0.7 ms of
-/// writing on two cores).
+/// writing on two cores). One made from a plain vector has no pool.
 pub struct Recycled<T: Copy + 'static> {
     values: Vec<T>,
-    pool: &'static Pool<T>,
+    pool: Option<&'static Pool<T>>,
 }
 
 impl<T: Copy + 'static> Recycled<T> {
@@ -94,7 +94,7 @@ impl<T: Copy + 'static> Recycled<T> {
     pub fn stale(pool: &'static Pool<T>, len: usize, fill: T) -> Self {
         Recycled {
             values: pool.take_stale(len, fill),
-            pool,
+            pool: Some(pool),
         }
     }
 
@@ -104,9 +104,17 @@ impl<T: Copy + 'static> Recycled<T> {
     }
 }
 
+impl<T: Copy + 'static> From<Vec<T>> for Recycled<T> {
+    fn from(values: Vec<T>) -> Self {
+        Recycled { values, pool: None }
+    }
+}
+
 impl<T: Copy + 'static> Drop for Recycled<T> {
     fn drop(&mut self) {
-        self.pool.give(std::mem::take(&mut self.values));
+        if let Some(pool) = self.pool {
+            pool.give(std::mem::take(&mut self.values));
+        }
     }
 }
 
@@ -135,7 +143,7 @@ impl<'a, T: Copy + 'static> IntoIterator for &'a Recycled<T> {
 
 impl<T: Copy + 'static> Clone for Recycled<T> {
     fn clone(&self) -> Self {
-        let mut values = self.pool.take();
+        let mut values = self.pool.map(Pool::take).unwrap_or_default();
         values.extend_from_slice(&self.values);
         Recycled {
             values,
@@ -153,6 +161,12 @@ impl<T: Copy + std::fmt::Debug + 'static> std::fmt::Debug for Recycled<T> {
 impl<T: Copy + PartialEq + 'static> PartialEq for Recycled<T> {
     fn eq(&self, other: &Self) -> bool {
         self.values == other.values
+    }
+}
+
+impl<T: Copy + PartialEq + 'static> PartialEq<Vec<T>> for Recycled<T> {
+    fn eq(&self, other: &Vec<T>) -> bool {
+        &self.values == other
     }
 }
 
@@ -191,6 +205,9 @@ mod tests {
         assert_eq!(&c[..], [3, 3]);
         c[1] = 9;
         assert_eq!(c.into_vec(), [3, 9]);
+        assert_eq!(POOL.take().capacity(), 0);
+        // A plain vector is freed, not given to any pool.
+        drop(Recycled::from(vec![1u16; 4]));
         assert_eq!(POOL.take().capacity(), 0);
     }
 

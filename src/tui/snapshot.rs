@@ -53,9 +53,9 @@ mod tests {
         Frame {
             width: 3,
             height: 2,
-            rgba: (0..24).collect(),
+            rgba: Vec::from_iter(0..24).into(),
             solids: 0,
-            thickness: vec![0.0; 6],
+            thickness: vec![0.0; 6].into(),
             color_top: None,
             stats: RenderStats::default(),
         }
@@ -75,7 +75,7 @@ mod tests {
         );
         let back = image::open(&a).unwrap().to_rgba8();
         assert_eq!((back.width(), back.height()), (3, 2));
-        assert_eq!(back.into_raw(), frame().rgba);
+        assert_eq!(frame().rgba, back.into_raw());
     }
 
     #[test]

@@ -63,9 +63,9 @@ mod tests {
         Frame {
             width: camera.width,
             height: camera.height,
-            rgba: vec![9; 4 * n],
+            rgba: vec![9; 4 * n].into(),
             solids: 0,
-            thickness: vec![0.0; n],
+            thickness: vec![0.0; n].into(),
             color_top: None,
             stats: RenderStats::default(),
         }

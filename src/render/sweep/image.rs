@@ -1,8 +1,6 @@
 //! The sweep of a whole image: every band of rows on all cores, a sink per band, each pixel's
 //! ray factor and sorted list handed to the per-pixel [`Sweeper`].
 
-use rayon::prelude::*;
-
 use super::{OneStretch, RaySink, SweepCounts, Sweeper, TwoSolids};
 use crate::render::clip::ClipSpace;
 use crate::render::fragment::{Band, BandSource, Fragment};
@@ -11,19 +9,6 @@ use crate::render::queue::map_in_order;
 
 /// Ray factor buffers of finished bands, for the next band.
 static FACTORS: Pool<f64> = Pool::new();
-
-/// `n` zeros, written on all cores. (A zeroed allocation is no cheaper: the allocator reuses
-/// the last frame's memory and clears it on one core.)
-pub fn zeros<T: Default + Send>(n: usize) -> Vec<T> {
-    let mut v = Vec::with_capacity(n);
-    v.par_extend(
-        (0..n)
-            .into_par_iter()
-            .with_min_len(1 << 16)
-            .map(|_| T::default()),
-    );
-    v
-}
 
 /// What [`sweep_image`] returns: the sinks in band order, the counts of unbalanced and NaN
 /// pixels, and the number of fragments swept.

@@ -15,7 +15,7 @@
 
 mod image;
 
-pub use image::{sweep_image, zeros, Swept};
+pub use image::{sweep_image, Swept};
 
 use super::fragment::{Fragment, Source};
 
