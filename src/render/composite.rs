@@ -7,7 +7,7 @@ use super::optics::{Accumulator, Media};
 use super::overlay::{Overlay, OverlaySample};
 use super::pool::Pool;
 use super::specular::Specular;
-use super::sweep::{OneStretch, RaySink};
+use super::sweep::{OneStretch, RaySink, TwoSolids};
 use super::thickness::ThicknessSink;
 
 /// How strongly the overlay shows through the false colour where it lies behind the first
@@ -79,6 +79,15 @@ impl<'a> CompositeSink<'a> {
                 Vec::new()
             },
         }
+    }
+
+    /// Whether the current pixel's light follows from its stretches' media alone: no thickness
+    /// channels to fill, no overlay sample along it, no highlights, not the thickness mode.
+    fn composites_directly(&self) -> bool {
+        self.channels.is_none()
+            && self.pending.is_none()
+            && self.look.specular.is_none()
+            && !self.look.false_color
     }
 
     /// The current pixel sees a solid.
@@ -181,11 +190,7 @@ impl RaySink for CompositeSink<'_> {
     fn one_stretch(&mut self, one: OneStretch, out: &mut [u8]) {
         // The commonest pixel, when nothing else lies along its ray: one stretch of one
         // medium over the background.
-        if self.channels.is_some()
-            || self.pending.is_some()
-            || self.look.specular.is_some()
-            || self.look.false_color
-        {
+        if !self.composites_directly() {
             one.replay(self);
             self.finish(out);
             return;
@@ -194,6 +199,35 @@ impl RaySink for CompositeSink<'_> {
             self.mark_seen();
             if let Some((sigma, e)) = self.look.media.medium(&[one.solid]) {
                 self.acc.medium(sigma, e, one.exit - one.enter);
+            }
+        }
+        out.copy_from_slice(&self.encode_light(self.acc.over(self.look.background)));
+    }
+
+    fn two_solids(&mut self, two: &TwoSolids<'_>, near: f64, factor: f64, out: &mut [u8]) {
+        // The next commonest pixel, on the same conditions: its three stretches' media
+        // straight from where the first solid is left, in the order the sweep would give them.
+        if !self.composites_directly() {
+            two.replay(near, factor, self);
+            self.finish(out);
+            return;
+        }
+        let t = two.distances(near, factor);
+        let (first, second) = (two.first, two.second);
+        let both = [first.min(second), first.max(second)];
+        let (middle, last): (&[u32], &[u32]) = match two.first_exit {
+            1 => (&[], &[second]),
+            2 => (&both, &[second]),
+            _ => (&both, &[first]),
+        };
+        for (k, inside) in [&[first][..], middle, last].into_iter().enumerate() {
+            let (from, to) = (t[k], t[k + 1]);
+            if inside.is_empty() || to <= from {
+                continue;
+            }
+            self.mark_seen();
+            if let Some((sigma, e)) = self.look.media.medium(inside) {
+                self.acc.medium(sigma, e, to - from);
             }
         }
         out.copy_from_slice(&self.encode_light(self.acc.over(self.look.background)));
@@ -303,38 +337,100 @@ impl CompositeSink<'_> {
 mod tests {
     use super::*;
     use crate::render::color::linear;
+    use crate::render::fragment::{Fragment, Source};
     use crate::render::pipeline::BACKGROUND;
     use crate::scene::{Mode, Scene, SceneSolid, SolidKind};
     use crate::solid::{shapes::icosphere, MeshSolid};
     use glam::DVec3;
     use std::sync::Arc;
 
-    #[test]
-    fn one_stretch_composites_what_the_sweep_would() {
+    static NO_OVERLAY: std::sync::LazyLock<Overlay> = std::sync::LazyLock::new(Overlay::default);
+
+    /// The compositor's `Look` at the pattern and sample solids of `scene` in `mode`.
+    fn look_of(scene: &Scene, mode: Mode, overlay: &'static Overlay) -> Look<'static> {
+        Look {
+            media: Media::new(scene, mode, 1.0),
+            specular: None,
+            overlay,
+            background: linear(BACKGROUND),
+            encoder: SrgbEncoder::new(),
+            width: 4,
+            false_color: false,
+            solids: scene.solids.len(),
+        }
+    }
+
+    /// Two solids of density 1 and one of none (nothing absorbs along it).
+    fn three_solids() -> Scene {
         let solid = |kind, density| {
             let mesh = icosphere(1, DVec3::splat(0.5), 0.2);
             let mut s = SceneSolid::new("s", kind, Arc::new(MeshSolid::new(mesh).unwrap()));
             s.density = density;
             s
         };
-        let scene = Scene {
+        Scene {
             solids: vec![
                 solid(SolidKind::Pattern, 1.0),
                 solid(SolidKind::Samples, 0.0),
+                solid(SolidKind::Samples, 1.0),
             ],
             ..Scene::default()
-        };
+        }
+    }
+
+    #[test]
+    fn two_solids_composite_what_the_sweep_would() {
+        let scene = three_solids();
+        // Crossings as (solid, entering), in depth order: each way two solids can follow each
+        // other along a ray, either solid first, one of them without density.
+        let patterns = [
+            [(0, true), (0, false), (2, true), (2, false)],
+            [(0, true), (2, true), (0, false), (2, false)],
+            [(0, true), (2, true), (2, false), (0, false)],
+            [(2, true), (0, true), (2, false), (0, false)],
+            [(2, true), (0, true), (0, false), (2, false)],
+            [(1, true), (0, true), (1, false), (0, false)],
+        ];
+        for mode in [Mode::Physical, Mode::Intersection, Mode::SamplesFirst] {
+            let look = look_of(&scene, mode, &NO_OVERLAY);
+            let mut sink = CompositeSink::new(&look, 0, 1, None);
+            for pattern in patterns {
+                for depths in [[1.0, 1.25, 2.5, 3.0], [0.1, 0.2, 0.7, 1e6]] {
+                    let sources: Vec<Source> = pattern
+                        .iter()
+                        .zip(5..)
+                        .map(|(&(s, e), tag)| Source::new(s, e, tag))
+                        .collect();
+                    let fragments: Vec<Fragment> =
+                        (0..4).map(|k| Fragment::new(depths[k], k as u32)).collect();
+                    let two = TwoSolids::of(&fragments, &sources, 3).expect("two solids");
+                    // A near plane past the first crossings clamps them to it.
+                    for (near, factor) in [(0.0, 1.0), (1.5, 1.3)] {
+                        let (mut fast, mut slow) = ([0u8; 4], [0u8; 4]);
+                        sink.begin(2, 0);
+                        sink.two_solids(&two, near, factor, &mut fast);
+                        let fast_seen = sink.sees(2);
+                        sink.seen.fill(0);
+                        sink.begin(2, 0);
+                        two.replay(near, factor, &mut sink);
+                        sink.finish(&mut slow);
+                        assert_eq!(
+                            (fast, fast_seen),
+                            (slow, sink.sees(2)),
+                            "{mode:?} {pattern:?} {depths:?} {near}"
+                        );
+                        sink.seen.fill(0);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn one_stretch_composites_what_the_sweep_would() {
+        let scene = three_solids();
         for mode in [Mode::Physical, Mode::Intersection] {
-            let look = Look {
-                media: Media::new(&scene, mode, 1.0),
-                specular: None,
-                overlay: &Overlay::default(),
-                background: linear(BACKGROUND),
-                encoder: SrgbEncoder::new(),
-                width: 4,
-                false_color: false,
-                solids: 2,
-            };
+            let look = look_of(&scene, mode, &NO_OVERLAY);
             let mut sink = CompositeSink::new(&look, 0, 1, None);
             // Solid 1 has no density: nothing absorbs along it.
             for (solid, enter, exit) in [(0, 1.0, 1.3), (0, 2.0, 2.0), (1, 0.5, 0.9), (0, 0.1, 1e6)]
