@@ -337,8 +337,8 @@ impl CompositeSink<'_> {
 mod tests {
     use super::*;
     use crate::render::color::linear;
-    use crate::render::fragment::{Fragment, Source};
     use crate::render::pipeline::BACKGROUND;
+    use crate::render::sweep::two_solid_cases;
     use crate::scene::{Mode, Scene, SceneSolid, SolidKind};
     use crate::solid::{shapes::icosphere, MeshSolid};
     use glam::DVec3;
@@ -381,28 +381,13 @@ mod tests {
     #[test]
     fn two_solids_composite_what_the_sweep_would() {
         let scene = three_solids();
-        // Crossings as (solid, entering), in depth order: each way two solids can follow each
-        // other along a ray, either solid first, one of them without density.
-        let patterns = [
-            [(0, true), (0, false), (2, true), (2, false)],
-            [(0, true), (2, true), (0, false), (2, false)],
-            [(0, true), (2, true), (2, false), (0, false)],
-            [(2, true), (0, true), (2, false), (0, false)],
-            [(2, true), (0, true), (0, false), (2, false)],
-            [(1, true), (0, true), (1, false), (0, false)],
-        ];
+        // Solid 1 has no density.
         for mode in [Mode::Physical, Mode::Intersection, Mode::SamplesFirst] {
             let look = look_of(&scene, mode, &NO_OVERLAY);
             let mut sink = CompositeSink::new(&look, 0, 1, None);
-            for pattern in patterns {
+            for order in two_solid_cases::ORDERS {
                 for depths in [[1.0, 1.25, 2.5, 3.0], [0.1, 0.2, 0.7, 1e6]] {
-                    let sources: Vec<Source> = pattern
-                        .iter()
-                        .zip(5..)
-                        .map(|(&(s, e), tag)| Source::new(s, e, tag))
-                        .collect();
-                    let fragments: Vec<Fragment> =
-                        (0..4).map(|k| Fragment::new(depths[k], k as u32)).collect();
+                    let (fragments, sources) = two_solid_cases::pixel(&order, depths);
                     let two = TwoSolids::of(&fragments, &sources, 3).expect("two solids");
                     // A near plane past the first crossings clamps them to it.
                     for (near, factor) in [(0.0, 1.0), (1.5, 1.3)] {
@@ -417,7 +402,7 @@ mod tests {
                         assert_eq!(
                             (fast, fast_seen),
                             (slow, sink.sees(2)),
-                            "{mode:?} {pattern:?} {depths:?} {near}"
+                            "{mode:?} {order:?} {depths:?} {near}"
                         );
                         sink.seen.fill(0);
                     }

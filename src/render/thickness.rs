@@ -127,7 +127,7 @@ pub fn thickness_image(meshes: &[&TriangleMesh], camera: &Camera) -> (Recycled<f
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::fragment::{Fragment, Source};
+    use crate::render::sweep::two_solid_cases;
 
     #[test]
     fn one_stretch_writes_what_the_sweep_would() {
@@ -152,29 +152,13 @@ mod tests {
     #[test]
     fn two_solids_write_what_the_sweep_would() {
         let mut sink = ThicknessSink::new(3);
-        // Crossings as (solid, entering), in depth order: each way two solids can follow each
-        // other along a ray, either solid first.
-        let patterns = [
-            [(0, true), (0, false), (2, true), (2, false)],
-            [(0, true), (2, true), (0, false), (2, false)],
-            [(0, true), (2, true), (2, false), (0, false)],
-            [(2, true), (0, true), (2, false), (0, false)],
-            [(2, true), (0, true), (0, false), (2, false)],
-            [(1, true), (1, false), (0, true), (0, false)],
-        ];
-        for pattern in patterns {
+        for order in two_solid_cases::ORDERS {
             for depths in [
                 [1.0, 1.25, 2.5, 3.0],
                 [0.1, 0.2, 0.7, 1e6],
                 [0.01, 0.02, 0.03, 0.5],
             ] {
-                let sources: Vec<Source> = pattern
-                    .iter()
-                    .zip(5..)
-                    .map(|(&(s, e), tag)| Source::new(s, e, tag))
-                    .collect();
-                let fragments: Vec<Fragment> =
-                    (0..4).map(|k| Fragment::new(depths[k], k as u32)).collect();
+                let (fragments, sources) = two_solid_cases::pixel(&order, depths);
                 let two = TwoSolids::of(&fragments, &sources, 3).expect("two solids");
                 // A near plane past the first crossings clamps them to it.
                 for (near, factor) in [(0.0, 1.0), (0.5, 1.3)] {
@@ -187,7 +171,7 @@ mod tests {
                     assert_eq!(
                         fast.map(f32::to_bits),
                         slow.map(f32::to_bits),
-                        "{pattern:?} {depths:?} {near}"
+                        "{order:?} {depths:?} {near}"
                     );
                 }
             }

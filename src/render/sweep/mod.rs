@@ -475,6 +475,33 @@ fn past(distance: f64, near: f64) -> f64 {
     }
 }
 
+/// Two-solid pixels for the sinks' tests of [`RaySink::two_solids`].
+#[cfg(test)]
+pub(crate) mod two_solid_cases {
+    use crate::render::fragment::{Fragment, Source};
+
+    /// Crossings as (solid, entering), in depth order: each way two of three solids can follow
+    /// each other along a ray, either solid first.
+    pub const ORDERS: [[(u32, bool); 4]; 7] = [
+        [(0, true), (0, false), (2, true), (2, false)],
+        [(0, true), (2, true), (0, false), (2, false)],
+        [(0, true), (2, true), (2, false), (0, false)],
+        [(2, true), (0, true), (2, false), (0, false)],
+        [(2, true), (0, true), (0, false), (2, false)],
+        [(1, true), (1, false), (0, true), (0, false)],
+        [(1, true), (0, true), (1, false), (0, false)],
+    ];
+
+    /// The sorted fragments of crossings `order` at increasing `depths`, and their sources.
+    pub fn pixel(order: &[(u32, bool); 4], depths: [f64; 4]) -> (Vec<Fragment>, Vec<Source>) {
+        let sources = (5..)
+            .zip(order)
+            .map(|(tag, &(s, e))| Source::new(s, e, tag));
+        let fragments = (0..4).map(|k| Fragment::new(depths[k], k as u32));
+        (fragments.collect(), sources.collect())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
