@@ -60,8 +60,8 @@ fn peers(c: &mut Criterion) {
     let channels = meshes.len() + 1;
     let mut image = vec![0f32; channels * (camera.width * camera.height) as usize];
     g.bench_function("per_pixel_resolve", |b| {
+        // The sink writes every value: the image is not cleared between runs.
         b.iter(|| {
-            image.fill(0.0);
             sweep_image(
                 &scanned.lists,
                 &scanned.clip,
