@@ -89,8 +89,8 @@ pub struct Recycled<T: Copy + 'static> {
 }
 
 impl<T: Copy + 'static> Recycled<T> {
-    /// `len` values from `pool` for a caller that overwrites every one (see
-    /// [`Pool::take_stale`]).
+    /// `len` values from `pool` for a caller that overwrites every one: what a vector given
+    /// back to it earlier held, `fill` past that.
     pub fn stale(pool: &'static Pool<T>, len: usize, fill: T) -> Self {
         Recycled {
             values: pool.take_stale(len, fill),
