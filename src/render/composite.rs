@@ -97,9 +97,24 @@ impl<'a> CompositeSink<'a> {
         self.seen[(p / 64) as usize] |= 1 << (p % 64);
     }
 
-    /// Whether the band's pixel `p` sees a solid.
-    pub fn sees(&self, p: u32) -> bool {
-        self.seen[(p / 64) as usize] >> (p % 64) & 1 == 1
+    /// How many of the band's pixels `from..to` see a solid: a word of 64 pixels at a time
+    /// (the legend asks this of every row of each place it might go).
+    pub fn seeing(&self, from: u32, to: u32) -> u32 {
+        if from >= to {
+            return 0;
+        }
+        let (first, last) = ((from / 64) as usize, ((to - 1) / 64) as usize);
+        // Bits of the first and last words that lie inside the range.
+        let head = u64::MAX << (from % 64);
+        let tail = u64::MAX >> (63 - (to - 1) % 64);
+        if first == last {
+            return (self.seen[first] & head & tail).count_ones();
+        }
+        let inner: u32 = self.seen[first + 1..last]
+            .iter()
+            .map(|w| w.count_ones())
+            .sum();
+        (self.seen[first] & head).count_ones() + inner + (self.seen[last] & tail).count_ones()
     }
 
     /// The overlay sample of pixel `p`; pixels come in increasing order.
@@ -344,6 +359,11 @@ mod tests {
     use glam::DVec3;
     use std::sync::Arc;
 
+    /// Whether the band's pixel `p` sees a solid, read bit by bit.
+    fn sees(sink: &CompositeSink<'_>, p: u32) -> bool {
+        sink.seen[(p / 64) as usize] >> (p % 64) & 1 == 1
+    }
+
     static NO_OVERLAY: std::sync::LazyLock<Overlay> = std::sync::LazyLock::new(Overlay::default);
 
     /// The compositor's `Look` at the pattern and sample solids of `scene` in `mode`.
@@ -379,6 +399,23 @@ mod tests {
     }
 
     #[test]
+    fn seeing_counts_what_sees_would() {
+        let look = look_of(&three_solids(), Mode::Physical, &NO_OVERLAY);
+        let mut sink = CompositeSink::new(&look, 0, 50, None);
+        // A scatter of pixels over the band's 200 (4 × 50), words and their ends among them.
+        for p in (0..200u32).filter(|p| p * 7919 % 13 < 5 || [63, 64, 127, 128].contains(p)) {
+            sink.pixel = p;
+            sink.mark_seen();
+        }
+        for from in 0..200 {
+            for to in from..=200 {
+                let one_by_one = (from..to).filter(|&p| sees(&sink, p)).count() as u32;
+                assert_eq!(sink.seeing(from, to), one_by_one, "{from}..{to}");
+            }
+        }
+    }
+
+    #[test]
     fn two_solids_composite_what_the_sweep_would() {
         let scene = three_solids();
         // Solid 1 has no density.
@@ -394,14 +431,14 @@ mod tests {
                         let (mut fast, mut slow) = ([0u8; 4], [0u8; 4]);
                         sink.begin(2, 0);
                         sink.two_solids(&two, near, factor, &mut fast);
-                        let fast_seen = sink.sees(2);
+                        let fast_seen = sees(&sink, 2);
                         sink.seen.fill(0);
                         sink.begin(2, 0);
                         two.replay(near, factor, &mut sink);
                         sink.finish(&mut slow);
                         assert_eq!(
                             (fast, fast_seen),
-                            (slow, sink.sees(2)),
+                            (slow, sees(&sink, 2)),
                             "{mode:?} {order:?} {depths:?} {near}"
                         );
                         sink.seen.fill(0);
@@ -429,12 +466,16 @@ mod tests {
                 let (mut fast, mut slow) = ([0u8; 4], [0u8; 4]);
                 sink.begin(1, 0);
                 sink.one_stretch(one, &mut fast);
-                let fast_seen = sink.sees(1);
+                let fast_seen = sees(&sink, 1);
                 sink.seen.fill(0);
                 sink.begin(1, 0);
                 one.replay(&mut sink);
                 sink.finish(&mut slow);
-                assert_eq!((fast, fast_seen), (slow, sink.sees(1)), "{mode:?} {one:?}");
+                assert_eq!(
+                    (fast, fast_seen),
+                    (slow, sees(&sink, 1)),
+                    "{mode:?} {one:?}"
+                );
                 sink.seen.fill(0);
             }
         }

@@ -292,7 +292,7 @@ fn compose_over(
                 let row = overlay.range(y * w + x0, y * w + x1);
                 sum += OVERLAY_WEIGHT * row.iter().map(|o| f64::from(o.1.alpha)).sum::<f64>();
                 let (band, first) = (&sinks[(y / BAND_ROWS) as usize], y % BAND_ROWS * w);
-                sum += (x0..x1).filter(|&x| band.sees(first + x)).count() as f64;
+                sum += f64::from(band.seeing(first + x0, first + x1));
             }
             sum
         };
