@@ -364,6 +364,26 @@ mod tests {
         sink.seen[(p / 64) as usize] >> (p % 64) & 1 == 1
     }
 
+    /// Pixel 1's bytes and whether it sees a solid, made once by `fast` and once by `slow`
+    /// followed by `finish`.
+    fn both_ways<'a>(
+        sink: &mut CompositeSink<'a>,
+        fast: impl FnOnce(&mut CompositeSink<'a>, &mut [u8]),
+        slow: impl FnOnce(&mut CompositeSink<'a>),
+    ) -> [([u8; 4], bool); 2] {
+        let (mut a, mut b) = ([0u8; 4], [0u8; 4]);
+        sink.begin(1, 0);
+        fast(sink, &mut a);
+        let a_seen = sees(sink, 1);
+        sink.seen.fill(0);
+        sink.begin(1, 0);
+        slow(sink);
+        sink.finish(&mut b);
+        let b_seen = sees(sink, 1);
+        sink.seen.fill(0);
+        [(a, a_seen), (b, b_seen)]
+    }
+
     static NO_OVERLAY: std::sync::LazyLock<Overlay> = std::sync::LazyLock::new(Overlay::default);
 
     /// The compositor's `Look` at the pattern and sample solids of `scene` in `mode`.
@@ -428,20 +448,12 @@ mod tests {
                     let two = TwoSolids::of(&fragments, &sources, 3).expect("two solids");
                     // A near plane past the first crossings clamps them to it.
                     for (near, factor) in [(0.0, 1.0), (1.5, 1.3)] {
-                        let (mut fast, mut slow) = ([0u8; 4], [0u8; 4]);
-                        sink.begin(2, 0);
-                        sink.two_solids(&two, near, factor, &mut fast);
-                        let fast_seen = sees(&sink, 2);
-                        sink.seen.fill(0);
-                        sink.begin(2, 0);
-                        two.replay(near, factor, &mut sink);
-                        sink.finish(&mut slow);
-                        assert_eq!(
-                            (fast, fast_seen),
-                            (slow, sees(&sink, 2)),
-                            "{mode:?} {order:?} {depths:?} {near}"
+                        let [fast, slow] = both_ways(
+                            &mut sink,
+                            |s, out| s.two_solids(&two, near, factor, out),
+                            |s| two.replay(near, factor, s),
                         );
-                        sink.seen.fill(0);
+                        assert_eq!(fast, slow, "{mode:?} {order:?} {depths:?} {near}");
                     }
                 }
             }
@@ -463,20 +475,12 @@ mod tests {
                     exit,
                     tag: 3,
                 };
-                let (mut fast, mut slow) = ([0u8; 4], [0u8; 4]);
-                sink.begin(1, 0);
-                sink.one_stretch(one, &mut fast);
-                let fast_seen = sees(&sink, 1);
-                sink.seen.fill(0);
-                sink.begin(1, 0);
-                one.replay(&mut sink);
-                sink.finish(&mut slow);
-                assert_eq!(
-                    (fast, fast_seen),
-                    (slow, sees(&sink, 1)),
-                    "{mode:?} {one:?}"
+                let [fast, slow] = both_ways(
+                    &mut sink,
+                    |s, out| s.one_stretch(one, out),
+                    |s| one.replay(s),
                 );
-                sink.seen.fill(0);
+                assert_eq!(fast, slow, "{mode:?} {one:?}");
             }
         }
     }
