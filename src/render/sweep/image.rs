@@ -1,7 +1,7 @@
 //! The sweep of a whole image: every band of rows on all cores, a sink per band, each pixel's
 //! ray factor and sorted list handed to the per-pixel [`Sweeper`].
 
-use super::{OneStretch, RaySink, SweepCounts, Sweeper, TwoSolids};
+use super::{RaySink, SweepCounts, Sweeper};
 use crate::render::clip::ClipSpace;
 use crate::render::fragment::{Band, BandSource, Fragment};
 use crate::render::pool::Pool;
@@ -96,18 +96,9 @@ fn sweep_band<S: RaySink>(
         sink.begin(x, y);
         let near = clip.near() * factor;
         let pixel_out = &mut out[p as usize * per_pixel..(p as usize + 1) * per_pixel];
-        // The commonest pixel without the sweep's bookkeeping.
-        if let Some(one) = OneStretch::of(list, sources, near, factor, solids) {
-            sink.one_stretch(one, pixel_out);
-        } else if let Some(two) = TwoSolids::of(list, sources, solids) {
-            sink.two_solids(&two, near, factor, pixel_out);
-        } else {
-            // Neither kind (checked just above): the general sweep.
-            let status = sweeper.sweep_general(list, sources, near, factor, sink);
-            sink.finish(pixel_out);
-            counts.unbalanced += usize::from(!status.balanced);
-            counts.nan += usize::from(status.nan);
-        }
+        let status = sweeper.sweep(list, sources, near, factor, sink, pixel_out);
+        counts.unbalanced += usize::from(!status.balanced);
+        counts.nan += usize::from(status.nan);
         next = p + 1;
     }
     gap(sink, out, next, pixels);

@@ -183,39 +183,43 @@ impl Sweeper {
         }
     }
 
-    /// Sweeps one pixel's fragments, sorted by depth, whose sources are in `sources`. `near`
-    /// is the distance along the ray of the near plane and `factor` turns view depth into
-    /// distance along the ray. Fragments of solids beyond the sweeper's count are ignored; a
-    /// NaN depth (they sort last) ends the sweep and calls [`RaySink::invalid`]. The result
-    /// does not depend on the order of fragments of equal depth.
-    pub fn sweep(
+    /// Sweeps one pixel's fragments, sorted by depth, whose sources are in `sources`, and ends
+    /// the pixel in `out`. `near` is the distance along the ray of the near plane and `factor`
+    /// turns view depth into distance along the ray. The two commonest kinds of pixel go to the
+    /// sink whole ([`RaySink::one_stretch`], [`RaySink::two_solids`]); any other is swept in
+    /// general and then [`RaySink::finish`]ed. Fragments of solids beyond the sweeper's count
+    /// are ignored; a NaN depth (they sort last) ends the sweep and calls
+    /// [`RaySink::invalid`]. The result does not depend on the order of fragments of equal
+    /// depth.
+    #[inline]
+    pub fn sweep<S: RaySink>(
         &mut self,
         fragments: &[Fragment],
         sources: &[Source],
         near: f64,
         factor: f64,
-        sink: &mut impl RaySink,
+        sink: &mut S,
+        out: &mut [S::Value],
     ) -> PixelStatus {
-        // The commonest pixel: one solid, entered once and left once.
+        const BALANCED: PixelStatus = PixelStatus {
+            balanced: true,
+            nan: false,
+        };
         if let Some(one) = OneStretch::of(fragments, sources, near, factor, self.solids) {
-            one.replay(sink);
-            return PixelStatus {
-                balanced: true,
-                nan: false,
-            };
+            sink.one_stretch(one, out);
+            return BALANCED;
         }
-        // The next commonest: two solids, each entered once and left once.
         if let Some(two) = TwoSolids::of(fragments, sources, self.solids) {
-            two.replay(near, factor, sink);
-            return PixelStatus {
-                balanced: true,
-                nan: false,
-            };
+            sink.two_solids(&two, near, factor, out);
+            return BALANCED;
         }
-        self.sweep_general(fragments, sources, near, factor, sink)
+        let status = self.sweep_general(fragments, sources, near, factor, sink);
+        sink.finish(out);
+        status
     }
 
-    /// [`Sweeper::sweep`] without looking for the two commonest kinds of pixel first.
+    /// [`Sweeper::sweep`] without looking for the two commonest kinds of pixel first, nor
+    /// ending the pixel.
     fn sweep_general(
         &mut self,
         fragments: &[Fragment],
@@ -547,7 +551,7 @@ mod tests {
             }
             v.sort_by_key(|f| f.depth_bits());
             let mut log = Log::default();
-            let status = Sweeper::new(3).sweep(&v, &sources, 0.5, 1.0, &mut log);
+            let status = Sweeper::new(3).sweep(&v, &sources, 0.5, 1.0, &mut log, &mut []);
             results.push((log, status.balanced));
         }
         let second = results.pop().expect("two runs");
@@ -620,7 +624,7 @@ mod tests {
         let sources = [Source::new(0, true, 0), Source::new(0, false, 1)];
         let mut v = vec![Fragment::new(1.0, 0), Fragment::new(f64::NAN, 1)];
         v.sort();
-        let s = Sweeper::new(1).sweep(&v, &sources, 0.0, 1.0, &mut Log::default());
+        let s = Sweeper::new(1).sweep(&v, &sources, 0.0, 1.0, &mut Log::default(), &mut []);
         assert!(s.nan);
     }
 
@@ -644,7 +648,7 @@ mod tests {
                     (0..n).map(|k| Fragment::new(depth(k), k as u32)).collect();
                 v.sort();
                 let (mut fast, mut general) = (Log::default(), Log::default());
-                let a = Sweeper::new(2).sweep(&v, &sources, 1.0, 1.5, &mut fast);
+                let a = Sweeper::new(2).sweep(&v, &sources, 1.0, 1.5, &mut fast, &mut []);
                 let b = Sweeper::new(2).sweep_general(&v, &sources, 1.0, 1.5, &mut general);
                 assert_eq!(a, b, "{v:?} {sources:?}");
                 assert_eq!(fast.segments, general.segments, "{v:?} {sources:?}");
