@@ -90,6 +90,22 @@ impl<'a> CompositeSink<'a> {
             && !self.look.false_color
     }
 
+    /// A stretch of `length` inside `inside` with nothing else along it (see
+    /// [`CompositeSink::composites_directly`]).
+    #[inline]
+    fn absorb(&mut self, inside: &[u32], length: f64) {
+        self.mark_seen();
+        if let Some((sigma, e)) = self.look.media.medium(inside) {
+            self.acc.medium(sigma, e, length);
+        }
+    }
+
+    /// Writes the light gathered, over the background, as the pixel's sRGB.
+    #[inline]
+    fn write_light(&self, out: &mut [u8]) {
+        out.copy_from_slice(&self.encode_light(self.acc.over(self.look.background)));
+    }
+
     /// The current pixel sees a solid.
     #[inline]
     fn mark_seen(&mut self) {
@@ -211,12 +227,9 @@ impl RaySink for CompositeSink<'_> {
             return;
         }
         if one.exit > one.enter {
-            self.mark_seen();
-            if let Some((sigma, e)) = self.look.media.medium(&[one.solid]) {
-                self.acc.medium(sigma, e, one.exit - one.enter);
-            }
+            self.absorb(&[one.solid], one.exit - one.enter);
         }
-        out.copy_from_slice(&self.encode_light(self.acc.over(self.look.background)));
+        self.write_light(out);
     }
 
     fn two_solids(&mut self, two: &TwoSolids<'_>, near: f64, factor: f64, out: &mut [u8]) {
@@ -237,15 +250,11 @@ impl RaySink for CompositeSink<'_> {
         };
         for (k, inside) in [&[first][..], middle, last].into_iter().enumerate() {
             let (from, to) = (t[k], t[k + 1]);
-            if inside.is_empty() || to <= from {
-                continue;
-            }
-            self.mark_seen();
-            if let Some((sigma, e)) = self.look.media.medium(inside) {
-                self.acc.medium(sigma, e, to - from);
+            if !inside.is_empty() && to > from {
+                self.absorb(inside, to - from);
             }
         }
-        out.copy_from_slice(&self.encode_light(self.acc.over(self.look.background)));
+        self.write_light(out);
     }
 
     fn empty(&mut self, x: u32, y: u32, n: u32, out: &mut [u8]) {
@@ -298,8 +307,7 @@ impl RaySink for CompositeSink<'_> {
             return;
         }
         self.overlay_before(f64::INFINITY);
-        let c = self.encode_light(self.acc.over(self.look.background));
-        out.copy_from_slice(&c);
+        self.write_light(out);
     }
 }
 
