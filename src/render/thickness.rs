@@ -10,8 +10,8 @@ use super::sweep::{sweep_image, OneStretch, RaySink, TwoSolids};
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
 
-/// Images of finished frames, for the next one: every value is overwritten. Two, so that a
-/// caller holding one image while it makes the next still finds one.
+/// Thickness images already dropped, for the next ones: every value is overwritten. Two, so
+/// that a caller holding one image while it makes the next still finds one.
 static IMAGES: Pool<f32> = Pool::with_limit(2);
 
 /// Accumulates per-solid and overlap lengths of one pixel.
@@ -82,12 +82,12 @@ impl RaySink for ThicknessSink {
 /// The thickness image of `meshes` (solid k is `meshes[k]`) as seen by a valid `camera`.
 ///
 /// Returns the image as f32 (its buffer serves a later call once dropped), laid out (row,
-/// column, channel) with `meshes.len() + 1` channels (row 0 at the top): channel k is the length in prism units of the pixel's ray (through its
-/// centre, from the eye — or from the near plane where the ray starts inside a solid — with no
-/// far limit) inside mesh k; the last channel is the length inside two or more meshes. The
-/// stats give width, height, triangles, fragments, unbalanced and NaN pixels, `raster_s` (clip,
-/// setup and binning), `composite_s` (coverage, sorting and the sweep, band by band) and
-/// `total_s`; `tessellate_s` is 0.
+/// column, channel) with `meshes.len() + 1` channels (row 0 at the top): channel k is the
+/// length in prism units of the pixel's ray (through its centre, from the eye — or from the
+/// near plane where the ray starts inside a solid — with no far limit) inside mesh k; the last
+/// channel is the length inside two or more meshes. The stats give width, height, triangles,
+/// fragments, unbalanced and NaN pixels, `raster_s` (clip, setup and binning), `composite_s`
+/// (coverage, sorting and the sweep, band by band) and `total_s`; `tessellate_s` is 0.
 ///
 /// Meshes are used as they are: one that is not closed and consistently oriented gives
 /// unbalanced pixels, which the stats count.
