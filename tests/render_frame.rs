@@ -86,11 +86,23 @@ fn specular_modes() -> impl Iterator<Item = RenderOptions> {
         })
 }
 
+/// Options under which most pixels' light comes straight from their media (no highlights, no
+/// thickness channels), composited after their band's sweep.
+fn direct_modes() -> impl Iterator<Item = RenderOptions> {
+    [Mode::Physical, Mode::Intersection]
+        .into_iter()
+        .map(|mode| RenderOptions {
+            mode,
+            thickness_channels: false,
+            ..Default::default()
+        })
+}
+
 #[test]
 fn identical_bytes_for_one_two_and_four_threads() {
     let scene = demo();
     let cam = OrbitView::default().camera(320, 200);
-    for opts in specular_modes() {
+    for opts in specular_modes().chain(direct_modes()) {
         let one = with_threads(1, || bits(&render(&scene, &cam, &opts)));
         for n in [2, 4] {
             assert!(
@@ -174,7 +186,7 @@ fn a_recycled_frame_is_overwritten_everywhere() {
     // Different silhouettes, so one leaves values where the other has none.
     let big = cuboid(DVec3::splat(0.2), DVec3::splat(0.8));
     let scenes = [demo(), scene_of(big, pattern_mesh())];
-    let options: Vec<RenderOptions> = specular_modes().collect();
+    let options: Vec<RenderOptions> = specular_modes().chain(direct_modes()).collect();
     let first: Vec<Vec<_>> = scenes
         .iter()
         .map(|s| options.iter().map(|o| bits(&render(s, &cam, o))).collect())
@@ -190,6 +202,35 @@ fn a_recycled_frame_is_overwritten_everywhere() {
                 opts.mode
             );
             drop(held);
+        }
+    }
+}
+
+#[test]
+fn the_picture_does_not_depend_on_the_thickness_channels() {
+    // Without channels to fill, the compositor takes the light of most pixels straight from
+    // their media, after the band's sweep; with them, each pixel goes through its stretches.
+    // Both must give the same bytes.
+    let cam = OrbitView::default().camera(240, 160);
+    let big = cuboid(DVec3::splat(0.2), DVec3::splat(0.8));
+    for scene in [demo(), scene_of(big, pattern_mesh())] {
+        for mode in [
+            Mode::Physical,
+            Mode::PatternFirst,
+            Mode::SamplesFirst,
+            Mode::Intersection,
+            Mode::Thickness,
+        ] {
+            let [with, without] = [true, false].map(|thickness_channels| {
+                let opts = RenderOptions {
+                    mode,
+                    thickness_channels,
+                    ..Default::default()
+                };
+                render(&scene, &cam, &opts)
+            });
+            assert!(without.thickness.is_empty());
+            assert!(with.rgba[..] == without.rgba[..], "{mode:?}");
         }
     }
 }
