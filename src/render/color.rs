@@ -54,12 +54,16 @@ impl SrgbEncoder {
     }
 
     /// sRGB of linear light `l` (its nearest table step; at most one level off the exact
-    /// conversion in the darkest shades).
+    /// conversion in the darkest shades). NaN and negatives give 0.
     #[inline]
-    pub fn encode(&self, l: f32) -> u8 {
-        // The float-to-int cast saturates: NaN and negatives give 0, the min clamps the top.
-        let i = ((l * (Self::STEPS - 1) as f32 + 0.5) as usize).min(Self::STEPS - 1);
-        self.table[i]
+    pub fn encode(&self, l: f64) -> u8 {
+        // Clamped by comparisons, which NaN fails; then adding 1.5·2⁵² rounds to the nearest
+        // step and leaves it in the low bits (no float-to-int conversion and its fix-ups).
+        const SHIFT: f64 = 6_755_399_441_055_744.0;
+        let l = if l > 0.0 { l } else { 0.0 };
+        let l = if l < 1.0 { l } else { 1.0 };
+        let step = (l * (Self::STEPS - 1) as f64 + SHIFT).to_bits() & (Self::STEPS as u64 - 1);
+        self.table[step as usize]
     }
 }
 
@@ -128,11 +132,19 @@ mod tests {
         }
         let e = SrgbEncoder::new();
         for c in 0..=255u8 {
-            let got = e.encode(srgb_to_linear(c) as f32) as i32;
+            let got = e.encode(srgb_to_linear(c)) as i32;
             assert!((got - c as i32).abs() <= 1, "{c} → {got}");
         }
-        assert_eq!(e.encode(f32::NAN), 0);
+        assert_eq!(e.encode(f64::NAN), 0);
         assert_eq!(e.encode(7.0), 255);
+        assert_eq!(
+            (
+                e.encode(-1.0),
+                e.encode(f64::NEG_INFINITY),
+                e.encode(f64::INFINITY)
+            ),
+            (0, 0, 255)
+        );
     }
 
     #[test]

@@ -3,7 +3,7 @@
 //! frame and, when the frame carries them, fills its thickness channels.
 
 use super::color::{viridis, SrgbEncoder};
-use super::optics::{Accumulator, Media};
+use super::optics::{Accumulator, Media, MediumKey};
 use super::overlay::{Overlay, OverlaySample};
 use super::pool::Pool;
 use super::specular::Specular;
@@ -16,6 +16,8 @@ const BEHIND_FALSE_COLOR: f64 = 0.35;
 
 /// Band buffers of finished frames, for the next frame (fresh pages cost a fault each).
 static LENGTHS: Pool<[f32; 2]> = Pool::new();
+static ONE: Pool<Deferred<1>> = Pool::new();
+static TWO: Pool<Deferred<3>> = Pool::new();
 
 /// What every band's compositor shares.
 pub(crate) struct Look<'a> {
@@ -31,8 +33,44 @@ pub(crate) struct Look<'a> {
     pub solids: usize,
 }
 
+impl Look<'_> {
+    /// sRGB RGBA of linear light `c`.
+    #[inline]
+    fn encode_light(&self, c: [f64; 3]) -> [u8; 4] {
+        let e = &self.encoder;
+        [e.encode(c[0]), e.encode(c[1]), e.encode(c[2]), 255]
+    }
+}
+
+/// A pixel whose light follows from its stretches' media alone (see
+/// [`CompositeSink::composites_directly`]), left to be composited once its band is swept. In
+/// a loop of their own, one pixel's light overlaps the next one's, which the sweep's work and
+/// branches between them would not let it do (two-sphere frame: −0.9 ms).
+#[derive(Debug, Clone, Copy)]
+struct Deferred<const N: usize> {
+    /// The pixel in the band.
+    pixel: u32,
+    /// Its stretches front to back: the medium made ahead, and the length (none if ≤ 0).
+    stretches: [(MediumKey, f64); N],
+}
+
+/// Writes the light of the `deferred` pixels into their band's RGBA `out`.
+fn composite_deferred<const N: usize>(look: &Look<'_>, deferred: &[Deferred<N>], out: &mut [u8]) {
+    for d in deferred {
+        let mut acc = Accumulator::default();
+        for &(key, length) in &d.stretches {
+            if let Some((sigma, e)) = look.media.made(key) {
+                acc.medium(sigma, e, length);
+            }
+        }
+        let p = 4 * d.pixel as usize;
+        out[p..p + 4].copy_from_slice(&look.encode_light(acc.over(look.background)));
+    }
+}
+
 /// The compositor of one band of rows. Its output values are the band's sRGB RGBA bytes, four
-/// a pixel (in the thickness mode they are left for [`CompositeSink::paint_false_color`]).
+/// a pixel (in the thickness mode they are left for [`CompositeSink::paint_false_color`], and
+/// those of pixels it composites directly for [`RaySink::end_band`]).
 pub(crate) struct CompositeSink<'a> {
     look: &'a Look<'a>,
     /// The band's thickness channels ((row, column, channel)) and what fills them, when the
@@ -50,6 +88,10 @@ pub(crate) struct CompositeSink<'a> {
     first_surface: f64,
     /// Bit p of word p / 64: band pixel p sees a solid (a stretch inside one).
     seen: Vec<u64>,
+    /// Pixels whose light is left for [`RaySink::end_band`]: of one stretch, and of two solids
+    /// (three stretches).
+    one: Vec<Deferred<1>>,
+    two: Vec<Deferred<3>>,
     /// Per pixel of the band in the thickness mode: [union thickness, distance of the first
     /// surface].
     pub lengths: Vec<[f32; 2]>,
@@ -73,6 +115,8 @@ impl<'a> CompositeSink<'a> {
             union_length: 0.0,
             first_surface: f64::INFINITY,
             seen: vec![0; (end - first).div_ceil(64) as usize],
+            one: ONE.take(),
+            two: TWO.take(),
             lengths: if look.false_color {
                 LENGTHS.take()
             } else {
@@ -103,7 +147,7 @@ impl<'a> CompositeSink<'a> {
     /// Writes the light gathered, over the background, as the pixel's sRGB.
     #[inline]
     fn write_light(&self, out: &mut [u8]) {
-        out.copy_from_slice(&self.encode_light(self.acc.over(self.look.background)));
+        out.copy_from_slice(&self.look.encode_light(self.acc.over(self.look.background)));
     }
 
     /// The current pixel sees a solid.
@@ -156,6 +200,8 @@ impl<'a> CompositeSink<'a> {
 impl Drop for CompositeSink<'_> {
     fn drop(&mut self) {
         LENGTHS.give(std::mem::take(&mut self.lengths));
+        ONE.give(std::mem::take(&mut self.one));
+        TWO.give(std::mem::take(&mut self.two));
     }
 }
 
@@ -226,10 +272,22 @@ impl RaySink for CompositeSink<'_> {
             self.finish(out);
             return;
         }
-        if one.exit > one.enter {
-            self.absorb(&[one.solid], one.exit - one.enter);
+        let length = one.exit - one.enter;
+        if length > 0.0 {
+            self.mark_seen();
         }
-        self.write_light(out);
+        let stretches = [(self.look.media.alone(one.solid), length)];
+        self.one.push(Deferred {
+            pixel: self.pixel,
+            stretches,
+        });
+    }
+
+    fn end_band(&mut self, out: &mut [u8]) {
+        composite_deferred(self.look, &self.one, out);
+        composite_deferred(self.look, &self.two, out);
+        self.one.clear();
+        self.two.clear();
     }
 
     fn two_solids(&mut self, two: &TwoSolids<'_>, near: f64, factor: f64, out: &mut [u8]) {
@@ -248,7 +306,20 @@ impl RaySink for CompositeSink<'_> {
             2 => (&both, &[second]),
             _ => (&both, &[first]),
         };
-        for (k, inside) in [&[first][..], middle, last].into_iter().enumerate() {
+        let insides = [&[first][..], middle, last];
+        let media = &self.look.media;
+        if let [Some(a), Some(b), Some(c)] = insides.map(|inside| media.key(inside)) {
+            let lengths = [t[1] - t[0], t[2] - t[1], t[3] - t[2]];
+            if (0..3).any(|k| !insides[k].is_empty() && lengths[k] > 0.0) {
+                self.mark_seen();
+            }
+            self.two.push(Deferred {
+                pixel: self.pixel,
+                stretches: [(a, lengths[0]), (b, lengths[1]), (c, lengths[2])],
+            });
+            return;
+        }
+        for (k, inside) in insides.into_iter().enumerate() {
             let (from, to) = (t[k], t[k + 1]);
             if !inside.is_empty() && to > from {
                 self.absorb(inside, to - from);
@@ -270,7 +341,7 @@ impl RaySink for CompositeSink<'_> {
                 .extend(std::iter::repeat_n([0.0, f32::INFINITY], n as usize));
             return;
         }
-        let background = self.encode_light(self.look.background);
+        let background = self.look.encode_light(self.look.background);
         let first = y * self.look.width + x;
         let (mut p, end) = (first, first + n);
         let byte = |p: u32| 4 * (p - first) as usize;
@@ -290,7 +361,7 @@ impl RaySink for CompositeSink<'_> {
             let mut acc = Accumulator::default();
             acc.layer(o.color.map(f64::from), f64::from(o.alpha));
             out[byte(next)..byte(next + 1)]
-                .copy_from_slice(&self.encode_light(acc.over(self.look.background)));
+                .copy_from_slice(&self.look.encode_light(acc.over(self.look.background)));
             p = next + 1;
         }
     }
@@ -312,16 +383,6 @@ impl RaySink for CompositeSink<'_> {
 }
 
 impl CompositeSink<'_> {
-    fn encode_light(&self, c: [f64; 3]) -> [u8; 4] {
-        let e = &self.look.encoder;
-        [
-            e.encode(c[0] as f32),
-            e.encode(c[1] as f32),
-            e.encode(c[2] as f32),
-            255,
-        ]
-    }
-
     /// In the thickness mode, writes this band's pixels as sRGB RGBA into `out` (the band's
     /// rows of the frame), once the sweep is done: `top` is the thickness at the top of the
     /// colormap; the overlay is laid over the false colour, faint where it lies behind the
@@ -351,7 +412,7 @@ impl CompositeSink<'_> {
                     *c = f64::from(o) * k + (1.0 - a) * *c;
                 }
             }
-            rgba.copy_from_slice(&self.encode_light(c));
+            rgba.copy_from_slice(&self.look.encode_light(c));
         }
     }
 }
@@ -372,16 +433,18 @@ mod tests {
         sink.seen[(p / 64) as usize] >> (p % 64) & 1 == 1
     }
 
-    /// Pixel 1's bytes and whether it sees a solid, made once by `fast` and once by `slow`
-    /// followed by `finish`.
+    /// Pixel 1's bytes and whether it sees a solid, made once by `fast` (and the band's end,
+    /// where the sink may write them) and once by `slow` followed by `finish`.
     fn both_ways<'a>(
         sink: &mut CompositeSink<'a>,
         fast: impl FnOnce(&mut CompositeSink<'a>, &mut [u8]),
         slow: impl FnOnce(&mut CompositeSink<'a>),
     ) -> [([u8; 4], bool); 2] {
-        let (mut a, mut b) = ([0u8; 4], [0u8; 4]);
+        let (mut band, mut b) = ([0u8; 16], [0u8; 4]);
         sink.begin(1, 0);
-        fast(sink, &mut a);
+        fast(sink, &mut band[4..8]);
+        sink.end_band(&mut band);
+        let a: [u8; 4] = band[4..8].try_into().unwrap();
         let a_seen = sees(sink, 1);
         sink.seen.fill(0);
         sink.begin(1, 0);

@@ -4,7 +4,8 @@
 //! integral of a distant light of unit intensity has the closed form
 //! `C += T·e·(1 − exp(−σL))`, `T ·= exp(−σL)`, with σ = τ Σ_{s∈O} D_s and the colour
 //! e = Σ D_s c_s / Σ D_s (phase function, cos θ and constants folded into c). `1 − exp(−x)` is
-//! computed by [`opacity`], as exact as `−expm1(−x)` for tiny σL. Everything is linear light.
+//! computed by [`attenuation`], as exact as `−expm1(−x)` for tiny σL. Everything is linear
+//! light.
 
 use super::color::linear;
 use crate::scene::{Group, Mode, Rgb, Scene};
@@ -38,15 +39,20 @@ pub struct Media {
     /// mode highlights where any two solids overlap.
     both_groups: bool,
     highlight: Medium,
-    /// [`Media::medium`] of each solid alone, the common case.
-    alone: Vec<Option<(f64, [f64; 3])>>,
-    /// [`Media::medium`] of solids s < t together at `s · solids + t`, the next commonest
-    /// (where a pattern and a sample solid overlap); empty past [`PAIRED_SOLIDS`] solids.
-    pairs: Vec<Option<(f64, [f64; 3])>>,
+    /// [`Media::medium`] made ahead, by [`MediumKey`]: nothing at all, each solid alone (the
+    /// common case) and, for scenes of at most [`PAIRED_SOLIDS`] solids, every pair s < t
+    /// (where a pattern and a sample solid overlap, the next commonest).
+    made: Vec<Option<(f64, [f64; 3])>>,
+    paired: bool,
 }
 
 /// Scenes of at most this many solids have the media of every pair made ahead.
 const PAIRED_SOLIDS: usize = 16;
+
+/// Where [`Media`] keeps a medium it made ahead: 0 for nothing, 1 + s for solid s alone,
+/// 1 + n + s·n + t for solids s < t of a scene of n.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MediumKey(u32);
 
 impl Media {
     pub fn new(scene: &Scene, mode: Mode, density_scale: f64) -> Media {
@@ -74,19 +80,19 @@ impl Media {
                 color: linear(HIGHLIGHT_COLOR),
                 group: Group::Pattern,
             },
-            alone: Vec::new(),
-            pairs: Vec::new(),
+            made: Vec::new(),
+            paired: scene.solids.len() <= PAIRED_SOLIDS,
         };
         let n = media.solids.len() as u32;
-        media.alone = (0..n).map(|s| media.mix(&[s])).collect();
-        if n as usize <= PAIRED_SOLIDS {
-            media.pairs = (0..n * n)
-                .map(|k| {
-                    let (s, t) = (k / n, k % n);
-                    (s < t).then(|| media.mix(&[s, t])).flatten()
-                })
-                .collect();
+        let mut made = vec![None];
+        made.extend((0..n).map(|s| media.mix(&[s])));
+        if media.paired {
+            made.extend((0..n * n).map(|k| {
+                let (s, t) = (k / n, k % n);
+                (s < t).then(|| media.mix(&[s, t])).flatten()
+            }));
         }
+        media.made = made;
         media
     }
 
@@ -104,14 +110,40 @@ impl Media {
     /// `None` where nothing absorbs (no density).
     #[inline]
     pub fn medium(&self, inside: &[u32]) -> Option<(f64, [f64; 3])> {
-        match inside {
-            [s] => self.alone.get(*s as usize).copied().flatten(),
-            [s, t] if !self.pairs.is_empty() => {
-                let k = *s as usize * self.solids.len() + *t as usize;
-                self.pairs.get(k).copied().flatten()
-            }
-            _ => self.mix(inside),
+        match self.key(inside) {
+            Some(key) => self.made(key),
+            None => self.mix(inside),
         }
+    }
+
+    /// The key of the medium of `inside` (increasing solids) if it was made ahead: no solid,
+    /// one, or two of a scene of at most [`PAIRED_SOLIDS`].
+    #[inline]
+    pub fn key(&self, inside: &[u32]) -> Option<MediumKey> {
+        let n = self.solids.len() as u32;
+        match *inside {
+            [] => Some(MediumKey(0)),
+            [s] => Some(self.alone(s)),
+            [s, t] if self.paired && s < t && t < n => Some(MediumKey(1 + n + s * n + t)),
+            _ => None,
+        }
+    }
+
+    /// The key of solid `s` alone (past the scene's solids, of nothing: nothing absorbs there,
+    /// as in a solid of no density).
+    #[inline]
+    pub fn alone(&self, s: u32) -> MediumKey {
+        MediumKey(if (s as usize) < self.solids.len() {
+            1 + s
+        } else {
+            0
+        })
+    }
+
+    /// The medium made ahead under `key` (see [`Media::medium`]).
+    #[inline]
+    pub fn made(&self, key: MediumKey) -> Option<(f64, [f64; 3])> {
+        self.made.get(key.0 as usize).copied().flatten()
     }
 
     fn mix(&self, inside: &[u32]) -> Option<(f64, [f64; 3])> {
@@ -141,18 +173,81 @@ impl Media {
     }
 }
 
-/// `1 − e^(−x)` for `x > 0` to a relative error below 2e-13.
+/// Opacity `1 − e^(−x)` and transmittance `e^(−x)` of an optical depth `x > 0`, each to a
+/// relative error below 2e-13 (NaN gives NaN).
 ///
 /// `−expm1(−x)` is as exact, but libm's expm1 is several times slower than exp, and a frame
-/// calls this once for every stretch of every ray. Below 1e-3 a Taylor polynomial (its first
-/// omitted term is x⁴/120 < 1e-14 relative) keeps every digit that `1 − exp` would cancel; above
-/// it the cancellation costs at most 1e3 ulp of 1, under 2e-13 relative.
+/// asks this for every stretch of every ray. Below 1e-2 a Taylor polynomial (its first
+/// omitted term is x⁶/5040 < 3e-16 relative) keeps every digit that `1 − e^(−x)` would
+/// cancel; above it the cancellation costs at most 100 times [`decay`]'s error. The
+/// transmittance is `decay`'s own, not `1 − opacity`, which would lose its digits when it is
+/// small.
 #[inline]
-pub fn opacity(x: f64) -> f64 {
-    if x < 1e-3 {
-        x * (1.0 - x / 2.0 * (1.0 - x / 3.0 * (1.0 - x / 4.0)))
+pub fn attenuation(x: f64) -> (f64, f64) {
+    if x < 1e-2 {
+        const C: [f64; 5] = [1.0 / 2.0, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0, 1.0 / 720.0];
+        let opacity = x * (1.0 - x * (C[0] - x * (C[1] - x * (C[2] - x * (C[3] - x * C[4])))));
+        (opacity, 1.0 - opacity)
     } else {
-        1.0 - (-x).exp()
+        let transmittance = decay(x);
+        (1.0 - transmittance, transmittance)
+    }
+}
+
+/// Table steps per octave of [`decay`].
+const STEPS: usize = 128;
+
+/// `2^(−j/STEPS)` for j in `0..STEPS`, to a few ulp: made at compile time from the Taylor
+/// series of e^y (all terms positive, so nothing cancels) and a reciprocal.
+const DECAY_STEPS: [f64; STEPS] = {
+    let mut table = [0.0; STEPS];
+    let mut j = 0;
+    while j < STEPS {
+        let y = j as f64 * (std::f64::consts::LN_2 / STEPS as f64);
+        let (mut term, mut sum, mut n) = (1.0, 1.0, 1.0);
+        while n < 24.0 {
+            term = term * y / n;
+            sum += term;
+            n += 1.0;
+        }
+        table[j] = 1.0 / sum;
+        j += 1;
+    }
+    table
+};
+
+/// `e^(−x)` for `x ≥ 0`, to a relative error below 1e-15 (NaN gives NaN; past 708, where
+/// the value is below 4e-308, 0).
+///
+/// x = (q·STEPS + j)·ln2/STEPS + r with |r| ≤ ln2/(2·STEPS), so e^(−x) is 2^(−q) (an
+/// exponent), a step of [`DECAY_STEPS`] and a degree-5 polynomial of r (its first omitted
+/// term is r⁶/720 < 1e-18). This is libm's method inlined: no call, after which a loop's
+/// constants would have to be loaded again (two-sphere frame: −0.2 ms).
+#[inline]
+pub fn decay(x: f64) -> f64 {
+    // ln 2 in two parts (fdlibm's): the high one has 32 significant bits, so k times it is
+    // exact for any k below 2²¹ (x ≤ 708 gives k < 2¹⁸).
+    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
+    const PER_STEP: f64 = STEPS as f64 / std::f64::consts::LN_2;
+    // Adding 1.5·2⁵² rounds to an integer, which is then the low bits of the sum.
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    const LAST: f64 = 708.0;
+    let past = x > LAST;
+    let x = if past { LAST } else { x };
+    let shifted = x * PER_STEP + SHIFT;
+    let k = shifted.to_bits().wrapping_sub(SHIFT.to_bits());
+    let kf = shifted - SHIFT;
+    let r = (x - kf * (LN2_HI / STEPS as f64)) - kf * (LN2_LO / STEPS as f64);
+    let r2 = r * r;
+    let p = (1.0 - r) + r2 * ((0.5 - r * (1.0 / 6.0)) + r2 * (1.0 / 24.0 - r * (1.0 / 120.0)));
+    // 2^(−q) for q = k / STEPS ≤ 1021: a normal number.
+    let octave = f64::from_bits((1023 - ((k / STEPS as u64) & 0x3ff)) << 52);
+    let value = octave * DECAY_STEPS[k as usize % STEPS] * p;
+    if past {
+        0.0
+    } else {
+        value
     }
 }
 
@@ -183,12 +278,11 @@ impl Accumulator {
         if x.is_nan() || x <= 0.0 {
             return;
         }
-        let opacity = opacity(x);
+        let (opacity, transmittance) = attenuation(x);
         for (c, &e) in self.color.iter_mut().zip(&e) {
             *c += self.transmittance * e * opacity;
         }
-        // e^(−x) = 1 − opacity: one transcendental a stretch.
-        self.transmittance *= 1.0 - opacity;
+        self.transmittance *= transmittance;
     }
 
     /// A thin layer of premultiplied colour `c` and coverage `alpha` (an overlay stroke).
@@ -256,18 +350,50 @@ mod tests {
     }
 
     #[test]
-    fn opacity_agrees_with_expm1() {
+    fn attenuation_agrees_with_expm1_and_exp() {
         let mut x: f64 = 1e-300;
         while x < 800.0 {
             for k in [0.9, 0.99, 1.0, 1.01, 1.1] {
                 let x = x * k;
+                let (opacity, transmittance) = attenuation(x);
                 let exact = -(-x).exp_m1();
-                let rel = (opacity(x) - exact).abs() / exact;
-                assert!(rel < 2e-13, "x {x:e}: {} vs {exact} ({rel:e})", opacity(x));
+                let rel = (opacity - exact).abs() / exact;
+                assert!(rel < 2e-13, "x {x:e}: {opacity} vs {exact} ({rel:e})");
+                if x < 708.0 {
+                    let exact = (-x).exp();
+                    let rel = (transmittance - exact).abs() / exact;
+                    assert!(rel < 2e-13, "x {x:e}: {transmittance} vs {exact} ({rel:e})");
+                }
             }
             x *= 1.7;
         }
-        assert_eq!(opacity(f64::INFINITY), 1.0);
+        assert_eq!(attenuation(f64::INFINITY).0, 1.0);
+        assert!(attenuation(f64::NAN).0.is_nan() && attenuation(f64::NAN).1.is_nan());
+    }
+
+    #[test]
+    fn decay_is_exp_to_an_ulp_or_so() {
+        for (j, &step) in DECAY_STEPS.iter().enumerate() {
+            let exact = (-(j as f64) / STEPS as f64).exp2();
+            assert!(
+                (step - exact).abs() <= 4.0 * f64::EPSILON * exact,
+                "{j}: {step} {exact}"
+            );
+        }
+        let mut worst = 0f64;
+        for i in 0..200_000 {
+            // Dense over the range a frame meets, and across every table step and octave.
+            let x = f64::from(i) * 3.5e-4 + f64::from(i % 7) * 1e-9;
+            let exact = (-x).exp();
+            worst = worst.max((decay(x) - exact).abs() / exact);
+        }
+        assert!(worst < 1e-15, "{worst:e}");
+        assert_eq!(decay(0.0), 1.0);
+        assert!(decay(f64::NAN).is_nan());
+        assert_eq!(decay(f64::INFINITY), 0.0);
+        assert_eq!(decay(708.5), 0.0);
+        let last = decay(708.0);
+        assert!((last - (-708f64).exp()).abs() < 1e-15 * last, "{last:e}");
     }
 
     #[test]

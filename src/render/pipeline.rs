@@ -156,6 +156,7 @@ where
             counts.nan += usize::from(status.nan);
             sink.finish(px);
         }
+        sink.end_band(out);
         (sink, counts)
     });
     let counts = results.iter().map(|r| r.1).sum();

@@ -102,6 +102,7 @@ fn sweep_band<S: RaySink>(
         next = p + 1;
     }
     gap(sink, out, next, pixels);
+    sink.end_band(out);
     FACTORS.give(factors);
     counts
 }

@@ -22,8 +22,8 @@ use super::fragment::{Fragment, Source};
 /// What a pixel's sweep reports, in the order along the ray.
 ///
 /// The calls that end pixels (`finish`, `one_stretch`, `two_solids`, `empty`) write all the
-/// values of those pixels in `out`, or leave them all to a later pass of the sink's own: an
-/// image's output buffer is not cleared first.
+/// values of those pixels in `out`, or leave them to [`RaySink::end_band`] or a later pass of
+/// the sink's own: an image's output buffer is not cleared first.
 pub trait RaySink {
     /// What the sink writes per pixel into the output image.
     type Value: Send;
@@ -60,6 +60,11 @@ pub trait RaySink {
         two.replay(near, factor, self);
         self.finish(out);
     }
+
+    /// Every pixel of the sink's band has ended: `out` holds the values of the whole band
+    /// (row-major from its first row). A sink that left some pixels' values for later may
+    /// write them here.
+    fn end_band(&mut self, _out: &mut [Self::Value]) {}
 
     /// Pixels `x..x + n` of row `y` have no fragments (most of an image). `out` holds their
     /// values; by default each is a pixel with nothing in it.
