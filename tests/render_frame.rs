@@ -214,13 +214,7 @@ fn the_picture_does_not_depend_on_the_thickness_channels() {
     let cam = OrbitView::default().camera(240, 160);
     let big = cuboid(DVec3::splat(0.2), DVec3::splat(0.8));
     for scene in [demo(), scene_of(big, pattern_mesh())] {
-        for mode in [
-            Mode::Physical,
-            Mode::PatternFirst,
-            Mode::SamplesFirst,
-            Mode::Intersection,
-            Mode::Thickness,
-        ] {
+        for mode in Mode::ALL {
             let [with, without] = [true, false].map(|thickness_channels| {
                 let opts = RenderOptions {
                     mode,

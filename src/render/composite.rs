@@ -16,6 +16,7 @@ const BEHIND_FALSE_COLOR: f64 = 0.35;
 
 /// Band buffers of finished frames, for the next frame (fresh pages cost a fault each).
 static LENGTHS: Pool<[f32; 2]> = Pool::new();
+/// The deferred pixels' records of finished bands, likewise.
 static ONE: Pool<Deferred<1>> = Pool::new();
 static TWO: Pool<Deferred<3>> = Pool::new();
 
@@ -45,7 +46,8 @@ impl Look<'_> {
 /// A pixel whose light follows from its stretches' media alone (see
 /// [`CompositeSink::composites_directly`]), left to be composited once its band is swept. In
 /// a loop of their own, one pixel's light overlaps the next one's, which the sweep's work and
-/// branches between them would not let it do (two-sphere frame: −0.9 ms).
+/// branches between them would not let it do (two-sphere frame: 32.9 → 30.4 ms, with the
+/// sRGB encoder's rounding by addition).
 #[derive(Debug, Clone, Copy)]
 struct Deferred<const N: usize> {
     /// The pixel in the band.

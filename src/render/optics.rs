@@ -117,7 +117,7 @@ impl Media {
     }
 
     /// The key of the medium of `inside` (increasing solids) if it was made ahead: no solid,
-    /// one, or two of a scene of at most [`PAIRED_SOLIDS`].
+    /// one, or two of a scene of at most 16.
     #[inline]
     pub fn key(&self, inside: &[u32]) -> Option<MediumKey> {
         let n = self.solids.len() as u32;
@@ -220,7 +220,7 @@ const DECAY_STEPS: [f64; STEPS] = {
 /// the value is below 4e-308, 0).
 ///
 /// x = (q·STEPS + j)·ln2/STEPS + r with |r| ≤ ln2/(2·STEPS), so e^(−x) is 2^(−q) (an
-/// exponent), a step of [`DECAY_STEPS`] and a degree-5 polynomial of r (its first omitted
+/// exponent), a step of a table of 2^(−j/STEPS) and a degree-5 polynomial of r (its first omitted
 /// term is r⁶/720 < 1e-18). This is libm's method inlined: no call, after which a loop's
 /// constants would have to be loaded again (two-sphere frame: −0.2 ms).
 #[inline]
@@ -330,13 +330,7 @@ mod tests {
             ],
             ..Scene::default()
         };
-        for mode in [
-            Mode::Physical,
-            Mode::PatternFirst,
-            Mode::SamplesFirst,
-            Mode::Intersection,
-            Mode::Thickness,
-        ] {
+        for mode in Mode::ALL {
             let media = Media::new(&scene, mode, 1.3);
             for (s, t) in [(0, 1), (0, 2), (1, 2)] {
                 assert_eq!(
