@@ -3,6 +3,9 @@
 //! All compositing happens in linear light (f32/f64 in [0, 1]); only the final image and the
 //! 2-D legend are sRGB.
 
+use bytemuck::cast;
+use wide::{f64x2, u64x2, CmpGt, CmpLt};
+
 use crate::scene::Rgb;
 
 /// Linear light of an sRGB channel (IEC 61966-2-1).
@@ -64,6 +67,18 @@ impl SrgbEncoder {
         let l = if l < 1.0 { l } else { 1.0 };
         let step = (l * (Self::STEPS - 1) as f64 + SHIFT).to_bits() & (Self::STEPS as u64 - 1);
         self.table[step as usize]
+    }
+
+    /// [`SrgbEncoder::encode`] of both lanes.
+    #[inline]
+    pub fn encode2(&self, l: f64x2) -> [u8; 2] {
+        const SHIFT: f64 = 6_755_399_441_055_744.0;
+        let l = l.cmp_gt(f64x2::ZERO).blend(l, f64x2::ZERO);
+        let l = l.cmp_lt(f64x2::ONE).blend(l, f64x2::ONE);
+        let bits = cast::<f64x2, u64x2>(l * (Self::STEPS - 1) as f64 + SHIFT);
+        let step = bits & u64x2::splat(Self::STEPS as u64 - 1);
+        let [a, b] = step.to_array();
+        [self.table[a as usize], self.table[b as usize]]
     }
 }
 
@@ -145,6 +160,24 @@ mod tests {
             ),
             (0, 0, 255)
         );
+        let special = [
+            f64::NAN,
+            -0.0,
+            0.0,
+            1.0,
+            1.5,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            0.5,
+        ];
+        let ls: Vec<f64> = special
+            .into_iter()
+            .chain((0..20_000).map(|i| f64::from(i) / 19_000.0))
+            .collect();
+        for pair in ls.windows(2) {
+            let two = e.encode2(f64x2::new([pair[0], pair[1]]));
+            assert_eq!(two, [e.encode(pair[0]), e.encode(pair[1])], "{pair:?}");
+        }
     }
 
     #[test]

@@ -3,7 +3,8 @@
 //! frame and, when the frame carries them, fills its thickness channels.
 
 use super::color::{viridis, SrgbEncoder};
-use super::optics::{Accumulator, Media, MediumKey};
+use super::deferred::{composite_deferred, Deferred};
+use super::optics::{Accumulator, Media};
 use super::overlay::{Overlay, OverlaySample};
 use super::pool::Pool;
 use super::specular::Specular;
@@ -37,36 +38,9 @@ pub(crate) struct Look<'a> {
 impl Look<'_> {
     /// sRGB RGBA of linear light `c`.
     #[inline]
-    fn encode_light(&self, c: [f64; 3]) -> [u8; 4] {
+    pub fn encode_light(&self, c: [f64; 3]) -> [u8; 4] {
         let e = &self.encoder;
         [e.encode(c[0]), e.encode(c[1]), e.encode(c[2]), 255]
-    }
-}
-
-/// A pixel whose light follows from its stretches' media alone (see
-/// [`CompositeSink::composites_directly`]), left to be composited once its band is swept. In
-/// a loop of their own, one pixel's light overlaps the next one's, which the sweep's work and
-/// branches between them would not let it do (two-sphere frame: 32.9 → 30.4 ms, with the
-/// sRGB encoder's rounding by addition).
-#[derive(Debug, Clone, Copy)]
-struct Deferred<const N: usize> {
-    /// The pixel in the band.
-    pixel: u32,
-    /// Its stretches front to back: the medium made ahead, and the length (none if ≤ 0).
-    stretches: [(MediumKey, f64); N],
-}
-
-/// Writes the light of the `deferred` pixels into their band's RGBA `out`.
-fn composite_deferred<const N: usize>(look: &Look<'_>, deferred: &[Deferred<N>], out: &mut [u8]) {
-    for d in deferred {
-        let mut acc = Accumulator::default();
-        for &(key, length) in &d.stretches {
-            if let Some((sigma, e)) = look.media.made(key) {
-                acc.medium(sigma, e, length);
-            }
-        }
-        let p = 4 * d.pixel as usize;
-        out[p..p + 4].copy_from_slice(&look.encode_light(acc.over(look.background)));
     }
 }
 
@@ -279,10 +253,7 @@ impl RaySink for CompositeSink<'_> {
             self.mark_seen();
         }
         let stretches = [(self.look.media.alone(one.solid), length)];
-        self.one.push(Deferred {
-            pixel: self.pixel,
-            stretches,
-        });
+        self.one.push(Deferred::new(self.pixel, stretches));
     }
 
     fn end_band(&mut self, out: &mut [u8]) {
@@ -315,10 +286,8 @@ impl RaySink for CompositeSink<'_> {
             if (0..3).any(|k| !insides[k].is_empty() && lengths[k] > 0.0) {
                 self.mark_seen();
             }
-            self.two.push(Deferred {
-                pixel: self.pixel,
-                stretches: [(a, lengths[0]), (b, lengths[1]), (c, lengths[2])],
-            });
+            let stretches = [(a, lengths[0]), (b, lengths[1]), (c, lengths[2])];
+            self.two.push(Deferred::new(self.pixel, stretches));
             return;
         }
         for (k, inside) in insides.into_iter().enumerate() {
@@ -530,6 +499,66 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    #[test]
+    fn deferred_pixels_two_at_a_time_are_one_at_a_time() {
+        let scene = three_solids();
+        let lengths = [
+            0.0,
+            -0.5,
+            f64::NAN,
+            1e-9,
+            1e-3,
+            0.0017,
+            0.3,
+            1.0,
+            50.0,
+            1e6,
+            f64::INFINITY,
+        ];
+        for mode in [Mode::Physical, Mode::Intersection, Mode::SamplesFirst] {
+            let look = look_of(&scene, mode, &NO_OVERLAY);
+            let media = &look.media;
+            // Each solid alone (solid 1 has no density), a pair, nothing, and past the solids.
+            let keys = [
+                media.alone(0),
+                media.alone(1),
+                media.alone(2),
+                media.key(&[0, 2]).unwrap(),
+                media.key(&[]).unwrap(),
+                media.alone(7),
+            ];
+            let stretch = |i: usize| {
+                (
+                    keys[i % keys.len()],
+                    lengths[i / keys.len() % lengths.len()],
+                )
+            };
+            let n = keys.len() * lengths.len();
+            let one: Vec<Deferred<1>> = (0..n)
+                .map(|i| Deferred::new(i as u32, [stretch(i)]))
+                .collect();
+            let three: Vec<Deferred<3>> = (0..n)
+                .map(|i| {
+                    Deferred::new(
+                        i as u32,
+                        [stretch(i), stretch(i * 7 + 3), stretch(i * 13 + 5)],
+                    )
+                })
+                .collect();
+            let (mut together, mut alone) = (vec![0u8; 4 * n], vec![0u8; 4 * n]);
+            composite_deferred(&look, &one, &mut together);
+            for d in one.chunks(1) {
+                composite_deferred(&look, d, &mut alone);
+            }
+            assert_eq!(together, alone, "{mode:?}, one stretch");
+            composite_deferred(&look, &three, &mut together);
+            for d in three.chunks(1) {
+                composite_deferred(&look, d, &mut alone);
+            }
+            assert_eq!(together, alone, "{mode:?}, three stretches");
         }
     }
 

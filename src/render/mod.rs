@@ -38,6 +38,8 @@ pub mod bin;
 pub mod clip;
 pub mod color;
 mod composite;
+pub mod decay;
+mod deferred;
 pub mod fixed;
 pub mod fragment;
 pub mod frame;

@@ -8,7 +8,9 @@
 //! light.
 
 use super::color::linear;
+use super::decay::{decay, decay2};
 use crate::scene::{Group, Mode, Rgb, Scene};
+use wide::{f64x2, CmpLt};
 
 /// Extinction per prism unit of a solid of density 1: a 0.1-thick solid lets through
 /// e^(−0.6) ≈ 55 % of the light behind it and a 0.4-thick one 9 %, so the 0.1–0.5 thick
@@ -194,61 +196,18 @@ pub fn attenuation(x: f64) -> (f64, f64) {
     }
 }
 
-/// Table steps per octave of [`decay`].
-const STEPS: usize = 128;
-
-/// `2^(−j/STEPS)` for j in `0..STEPS`, to a few ulp: made at compile time from the Taylor
-/// series of e^y (all terms positive, so nothing cancels) and a reciprocal.
-const DECAY_STEPS: [f64; STEPS] = {
-    let mut table = [0.0; STEPS];
-    let mut j = 0;
-    while j < STEPS {
-        let y = j as f64 * (std::f64::consts::LN_2 / STEPS as f64);
-        let (mut term, mut sum, mut n) = (1.0, 1.0, 1.0);
-        while n < 24.0 {
-            term = term * y / n;
-            sum += term;
-            n += 1.0;
-        }
-        table[j] = 1.0 / sum;
-        j += 1;
-    }
-    table
-};
-
-/// `e^(−x)` for `x ≥ 0`, to a relative error below 1e-15 (NaN gives NaN; past 708, where
-/// the value is below 4e-308, 0).
-///
-/// x = (q·STEPS + j)·ln2/STEPS + r with |r| ≤ ln2/(2·STEPS), so e^(−x) is 2^(−q) (an
-/// exponent), a step of a table of 2^(−j/STEPS) and a degree-5 polynomial of r (its first omitted
-/// term is r⁶/720 < 1e-18). This is libm's method inlined: no call, after which a loop's
-/// constants would have to be loaded again (two-sphere frame: −0.2 ms).
+/// [`attenuation`] of both lanes, bit for bit.
 #[inline]
-pub fn decay(x: f64) -> f64 {
-    // ln 2 in two parts (fdlibm's): the high one has 32 significant bits, so k times it is
-    // exact for any k below 2²¹ (x ≤ 708 gives k < 2¹⁸).
-    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
-    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
-    const PER_STEP: f64 = STEPS as f64 / std::f64::consts::LN_2;
-    // Adding 1.5·2⁵² rounds to an integer, which is then the low bits of the sum.
-    const SHIFT: f64 = 6_755_399_441_055_744.0;
-    const LAST: f64 = 708.0;
-    let past = x > LAST;
-    let x = if past { LAST } else { x };
-    let shifted = x * PER_STEP + SHIFT;
-    let k = shifted.to_bits().wrapping_sub(SHIFT.to_bits());
-    let kf = shifted - SHIFT;
-    let r = (x - kf * (LN2_HI / STEPS as f64)) - kf * (LN2_LO / STEPS as f64);
-    let r2 = r * r;
-    let p = (1.0 - r) + r2 * ((0.5 - r * (1.0 / 6.0)) + r2 * (1.0 / 24.0 - r * (1.0 / 120.0)));
-    // 2^(−q) for q = k / STEPS ≤ 1021: a normal number.
-    let octave = f64::from_bits((1023 - ((k / STEPS as u64) & 0x3ff)) << 52);
-    let value = octave * DECAY_STEPS[k as usize % STEPS] * p;
-    if past {
-        0.0
-    } else {
-        value
-    }
+pub fn attenuation2(x: f64x2) -> (f64x2, f64x2) {
+    const C: [f64; 5] = [1.0 / 2.0, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0, 1.0 / 720.0];
+    let one = f64x2::ONE;
+    let series = x * (one - x * (C[0] - x * (C[1] - x * (C[2] - x * (C[3] - x * C[4])))));
+    let transmittance = decay2(x);
+    let small = x.cmp_lt(f64x2::splat(1e-2));
+    (
+        small.blend(series, one - transmittance),
+        small.blend(one - series, transmittance),
+    )
 }
 
 /// Light gathered front to back along one ray.
@@ -363,31 +322,6 @@ mod tests {
         }
         assert_eq!(attenuation(f64::INFINITY).0, 1.0);
         assert!(attenuation(f64::NAN).0.is_nan() && attenuation(f64::NAN).1.is_nan());
-    }
-
-    #[test]
-    fn decay_is_exp_to_an_ulp_or_so() {
-        for (j, &step) in DECAY_STEPS.iter().enumerate() {
-            let exact = (-(j as f64) / STEPS as f64).exp2();
-            assert!(
-                (step - exact).abs() <= 4.0 * f64::EPSILON * exact,
-                "{j}: {step} {exact}"
-            );
-        }
-        let mut worst = 0f64;
-        for i in 0..200_000 {
-            // Dense over the range a frame meets, and across every table step and octave.
-            let x = f64::from(i) * 3.5e-4 + f64::from(i % 7) * 1e-9;
-            let exact = (-x).exp();
-            worst = worst.max((decay(x) - exact).abs() / exact);
-        }
-        assert!(worst < 1e-15, "{worst:e}");
-        assert_eq!(decay(0.0), 1.0);
-        assert!(decay(f64::NAN).is_nan());
-        assert_eq!(decay(f64::INFINITY), 0.0);
-        assert_eq!(decay(708.5), 0.0);
-        let last = decay(708.0);
-        assert!((last - (-708f64).exp()).abs() < 1e-15 * last, "{last:e}");
     }
 
     #[test]
