@@ -40,9 +40,9 @@ const LAST: f64 = 708.0;
 /// the value is below 4e-308, 0).
 ///
 /// x = (q·STEPS + j)·ln2/STEPS + r with |r| ≤ ln2/(2·STEPS), so e^(−x) is 2^(−q) (an
-/// exponent), a step of a table of 2^(−j/STEPS) and a degree-5 polynomial of r (its first omitted
-/// term is r⁶/720 < 1e-18). This is libm's method inlined: no call, after which a loop's
-/// constants would have to be loaded again (two-sphere frame: −0.2 ms).
+/// exponent), the table's step j and a degree-5 polynomial of r (its first omitted term is
+/// r⁶/720 < 1e-18). This is libm's method inlined: no call, after which a loop's constants
+/// would have to be loaded again (two-sphere frame: −0.2 ms).
 #[inline]
 pub fn decay(x: f64) -> f64 {
     let past = x > LAST;

@@ -175,6 +175,9 @@ impl Media {
     }
 }
 
+/// 1/k! for k = 2 to 6: the terms of `(1 − e^(−x))/x` after the first.
+const SERIES: [f64; 5] = [1.0 / 2.0, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0, 1.0 / 720.0];
+
 /// Opacity `1 − e^(−x)` and transmittance `e^(−x)` of an optical depth `x > 0`, each to a
 /// relative error below 2e-13 (NaN gives NaN).
 ///
@@ -186,8 +189,8 @@ impl Media {
 /// small.
 #[inline]
 pub fn attenuation(x: f64) -> (f64, f64) {
+    const C: [f64; 5] = SERIES;
     if x < 1e-2 {
-        const C: [f64; 5] = [1.0 / 2.0, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0, 1.0 / 720.0];
         let opacity = x * (1.0 - x * (C[0] - x * (C[1] - x * (C[2] - x * (C[3] - x * C[4])))));
         (opacity, 1.0 - opacity)
     } else {
@@ -199,7 +202,7 @@ pub fn attenuation(x: f64) -> (f64, f64) {
 /// [`attenuation`] of both lanes, bit for bit.
 #[inline]
 pub fn attenuation2(x: f64x2) -> (f64x2, f64x2) {
-    const C: [f64; 5] = [1.0 / 2.0, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0, 1.0 / 720.0];
+    const C: [f64; 5] = SERIES;
     let one = f64x2::ONE;
     let series = x * (one - x * (C[0] - x * (C[1] - x * (C[2] - x * (C[3] - x * C[4])))));
     let transmittance = decay2(x);
@@ -322,6 +325,33 @@ mod tests {
         }
         assert_eq!(attenuation(f64::INFINITY).0, 1.0);
         assert!(attenuation(f64::NAN).0.is_nan() && attenuation(f64::NAN).1.is_nan());
+    }
+
+    #[test]
+    fn two_lanes_attenuate_as_one() {
+        let special = [
+            0.0,
+            -0.0,
+            -1.0,
+            f64::NAN,
+            f64::INFINITY,
+            1e-300,
+            0.00999,
+            0.01,
+            800.0,
+        ];
+        let xs: Vec<f64> = special
+            .into_iter()
+            .chain((0..3000).map(|i| f64::from(i) * 1e-5 * f64::from(i % 97)))
+            .collect();
+        for pair in xs.windows(2) {
+            let (opacity, transmittance) = attenuation2(wide::f64x2::new([pair[0], pair[1]]));
+            for (k, &x) in pair.iter().enumerate() {
+                let (o, t) = attenuation(x);
+                assert_eq!(opacity.to_array()[k].to_bits(), o.to_bits(), "{x}");
+                assert_eq!(transmittance.to_array()[k].to_bits(), t.to_bits(), "{x}");
+            }
+        }
     }
 
     #[test]
