@@ -45,7 +45,6 @@ pub struct Media {
     /// common case) and, for scenes of at most [`PAIRED_SOLIDS`] solids, every pair s < t
     /// (where a pattern and a sample solid overlap, the next commonest).
     made: Vec<Option<(f64, [f64; 3])>>,
-    paired: bool,
 }
 
 /// Scenes of at most this many solids have the media of every pair made ahead.
@@ -83,12 +82,11 @@ impl Media {
                 group: Group::Pattern,
             },
             made: Vec::new(),
-            paired: scene.solids.len() <= PAIRED_SOLIDS,
         };
         let n = media.solids.len() as u32;
         let mut made = vec![None];
         made.extend((0..n).map(|s| media.mix(&[s])));
-        if media.paired {
+        if media.paired() {
             made.extend((0..n * n).map(|k| {
                 let (s, t) = (k / n, k % n);
                 (s < t).then(|| media.mix(&[s, t])).flatten()
@@ -126,9 +124,14 @@ impl Media {
         match *inside {
             [] => Some(MediumKey(0)),
             [s] => Some(self.alone(s)),
-            [s, t] if self.paired && s < t && t < n => Some(MediumKey(1 + n + s * n + t)),
+            [s, t] if self.paired() && s < t && t < n => Some(MediumKey(1 + n + s * n + t)),
             _ => None,
         }
+    }
+
+    /// Whether the media of every pair of solids were made ahead.
+    fn paired(&self) -> bool {
+        self.solids.len() <= PAIRED_SOLIDS
     }
 
     /// The key of solid `s` alone (past the scene's solids, of nothing: nothing absorbs there,
