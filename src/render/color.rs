@@ -45,6 +45,10 @@ pub struct SrgbEncoder {
     table: Box<[u8; SrgbEncoder::STEPS]>,
 }
 
+/// 1.5·2⁵²: a value in [0, 2⁵¹) plus this is rounded to an integer, which is then the low bits of
+/// the sum.
+const SHIFT: f64 = 6_755_399_441_055_744.0;
+
 impl SrgbEncoder {
     const STEPS: usize = 4096;
 
@@ -62,7 +66,6 @@ impl SrgbEncoder {
     pub fn encode(&self, l: f64) -> u8 {
         // Clamped by comparisons, which NaN fails; then adding 1.5·2⁵² rounds to the nearest
         // step and leaves it in the low bits (no float-to-int conversion and its fix-ups).
-        const SHIFT: f64 = 6_755_399_441_055_744.0;
         let l = if l > 0.0 { l } else { 0.0 };
         let l = if l < 1.0 { l } else { 1.0 };
         let step = (l * (Self::STEPS - 1) as f64 + SHIFT).to_bits() & (Self::STEPS as u64 - 1);
@@ -72,7 +75,6 @@ impl SrgbEncoder {
     /// [`SrgbEncoder::encode`] of both lanes.
     #[inline]
     pub fn encode2(&self, l: f64x2) -> [u8; 2] {
-        const SHIFT: f64 = 6_755_399_441_055_744.0;
         let l = l.cmp_gt(f64x2::ZERO).blend(l, f64x2::ZERO);
         let l = l.cmp_lt(f64x2::ONE).blend(l, f64x2::ONE);
         let bits = cast::<f64x2, u64x2>(l * (Self::STEPS - 1) as f64 + SHIFT);

@@ -110,16 +110,6 @@ impl<'a> CompositeSink<'a> {
             && !self.look.false_color
     }
 
-    /// A stretch of `length` inside `inside` with nothing else along it (see
-    /// [`CompositeSink::composites_directly`]).
-    #[inline]
-    fn absorb(&mut self, inside: &[u32], length: f64) {
-        self.mark_seen();
-        if let Some((sigma, e)) = self.look.media.medium(inside) {
-            self.acc.medium(sigma, e, length);
-        }
-    }
-
     /// Writes the light gathered, over the background, as the pixel's sRGB.
     #[inline]
     fn write_light(&self, out: &mut [u8]) {
@@ -264,14 +254,9 @@ impl RaySink for CompositeSink<'_> {
     }
 
     fn two_solids(&mut self, two: &TwoSolids<'_>, near: f64, factor: f64, out: &mut [u8]) {
-        // The next commonest pixel, on the same conditions: its three stretches' media
-        // straight from where the first solid is left, in the order the sweep would give them.
-        if !self.composites_directly() {
-            two.replay(near, factor, self);
-            self.finish(out);
-            return;
-        }
-        let t = two.distances(near, factor);
+        // The next commonest pixel, on the same conditions and where the media of its three
+        // stretches were made ahead (scenes of at most 16 solids): the stretches in the order
+        // the sweep would give them, from where the first solid is left.
         let (first, second) = (two.first, two.second);
         let both = [first.min(second), first.max(second)];
         let (middle, last): (&[u32], &[u32]) = match two.first_exit {
@@ -281,22 +266,21 @@ impl RaySink for CompositeSink<'_> {
         };
         let insides = [&[first][..], middle, last];
         let media = &self.look.media;
-        if let [Some(a), Some(b), Some(c)] = insides.map(|inside| media.key(inside)) {
-            let lengths = [t[1] - t[0], t[2] - t[1], t[3] - t[2]];
-            if (0..3).any(|k| !insides[k].is_empty() && lengths[k] > 0.0) {
-                self.mark_seen();
-            }
-            let stretches = [(a, lengths[0]), (b, lengths[1]), (c, lengths[2])];
-            self.two.push(Deferred::new(self.pixel, stretches));
+        let keys = self
+            .composites_directly()
+            .then(|| insides.map(|inside| media.key(inside)));
+        let Some([Some(a), Some(b), Some(c)]) = keys else {
+            two.replay(near, factor, self);
+            self.finish(out);
             return;
+        };
+        let t = two.distances(near, factor);
+        let lengths = [t[1] - t[0], t[2] - t[1], t[3] - t[2]];
+        if (0..3).any(|k| !insides[k].is_empty() && lengths[k] > 0.0) {
+            self.mark_seen();
         }
-        for (k, inside) in insides.into_iter().enumerate() {
-            let (from, to) = (t[k], t[k + 1]);
-            if !inside.is_empty() && to > from {
-                self.absorb(inside, to - from);
-            }
-        }
-        self.write_light(out);
+        let stretches = [(a, lengths[0]), (b, lengths[1]), (c, lengths[2])];
+        self.two.push(Deferred::new(self.pixel, stretches));
     }
 
     fn empty(&mut self, x: u32, y: u32, n: u32, out: &mut [u8]) {
