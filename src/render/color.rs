@@ -4,7 +4,7 @@
 //! 2-D legend are sRGB.
 
 use bytemuck::cast;
-use wide::{f64x2, u64x2, CmpGt, CmpLt};
+use wide::{f32x4, u32x4, CmpGt, CmpLt};
 
 use crate::scene::Rgb;
 
@@ -45,9 +45,9 @@ pub struct SrgbEncoder {
     table: Box<[u8; SrgbEncoder::STEPS]>,
 }
 
-/// 1.5·2⁵²: a value in [0, 2⁵¹) plus this is rounded to an integer, which is then the low bits of
-/// the sum.
-const SHIFT: f64 = 6_755_399_441_055_744.0;
+/// 1.5·2²³: a value in [0, 2²²) plus this is rounded to an integer, which is then the low bits
+/// of the sum.
+const SHIFT: f32 = 12_582_912.0;
 
 impl SrgbEncoder {
     const STEPS: usize = 4096;
@@ -63,24 +63,23 @@ impl SrgbEncoder {
     /// sRGB of linear light `l` (its nearest table step; at most one level off the exact
     /// conversion in the darkest shades). NaN and negatives give 0.
     #[inline]
-    pub fn encode(&self, l: f64) -> u8 {
-        // Clamped by comparisons, which NaN fails; then adding 1.5·2⁵² rounds to the nearest
+    pub fn encode(&self, l: f32) -> u8 {
+        // Clamped by comparisons, which NaN fails; then adding 1.5·2²³ rounds to the nearest
         // step and leaves it in the low bits (no float-to-int conversion and its fix-ups).
         let l = if l > 0.0 { l } else { 0.0 };
         let l = if l < 1.0 { l } else { 1.0 };
-        let step = (l * (Self::STEPS - 1) as f64 + SHIFT).to_bits() & (Self::STEPS as u64 - 1);
+        let step = (l * (Self::STEPS - 1) as f32 + SHIFT).to_bits() & (Self::STEPS as u32 - 1);
         self.table[step as usize]
     }
 
-    /// [`SrgbEncoder::encode`] of both lanes.
+    /// [`SrgbEncoder::encode`] of four lanes.
     #[inline]
-    pub fn encode2(&self, l: f64x2) -> [u8; 2] {
-        let l = l.cmp_gt(f64x2::ZERO).blend(l, f64x2::ZERO);
-        let l = l.cmp_lt(f64x2::ONE).blend(l, f64x2::ONE);
-        let bits = cast::<f64x2, u64x2>(l * (Self::STEPS - 1) as f64 + SHIFT);
-        let step = bits & u64x2::splat(Self::STEPS as u64 - 1);
-        let [a, b] = step.to_array();
-        [self.table[a as usize], self.table[b as usize]]
+    pub fn encode4(&self, l: f32x4) -> [u8; 4] {
+        let l = l.cmp_gt(f32x4::ZERO).blend(l, f32x4::ZERO);
+        let l = l.cmp_lt(f32x4::ONE).blend(l, f32x4::ONE);
+        let bits = cast::<f32x4, u32x4>(l * (Self::STEPS - 1) as f32 + SHIFT);
+        let step = bits & u32x4::splat(Self::STEPS as u32 - 1);
+        step.to_array().map(|s| self.table[s as usize])
     }
 }
 
@@ -149,36 +148,36 @@ mod tests {
         }
         let e = SrgbEncoder::new();
         for c in 0..=255u8 {
-            let got = e.encode(srgb_to_linear(c)) as i32;
+            let got = e.encode(srgb_to_linear(c) as f32) as i32;
             assert!((got - c as i32).abs() <= 1, "{c} → {got}");
         }
-        assert_eq!(e.encode(f64::NAN), 0);
+        assert_eq!(e.encode(f32::NAN), 0);
         assert_eq!(e.encode(7.0), 255);
         assert_eq!(
             (
                 e.encode(-1.0),
-                e.encode(f64::NEG_INFINITY),
-                e.encode(f64::INFINITY)
+                e.encode(f32::NEG_INFINITY),
+                e.encode(f32::INFINITY)
             ),
             (0, 0, 255)
         );
         let special = [
-            f64::NAN,
+            f32::NAN,
             -0.0,
             0.0,
             1.0,
             1.5,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
             0.5,
         ];
-        let ls: Vec<f64> = special
+        let ls: Vec<f32> = special
             .into_iter()
-            .chain((0..20_000).map(|i| f64::from(i) / 19_000.0))
+            .chain((0..20_000).map(|i| i as f32 / 19_000.0))
             .collect();
-        for pair in ls.windows(2) {
-            let two = e.encode2(f64x2::new([pair[0], pair[1]]));
-            assert_eq!(two, [e.encode(pair[0]), e.encode(pair[1])], "{pair:?}");
+        for four in ls.windows(4) {
+            let lanes = e.encode4(f32x4::new(four.try_into().unwrap()));
+            assert_eq!(lanes, [0, 1, 2, 3].map(|k| e.encode(four[k])), "{four:?}");
         }
     }
 

@@ -13,7 +13,7 @@ use super::thickness::ThicknessSink;
 
 /// How strongly the overlay shows through the false colour where it lies behind the first
 /// surface (the thickness mode has no media to attenuate it).
-const BEHIND_FALSE_COLOR: f64 = 0.35;
+const BEHIND_FALSE_COLOR: f32 = 0.35;
 
 /// Band buffers of finished frames, for the next frame (fresh pages cost a fault each).
 static LENGTHS: Pool<[f32; 2]> = Pool::new();
@@ -27,7 +27,7 @@ pub(crate) struct Look<'a> {
     pub specular: Option<Specular<'a>>,
     pub overlay: &'a Overlay,
     /// Linear background colour, composited last.
-    pub background: [f64; 3],
+    pub background: [f32; 3],
     pub encoder: SrgbEncoder,
     pub width: u32,
     /// The thickness mode: record union thickness and first surface instead of light.
@@ -38,7 +38,7 @@ pub(crate) struct Look<'a> {
 impl Look<'_> {
     /// sRGB RGBA of linear light `c`.
     #[inline]
-    pub fn encode_light(&self, c: [f64; 3]) -> [u8; 4] {
+    pub fn encode_light(&self, c: [f32; 3]) -> [u8; 4] {
         let e = &self.encoder;
         [e.encode(c[0]), e.encode(c[1]), e.encode(c[2]), 255]
     }
@@ -157,7 +157,7 @@ impl<'a> CompositeSink<'a> {
     /// Lays the overlay down if it lies in front of `distance`.
     fn overlay_before(&mut self, distance: f64) {
         if let Some(o) = self.pending.filter(|o| f64::from(o.distance) <= distance) {
-            self.acc.layer(o.color.map(f64::from), f64::from(o.alpha));
+            self.acc.layer(o.color, o.alpha);
             self.pending = None;
         }
     }
@@ -203,11 +203,11 @@ impl RaySink for CompositeSink<'_> {
         };
         if let Some(o) = self.pending.filter(|o| f64::from(o.distance) < end) {
             let mid = f64::from(o.distance).max(start);
-            self.acc.medium(sigma, e, mid - start);
+            self.acc.medium(sigma, e, (mid - start) as f32);
             self.overlay_before(mid);
-            self.acc.medium(sigma, e, end - mid);
+            self.acc.medium(sigma, e, (end - mid) as f32);
         } else {
-            self.acc.medium(sigma, e, end - start);
+            self.acc.medium(sigma, e, (end - start) as f32);
         }
     }
 
@@ -219,7 +219,7 @@ impl RaySink for CompositeSink<'_> {
         if let Some(s) = &self.look.specular {
             self.overlay_before(distance);
             let h = s.highlight(tag, self.at.0, self.at.1);
-            self.acc.reflect([h; 3]);
+            self.acc.reflect([h as f32; 3]);
         }
     }
 
@@ -227,7 +227,7 @@ impl RaySink for CompositeSink<'_> {
         if let Some((t, _)) = &mut self.channels {
             t.invalid();
         }
-        self.acc.color = [f64::NAN; 3];
+        self.acc.color = [f32::NAN; 3];
     }
 
     fn one_stretch(&mut self, one: OneStretch, out: &mut [u8]) {
@@ -242,7 +242,7 @@ impl RaySink for CompositeSink<'_> {
         if length > 0.0 {
             self.mark_seen();
         }
-        let stretches = [(self.look.media.alone(one.solid), length)];
+        let stretches = [(self.look.media.alone(one.solid), length as f32)];
         self.one.push(Deferred::new(self.pixel, stretches));
     }
 
@@ -279,7 +279,11 @@ impl RaySink for CompositeSink<'_> {
         if (0..3).any(|k| !insides[k].is_empty() && lengths[k] > 0.0) {
             self.mark_seen();
         }
-        let stretches = [(a, lengths[0]), (b, lengths[1]), (c, lengths[2])];
+        let stretches = [
+            (a, lengths[0] as f32),
+            (b, lengths[1] as f32),
+            (c, lengths[2] as f32),
+        ];
         self.two.push(Deferred::new(self.pixel, stretches));
     }
 
@@ -314,7 +318,7 @@ impl RaySink for CompositeSink<'_> {
             }
             let o = self.overlay[self.cursor].1;
             let mut acc = Accumulator::default();
-            acc.layer(o.color.map(f64::from), f64::from(o.alpha));
+            acc.layer(o.color, o.alpha);
             out[byte(next)..byte(next + 1)]
                 .copy_from_slice(&self.look.encode_light(acc.over(self.look.background)));
             p = next + 1;
@@ -348,7 +352,7 @@ impl CompositeSink<'_> {
         for (i, (px, rgba)) in self.lengths.iter().zip(out.chunks_exact_mut(4)).enumerate() {
             let [length, front] = *px;
             let mut c = if length > 0.0 {
-                viridis(f64::from(length) / top)
+                viridis(f64::from(length) / top).map(|c| c as f32)
             } else {
                 look.background
             };
@@ -362,9 +366,9 @@ impl CompositeSink<'_> {
                 } else {
                     BEHIND_FALSE_COLOR
                 };
-                let a = f64::from(o.alpha) * k;
+                let a = o.alpha * k;
                 for (c, &o) in c.iter_mut().zip(&o.color) {
-                    *c = f64::from(o) * k + (1.0 - a) * *c;
+                    *c = o * k + (1.0 - a) * *c;
                 }
             }
             rgba.copy_from_slice(&self.look.encode_light(c));
@@ -418,7 +422,7 @@ mod tests {
             media: Media::new(scene, mode, 1.0),
             specular: None,
             overlay,
-            background: linear(BACKGROUND),
+            background: linear(BACKGROUND).map(|c| c as f32),
             encoder: SrgbEncoder::new(),
             width: 4,
             false_color: false,
@@ -487,12 +491,12 @@ mod tests {
     }
 
     #[test]
-    fn deferred_pixels_two_at_a_time_are_one_at_a_time() {
+    fn deferred_pixels_four_at_a_time_are_one_at_a_time() {
         let scene = three_solids();
         let lengths = [
             0.0,
             -0.5,
-            f64::NAN,
+            f32::NAN,
             1e-9,
             1e-3,
             0.0017,
@@ -500,7 +504,7 @@ mod tests {
             1.0,
             50.0,
             1e6,
-            f64::INFINITY,
+            f32::INFINITY,
         ];
         for mode in [Mode::Physical, Mode::Intersection, Mode::SamplesFirst] {
             let look = look_of(&scene, mode, &NO_OVERLAY);

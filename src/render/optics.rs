@@ -4,13 +4,15 @@
 //! integral of a distant light of unit intensity has the closed form
 //! `C += T·e·(1 − exp(−σL))`, `T ·= exp(−σL)`, with σ = τ Σ_{s∈O} D_s and the colour
 //! e = Σ D_s c_s / Σ D_s (phase function, cos θ and constants folded into c). `1 − exp(−x)` is
-//! computed by [`attenuation`], as exact as `−expm1(−x)` for tiny σL. Everything is linear
-//! light.
+//! computed by [`attenuation`], without the cancellation of `1 − exp(−x)` for tiny σL.
+//! Everything is linear light, in f32: the frame is 8-bit sRGB (f32's 2⁻²⁴ is far below its
+//! steps), and four lanes of f32 make twice the light per instruction that two of f64 do
+//! (two-sphere frame: 28.7 → 26.4 ms). The media are mixed in f64 and rounded once.
 
 use super::color::linear;
-use super::decay::{decay, decay2};
+use super::decay::{decay, decay4};
 use crate::scene::{Group, Mode, Rgb, Scene};
-use wide::{f64x2, CmpLt};
+use wide::{f32x4, CmpLt};
 
 /// Extinction per prism unit of a solid of density 1: a 0.1-thick solid lets through
 /// e^(−0.6) ≈ 55 % of the light behind it and a 0.4-thick one 9 %, so the 0.1–0.5 thick
@@ -41,10 +43,11 @@ pub struct Media {
     /// mode highlights where any two solids overlap.
     both_groups: bool,
     highlight: Medium,
-    /// [`Media::medium`] made ahead, by [`MediumKey`]: nothing at all, each solid alone (the
-    /// common case) and, for scenes of at most [`PAIRED_SOLIDS`] solids, every pair s < t
-    /// (where a pattern and a sample solid overlap, the next commonest).
-    made: Vec<Option<(f64, [f64; 3])>>,
+    /// [`Media::medium`] made ahead, by [`MediumKey`], as (σ, e) lanes (all 0 where nothing
+    /// absorbs): nothing at all, each solid alone (the common case) and, for scenes of at
+    /// most [`PAIRED_SOLIDS`] solids, every pair s < t (where a pattern and a sample solid
+    /// overlap, the next commonest).
+    made: Vec<[f32; 4]>,
 }
 
 /// Scenes of at most this many solids have the media of every pair made ahead.
@@ -84,12 +87,13 @@ impl Media {
             made: Vec::new(),
         };
         let n = media.solids.len() as u32;
-        let mut made = vec![None];
-        made.extend((0..n).map(|s| media.mix(&[s])));
+        let lanes = |m: Option<(f32, [f32; 3])>| m.map_or([0.0; 4], |(s, e)| [s, e[0], e[1], e[2]]);
+        let mut made = vec![lanes(None)];
+        made.extend((0..n).map(|s| lanes(media.mix(&[s]))));
         if media.paired() {
             made.extend((0..n * n).map(|k| {
                 let (s, t) = (k / n, k % n);
-                (s < t).then(|| media.mix(&[s, t])).flatten()
+                lanes((s < t).then(|| media.mix(&[s, t])).flatten())
             }));
         }
         media.made = made;
@@ -109,7 +113,7 @@ impl Media {
     /// Extinction σ (per prism unit) and colour e of a stretch inside `inside`, after the mode;
     /// `None` where nothing absorbs (no density).
     #[inline]
-    pub fn medium(&self, inside: &[u32]) -> Option<(f64, [f64; 3])> {
+    pub fn medium(&self, inside: &[u32]) -> Option<(f32, [f32; 3])> {
         match self.key(inside) {
             Some(key) => self.made(key),
             None => self.mix(inside),
@@ -147,11 +151,20 @@ impl Media {
 
     /// The medium made ahead under `key` (see [`Media::medium`]).
     #[inline]
-    pub fn made(&self, key: MediumKey) -> Option<(f64, [f64; 3])> {
-        self.made.get(key.0 as usize).copied().flatten()
+    pub fn made(&self, key: MediumKey) -> Option<(f32, [f32; 3])> {
+        let [sigma, e @ ..] = self.lanes(key);
+        (sigma > 0.0).then_some((sigma, e))
     }
 
-    fn mix(&self, inside: &[u32]) -> Option<(f64, [f64; 3])> {
+    /// [`Media::made`] as the lanes σ, e₀, e₁, e₂, all 0 where nothing absorbs: a stretch
+    /// of no extinction leaves the light as it is.
+    #[inline]
+    pub fn lanes(&self, key: MediumKey) -> [f32; 4] {
+        self.made.get(key.0 as usize).copied().unwrap_or([0.0; 4])
+    }
+
+    /// The medium of `inside`, mixed in f64 and rounded once.
+    fn mix(&self, inside: &[u32]) -> Option<(f32, [f32; 3])> {
         let overlap = self.overlap(inside);
         let (keep, factor): (Option<Group>, f64) = match self.mode {
             Mode::Physical | Mode::Thickness => (None, 1.0),
@@ -159,7 +172,8 @@ impl Media {
             Mode::SamplesFirst if overlap && self.both_groups => (Some(Group::Samples), 1.0),
             Mode::PatternFirst | Mode::SamplesFirst => (None, 1.0),
             Mode::Intersection if overlap => {
-                return Some((self.highlight.sigma, self.highlight.color));
+                let m = &self.highlight;
+                return Some((m.sigma as f32, m.color.map(|c| c as f32)));
             }
             Mode::Intersection => (None, DIMMED),
         };
@@ -174,27 +188,29 @@ impl Media {
                 *c += m.sigma * mc;
             }
         }
-        (sigma > 0.0).then(|| (sigma * factor, color.map(|c| c / sigma)))
+        let sigma32 = (sigma * factor) as f32;
+        (sigma32 > 0.0).then(|| (sigma32, color.map(|c| (c / sigma) as f32)))
     }
 }
 
-/// 1/k! for k = 2 to 6: the terms of `(1 − e^(−x))/x` after the first.
-const SERIES: [f64; 5] = [1.0 / 2.0, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0, 1.0 / 720.0];
+/// 1/k! for k = 2 to 4: the terms of `(1 − e^(−x))/x` after the first.
+const SERIES: [f32; 3] = [1.0 / 2.0, 1.0 / 6.0, 1.0 / 24.0];
+
+/// Below this optical depth the opacity comes from its Taylor polynomial.
+const SMALL: f32 = 1.0 / 32.0;
 
 /// Opacity `1 − e^(−x)` and transmittance `e^(−x)` of an optical depth `x > 0`, each to a
-/// relative error below 2e-13 (NaN gives NaN).
+/// relative error below 2e-5 (NaN gives NaN).
 ///
-/// `−expm1(−x)` is as exact, but libm's expm1 is several times slower than exp, and a frame
-/// asks this for every stretch of every ray. Below 1e-2 a Taylor polynomial (its first
-/// omitted term is x⁶/5040 < 3e-16 relative) keeps every digit that `1 − e^(−x)` would
-/// cancel; above it the cancellation costs at most 100 times [`decay`]'s error. The
-/// transmittance is `decay`'s own, not `1 − opacity`, which would lose its digits when it is
-/// small.
+/// Below 1/32 a Taylor polynomial (its first omitted term is x⁵/120 < 1e-8 relative) keeps
+/// every digit that `1 − e^(−x)` would cancel, as `−expm1(−x)` does; above it the
+/// cancellation costs at most 32 times [`decay`]'s error. The transmittance is `decay`'s own,
+/// not `1 − opacity`, which would lose its digits when it is small.
 #[inline]
-pub fn attenuation(x: f64) -> (f64, f64) {
-    const C: [f64; 5] = SERIES;
-    if x < 1e-2 {
-        let opacity = x * (1.0 - x * (C[0] - x * (C[1] - x * (C[2] - x * (C[3] - x * C[4])))));
+pub fn attenuation(x: f32) -> (f32, f32) {
+    const C: [f32; 3] = SERIES;
+    if x < SMALL {
+        let opacity = x * (1.0 - x * (C[0] - x * (C[1] - x * C[2])));
         (opacity, 1.0 - opacity)
     } else {
         let transmittance = decay(x);
@@ -202,14 +218,14 @@ pub fn attenuation(x: f64) -> (f64, f64) {
     }
 }
 
-/// [`attenuation`] of both lanes, bit for bit.
+/// [`attenuation`] of four lanes, bit for bit.
 #[inline]
-pub fn attenuation2(x: f64x2) -> (f64x2, f64x2) {
-    const C: [f64; 5] = SERIES;
-    let one = f64x2::ONE;
-    let series = x * (one - x * (C[0] - x * (C[1] - x * (C[2] - x * (C[3] - x * C[4])))));
-    let transmittance = decay2(x);
-    let small = x.cmp_lt(f64x2::splat(1e-2));
+pub fn attenuation4(x: f32x4) -> (f32x4, f32x4) {
+    const C: [f32; 3] = SERIES;
+    let one = f32x4::ONE;
+    let series = x * (one - x * (C[0] - x * (C[1] - x * C[2])));
+    let transmittance = decay4(x);
+    let small = x.cmp_lt(f32x4::splat(SMALL));
     (
         small.blend(series, one - transmittance),
         small.blend(one - series, transmittance),
@@ -220,9 +236,9 @@ pub fn attenuation2(x: f64x2) -> (f64x2, f64x2) {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Accumulator {
     /// Colour gathered so far (linear).
-    pub color: [f64; 3],
+    pub color: [f32; 3],
     /// Transmittance of everything in front.
-    pub transmittance: f64,
+    pub transmittance: f32,
 }
 
 impl Default for Accumulator {
@@ -237,7 +253,7 @@ impl Default for Accumulator {
 impl Accumulator {
     /// A stretch of `length` in a medium of extinction `sigma` and colour `e`.
     #[inline]
-    pub fn medium(&mut self, sigma: f64, e: [f64; 3], length: f64) {
+    pub fn medium(&mut self, sigma: f32, e: [f32; 3], length: f32) {
         let x = sigma * length;
         // Nothing to absorb (also a NaN, which must not poison the pixel silently).
         if x.is_nan() || x <= 0.0 {
@@ -252,21 +268,21 @@ impl Accumulator {
 
     /// A thin layer of premultiplied colour `c` and coverage `alpha` (an overlay stroke).
     #[inline]
-    pub fn layer(&mut self, c: [f64; 3], alpha: f64) {
+    pub fn layer(&mut self, c: [f32; 3], alpha: f32) {
         self.reflect(c);
         self.transmittance *= 1.0 - alpha.clamp(0.0, 1.0);
     }
 
     /// Light reflected at a surface (a highlight), seen through what is in front.
     #[inline]
-    pub fn reflect(&mut self, c: [f64; 3]) {
+    pub fn reflect(&mut self, c: [f32; 3]) {
         for (s, &c) in self.color.iter_mut().zip(&c) {
             *s += self.transmittance * c;
         }
     }
 
     /// The final colour over `background`.
-    pub fn over(self, background: [f64; 3]) -> [f64; 3] {
+    pub fn over(self, background: [f32; 3]) -> [f32; 3] {
         [0, 1, 2].map(|k| self.color[k] + self.transmittance * background[k])
     }
 }
@@ -310,46 +326,46 @@ mod tests {
 
     #[test]
     fn attenuation_agrees_with_expm1_and_exp() {
-        let mut x: f64 = 1e-300;
-        while x < 800.0 {
+        let mut x: f32 = 1e-37;
+        while x < 1e4 {
             for k in [0.9, 0.99, 1.0, 1.01, 1.1] {
                 let x = x * k;
                 let (opacity, transmittance) = attenuation(x);
-                let exact = -(-x).exp_m1();
-                let rel = (opacity - exact).abs() / exact;
-                assert!(rel < 2e-13, "x {x:e}: {opacity} vs {exact} ({rel:e})");
-                if x < 708.0 {
-                    let exact = (-x).exp();
-                    let rel = (transmittance - exact).abs() / exact;
-                    assert!(rel < 2e-13, "x {x:e}: {transmittance} vs {exact} ({rel:e})");
+                let exact = -(-f64::from(x)).exp_m1();
+                let rel = (f64::from(opacity) - exact).abs() / exact;
+                assert!(rel < 2e-5, "x {x:e}: {opacity} vs {exact} ({rel:e})");
+                if x < 87.0 {
+                    let exact = (-f64::from(x)).exp();
+                    let rel = (f64::from(transmittance) - exact).abs() / exact;
+                    assert!(rel < 4e-7, "x {x:e}: {transmittance} vs {exact} ({rel:e})");
                 }
             }
             x *= 1.7;
         }
-        assert_eq!(attenuation(f64::INFINITY).0, 1.0);
-        assert!(attenuation(f64::NAN).0.is_nan() && attenuation(f64::NAN).1.is_nan());
+        assert_eq!(attenuation(f32::INFINITY), (1.0, 0.0));
+        assert!(attenuation(f32::NAN).0.is_nan() && attenuation(f32::NAN).1.is_nan());
     }
 
     #[test]
-    fn two_lanes_attenuate_as_one() {
+    fn four_lanes_attenuate_as_one() {
         let special = [
             0.0,
             -0.0,
             -1.0,
-            f64::NAN,
-            f64::INFINITY,
-            1e-300,
-            0.00999,
-            0.01,
-            800.0,
+            f32::NAN,
+            f32::INFINITY,
+            1e-37,
+            SMALL * 0.999,
+            SMALL,
+            100.0,
         ];
-        let xs: Vec<f64> = special
+        let xs: Vec<f32> = special
             .into_iter()
-            .chain((0..3000).map(|i| f64::from(i) * 1e-5 * f64::from(i % 97)))
+            .chain((0..3000).map(|i| i as f32 * 1e-5 * (i % 97) as f32))
             .collect();
-        for pair in xs.windows(2) {
-            let (opacity, transmittance) = attenuation2(wide::f64x2::new([pair[0], pair[1]]));
-            for (k, &x) in pair.iter().enumerate() {
+        for four in xs.windows(4) {
+            let (opacity, transmittance) = attenuation4(f32x4::new(four.try_into().unwrap()));
+            for (k, &x) in four.iter().enumerate() {
                 let (o, t) = attenuation(x);
                 assert_eq!(opacity.to_array()[k].to_bits(), o.to_bits(), "{x}");
                 assert_eq!(transmittance.to_array()[k].to_bits(), t.to_bits(), "{x}");
@@ -361,16 +377,16 @@ mod tests {
     fn tiny_optical_depth_is_exact() {
         let mut a = Accumulator::default();
         a.medium(1e-3, [1.0, 0.5, 0.0], 1e-12);
-        // 1 − e^(−1e-15) computed as 1 − exp would lose every digit; expm1 keeps them.
-        assert!((a.color[0] / 1e-15 - 1.0).abs() < 1e-12, "{:?}", a.color);
-        assert!((a.color[1] / 0.5e-15 - 1.0).abs() < 1e-12);
-        assert!(a.transmittance < 1.0 && a.transmittance > 1.0 - 2e-15);
+        // 1 − e^(−1e-15) computed as 1 − exp would lose every digit; the series keeps them.
+        assert!((a.color[0] / 1e-15 - 1.0).abs() < 1e-6, "{:?}", a.color);
+        assert!((a.color[1] / 0.5e-15 - 1.0).abs() < 1e-6);
+        assert!(a.transmittance <= 1.0 && a.transmittance > 1.0 - 1e-7);
     }
 
     #[test]
     fn huge_optical_depth_is_opaque_and_finite() {
         let mut a = Accumulator::default();
-        a.medium(1e300, [0.2, 0.4, 0.6], 1e10);
+        a.medium(1e30, [0.2, 0.4, 0.6], 1e10);
         assert_eq!(a.transmittance, 0.0);
         assert_eq!(a.color, [0.2, 0.4, 0.6]);
         a.medium(4.0, [1.0; 3], 1.0);
@@ -394,8 +410,8 @@ mod tests {
         two.medium(3.0, [0.9, 0.1, 0.2], 0.3);
         two.medium(3.0, [0.9, 0.1, 0.2], 0.4);
         for k in 0..3 {
-            assert!((one.color[k] - two.color[k]).abs() < 1e-15);
+            assert!((one.color[k] - two.color[k]).abs() < 1e-6);
         }
-        assert!((one.transmittance - two.transmittance).abs() < 1e-15);
+        assert!((one.transmittance - two.transmittance).abs() < 1e-6);
     }
 }

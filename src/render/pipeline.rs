@@ -239,7 +239,7 @@ fn compose_over(
         media: Media::new(scene, opts.mode, opts.density_scale),
         specular,
         overlay,
-        background: linear(BACKGROUND),
+        background: linear(BACKGROUND).map(|c| c as f32),
         encoder: SrgbEncoder::new(),
         width: w,
         false_color: opts.mode == Mode::Thickness,
