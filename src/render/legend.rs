@@ -29,9 +29,24 @@ impl Canvas<'_> {
     }
 
     fn rect(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, c: [u8; 3], alpha: f64) {
-        for y in y0.round() as i64..y1.round() as i64 {
-            for x in x0.round() as i64..x1.round() as i64 {
-                self.blend(x, y, c, alpha);
+        // One colour at one alpha: each channel's blend is a function of the old value alone,
+        // tabled once (the panel covers tens of thousands of pixels).
+        let a = alpha.clamp(0.0, 1.0);
+        let table: [[u8; 256]; 3] = std::array::from_fn(|k| {
+            std::array::from_fn(|d| round_channel(d as f64 + (c[k] as f64 - d as f64) * a))
+        });
+        let clamp = |v: f64, n: u32| (v.round() as i64).clamp(0, i64::from(n)) as usize;
+        let (x0, x1) = (clamp(x0, self.width), clamp(x1, self.width));
+        let (y0, y1) = (clamp(y0, self.height), clamp(y1, self.height));
+        if x0 >= x1 {
+            return;
+        }
+        let w = self.width as usize;
+        for y in y0..y1 {
+            for px in self.rgba[4 * (y * w + x0)..4 * (y * w + x1)].chunks_exact_mut(4) {
+                for (d, t) in px.iter_mut().zip(&table) {
+                    *d = t[*d as usize];
+                }
             }
         }
     }
