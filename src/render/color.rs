@@ -60,6 +60,13 @@ impl SrgbEncoder {
         SrgbEncoder { table }
     }
 
+    /// The encoder, made once for the process (its 4096 steps cost a `powf` each, which a
+    /// frame would otherwise pay on one core before its bands start).
+    pub fn shared() -> &'static SrgbEncoder {
+        static SHARED: std::sync::OnceLock<SrgbEncoder> = std::sync::OnceLock::new();
+        SHARED.get_or_init(SrgbEncoder::new)
+    }
+
     /// sRGB of linear light `l` (its nearest table step; at most one level off the exact
     /// conversion in the darkest shades). NaN and negatives give 0.
     #[inline]

@@ -28,7 +28,7 @@ pub(crate) struct Look<'a> {
     pub overlay: &'a Overlay,
     /// Linear background colour, composited last.
     pub background: [f32; 3],
-    pub encoder: SrgbEncoder,
+    pub encoder: &'static SrgbEncoder,
     pub width: u32,
     /// The thickness mode: record union thickness and first surface instead of light.
     pub false_color: bool,
@@ -423,7 +423,7 @@ mod tests {
             specular: None,
             overlay,
             background: linear(BACKGROUND).map(|c| c as f32),
-            encoder: SrgbEncoder::new(),
+            encoder: SrgbEncoder::shared(),
             width: 4,
             false_color: false,
             solids: scene.solids.len(),

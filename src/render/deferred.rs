@@ -80,7 +80,7 @@ fn light_of_four<const N: usize>(look: &Look<'_>, d: &[Deferred<N>; 4]) -> [[u8;
         }
         transmittance = absorbs.blend(transmittance * t, transmittance);
     }
-    let (e, bg) = (&look.encoder, look.background);
+    let (e, bg) = (look.encoder, look.background);
     let r = e.encode4(color[0] + transmittance * bg[0]);
     let g = e.encode4(color[1] + transmittance * bg[1]);
     let b = e.encode4(color[2] + transmittance * bg[2]);

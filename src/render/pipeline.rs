@@ -240,7 +240,7 @@ fn compose_over(
         specular,
         overlay,
         background: linear(BACKGROUND).map(|c| c as f32),
-        encoder: SrgbEncoder::new(),
+        encoder: SrgbEncoder::shared(),
         width: w,
         false_color: opts.mode == Mode::Thickness,
         solids,
