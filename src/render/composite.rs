@@ -39,7 +39,7 @@ impl Look<'_> {
     /// sRGB RGBA of linear light `c`.
     #[inline]
     pub fn encode_light(&self, c: [f32; 3]) -> [u8; 4] {
-        let e = &self.encoder;
+        let e = self.encoder;
         [e.encode(c[0]), e.encode(c[1]), e.encode(c[2]), 255]
     }
 }
