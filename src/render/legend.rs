@@ -29,18 +29,27 @@ impl Canvas<'_> {
     }
 
     fn rect(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, c: [u8; 3], alpha: f64) {
-        // One colour at one alpha: each channel's blend is a function of the old value alone,
-        // tabled once (the panel covers tens of thousands of pixels).
+        let clamp = |v: f64, n: u32| (v.round() as i64).clamp(0, i64::from(n)) as usize;
+        let (x0, x1) = (clamp(x0, self.width), clamp(x1, self.width));
+        let (y0, y1) = (clamp(y0, self.height), clamp(y1, self.height));
+        if x0 >= x1 || y0 >= y1 {
+            return;
+        }
+        // One colour at one alpha: each channel's blend is a function of the old value alone.
+        // Its table (3 × 256 blends) pays from a few hundred pixels (the panel covers tens of
+        // thousands; the scale bar's columns are a few dozen each).
+        if (x1 - x0) * (y1 - y0) < 256 {
+            for y in y0..y1 {
+                for x in x0..x1 {
+                    self.blend(x as i64, y as i64, c, alpha);
+                }
+            }
+            return;
+        }
         let a = alpha.clamp(0.0, 1.0);
         let table: [[u8; 256]; 3] = std::array::from_fn(|k| {
             std::array::from_fn(|d| round_channel(d as f64 + (c[k] as f64 - d as f64) * a))
         });
-        let clamp = |v: f64, n: u32| (v.round() as i64).clamp(0, i64::from(n)) as usize;
-        let (x0, x1) = (clamp(x0, self.width), clamp(x1, self.width));
-        let (y0, y1) = (clamp(y0, self.height), clamp(y1, self.height));
-        if x0 >= x1 {
-            return;
-        }
         let w = self.width as usize;
         for y in y0..y1 {
             for px in self.rgba[4 * (y * w + x0)..4 * (y * w + x1)].chunks_exact_mut(4) {
@@ -268,6 +277,35 @@ pub fn draw(
 mod tests {
     use super::*;
     use crate::scene::SampleMark;
+
+    #[test]
+    fn a_rectangle_blends_each_pixel_as_blend_does() {
+        let (w, h) = (40u32, 30u32);
+        let image: Vec<u8> = (0..4 * w * h).map(|i| (i * 37 % 256) as u8).collect();
+        // A large rectangle (tabled), a small one (blended pixel by pixel), one past the edges.
+        for (x0, y0, x1, y1) in [
+            (3.4, 2.0, 37.6, 29.0),
+            (5.0, 5.0, 9.0, 8.0),
+            (-4.0, 20.0, 50.0, 40.0),
+        ] {
+            let (c, alpha) = ([200, 17, 90], 0.82);
+            let (mut by_rect, mut by_pixel) = (image.clone(), image.clone());
+            let canvas = |rgba| Canvas {
+                rgba,
+                width: w,
+                height: h,
+            };
+            canvas(&mut by_rect).rect(x0, y0, x1, y1, c, alpha);
+            let mut each = canvas(&mut by_pixel);
+            for y in y0.round() as i64..y1.round() as i64 {
+                for x in x0.round() as i64..x1.round() as i64 {
+                    each.blend(x, y, c, alpha);
+                }
+            }
+            assert_eq!(by_rect, by_pixel, "{x0} {y0} {x1} {y1}");
+            assert_ne!(by_rect, image);
+        }
+    }
 
     #[test]
     fn sample_entries_only_when_their_icons_are_drawn() {
