@@ -199,8 +199,8 @@ const SERIES: [f32; 3] = [1.0 / 2.0, 1.0 / 6.0, 1.0 / 24.0];
 /// Below this optical depth the opacity comes from its Taylor polynomial.
 const SMALL: f32 = 1.0 / 32.0;
 
-/// Opacity `1 − e^(−x)` and transmittance `e^(−x)` of an optical depth `x > 0`, each to a
-/// relative error below 2e-5 (NaN gives NaN).
+/// Opacity `1 − e^(−x)` and transmittance `e^(−x)` of an optical depth `x > 0`, to relative
+/// errors below 2e-5 and 4e-7 (NaN gives NaN); an 8-bit channel's step is 4e-3.
 ///
 /// Below 1/32 a Taylor polynomial (its first omitted term is x⁵/120 < 1e-8 relative) keeps
 /// every digit that `1 − e^(−x)` would cancel, as `−expm1(−x)` does; above it the
