@@ -234,7 +234,19 @@ impl ClipSpace {
     /// the square roots are taken in a loop of their own, which runs them two at a time.
     pub fn ray_factors(&self, pixels: impl Iterator<Item = (u32, u32)>, out: &mut Vec<f64>) {
         let from = out.len();
-        out.extend(pixels.map(|(i, j)| self.tangent2(i, j)));
+        match self.projection {
+            Projection::Perspective => {
+                // The row's square once a row (pixels come row by row): `tangent2` to the bit.
+                let mut row = (u32::MAX, 0.0);
+                out.extend(pixels.map(|(i, j)| {
+                    if j != row.0 {
+                        row = (j, self.row_square(j));
+                    }
+                    (self.column_square(i) + row.1) * self.inv_scale2
+                }));
+            }
+            Projection::Orthographic => out.extend(pixels.map(|_| 0.0)),
+        }
         for f in &mut out[from..] {
             *f = (1.0 + *f).sqrt();
         }
@@ -246,13 +258,25 @@ impl ClipSpace {
     fn tangent2(&self, i: u32, j: u32) -> f64 {
         match self.projection {
             Projection::Perspective => {
-                // Offsets of the pixel centre from the view axis, in pixels.
-                let sx = i as f64 + 0.5 - 0.5 * self.width;
-                let sy = j as f64 + 0.5 - 0.5 * self.height;
-                (sx * sx + sy * sy) * self.inv_scale2
+                (self.column_square(i) + self.row_square(j)) * self.inv_scale2
             }
             Projection::Orthographic => 0.0,
         }
+    }
+
+    /// The squared offset in pixels of column i's centres from the view axis. Exact (a
+    /// multiple of ¼ below 2²⁸), as is its sum with [`ClipSpace::row_square`].
+    #[inline]
+    fn column_square(&self, i: u32) -> f64 {
+        let sx = i as f64 + 0.5 - 0.5 * self.width;
+        sx * sx
+    }
+
+    /// The squared offset in pixels of row j's centres from the view axis (exact).
+    #[inline]
+    fn row_square(&self, j: u32) -> f64 {
+        let sy = j as f64 + 0.5 - 0.5 * self.height;
+        sy * sy
     }
 
     /// View depth of the near plane: a ray starting inside a solid counts from here.
@@ -307,6 +331,33 @@ mod tests {
             let q = o + dir * 2.0;
             let depth = cs.to_clip(q).z;
             assert!((depth * cs.ray_factor(10, 30) - 2.0).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn ray_factors_are_each_pixels_ray_factor_to_the_bit() {
+        for (ortho, (w, h)) in [(false, (1920, 1080)), (false, (7, 5)), (true, (64, 40))] {
+            let cam = OrbitView {
+                orthographic: ortho,
+                ..Default::default()
+            }
+            .camera(w, h);
+            let cs = ClipSpace::new(&cam);
+            // Row by row with gaps, as a band's pixels with fragments come.
+            let pixels: Vec<(u32, u32)> = (0..h)
+                .flat_map(|j| {
+                    (0..w)
+                        .filter(move |i| (i * 7 + j * 3) % 5 != 0)
+                        .map(move |i| (i, j))
+                })
+                .collect();
+            let mut factors = vec![f64::NAN];
+            cs.ray_factors(pixels.iter().copied(), &mut factors);
+            assert_eq!(factors.len(), pixels.len() + 1);
+            assert!(factors[0].is_nan(), "what was there stays");
+            for (&(i, j), f) in pixels.iter().zip(&factors[1..]) {
+                assert_eq!(f.to_bits(), cs.ray_factor(i, j).to_bits(), "{i} {j}");
+            }
         }
     }
 
