@@ -54,6 +54,7 @@ mod queue;
 pub mod raster;
 pub mod setup;
 pub mod specular;
+mod stream;
 pub mod sweep;
 pub mod text;
 pub mod thickness;
