@@ -23,8 +23,8 @@ use crate::solid::TriangleMesh;
 /// Twice the snapped area is > 0 with the vertices in positive order, rotated so the vertex
 /// least by (y, x) comes first (the same triangle from any solid or vertex rotation has the
 /// same setup, bit for bit); `x0..=x1`, `y0..=y1` is non-empty and inside the viewport.
-#[derive(Debug, Clone, Copy)]
-#[repr(align(64))]
+#[derive(Debug, Clone, Copy, bytemuck::NoUninit)]
+#[repr(C, align(64))]
 pub struct TriSetup {
     /// Snapped vertices ([`Fx8`] values, which fit in 30 bits).
     pub x: [i32; 3],
@@ -42,6 +42,9 @@ pub struct TriSetup {
     /// Whether the ray enters the solid here (the triangle faces the viewer, counter-clockwise
     /// as seen).
     pub entering: bool,
+    /// Zero: every byte of a setup is a field's (`NoUninit`), so binning can copy it as four
+    /// 16-byte words with streaming stores.
+    padding: [u8; 2],
     /// The source triangle: its index in the concatenation of all meshes. (Its solid is its
     /// mesh's, which the chunk of setups it belongs to carries: a setup fits one cache line.)
     pub tag: u32,
@@ -147,6 +150,7 @@ pub fn setup(v: [ScreenVertex; 3], tag: u32, viewport: Viewport) -> Option<TriSe
         y1: y1 as u16,
         bias,
         entering,
+        padding: [0; 2],
         tag,
     })
 }

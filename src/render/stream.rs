@@ -1,8 +1,8 @@
-//! Streaming stores: clearing image memory that nothing reads again soon without first
-//! reading its lines into the cache.
+//! Streaming stores: filling memory that nothing reads again soon (the thickness image, the
+//! binned triangle setups) without first reading its lines into the cache.
 //!
 //! An ordinary store to a line that is not cached reads the line from memory before writing
-//! it, so clearing memory that is not cached moves every byte twice. Non-temporal stores
+//! it, so writing memory that is not cached moves every byte twice. Non-temporal stores
 //! (x86-64 `movntdq`, part of SSE2 and so of every x86-64 CPU) combine whole lines and write
 //! them to memory directly: clearing a 1080p three-channel f32 image (25 MB) from both cores
 //! takes 1.0 ms instead of 2.2 on the 2-core test machine. Elsewhere the clear is an ordinary
@@ -12,7 +12,7 @@
 //! Non-temporal stores are not ordered with other stores: [`fence`] must run before another
 //! thread may read what was streamed.
 
-use bytemuck::Pod;
+use bytemuck::{NoUninit, Pod};
 
 /// Sets every value of `dst` to all-zero bits, with non-temporal stores where the target has
 /// them (the few bytes before the first and after the last 16-byte boundary by ordinary ones).
@@ -37,6 +37,31 @@ pub fn stream_zero<T: Pod>(dst: &mut [T]) {
     dst.fill(0);
 }
 
+/// Copies `src` into `dst` with non-temporal stores where the target has them: for a value of
+/// whole 16-byte words on a 16-byte boundary, such as a struct of one cache line.
+#[inline]
+pub fn stream_value<T: NoUninit>(dst: &mut T, src: &T) {
+    const { assert!(size_of::<T>() % 16 == 0 && align_of::<T>() % 16 == 0) };
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{__m128i, _mm_load_si128, _mm_stream_si128};
+        let (from, to) = (
+            (src as *const T).cast::<__m128i>(),
+            (dst as *mut T).cast::<__m128i>(),
+        );
+        for k in 0..size_of::<T>() / 16 {
+            // SAFETY: both point to a whole T, 16-byte aligned and a whole number of 16-byte
+            // words (asserted above), every byte of which is initialised (`NoUninit`); the
+            // words written are those of a valid T. SSE2 is part of every x86-64 target.
+            unsafe { _mm_stream_si128(to.add(k), _mm_load_si128(from.add(k))) };
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        *dst = *src;
+    }
+}
+
 /// Orders this thread's streamed stores before its later stores, so that another thread that
 /// sees a later store (a task's completion) also sees what was streamed.
 pub fn fence() {
@@ -52,6 +77,40 @@ pub fn fence() {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Two 16-byte words, with a bool among its fields.
+    #[derive(Debug, Clone, Copy, PartialEq, NoUninit)]
+    #[repr(C, align(16))]
+    struct Words {
+        a: [u32; 7],
+        b: bool,
+        c: [u8; 3],
+    }
+
+    #[test]
+    fn streamed_values_are_copies() {
+        let values: Vec<Words> = (0..5u32)
+            .map(|i| Words {
+                a: std::array::from_fn(|k| i * 1000 + k as u32),
+                b: i % 2 == 1,
+                c: [i as u8, 0xff, 7],
+            })
+            .collect();
+        let blank = Words {
+            a: [9; 7],
+            b: false,
+            c: [0; 3],
+        };
+        let mut out = vec![blank; 9];
+        for (k, v) in values.iter().enumerate() {
+            stream_value(&mut out[2 * k % 9], v);
+        }
+        fence();
+        for (k, v) in values.iter().enumerate() {
+            assert_eq!(out[2 * k % 9], *v);
+        }
+        assert_eq!(out[1], blank, "the others are untouched");
+    }
 
     #[test]
     fn streamed_zeros_clear_exactly_the_slice_at_every_alignment_and_length() {
