@@ -59,6 +59,7 @@ fn peers(c: &mut Criterion) {
     let scanned = scan(&refs_by_solid, &camera);
     let channels = meshes.len() + 1;
     let mut image = vec![0f32; channels * (camera.width * camera.height) as usize];
+    let values = image.len();
     g.bench_function("per_pixel_resolve", |b| {
         // The sink writes every value: the image is not cleared between runs.
         b.iter(|| {
@@ -68,7 +69,7 @@ fn peers(c: &mut Criterion) {
                 meshes.len(),
                 &mut image,
                 channels,
-                |_, _| ThicknessSink::new(meshes.len()),
+                |_, _| ThicknessSink::for_image(meshes.len(), values),
             )
             .counts
         })

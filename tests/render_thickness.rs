@@ -315,20 +315,45 @@ fn orthographic_views_count_from_the_eye_plane() {
 
 #[test]
 fn a_recycled_image_is_overwritten_everywhere() {
-    // Two overlapping spheres fill every channel of most pixels; the image they leave behind
-    // is handed out again for a smaller view of one small sphere (one channel fewer).
+    // Small images, and images large enough that their empty runs are streamed past the
+    // cache (render::stream).
+    for scale in [1, 10] {
+        recycled_image_is_overwritten(scale);
+    }
+}
+
+/// Two overlapping spheres fill every channel of most pixels; the image they leave behind is
+/// handed out again for a smaller view of one small sphere (one channel fewer), `scale` times
+/// the base sizes each way.
+fn recycled_image_is_overwritten(scale: u32) {
     let (a, b) = (
         icosphere(3, DVec3::ZERO, 1.0),
         icosphere(3, DVec3::new(0.5, 0.0, 0.0), 1.0),
     );
-    let wide = camera(DVec3::new(0.2, -2.6, 0.1), DVec3::ZERO, 120, 90, 70.0);
+    let wide = camera(
+        DVec3::new(0.2, -2.6, 0.1),
+        DVec3::ZERO,
+        120 * scale,
+        90 * scale,
+        70.0,
+    );
     let small = icosphere(3, DVec3::ZERO, 0.2);
-    let narrow = camera(DVec3::new(0.0, -3.0, 0.0), DVec3::ZERO, 100, 80, 30.0);
+    let narrow = camera(
+        DVec3::new(0.0, -3.0, 0.0),
+        DVec3::ZERO,
+        100 * scale,
+        80 * scale,
+        30.0,
+    );
+    let pixels = (100 * 80 * scale * scale) as usize;
     let fresh = thickness_image(&[&small], &narrow).0.to_vec();
     for _ in 0..3 {
         let (full, stats) = thickness_image(&[&a, &b], &wide);
         let filled = full.iter().filter(|&&t| t > 0.0).count();
-        assert!(filled > 5000, "{filled} {stats:?}");
+        assert!(
+            filled > 5000 * (scale * scale) as usize,
+            "{filled} {stats:?}"
+        );
         drop(full);
         let (again, _) = thickness_image(&[&small], &narrow);
         assert_eq!(
@@ -336,6 +361,10 @@ fn a_recycled_image_is_overwritten_everywhere() {
             fresh.iter().map(|t| t.to_bits()).collect::<Vec<_>>()
         );
         // Outside the small sphere's silhouette every channel is exactly zero.
-        assert!(again.iter().filter(|&&t| t == 0.0).count() > 2 * 100 * 80 - 2000);
+        let zeros = again.iter().filter(|&&t| t == 0.0).count();
+        assert!(
+            zeros > 2 * pixels - 2000 * (scale * scale) as usize,
+            "{zeros}"
+        );
     }
 }

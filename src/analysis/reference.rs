@@ -224,7 +224,9 @@ pub fn reference_thickness(scene: &Scene, camera: &Camera) -> (Vec<f32>, RenderS
     let solids = scene.solids.len();
     let source = ReferenceSource::new(scene, camera);
     let mut out = vec![0f32; camera.width as usize * camera.height as usize * (solids + 1)];
-    let (_, counts) = source.drive(&mut out, solids + 1, |_, _| ThicknessSink::new(solids));
+    let (_, counts) = source.drive(&mut out, solids + 1, |_, _| {
+        ThicknessSink::new(solids, false)
+    });
     let t = t0.elapsed().as_secs_f64();
     let stats = RenderStats {
         width: camera.width,

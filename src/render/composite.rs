@@ -33,6 +33,9 @@ pub(crate) struct Look<'a> {
     /// The thickness mode: record union thickness and first surface instead of light.
     pub false_color: bool,
     pub solids: usize,
+    /// Whether the frame is large enough to write its thickness channels' runs of empty pixels
+    /// with streaming stores, past the cache (see `ThicknessSink::new`).
+    pub streamed: bool,
 }
 
 impl Look<'_> {
@@ -80,7 +83,7 @@ impl<'a> CompositeSink<'a> {
         let (first, end) = (y0 * look.width, (y0 + rows) * look.width);
         CompositeSink {
             look,
-            channels: channels.map(|c| (ThicknessSink::new(look.solids), c)),
+            channels: channels.map(|c| (ThicknessSink::new(look.solids, look.streamed), c)),
             overlay: look.overlay.range(first, end),
             band_first_pixel: first,
             cursor: 0,
@@ -249,6 +252,9 @@ impl RaySink for CompositeSink<'_> {
     }
 
     fn end_band(&mut self, out: &mut [u8]) {
+        if let Some((t, channels)) = &mut self.channels {
+            t.end_band(channels);
+        }
         composite_deferred(self.look, &self.one, out);
         composite_deferred(self.look, &self.two, out);
         self.one.clear();
@@ -429,6 +435,7 @@ mod tests {
             width: 4,
             false_color: false,
             solids: scene.solids.len(),
+            streamed: false,
         }
     }
 

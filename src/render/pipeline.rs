@@ -19,6 +19,7 @@ use super::pool::{Pool, Recycled};
 use super::queue::map_in_order;
 use super::raster::{MeshRef, Prepared, BAND_ROWS};
 use super::specular::Specular;
+use super::stream::worth_streaming;
 use super::sweep::{sweep_image, PixelStatus, RaySink, SweepCounts};
 use crate::scene::{Camera, Mode, Rgb, Scene};
 use crate::solid::Tessellation;
@@ -244,6 +245,7 @@ fn compose_over(
         width: w,
         false_color: opts.mode == Mode::Thickness,
         solids,
+        streamed: worth_streaming(4 * pixels * (solids + 1)),
     };
     let channels = solids + 1;
     // Every value of both is written below (see `RaySink`).

@@ -5,8 +5,8 @@
 //! it, so writing memory that is not cached moves every byte twice. Non-temporal stores
 //! (x86-64 `movntdq`, part of SSE2 and so of every x86-64 CPU) combine whole lines and write
 //! them to memory directly: clearing a 1080p three-channel f32 image (25 MB) from both cores
-//! takes 1.0 ms instead of 2.2 on the 2-core test machine. Elsewhere the clear is an ordinary
-//! one.
+//! takes 1.0 ms instead of 2.2 on the 2-core test machine. Elsewhere the stores are ordinary
+//! ones.
 //!
 //! Streamed lines leave the cache, so this is only for output that is not read back soon.
 //! Non-temporal stores are not ordered with other stores: [`fence`] must run before another
@@ -14,27 +14,48 @@
 
 use bytemuck::{NoUninit, Pod};
 
-/// Sets every value of `dst` to all-zero bits, with non-temporal stores where the target has
-/// them (the few bytes before the first and after the last 16-byte boundary by ordinary ones).
-pub fn stream_zero<T: Pod>(dst: &mut [T]) {
-    let dst: &mut [u8] = bytemuck::cast_slice_mut(dst);
+/// Whether an image of `bytes` bytes is worth streaming: one of at least 4 MB outgrows a core's
+/// share of the cache, while a smaller one stays there for whoever reads it next (a terminal
+/// frame's encoder), which streaming would make read it from memory.
+pub fn worth_streaming(bytes: usize) -> bool {
+    bytes >= 4 << 20
+}
+
+/// Sets every value of `dst` to `value`, with non-temporal stores where the target has them
+/// (the bytes before the first and after the last 16-byte boundary by ordinary ones). A value
+/// must be 1, 2, 4, 8 or 16 bytes, so that 16-byte words repeat it.
+pub fn stream_fill<T: Pod>(dst: &mut [T], value: T) {
+    const { assert!(size_of::<T>() > 0 && 16 % size_of::<T>() == 0) };
     #[cfg(target_arch = "x86_64")]
     {
-        use std::arch::x86_64::{__m128i, _mm_setzero_si128, _mm_stream_si128};
+        use std::arch::x86_64::{__m128i, _mm_loadu_si128, _mm_stream_si128};
+        let pattern = bytemuck::bytes_of(&value);
+        let n = pattern.len();
+        let dst: &mut [u8] = bytemuck::cast_slice_mut(dst);
         let head = dst.as_ptr().align_offset(16).min(dst.len());
         let body = (dst.len() - head) / 16 * 16;
         let (dst_head, rest) = dst.split_at_mut(head);
         let (dst_body, dst_tail) = rest.split_at_mut(body);
-        dst_head.fill(0);
+        // Byte j of the slice is byte j mod n of the value.
+        let fill = |bytes: &mut [u8], from: usize| {
+            for (j, b) in bytes.iter_mut().enumerate() {
+                *b = pattern[(from + j) % n];
+            }
+        };
+        fill(dst_head, 0);
+        let mut word = [0u8; 16];
+        fill(&mut word, head);
+        // SAFETY: `word` holds 16 readable bytes (an unaligned load is allowed).
+        let word = unsafe { _mm_loadu_si128(word.as_ptr().cast::<__m128i>()) };
         for d in dst_body.chunks_exact_mut(16) {
             // SAFETY: `d` is 16 writable bytes starting on a 16-byte boundary (`head` above),
             // as `_mm_stream_si128` requires; SSE2 is part of every x86-64 target.
-            unsafe { _mm_stream_si128(d.as_mut_ptr().cast::<__m128i>(), _mm_setzero_si128()) };
+            unsafe { _mm_stream_si128(d.as_mut_ptr().cast::<__m128i>(), word) };
         }
-        dst_tail.fill(0);
+        fill(dst_tail, head + body);
     }
     #[cfg(not(target_arch = "x86_64"))]
-    dst.fill(0);
+    dst.fill(value);
 }
 
 /// Copies `src` into `dst` with non-temporal stores where the target has them: for a value of
@@ -113,14 +134,14 @@ mod tests {
     }
 
     #[test]
-    fn streamed_zeros_clear_exactly_the_slice_at_every_alignment_and_length() {
+    fn streamed_fills_fill_exactly_the_slice_at_every_alignment_and_length() {
         for offset in 0..17 {
             for len in 0..(200 - offset) {
                 let mut bytes = vec![0xeeu8; 220];
-                stream_zero(&mut bytes[offset..offset + len]);
+                stream_fill(&mut bytes[offset..offset + len], 3);
                 fence();
                 assert!(
-                    bytes[offset..offset + len].iter().all(|&b| b == 0),
+                    bytes[offset..offset + len].iter().all(|&b| b == 3),
                     "{offset} {len}"
                 );
                 assert!(bytes[..offset].iter().all(|&b| b == 0xee), "{offset} {len}");
@@ -130,11 +151,18 @@ mod tests {
                 );
             }
         }
+        // Four-byte values from every byte alignment: the words keep the values' phase.
+        let rgba = [1u8, 2, 3, 255];
+        for offset in 0..16 {
+            let mut bytes = vec![0u8; 260];
+            let pixels: &mut [[u8; 4]] = bytemuck::cast_slice_mut(&mut bytes[offset..offset + 240]);
+            stream_fill(pixels, rgba);
+            fence();
+            assert!(pixels.iter().all(|p| *p == rgba), "{offset}");
+        }
         let mut floats = [1.5f32, f32::NAN, -7.0, 8.0, 9.0, 10.0];
-        stream_zero(&mut floats[1..]);
-        assert_eq!(
-            floats.map(f32::to_bits),
-            [1.5f32, 0.0, 0.0, 0.0, 0.0, 0.0].map(f32::to_bits)
-        );
+        stream_fill(&mut floats[1..], -0.0);
+        let expected = [1.5f32, -0.0, -0.0, -0.0, -0.0, -0.0];
+        assert_eq!(floats.map(f32::to_bits), expected.map(f32::to_bits));
     }
 }

@@ -6,7 +6,7 @@ use std::time::Instant;
 use super::frame::RenderStats;
 use super::pool::{Pool, Recycled};
 use super::raster::{MeshRef, Prepared};
-use super::stream::{fence, stream_zero};
+use super::stream::{fence, stream_fill, worth_streaming};
 use super::sweep::{sweep_image, OneStretch, RaySink, TwoSolids};
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
@@ -22,13 +22,22 @@ static IMAGES: Pool<f32> = Pool::with_limit(2);
 /// a pixel writes all its channels, so an output buffer need not be cleared first.
 pub struct ThicknessSink {
     lengths: Vec<f64>,
+    streamed: bool,
 }
 
 impl ThicknessSink {
-    pub fn new(solids: usize) -> Self {
+    /// A sink for `solids` solids; `streamed` where the image is large enough to write its
+    /// runs of empty pixels with streaming stores, past the cache (see `render::stream`).
+    pub fn new(solids: usize, streamed: bool) -> Self {
         ThicknessSink {
             lengths: vec![0.0; solids + 1],
+            streamed,
         }
+    }
+
+    /// A sink for an image of `values` values, streamed if it is large.
+    pub fn for_image(solids: usize, values: usize) -> Self {
+        ThicknessSink::new(solids, worth_streaming(4 * values))
     }
 }
 
@@ -77,10 +86,10 @@ impl RaySink for ThicknessSink {
 
     fn empty(&mut self, _: u32, _: u32, _: u32, out: &mut [f32]) {
         // Most of an image is empty, in long runs, and nothing reads the image before it is
-        // handed back: runs of 16 pixels or more are cleared with streaming stores, which do
-        // not read the lines first (thickness image −0.2 ms of 21.4 at 1080p).
-        if out.len() >= 48 {
-            stream_zero(out);
+        // handed back: in a large image, runs of 16 pixels or more are cleared with streaming
+        // stores, which do not read the lines first (thickness image −0.2 ms of 21.4 at 1080p).
+        if self.streamed && out.len() >= 48 {
+            stream_fill(out, 0.0);
         } else {
             out.fill(0.0);
         }
@@ -113,13 +122,14 @@ pub fn thickness_image(meshes: &[&TriangleMesh], camera: &Camera) -> (Recycled<f
     let solids = meshes.len();
     let pixels = camera.width as usize * camera.height as usize;
     let mut image = Recycled::stale(&IMAGES, pixels * (solids + 1), 0.0);
+    let values = image.len();
     let swept = sweep_image(
         &prepared,
         &prepared.clip,
         solids,
         &mut image,
         solids + 1,
-        |_, _| ThicknessSink::new(solids),
+        |_, _| ThicknessSink::for_image(solids, values),
     );
     let composite_s = t1.elapsed().as_secs_f64();
     let stats = RenderStats {
@@ -143,8 +153,22 @@ mod tests {
     use crate::render::sweep::two_solid_cases;
 
     #[test]
+    fn streamed_empty_runs_are_zeros() {
+        for streamed in [false, true] {
+            let mut sink = ThicknessSink::new(2, streamed);
+            for n in [1usize, 15, 16, 100] {
+                let mut out = vec![7f32; 3 * n + 6];
+                sink.empty(0, 0, n as u32, &mut out[3..3 + 3 * n]);
+                sink.end_band(&mut out);
+                assert!(out[3..3 + 3 * n].iter().all(|&t| t.to_bits() == 0), "{n}");
+                assert!(out[..3].iter().chain(&out[3 + 3 * n..]).all(|&t| t == 7.0));
+            }
+        }
+    }
+
+    #[test]
     fn one_stretch_writes_what_the_sweep_would() {
-        let mut sink = ThicknessSink::new(3);
+        let mut sink = ThicknessSink::new(3, false);
         for (solid, enter, exit) in [(0, 1.0, 2.5), (2, 0.1, 0.1), (1, 3.0, 1e9), (2, 1e-9, 2e-9)] {
             let one = OneStretch {
                 solid,
@@ -164,7 +188,7 @@ mod tests {
 
     #[test]
     fn two_solids_write_what_the_sweep_would() {
-        let mut sink = ThicknessSink::new(3);
+        let mut sink = ThicknessSink::new(3, false);
         for order in two_solid_cases::ORDERS {
             for depths in [
                 [1.0, 1.25, 2.5, 3.0],
