@@ -3,9 +3,9 @@
 //! Open3D's Embree ray casting (`thickness_open3d.py`, which lists every intersection of every
 //! pixel ray) and VTK depth peeling through PyVista (`translucent_pyvista.py`).
 //!
-//! Both sides are timed best of several runs: prismview's thickness image (scan conversion and
-//! the per-pixel sweep, from meshes) and a finished translucent frame (physical mode, legend,
-//! sRGB), Embree's listing alone and VTK's frame. Thickness errors are against the exact chords
+//! Both sides are timed best of several runs over a like span of time: prismview's thickness
+//! image (scan conversion and the per-pixel sweep, from meshes) and a finished translucent frame
+//! (physical mode, legend, sRGB), Embree's listing alone and VTK's frame. Thickness errors are against the exact chords
 //! of the true spheres, as a fraction of the scene size (the larger sphere's diameter).
 
 use std::path::{Path, PathBuf};
@@ -147,8 +147,10 @@ pub struct OwnFigures {
     pub nan_pixels: usize,
     /// Best of the runs, seconds: the thickness image from meshes.
     pub thickness_s: f64,
+    pub thickness_runs: usize,
     /// Best of the runs, seconds: a finished translucent frame (physical mode, with legend).
     pub frame_s: f64,
+    pub frame_runs: usize,
     /// Thickness error against the analytic chords, relative to [`SCENE_SIZE`].
     pub error: ThicknessError,
 }
@@ -163,33 +165,48 @@ pub fn frame_options() -> RenderOptions {
     }
 }
 
-/// Measures prismview on `spheres`, best of `repeat` runs each, with errors against
-/// `analytic` (from [`TwoSpheres::analytic_thickness`]); returns the figures and the thickness
-/// image.
+/// How long to time a thing: the best of at least `runs` runs and of at least `seconds` of
+/// running them.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Sampling {
+    pub runs: usize,
+    pub seconds: f64,
+}
+
+impl Sampling {
+    /// The least time of `f` (seconds) and the number of runs it took.
+    fn best(self, mut f: impl FnMut()) -> (f64, usize) {
+        let (start, mut best, mut runs) = (Instant::now(), f64::INFINITY, 0);
+        while runs < self.runs.max(1) || start.elapsed().as_secs_f64() < self.seconds {
+            let t = Instant::now();
+            f();
+            best = best.min(t.elapsed().as_secs_f64());
+            runs += 1;
+        }
+        (best, runs)
+    }
+}
+
+/// Measures prismview on `spheres`, each of the thickness image and the frame timed as
+/// `sampling` says, with errors against `analytic` (from [`TwoSpheres::analytic_thickness`]);
+/// returns the figures and the thickness image.
 pub fn measure(
     spheres: &TwoSpheres,
     analytic: &[f32],
-    repeat: usize,
+    sampling: Sampling,
 ) -> anyhow::Result<(OwnFigures, Vec<f32>)> {
     let cam = &spheres.camera;
     let refs: Vec<&TriangleMesh> = spheres.meshes.iter().collect();
     // A first run fills the renderer's buffer pools, as rotating a view would.
     let (mut image, mut stats) = thickness_image(&refs, cam);
-    let mut thickness_s = f64::INFINITY;
-    for _ in 0..repeat.max(1) {
-        let t = Instant::now();
-        (image, stats) = thickness_image(&refs, cam);
-        thickness_s = thickness_s.min(t.elapsed().as_secs_f64());
-    }
+    let (thickness_s, thickness_runs) =
+        sampling.best(|| (image, stats) = thickness_image(&refs, cam));
     let scene = spheres.scene()?;
     let opts = frame_options();
     render(&scene, cam, &opts); // the solids' levels are made on first use
-    let mut frame_s = f64::INFINITY;
-    for _ in 0..repeat.max(1) {
-        let t = Instant::now();
+    let (frame_s, frame_runs) = sampling.best(|| {
         render(&scene, cam, &opts);
-        frame_s = frame_s.min(t.elapsed().as_secs_f64());
-    }
+    });
     let figures = OwnFigures {
         width: cam.width,
         height: cam.height,
@@ -199,7 +216,9 @@ pub fn measure(
         unbalanced_pixels: stats.unbalanced_pixels,
         nan_pixels: stats.nan_pixels,
         thickness_s,
+        thickness_runs,
         frame_s,
+        frame_runs,
         error: error_against(&image, analytic, cam),
     };
     Ok((figures, image.into_vec()))
@@ -360,7 +379,12 @@ mod tests {
         assert!((f64::from(analytic[centre]) - chord(1.0)).abs() < 0.02);
         assert!((f64::from(analytic[centre + 1]) - chord(0.8)).abs() < 0.02);
         assert!(analytic[centre + 2] > 0.0);
-        let (ours, image) = measure(&spheres, &analytic, 1).unwrap();
+        let once = Sampling {
+            runs: 1,
+            seconds: 0.0,
+        };
+        let (ours, image) = measure(&spheres, &analytic, once).unwrap();
+        assert_eq!((ours.thickness_runs, ours.frame_runs), (1, 1));
         assert_eq!(image.len(), analytic.len());
         assert_eq!((ours.unbalanced_pixels, ours.nan_pixels), (0, 0));
         assert_eq!(ours.triangles, 2 * 81_920);
@@ -368,6 +392,25 @@ mod tests {
         assert!(ours.error.max_rel < 1e-3, "{:?}", ours.error);
         assert!(ours.error.mae_rel < 1e-4, "{:?}", ours.error);
         assert!(ours.error.counted > 10_000);
+    }
+
+    #[test]
+    fn sampling_runs_at_least_so_many_times_and_so_long() {
+        let mut calls = 0;
+        let three = Sampling {
+            runs: 3,
+            seconds: 0.0,
+        };
+        let (best, runs) = three.best(|| calls += 1);
+        assert_eq!((runs, calls), (3, 3));
+        assert!(best >= 0.0 && best.is_finite());
+        let long = Sampling {
+            runs: 1,
+            seconds: 0.02,
+        };
+        let (best, runs) = long.best(|| std::thread::sleep(std::time::Duration::from_millis(5)));
+        assert!(runs >= 4, "{runs}");
+        assert!(best >= 0.005, "{best}");
     }
 
     #[test]

@@ -45,9 +45,16 @@ pub struct BenchArgs {
     pub peers: Option<PathBuf>,
 }
 
-/// Runs of the two-sphere section: best of this many, for prismview and the peers.
-const TWO_SPHERE_RUNS: usize = 7;
+/// Runs of the peers in the two-sphere section: best of this many (about 2 s of Embree's
+/// listings and 3.4 s of VTK's frames).
 const PEER_RUNS: usize = 5;
+/// prismview's runs there: best of at least 7 and of at least 2 s of runs, about the span the
+/// peers' runs take, so that a slow second of the machine weighs on both sides alike (seven
+/// runs of prismview alone take 0.15 s: one slow stretch of the machine could cover them all).
+const TWO_SPHERE_SAMPLING: peers::Sampling = peers::Sampling {
+    runs: 7,
+    seconds: 2.0,
+};
 
 /// The two-sphere section's figures.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -125,7 +132,7 @@ fn two_sphere_section(peers: Option<(&Path, PathBuf)>) -> anyhow::Result<TwoSphe
     note("prismview");
     let spheres = TwoSpheres::new(1920, 1080);
     let analytic = spheres.analytic_thickness();
-    let (ours, _) = peers::measure(&spheres, &analytic, TWO_SPHERE_RUNS)?;
+    let (ours, _) = peers::measure(&spheres, &analytic, TWO_SPHERE_SAMPLING)?;
     let peer = match peers {
         None => None,
         Some((dir, python)) => {
@@ -158,8 +165,15 @@ pub fn two_sphere_table(s: &TwoSphereSection) -> String {
         )
     };
     let mut t = format!(
-        "two spheres of ../shared/peers: {} triangles, {}×{}, {} threads, best of {TWO_SPHERE_RUNS}\n",
-        o.triangles, o.width, o.height, o.threads
+        "two spheres of ../shared/peers: {} triangles, {}×{}, {} threads; prismview best of {} \
+         and {} runs (at least {} s each), the peers best of {PEER_RUNS}\n",
+        o.triangles,
+        o.width,
+        o.height,
+        o.threads,
+        o.thickness_runs,
+        o.frame_runs,
+        TWO_SPHERE_SAMPLING.seconds
     );
     let ratio = |r: Option<f64>, goal: f64| {
         r.map_or(String::new(), |r| format!("  {r:.1}× (goal {goal}×)"))
@@ -343,7 +357,9 @@ mod tests {
                 unbalanced_pixels: 0,
                 nan_pixels: 0,
                 thickness_s: 0.025,
+                thickness_runs: 81,
                 frame_s: 0.040,
+                frame_runs: 50,
                 error,
             },
             thickness_ratio: peers.as_ref().map(|p| p.embree_listing_s / 0.025),
@@ -356,6 +372,7 @@ mod tests {
     fn the_two_sphere_section_shows_the_ratios_when_the_peers_ran() {
         let alone = two_sphere_table(&section(None));
         assert!(alone.contains("prismview 25.0 ms") && alone.contains("prismview 40.0 ms"));
+        assert!(alone.contains("best of 81 and 50 runs"), "{alone}");
         assert!(
             alone.contains("--peers") && !alone.contains("goal"),
             "{alone}"
