@@ -330,21 +330,10 @@ fn recycled_image_is_overwritten(scale: u32) {
         icosphere(3, DVec3::ZERO, 1.0),
         icosphere(3, DVec3::new(0.5, 0.0, 0.0), 1.0),
     );
-    let wide = camera(
-        DVec3::new(0.2, -2.6, 0.1),
-        DVec3::ZERO,
-        120 * scale,
-        90 * scale,
-        70.0,
-    );
+    let view = |eye, w, h, fov| camera(eye, DVec3::ZERO, w * scale, h * scale, fov);
+    let wide = view(DVec3::new(0.2, -2.6, 0.1), 120, 90, 70.0);
     let small = icosphere(3, DVec3::ZERO, 0.2);
-    let narrow = camera(
-        DVec3::new(0.0, -3.0, 0.0),
-        DVec3::ZERO,
-        100 * scale,
-        80 * scale,
-        30.0,
-    );
+    let narrow = view(DVec3::new(0.0, -3.0, 0.0), 100, 80, 30.0);
     let pixels = (100 * 80 * scale * scale) as usize;
     let fresh = thickness_image(&[&small], &narrow).0.to_vec();
     for _ in 0..3 {
