@@ -167,7 +167,7 @@ pub fn frame_options() -> RenderOptions {
 
 /// How long to time a thing: the best of at least `runs` runs and of at least `seconds` of
 /// running them.
-#[derive(Debug, Clone, Copy, Serialize)]
+#[derive(Debug, Clone, Copy)]
 pub struct Sampling {
     pub runs: usize,
     pub seconds: f64,

@@ -86,8 +86,9 @@ impl RaySink for ThicknessSink {
 
     fn empty(&mut self, _: u32, _: u32, _: u32, out: &mut [f32]) {
         // Most of an image is empty, in long runs, and nothing reads the image before it is
-        // handed back: in a large image, runs of 16 pixels or more are cleared with streaming
-        // stores, which do not read the lines first (thickness image −0.2 ms of 21.4 at 1080p).
+        // handed back: in a large image, runs of 48 values (192 bytes, 16 pixels of two
+        // solids) or more are cleared with streaming stores, which do not read the lines first
+        // (thickness image −0.2 ms of 21.4 at 1080p).
         if self.streamed && out.len() >= 48 {
             stream_fill(out, 0.0);
         } else {
