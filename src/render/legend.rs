@@ -24,7 +24,7 @@ impl Canvas<'_> {
         let a = alpha.clamp(0.0, 1.0);
         let i = 4 * (y as usize * self.width as usize + x as usize);
         for (d, &c) in self.rgba[i..i + 3].iter_mut().zip(&c) {
-            *d = round_channel(*d as f64 + (c as f64 - *d as f64) * a);
+            *d = blend_channel(*d, c, a);
         }
     }
 
@@ -47,9 +47,8 @@ impl Canvas<'_> {
             return;
         }
         let a = alpha.clamp(0.0, 1.0);
-        let table: [[u8; 256]; 3] = std::array::from_fn(|k| {
-            std::array::from_fn(|d| round_channel(d as f64 + (c[k] as f64 - d as f64) * a))
-        });
+        let table: [[u8; 256]; 3] =
+            std::array::from_fn(|k| std::array::from_fn(|d| blend_channel(d as u8, c[k], a)));
         let w = self.width as usize;
         for y in y0..y1 {
             for px in self.rgba[4 * (y * w + x0)..4 * (y * w + x1)].chunks_exact_mut(4) {
@@ -74,6 +73,12 @@ impl Canvas<'_> {
             self.blend(x, y, c, cov as f64)
         });
     }
+}
+
+/// Channel value `d` blended towards `c` by `a` (in [0, 1]).
+#[inline]
+fn blend_channel(d: u8, c: u8, a: f64) -> u8 {
+    round_channel(f64::from(d) + (f64::from(c) - f64::from(d)) * a)
 }
 
 /// `v.round() as u8` for a channel value (NaN gives 0), without the library call the

@@ -236,6 +236,7 @@ fn compose_over(
     let solids = scene.solids.len();
     let pixels = w as usize * h as usize;
     let t2 = Instant::now();
+    let channels = solids + 1;
     let look = Look {
         media: Media::new(scene, opts.mode, opts.density_scale),
         specular,
@@ -245,9 +246,8 @@ fn compose_over(
         width: w,
         false_color: opts.mode == Mode::Thickness,
         solids,
-        streamed: worth_streaming(4 * pixels * (solids + 1)),
+        streamed: worth_streaming(std::mem::size_of::<f32>() * pixels * channels),
     };
-    let channels = solids + 1;
     // Every value of both is written below (see `RaySink`).
     let mut thickness = if opts.thickness_channels {
         Recycled::stale(&CHANNELS, pixels * channels, 0.0)
