@@ -15,7 +15,7 @@ use super::voxel_grid::{TooManySolids, VoxelGrid};
 
 /// Voxels a side of the grid `render --engine voxels` casts rays through: a voxel is then
 /// about 1/256 of the scene, and the thickness error at N = 256 is under 1e-3 of the prism
-/// height on average (tests/voxel_caster.rs).
+/// height on average (tests/it/voxel_caster.rs).
 pub const VOXEL_ENGINE_RES: usize = 256;
 
 /// A voxelized scene.

@@ -3,20 +3,15 @@
 use glam::DVec3;
 use prismview::composition::Ratios;
 
-pub const SCHONEVELD: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../shared/data/Schoneveld2020.csv"
-);
+/// The file's name in `../shared/data` ([`super::shared_data`]).
+pub const SCHONEVELD: &str = "Schoneveld2020.csv";
 
 /// Prism points from the authors' own apfu columns (an input independent of our
 /// recalculation): Cr# = Cr/(Cr+Al), Fe3# = Fe3/(Fe3+Cr+Al), Fe2# = Fe2/(Fe2+Mg), or `None`
-/// (with a message) when the file is absent. Rows with a blank, non-numeric, NaN or negative
+/// ([`super::skip_without`]) when the file is absent. Rows with a blank, non-numeric, NaN or negative
 /// cation (15 have a negative published Fe³⁺) are left out.
 pub fn schoneveld_points() -> Option<Vec<DVec3>> {
-    let Ok(mut reader) = csv::Reader::from_path(SCHONEVELD) else {
-        println!("skipped: {SCHONEVELD} is not there");
-        return None;
-    };
+    let mut reader = csv::Reader::from_path(super::shared_data(SCHONEVELD)?).expect("readable");
     let headers = reader.headers().expect("header").clone();
     let col = |name: &str| headers.iter().position(|h| h == name).expect(name);
     let [cr, al, fe3, fe2, mg] = ["Cr_apfu", "Al_apfu", "Fe3_apfu", "Fe2_apfu", "Mg_apfu"].map(col);

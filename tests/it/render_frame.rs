@@ -1,11 +1,9 @@
 //! Whole frames: determinism (thread count, triangle order), the modes, the overlay, and the
 //! `render` command's files.
 
-mod common;
-
 use std::sync::Arc;
 
-use common::json::sorted_keys;
+use crate::common::json::sorted_keys;
 use glam::DVec3;
 use prismview::commands::render::{run, Engine, RenderArgs};
 use prismview::commands::ReportTarget;

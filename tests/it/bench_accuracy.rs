@@ -3,11 +3,9 @@
 //! 1080p view meets 1e-3 of the prism height on the demo scene, and the bench's rows carry the
 //! keys §12 names.
 
-mod common;
-
 use std::sync::Arc;
 
-use common::json::sorted_keys;
+use crate::common::json::sorted_keys;
 use glam::DVec3;
 use prismview::analysis::accuracy::{thickness_error, ThicknessError};
 use prismview::analysis::bench::{bench_scene, default_level, BenchPlan};

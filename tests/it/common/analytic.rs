@@ -1,7 +1,6 @@
 //! Analytic solids for the analysis tests: an exact sphere, an axis-aligned box and a
 //! star-shaped blob, each a `Surface` with an exact inside test and a tessellation whose
 //! chordal error is measured, not assumed.
-#![allow(dead_code)] // each test file uses a different part
 
 use glam::DVec3;
 use prismview::analysis::bvh::closest_point_on_triangle;

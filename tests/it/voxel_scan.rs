@@ -2,11 +2,9 @@
 //! down z agree with the exact surface, sphere volumes converge, the three volume estimates
 //! agree, IoU is 1 for identical and 0 for disjoint solids, and the command writes NRRD.
 
-mod analysis_fixtures;
-
 use std::sync::Arc;
 
-use analysis_fixtures::{exact_columns, Cuboid, Lcg, Sphere};
+use crate::common::analytic::{exact_columns, Cuboid, Lcg, Sphere};
 use glam::DVec3;
 use prismview::analysis::voxelize::{scene_bounds, scene_columns, voxelize_scene};
 use prismview::analysis::ColumnGrid;

@@ -1,17 +1,10 @@
-//! The recalculation on published analyses (../shared/data; skipped with a message if absent).
+//! The recalculation on published analyses (../shared/data; skipped with a message if absent, failed in CI).
 
-use std::path::Path;
-
+use crate::common::shared_data;
 use prismview::composition::{read_samples, Cation, ReadOptions, SampleTable};
 
 fn load(name: &str) -> Option<SampleTable> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data")
-        .join(name);
-    if !path.exists() {
-        eprintln!("skipping: {} is absent", path.display());
-        return None;
-    }
+    let path = shared_data(name)?;
     Some(read_samples(&path, &ReadOptions::default()).unwrap())
 }
 

@@ -2,8 +2,9 @@
 //! handling of `--out`.
 
 use std::fs;
-use std::path::Path;
 
+use crate::common::real::SCHONEVELD;
+use crate::common::shared_data;
 use prismview::commands::recalc::{recalculate, run, RecalcArgs};
 use prismview::commands::UsageError;
 use prismview::composition::{read_samples, read_samples_str, ReadOptions, SampleReader, PRISM};
@@ -169,16 +170,7 @@ fn ratio_files_leave_the_formula_columns_empty() {
 }
 
 fn schoneveld() -> Option<std::path::PathBuf> {
-    let p = Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/data/Schoneveld2020.csv"
-    ));
-    if p.exists() {
-        Some(p.to_path_buf())
-    } else {
-        eprintln!("skipping: {} is absent", p.display());
-        None
-    }
+    shared_data(SCHONEVELD)
 }
 
 #[test]

@@ -1,11 +1,9 @@
 //! `render --engine voxels`: the voxel ray caster behind the render command writes the same
 //! files as the raster engine, with thickness channels close to the raster engine's.
 
-mod analysis_fixtures;
-
 use std::sync::Arc;
 
-use analysis_fixtures::Sphere;
+use crate::common::analytic::Sphere;
 use glam::DVec3;
 use prismview::commands::render::{run, Engine, RenderArgs};
 use prismview::render::RenderOptions;

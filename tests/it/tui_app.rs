@@ -1,6 +1,6 @@
 //! The terminal app on ratatui's TestBackend, driven by key and mouse events, with a test
 //! double renderer that paints a gradient depending on the camera. The help screen is a golden
-//! buffer: `PRISMVIEW_BLESS=1 cargo test --test tui_app` rewrites tests/golden/tui/*.txt on
+//! buffer: `PRISMVIEW_BLESS=1 cargo test --test it tui_app::` rewrites tests/golden/tui/*.txt on
 //! purpose.
 
 use std::sync::atomic::{AtomicBool, Ordering};

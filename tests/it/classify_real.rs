@@ -1,27 +1,23 @@
 //! Real data: the 550 Norilsk–Talnakh spinels of Schoneveld et al. (2020), recalculated from
 //! their oxides, classified against the demo pattern fitted from the same data.
 
-use std::path::Path;
 use std::sync::Arc;
 
+use crate::common::real::SCHONEVELD;
+use crate::common::shared_data;
 use prismview::analysis::classify::{classify_inputs, DecidedBy, CLASSIFY_MAX_ERROR};
 use prismview::analysis::{ClassifyInput, PatternIndex, SampleRow};
 use prismview::composition::{read_samples, ReadOptions};
 use prismview::solid::{PatternSolid, Surface};
 
-const DATA: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../shared/data/Schoneveld2020.csv"
-);
-const DEMO: &str = include_str!("../data/demo-pattern.toml");
+const DEMO: &str = include_str!("../../data/demo-pattern.toml");
 
 #[test]
 fn schoneveld_against_the_pattern_fitted_from_it() {
-    if !Path::new(DATA).exists() {
-        println!("skipped: {DATA} is absent");
+    let Some(data) = shared_data(SCHONEVELD) else {
         return;
-    }
-    let table = read_samples(Path::new(DATA), &ReadOptions::default()).unwrap();
+    };
+    let table = read_samples(&data, &ReadOptions::default()).unwrap();
     let input = ClassifyInput {
         name: table.source.clone(),
         headers: table.text_headers.clone(),

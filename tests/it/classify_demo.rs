@@ -10,7 +10,7 @@ use prismview::analysis::classify::{DecidedBy, CLASSIFY_MAX_ERROR};
 use prismview::analysis::PatternIndex;
 use prismview::solid::{PatternSolid, Surface, Tessellation};
 
-const DEMO: &str = include_str!("../data/demo-pattern.toml");
+const DEMO: &str = include_str!("../../data/demo-pattern.toml");
 
 fn demo() -> (Arc<dyn Surface>, Tessellation, PatternIndex) {
     let (solid, meta, _) = PatternSolid::from_toml_str("demo-pattern.toml", DEMO).unwrap();

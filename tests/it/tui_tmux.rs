@@ -2,11 +2,13 @@
 //! session, driven by keys, read back with capture-pane; the terminal must leave the alternate
 //! screen after `q`, SIGTERM and SIGHUP, also while the background still tessellates. Every
 //! wait polls the screen (generous limits, for a loaded machine). Skipped (with a message)
-//! when tmux is not installed.
+//! when tmux is not installed, except in CI (`CI` set), where that fails.
 
 use std::path::Path;
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
+
+use crate::common::skip_without;
 
 const BIN: &str = env!("CARGO_BIN_EXE_prismview");
 
@@ -19,7 +21,7 @@ struct Tmux {
 impl Tmux {
     fn new(tag: &str) -> Option<Tmux> {
         if Command::new("tmux").arg("-V").output().is_err() {
-            eprintln!("tmux is not installed: skipping the end-to-end terminal test");
+            skip_without("tmux is not installed (the end-to-end terminal test)");
             return None;
         }
         let dir = tempfile::tempdir().unwrap();

@@ -1,11 +1,9 @@
 //! The `classify` command end to end on a scene of analytic solids: the CSV's columns and
 //! values, and the JSON summary (fractions, volumes, overlap and IoU).
 
-mod analysis_fixtures;
-
 use std::sync::Arc;
 
-use analysis_fixtures::{Cuboid, Sphere};
+use crate::common::analytic::{Cuboid, Sphere};
 use glam::DVec3;
 use prismview::analysis::{ClassifyInput, SampleRow};
 use prismview::commands::classify::{run, ClassifyArgs};

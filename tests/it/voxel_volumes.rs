@@ -1,9 +1,7 @@
 //! Voxel volumes of known solids converge to their exact volumes as the grid is refined; the
 //! overlap integrals give IoU 1 for identical solids and 0 for disjoint ones.
 
-mod analysis_fixtures;
-
-use analysis_fixtures::{exact_columns, Cuboid, Lcg, Sphere};
+use crate::common::analytic::{exact_columns, Cuboid, Lcg, Sphere};
 use glam::DVec3;
 use prismview::analysis::summary::iou;
 use prismview::analysis::{ColumnGrid, VoxelGrid};

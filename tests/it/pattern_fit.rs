@@ -1,11 +1,10 @@
 //! fit-pattern: coverage on the real Schoneveld et al. (2020) spinels, checked again through the
 //! written TOML with the exact inside test; degenerate inputs give an error or a thin solid.
 
-mod common;
-
 use std::path::Path;
 
-use common::real::{schoneveld_points, SCHONEVELD};
+use crate::common::real::{schoneveld_points, SCHONEVELD};
+use crate::common::shared_data;
 use glam::DVec3;
 use prismview::composition::{read_samples, ReadOptions};
 use prismview::solid::fit::{fit_pattern, fit_pattern_report, FitError, FitOptions};
@@ -147,17 +146,13 @@ const DEMO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/demo-pattern.toml"
 /// Prism points of Schoneveld2020.csv through the composition reader (Droop recalculation of
 /// the oxide wt%), as `prismview fit-pattern` sees them.
 fn schoneveld_recalculated() -> Option<Vec<DVec3>> {
-    if !Path::new(SCHONEVELD).exists() {
-        println!("skipped: {SCHONEVELD} is absent");
-        return None;
-    }
-    let table = read_samples(Path::new(SCHONEVELD), &ReadOptions::default()).unwrap();
+    let table = read_samples(&shared_data(SCHONEVELD)?, &ReadOptions::default()).unwrap();
     Some(table.rows.iter().map(|r| r.prism).collect())
 }
 
 /// Regenerates data/demo-pattern.toml from the real data, exactly as
 /// `prismview fit-pattern ../shared/data/Schoneveld2020.csv --coverage 0.9` fits it, with a
-/// name, colour and citation: `cargo test --test pattern_fit regenerate_demo_pattern -- --ignored`.
+/// name, colour and citation: `cargo test --test it pattern_fit::regenerate_demo_pattern -- --ignored`.
 #[test]
 #[ignore = "writes data/demo-pattern.toml"]
 fn regenerate_demo_pattern() {
@@ -174,8 +169,8 @@ fn regenerate_demo_pattern() {
     spec.color = Some(prismview::scene::Rgb([0x3b, 0x82, 0xf6]));
     spec.density = Some(1.0);
     let header = "# Demo pattern: a fit-pattern surface (coverage 0.9) around real spinel analyses.\n\
-                  # Regenerate with: cargo test --test pattern_fit regenerate_demo_pattern -- --ignored\n\
-                  # (reads ../shared/data/Schoneveld2020.csv; see tests/pattern_fit.rs).\n";
+                  # Regenerate with: cargo test --test it pattern_fit::regenerate_demo_pattern -- --ignored\n\
+                  # (reads ../shared/data/Schoneveld2020.csv; see tests/it/pattern_fit.rs).\n";
     std::fs::write(DEMO, format!("{header}{}", spec.to_toml())).unwrap();
 }
 

@@ -1,12 +1,43 @@
 //! Shared helpers for the tests.
-#![allow(dead_code)]
 
+pub mod analytic;
 pub mod hull;
 pub mod json;
 pub mod real;
 
+use std::path::PathBuf;
+
 use glam::DVec2;
 use prismview::spline::dms::DmsSpace;
+
+/// Whether the tests run in CI: the environment variable `CI` is set (CI services set it;
+/// empty, `0` and `false` count as unset). There an input a test needs must be present.
+fn in_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| !matches!(v.as_str(), "" | "0" | "false"))
+}
+
+/// Says that a test cannot run without `what` and is skipped; in CI ([`in_ci`]) that fails
+/// the test instead, so a missing input never passes for a checked one.
+#[track_caller]
+pub fn skip_without(what: &str) {
+    assert!(!in_ci(), "{what}: required when CI is set");
+    eprintln!("skipped: {what}");
+}
+
+/// The file `name` of `../shared/data` beside the repository, or `None` (and
+/// [`skip_without`]) when it is not there.
+#[track_caller]
+pub fn shared_data(name: &str) -> Option<PathBuf> {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data")
+        .join(name);
+    if path.exists() {
+        Some(path)
+    } else {
+        skip_without(&format!("{} is absent", path.display()));
+        None
+    }
+}
 
 /// SplitMix64: a deterministic stream of uniform numbers in [0, 1).
 pub struct Rng(pub u64);

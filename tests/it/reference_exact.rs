@@ -3,11 +3,9 @@
 //! polyhedron (Newton on S(u, v)), the same polyhedron as a mesh (exact ray–triangle tests),
 //! and the sample solid's crossings bracketed by its implicit function.
 
-mod analysis_fixtures;
-
 use std::sync::Arc;
 
-use analysis_fixtures::Sphere;
+use crate::common::analytic::Sphere;
 use glam::DVec3;
 use prismview::analysis::reference::{reference_thickness, ReferenceSource};
 use prismview::render::clip::NEAR_FRACTION;

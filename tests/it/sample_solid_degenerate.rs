@@ -1,7 +1,7 @@
 //! Degenerate sample sets are named states: an error or a valid small closed solid, never a
 //! panic or NaN (DESIGN.md §13).
 
-mod common;
+use crate::common;
 
 use glam::DVec3;
 use prismview::solid::samples::{Domain, SampleSolid, SampleSolidError, SampleSolidOptions};

@@ -1,11 +1,9 @@
 //! Classification of points against known solids: inside, outside and on the surface of a
 //! sphere and a box, and a blob checked against its exact inside test on many random points.
 
-mod analysis_fixtures;
-
 use std::sync::Arc;
 
-use analysis_fixtures::{Blob, Cuboid, Lcg, Sphere};
+use crate::common::analytic::{Blob, Cuboid, Lcg, Sphere};
 use glam::DVec3;
 use prismview::analysis::classify::DecidedBy;
 use prismview::analysis::{locate, Location, PatternIndex, TriangleBvh};

@@ -2,7 +2,7 @@
 //! (its rim within about a knot spacing of the samples, DESIGN.md §4) that tessellates to
 //! the renderer's errors with few triangles (§5).
 
-mod common;
+use crate::common;
 
 use glam::{DVec2, DVec3};
 use prismview::composition::{read_samples, ReadOptions};

@@ -2,10 +2,10 @@
 //! watertight, containing every sample, tight against the samples' convex hull; and exact
 //! ray crossings.
 
-mod common;
+use crate::common;
 
-use common::hull::convex_hull_volume;
-use common::real::schoneveld_points;
+use crate::common::hull::convex_hull_volume;
+use crate::common::real::schoneveld_points;
 use glam::DVec3;
 use prismview::composition::{read_samples, ReadOptions};
 use prismview::solid::samples::{SampleSolid, SampleSolidOptions};

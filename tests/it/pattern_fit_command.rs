@@ -4,15 +4,12 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::common::real::SCHONEVELD;
+use crate::common::shared_data;
 use prismview::commands::fit_pattern::{run, FitPatternArgs};
 use prismview::commands::UsageError;
 use prismview::composition::{read_samples, ReadOptions};
 use prismview::solid::{PatternSolid, Surface};
-
-const SCHONEVELD: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../shared/data/Schoneveld2020.csv"
-);
 
 fn args(input: &Path, out: &Path, coverage: f64) -> FitPatternArgs {
     FitPatternArgs {
@@ -26,11 +23,10 @@ fn args(input: &Path, out: &Path, coverage: f64) -> FitPatternArgs {
 
 #[test]
 fn coverage_of_the_written_pattern_on_schoneveld_2020() {
-    let input = Path::new(SCHONEVELD);
-    if !input.exists() {
-        println!("skipped: {SCHONEVELD} is absent");
+    let Some(input) = shared_data(SCHONEVELD) else {
         return;
-    }
+    };
+    let input = input.as_path();
     let points: Vec<_> = read_samples(input, &ReadOptions::default())
         .unwrap()
         .rows

@@ -1,9 +1,7 @@
 //! Simplex splines: the recurrence against an exact-rational oracle, ∫M, invariance under
 //! knot permutation and affine maps, continuity across knot lines (DESIGN.md §4, §13).
 
-mod common;
-
-use common::Rng;
+use crate::common::Rng;
 use glam::DVec2;
 use num_bigint::BigInt;
 use num_rational::BigRational;

@@ -1,8 +1,8 @@
 //! DMS B-splines: partition of unity, polynomial reproduction, continuity (DESIGN.md §4, §13).
 
-mod common;
+use crate::common;
 
-use common::{basis_sum, space, Rng};
+use crate::common::{basis_sum, space, Rng};
 use glam::DVec2;
 
 #[test]

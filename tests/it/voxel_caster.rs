@@ -1,11 +1,9 @@
 //! The voxel ray caster against the exact thickness of a sphere and against the scan
 //! converter, at N = 64, 128, 256 voxels a side: its error falls as the grid is refined.
 
-mod analysis_fixtures;
-
 use std::sync::Arc;
 
-use analysis_fixtures::Sphere;
+use crate::common::analytic::Sphere;
 use glam::DVec3;
 use prismview::analysis::voxel_caster::render_voxels;
 use prismview::analysis::voxelize::voxelize_scene;

@@ -1,12 +1,10 @@
 //! NRRD output: header fields as DESIGN.md §11 and the NRRD0004 format ask, and data byte
 //! counts, raw and gzip (decompressed and counted), against the voxel grid they came from.
 
-mod analysis_fixtures;
-
 use std::collections::HashMap;
 use std::io::Read;
 
-use analysis_fixtures::{exact_columns, Cuboid, Sphere};
+use crate::common::analytic::{exact_columns, Cuboid, Sphere};
 use glam::DVec3;
 use prismview::analysis::voxel_grid::{LABEL_PATTERN, LABEL_SAMPLES};
 use prismview::analysis::{ColumnGrid, VoxelGrid};
