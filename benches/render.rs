@@ -15,13 +15,14 @@ use std::sync::Arc;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::DVec3;
-use prismview::analysis::peers::{self, TwoSpheres};
+use prismview::bench::peers::{self, TwoSpheres};
 use prismview::render::raster::{scan, MeshRef};
 use prismview::render::sweep::sweep_image;
 use prismview::render::thickness::ThicknessSink;
 use prismview::render::{render, thickness_image, RenderOptions};
-use prismview::scene::{OrbitView, Scene, SceneSolid, SolidKind};
+use prismview::scene::{OrbitView, Scene, SceneSolid};
 use prismview::solid::shapes::{ellipsoid, icosphere};
+use prismview::solid::SolidKind;
 use prismview::solid::{MeshSolid, TriangleMesh};
 
 fn scene(meshes: Vec<TriangleMesh>) -> Scene {

@@ -11,10 +11,12 @@ use std::sync::Arc;
 
 use glam::DVec3;
 use prismview::io::png::write_rgba;
+use prismview::render::Mode;
 use prismview::render::{render, RenderOptions};
-use prismview::scene::{Mode, OrbitView, SampleMark, Scene, SceneSolid, SolidKind};
+use prismview::scene::{OrbitView, SampleMark, Scene, SceneSolid};
 use prismview::solid::shapes::ellipsoid;
 use prismview::solid::MeshSolid;
+use prismview::solid::SolidKind;
 
 fn main() -> anyhow::Result<()> {
     let mut args = std::env::args().skip(1);

@@ -1,17 +1,27 @@
 //! prismview: spinel analyses and compositional trends as translucent solids in the spinel prism.
 //!
-//! The library follows the one-way data flow of DESIGN.md §1:
+//! The library follows the one-way data flow of DESIGN.md §1. Layers, from the top: each
+//! module uses only those below it, and two in one line do not use each other (the test
+//! `layers` checks every `crate::` path against this list, which README's map repeats):
 //!
 //! ```text
-//! composition ──► spline ──► solid (closed solids, tessellation) ──► scene
-//!      ──► render (camera, clip, scan conversion, fragments, optics) ──► io | tui
-//!                                                    └──► analysis
+//! commands     one file per subcommand: plain options and a `run`
+//! bench | tui  the speed-against-error bench and the peers | the terminal app
+//! analysis     classification, volumes, voxels, the voxel ray caster, the exact reference
+//! render       the thickness renderer: camera, scan conversion, optics, overlay, the frame
+//! scene        solids with their styles, the camera, loading files or the demo
+//! io           PLY, OBJ, PNG, NPY, NRRD, and output files written whole or not at all
+//! solid        closed solids (patterns, sample solids, meshes) and their tessellation
+//! spline       tensor-product B-splines, simplex and DMS splines, least squares
+//! composition  oxides, the Droop recalculation, prism coordinates, the sample CSV reader
+//! style        sRGB colours and the pattern and samples groups (a leaf)
 //! ```
 //!
-//! Each module knows only the stages before it; the terminal app (`tui`) is one consumer among
-//! `render`, `analysis` and `io`, and nothing else depends on it.
+//! The terminal app (`tui`) is one consumer of the pipeline among the commands; nothing in the
+//! library depends on it.
 
 pub mod analysis;
+pub mod bench;
 pub mod commands;
 pub mod composition;
 pub mod io;
@@ -19,4 +29,5 @@ pub mod render;
 pub mod scene;
 pub mod solid;
 pub mod spline;
+pub mod style;
 pub mod tui;

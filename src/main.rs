@@ -1,14 +1,19 @@
 //! The `prismview` command line (DESIGN.md §10): parse, build the scene and the view, call a
 //! command of the library, and map errors to exit codes (0 done, 1 failed, 2 bad usage).
+//!
+//! clap lives here only: the library's enums (mode, engine, graphics, colour, domain) have
+//! mirrors below that clap derives its parsers and help from, converted with `From`. Values
+//! are checked once, by the library: the sample solid's options where it is built, a
+//! `--max-error` by [`commands::check_max_error`]; this file maps the errors to exit codes.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use prismview::commands::{self, render::Engine, ReportTarget, UsageError};
-use prismview::render::RenderOptions;
-use prismview::scene::{self, Camera, Mode, OrbitView, Scene, SceneSource};
-use prismview::solid::samples::{Domain, SampleSolidOptions};
+use prismview::render::{Mode, RenderOptions};
+use prismview::scene::{self, Camera, OrbitView, Scene, SceneSource};
+use prismview::solid::samples::{Domain, SampleSolidError, SampleSolidOptions};
 use prismview::tui::{ColorChoice, GraphicsChoice};
 
 /// See spinel analyses inside the spinel prism: a pattern (a B-spline solid) and sample sets
@@ -70,11 +75,98 @@ struct SceneArgs {
     margin: f64,
 }
 
+/// The command line's mirrors of library enums: clap derives the parser and the help (each
+/// variant's doc comment) from these, and `From` gives the library's value.
+macro_rules! mirror {
+    ($arg:ident => $lib:ident { $($a:ident => $l:ident),+ $(,)? }) => {
+        impl From<$arg> for $lib {
+            fn from(arg: $arg) -> $lib {
+                match arg {
+                    $($arg::$a => $lib::$l),+
+                }
+            }
+        }
+    };
+}
+
+/// `--domain`: [`Domain`].
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 enum DomainArg {
     Principal,
     Base,
 }
+mirror!(DomainArg => Domain { Principal => PrincipalAxes, Base => Base });
+
+/// `--mode`: [`Mode`].
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum ModeArg {
+    /// Media add (9a).
+    Physical,
+    /// Where they overlap, only the pattern's medium (9b).
+    PatternFirst,
+    /// Where they overlap, only the samples' medium (9c).
+    SamplesFirst,
+    /// A highlight medium where they overlap; elsewhere densities dimmed (9d).
+    Intersection,
+    /// False colour of thickness with a scale bar.
+    Thickness,
+}
+mirror!(ModeArg => Mode {
+    Physical => Physical,
+    PatternFirst => PatternFirst,
+    SamplesFirst => SamplesFirst,
+    Intersection => Intersection,
+    Thickness => Thickness,
+});
+
+/// `--engine`: [`Engine`].
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum EngineArg {
+    /// The thickness renderer (scan conversion of the tessellated surfaces).
+    Raster,
+    /// The voxel ray caster over the solids voxelized at 256 voxels a side.
+    // (The help text is this doc comment, so it names the number of `VOXEL_ENGINE_RES`; the
+    // test `voxel_engine_help_names_its_resolution` keeps the two equal.)
+    Voxels,
+    /// Exact ray intersection with the true surfaces.
+    Reference,
+}
+mirror!(EngineArg => Engine { Raster => Raster, Voxels => Voxels, Reference => Reference });
+
+/// `--graphics`: [`GraphicsChoice`].
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum GraphicsArg {
+    /// Probe the terminal; half blocks when nothing better answers.
+    Auto,
+    /// `▀` with foreground and background colours, 1×2 pixels a cell: any terminal.
+    Halfblock,
+    /// Unicode 13 sextants, 2×3 pixels a cell: needs a font that has them.
+    Sextant,
+    /// DEC sixel graphics (foot, mlterm, WezTerm, xterm -ti vt340, tmux ≥ 3.4).
+    Sixel,
+    /// The kitty graphics protocol (kitty, Ghostty, WezTerm; not inside tmux).
+    Kitty,
+}
+mirror!(GraphicsArg => GraphicsChoice {
+    Auto => Auto,
+    Halfblock => Halfblock,
+    Sextant => Sextant,
+    Sixel => Sixel,
+    Kitty => Kitty,
+});
+
+/// `--color`: [`ColorChoice`].
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum ColorArg {
+    /// Truecolor when the environment or the probe says so, else 256 colours.
+    Auto,
+    /// 24-bit colour.
+    Truecolor,
+    /// The xterm 256-colour palette (slower links, older terminals).
+    #[value(name = "256")]
+    Ansi256,
+}
+mirror!(ColorArg => ColorChoice { Auto => Auto, Truecolor => Truecolor, Ansi256 => Ansi256 });
 
 /// How to look at the scene (DESIGN.md §10 VIEW).
 #[derive(Args, Debug, Clone)]
@@ -110,8 +202,8 @@ struct ViewArgs {
     #[arg(long)]
     ortho: bool,
     /// How overlapping solids are shown.
-    #[arg(long, value_enum, default_value_t = Mode::Physical)]
-    mode: Mode,
+    #[arg(long, value_enum, default_value_t = ModeArg::Physical)]
+    mode: ModeArg,
     /// Blinn–Phong highlights on the outer surfaces.
     #[arg(long)]
     specular: bool,
@@ -119,8 +211,8 @@ struct ViewArgs {
     #[arg(long, value_name = "E", allow_negative_numbers = true)]
     max_error: Option<f64>,
     /// Thickness engine: scan conversion, voxel ray casting, or exact ray–surface crossings.
-    #[arg(long, value_enum, default_value_t = Engine::Raster)]
-    engine: Engine,
+    #[arg(long, value_enum, default_value_t = EngineArg::Raster)]
+    engine: EngineArg,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -130,11 +222,11 @@ struct ViewCmd {
     #[command(flatten)]
     view: ViewArgs,
     /// Terminal graphics: probe the terminal once (auto), or force one.
-    #[arg(long, value_enum, default_value_t = GraphicsChoice::Auto)]
-    graphics: GraphicsChoice,
+    #[arg(long, value_enum, default_value_t = GraphicsArg::Auto)]
+    graphics: GraphicsArg,
     /// Colours: truecolor, or the 256-colour palette (SSH forwards TERM but not COLORTERM).
-    #[arg(long, value_enum, default_value_t = ColorChoice::Auto)]
-    color: ColorChoice,
+    #[arg(long, value_enum, default_value_t = ColorArg::Auto)]
+    color: ColorArg,
     /// Size of the PNG that `s` saves, WxH pixels.
     #[arg(long, value_name = "WxH", default_value = "1600x1200", value_parser = parse_size)]
     png_size: (u32, u32),
@@ -276,13 +368,25 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("prismview: {e:#}");
-            if e.downcast_ref::<UsageError>().is_some() {
+            if is_bad_usage(&e) {
                 ExitCode::from(2)
             } else {
                 ExitCode::from(1)
             }
         }
     }
+}
+
+/// Whether `e` is a mistake in how prismview was called (exit 2): a [`UsageError`], or an
+/// option of the sample solid (`--margin`, `--coverage`) that its builder refused.
+fn is_bad_usage(e: &anyhow::Error) -> bool {
+    e.chain().any(|cause| {
+        cause.is::<UsageError>()
+            || matches!(
+                cause.downcast_ref::<SampleSolidError>(),
+                Some(SampleSolidError::Margin(_) | SampleSolidError::Coverage(_))
+            )
+    })
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
@@ -296,8 +400,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 view,
                 camera: cmd.view.camera.is_some().then_some(camera),
                 options,
-                graphics: cmd.graphics,
-                color: cmd.color,
+                graphics: cmd.graphics.into(),
+                color: cmd.color.into(),
                 png_size: cmd.png_size,
                 fps: cmd.fps,
             };
@@ -312,7 +416,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 options,
                 thickness_out: cmd.thickness_out,
                 stats: cmd.stats.map(ReportTarget::from_arg),
-                engine: cmd.view.engine,
+                engine: cmd.view.engine.into(),
             };
             commands::render::run(&args, &scene)
         }
@@ -387,21 +491,12 @@ fn load_scene(args: &SceneArgs) -> anyhow::Result<Scene> {
 }
 
 fn load_scene_with_tables(args: &SceneArgs) -> anyhow::Result<scene::LoadedScene> {
-    if !(args.coverage > 0.0 && args.coverage <= 1.0) {
-        return Err(UsageError(format!("--coverage {} must be in (0, 1]", args.coverage)).into());
-    }
-    if !(args.margin > 0.0 && args.margin.is_finite()) {
-        return Err(UsageError(format!("--margin {} must be positive", args.margin)).into());
-    }
     let source = SceneSource {
         patterns: args.patterns.clone(),
         samples: args.samples.clone(),
         meshes: args.meshes.clone(),
         sample_solid: SampleSolidOptions {
-            domain: match args.domain {
-                DomainArg::Principal => Domain::PrincipalAxes,
-                DomainArg::Base => Domain::Base,
-            },
+            domain: args.domain.into(),
             coverage: args.coverage,
             margin: args.margin,
             ..SampleSolidOptions::default()
@@ -441,15 +536,10 @@ fn view_of(args: &ViewArgs, size: Option<(u32, u32)>) -> anyhow::Result<(Camera,
             orbit_of(args)?.camera(w, h)
         }
     };
-    if let Some(e) = args.max_error {
-        if !(e > 0.0 && e.is_finite()) {
-            return Err(UsageError(format!("--max-error {e} must be positive")).into());
-        }
-    }
     let options = RenderOptions {
-        mode: args.mode,
+        mode: args.mode.into(),
         specular: args.specular,
-        max_error: args.max_error,
+        max_error: args.max_error.map(commands::check_max_error).transpose()?,
         ..RenderOptions::default()
     };
     Ok((camera, options))
@@ -469,4 +559,24 @@ fn orbit_of(args: &ViewArgs) -> anyhow::Result<OrbitView> {
         zoom: args.zoom,
         orthographic: args.ortho,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::ValueEnum;
+    use prismview::analysis::voxelize::VOXEL_ENGINE_RES;
+
+    use super::EngineArg;
+
+    #[test]
+    fn voxel_engine_help_names_its_resolution() {
+        let help = EngineArg::Voxels
+            .to_possible_value()
+            .and_then(|v| v.get_help().map(|h| h.to_string()))
+            .unwrap_or_default();
+        assert!(
+            help.contains(&format!(" {VOXEL_ENGINE_RES} voxels a side")),
+            "{help}"
+        );
+    }
 }

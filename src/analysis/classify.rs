@@ -14,8 +14,9 @@ use rayon::prelude::*;
 
 use super::bvh::TriangleBvh;
 use super::winding::{locate, Location};
-use crate::scene::{Group, Scene};
+use crate::scene::Scene;
 use crate::solid::{Surface, Tessellation};
+use crate::style::Group;
 
 /// Chordal error (prism units) of the tessellation classification runs on.
 pub const CLASSIFY_MAX_ERROR: f64 = 1e-4;

@@ -9,16 +9,13 @@
 //!                                                                └──► voxel_dda ──► voxel_caster
 //!                                                                   (render's compositor)
 //! Surface::crossings (exact) ──► reference (stretches for the renderer's sinks)
-//! any engine's thickness vs the reference's ──► accuracy (errors for the bench)
-//! the two-sphere scene of ../shared/peers ──► peers (prismview and the peers side by side)
 //! ```
+//!
+//! The bench that times these engines against each other is [`crate::bench`].
 
-pub mod accuracy;
-pub mod bench;
 pub mod bvh;
 pub mod classify;
 pub mod columns;
-pub mod peers;
 pub mod reference;
 pub mod summary;
 pub mod voxel_caster;

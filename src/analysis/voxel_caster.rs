@@ -127,8 +127,10 @@ mod tests {
     use super::*;
     use crate::analysis::columns::{ColumnGrid, Columns, ZInterval};
     use crate::render::raster::BAND_ROWS;
-    use crate::scene::{Group, OrbitView, SceneSolid, SolidKind};
+    use crate::scene::{OrbitView, SceneSolid};
     use crate::solid::MeshSolid;
+    use crate::solid::SolidKind;
+    use crate::style::Group;
     use glam::DVec3;
     use std::sync::Arc;
 

@@ -102,7 +102,7 @@ pub fn ray_segments(
 mod tests {
     use super::*;
     use crate::analysis::columns::{ColumnGrid, Columns, ZInterval};
-    use crate::scene::Group;
+    use crate::style::Group;
 
     /// A 4×4×4 grid over the unit cube with solid 0 in the cells whose centres have x < 0.5
     /// and solid 1 in the top half (z > 0.5).

@@ -6,7 +6,7 @@
 
 use rayon::prelude::*;
 
-use crate::scene::Group;
+use crate::style::Group;
 
 use super::columns::{ColumnGrid, Columns};
 

@@ -1,6 +1,6 @@
 //! `prismview bench [--json] [--plot FILE.png] [--peers [DIR]] [SCENE]` (DESIGN.md §12, §14):
-//! the speed-against-error table of [`crate::analysis::bench`], and the two-sphere section of
-//! [`crate::analysis::peers`].
+//! the speed-against-error table of [`crate::bench`], and the two-sphere section of
+//! [`crate::bench::peers`].
 //!
 //! Without SCENE arguments it measures the embedded demo scene and, when the real data folder
 //! is present, the Norilsk–Talnakh scene of [`norilsk_scene`]; with them, that scene only. The
@@ -15,15 +15,16 @@ use std::sync::Arc;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::analysis::bench::{bench_scene, BenchPlan, BenchRow};
-use crate::analysis::peers::{self, OwnFigures, PeerFigures, TwoSpheres};
+use crate::bench::peers::{self, OwnFigures, PeerFigures, TwoSpheres};
+use crate::bench::plot::{encode_speed_error_plot, PlotPoint};
+use crate::bench::{bench_scene, BenchPlan, BenchRow};
 use crate::composition::{read_samples, ReadOptions, SampleTable};
 use crate::io::output::StagedFile;
-use crate::io::plot::{encode_speed_error_plot, PlotPoint};
-use crate::scene::{Scene, SceneSolid, SolidKind};
+use crate::scene::{Scene, SceneSolid};
 use crate::solid::fit::{fit_pattern, FitOptions};
 use crate::solid::samples::{SampleSolid, SampleSolidOptions};
 use crate::solid::PatternSolid;
+use crate::solid::SolidKind;
 
 /// The real data file, and the column that splits it into a historical set and new analyses.
 pub const REAL_DATA_FILE: &str = "Schoneveld2020.csv";
@@ -158,7 +159,7 @@ fn two_sphere_section(peers: Option<(&Path, PathBuf)>) -> anyhow::Result<TwoSphe
 pub fn two_sphere_table(s: &TwoSphereSection) -> String {
     let o = &s.prismview;
     let ms = |t: f64| format!("{:.1} ms", t * 1e3);
-    let errors = |e: &crate::analysis::accuracy::ThicknessError| {
+    let errors = |e: &crate::bench::accuracy::ThicknessError| {
         format!(
             "mean {:.1e}, p99 {:.1e}, max {:.1e}",
             e.mae_rel, e.p99_rel, e.max_rel
@@ -337,7 +338,7 @@ fn plot_points(rows: &[BenchRow]) -> Vec<PlotPoint> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::accuracy::ThicknessError;
+    use crate::bench::accuracy::ThicknessError;
 
     fn section(peers: Option<PeerFigures>) -> TwoSphereSection {
         let error = ThicknessError {

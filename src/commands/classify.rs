@@ -20,7 +20,8 @@ use crate::analysis::summary::{
 use crate::analysis::voxelize::{scene_bounds, scene_columns};
 use crate::analysis::{ClassifyInput, ColumnGrid};
 use crate::io::output::{same_file, StagedFile};
-use crate::scene::{Group, Scene};
+use crate::scene::Scene;
+use crate::style::Group;
 
 /// Options of `classify`.
 #[derive(Debug, Clone, Default, PartialEq)]

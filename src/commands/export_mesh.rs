@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
-use super::UsageError;
+use super::{check_max_error, UsageError};
 use crate::io::output::write_replacing;
 use crate::io::{obj, ply, MeshPart};
 use crate::scene::Scene;
@@ -45,9 +45,7 @@ pub fn run(args: &ExportMeshArgs, scene: &Scene) -> anyhow::Result<()> {
             args.out.display()
         ))
     })?;
-    if !(args.max_error > 0.0 && args.max_error.is_finite()) {
-        return Err(UsageError(format!("--max-error {} must be positive", args.max_error)).into());
-    }
+    check_max_error(args.max_error)?;
     let tessellations: Vec<_> = scene
         .solids
         .iter()
@@ -87,7 +85,8 @@ pub fn run(args: &ExportMeshArgs, scene: &Scene) -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{load, SceneSource, SolidKind};
+    use crate::scene::{load, SceneSource};
+    use crate::solid::SolidKind;
 
     #[test]
     fn the_demo_scene_exports_closed_solids_that_read_back() {

@@ -14,6 +14,16 @@ pub mod voxelize;
 #[error("{0}")]
 pub struct UsageError(pub String);
 
+/// Checks a `--max-error E` (a chordal error, prism units): positive and finite, else bad
+/// usage. Every command that takes one checks it here, once.
+pub fn check_max_error(e: f64) -> Result<f64, UsageError> {
+    if e > 0.0 && e.is_finite() {
+        Ok(e)
+    } else {
+        Err(UsageError(format!("--max-error {e} must be positive")))
+    }
+}
+
 /// Where a report (`render --stats`, `classify --summary`) goes: a file, or standard output
 /// (`-` on the command line).
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -21,14 +21,12 @@ use crate::render::{render, RenderOptions};
 use crate::scene::{Camera, Scene};
 
 /// Which engine draws the view (`--engine`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Engine {
     /// The thickness renderer (scan conversion of the tessellated surfaces).
     #[default]
     Raster,
-    /// The voxel ray caster over the solids voxelized at 256 voxels a side.
-    // (The help text is this doc comment, so it names the number of `VOXEL_ENGINE_RES`; the
-    // test `voxel_engine_help_names_its_resolution` keeps the two equal.)
+    /// The voxel ray caster over the solids voxelized at [`VOXEL_ENGINE_RES`] voxels a side.
     Voxels,
     /// Exact ray intersection with the true surfaces.
     Reference,
@@ -121,22 +119,4 @@ pub fn run(args: &RenderArgs, scene: &Scene) -> anyhow::Result<()> {
         writeln!(out, "{json}").context("stats: writing to stdout")?;
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use clap::ValueEnum;
-
-    #[test]
-    fn voxel_engine_help_names_its_resolution() {
-        let help = Engine::Voxels
-            .to_possible_value()
-            .and_then(|v| v.get_help().map(|h| h.to_string()))
-            .unwrap_or_default();
-        assert!(
-            help.contains(&format!(" {VOXEL_ENGINE_RES} voxels a side")),
-            "{help}"
-        );
-    }
 }

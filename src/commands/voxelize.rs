@@ -14,7 +14,8 @@ use crate::analysis::voxelize::{voxelize_scene, Voxelization};
 use crate::analysis::VoxelGrid;
 use crate::io::nrrd::{write_u8_volume, NrrdEncoding, NrrdHeader};
 use crate::io::output::write_replacing;
-use crate::scene::{Group, Scene};
+use crate::scene::Scene;
+use crate::style::Group;
 
 /// Largest `--res`: 2048³ voxels are 8 GiB raw, written slice by slice.
 pub const MAX_RES: u32 = 2048;

@@ -8,7 +8,6 @@ pub mod npy;
 pub mod nrrd;
 pub mod obj;
 pub mod output;
-pub mod plot;
 pub mod ply;
 pub mod png;
 
@@ -16,7 +15,7 @@ use std::fmt;
 
 use glam::DVec3;
 
-use crate::scene::SolidKind;
+use crate::solid::SolidKind;
 use crate::solid::TriangleMesh;
 
 /// One solid to write.

@@ -9,7 +9,7 @@ use std::path::Path;
 use glam::DVec3;
 
 use super::{one_line, parse_kind, split_solids, Location, MeshFileError, MeshPart, NamedMesh};
-use crate::scene::SolidKind;
+use crate::solid::SolidKind;
 
 /// Writes the parts as one OBJ file (normals as `vn` when a part has them).
 pub fn write_obj(w: &mut impl Write, parts: &[MeshPart]) -> std::io::Result<()> {

@@ -13,7 +13,7 @@ use std::path::Path;
 use glam::DVec3;
 
 use super::{one_line, parse_kind, split_solids, Location, MeshFileError, MeshPart, NamedMesh};
-use crate::scene::SolidKind;
+use crate::solid::SolidKind;
 
 /// How the body of a PLY file is encoded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -6,7 +6,7 @@
 use bytemuck::cast;
 use wide::{f32x4, u32x4, CmpGt, CmpLt};
 
-use crate::scene::Rgb;
+use crate::style::Rgb;
 
 /// Linear light of an sRGB channel (IEC 61966-2-1).
 #[inline]

@@ -388,9 +388,11 @@ impl CompositeSink<'_> {
 mod tests {
     use super::*;
     use crate::render::color::linear;
+    use crate::render::mode::Mode;
     use crate::render::pipeline::BACKGROUND;
     use crate::render::sweep::two_solid_cases;
-    use crate::scene::{Mode, Scene, SceneSolid, SolidKind};
+    use crate::scene::{Scene, SceneSolid};
+    use crate::solid::SolidKind;
     use crate::solid::{shapes::icosphere, MeshSolid};
     use glam::DVec3;
     use std::sync::Arc;

@@ -1,7 +1,7 @@
 //! What a render produces and what it is asked for.
 
+use super::mode::Mode;
 use super::pool::Recycled;
-use crate::scene::Mode;
 
 /// How to render a view.
 #[derive(Debug, Clone, PartialEq)]

@@ -4,10 +4,12 @@
 use super::color::linear_to_srgb;
 use super::color::viridis;
 use super::frame::RenderOptions;
+use super::mode::Mode;
 use super::optics::HIGHLIGHT_COLOR;
 use super::overlay::{icon_color, style};
 use super::text;
-use crate::scene::{Mode, Rgb, Scene};
+use crate::scene::Scene;
+use crate::style::Rgb;
 
 /// A view of an sRGB RGBA image for 2-D drawing (blending in sRGB, as text usually is).
 pub struct Canvas<'a> {

@@ -46,6 +46,7 @@ pub mod frame;
 pub mod intervals;
 pub mod legend;
 pub mod lod;
+pub mod mode;
 pub mod optics;
 pub mod overlay;
 pub mod pipeline;
@@ -61,6 +62,7 @@ pub mod thickness;
 
 pub use frame::{Frame, RenderOptions, RenderStats};
 pub use intervals::{segments, Interval, PixelIntervals};
+pub use mode::Mode;
 pub use pipeline::render;
 pub use pool::Recycled;
 pub use thickness::thickness_image;

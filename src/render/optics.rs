@@ -11,7 +11,9 @@
 
 use super::color::linear;
 use super::decay::{decay, decay4};
-use crate::scene::{Group, Mode, Rgb, Scene};
+use super::mode::Mode;
+use crate::scene::Scene;
+use crate::style::{Group, Rgb};
 use wide::{f32x4, CmpLt};
 
 /// Extinction per prism unit of a solid of density 1: a 0.1-thick solid lets through
@@ -293,7 +295,8 @@ mod tests {
 
     #[test]
     fn media_of_pairs_made_ahead_are_the_mixed_ones() {
-        use crate::scene::{SceneSolid, SolidKind};
+        use crate::scene::SceneSolid;
+        use crate::solid::SolidKind;
         use crate::solid::{shapes::icosphere, MeshSolid};
         use glam::DVec3;
         use std::sync::Arc;

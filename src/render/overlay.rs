@@ -8,7 +8,8 @@ use super::clip::ClipSpace;
 use super::color::linear;
 use super::text;
 use crate::composition::PRISM;
-use crate::scene::{Rgb, SampleMark};
+use crate::scene::SampleMark;
+use crate::style::Rgb;
 
 /// One pixel of the overlay: premultiplied linear colour, coverage, and where along the ray.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,7 +52,7 @@ impl Overlay {
 
 /// Colours and sizes of the overlay.
 pub mod style {
-    use crate::scene::Rgb;
+    use crate::style::Rgb;
     pub const EDGE: Rgb = Rgb([0x33, 0x41, 0x55]);
     pub const LABEL: Rgb = Rgb([0x11, 0x18, 0x27]);
     pub const HALO: Rgb = Rgb([0xff, 0xff, 0xff]);

@@ -13,6 +13,7 @@ use super::composite::{CompositeSink, Look};
 use super::frame::{Frame, RenderOptions, RenderStats};
 use super::legend::{self, nice_ceiling, Canvas};
 use super::lod;
+use super::mode::Mode;
 use super::optics::Media;
 use super::overlay::{Overlay, Painter, Sizes};
 use super::pool::{Pool, Recycled};
@@ -21,8 +22,9 @@ use super::raster::{MeshRef, Prepared, BAND_ROWS};
 use super::specular::Specular;
 use super::stream::worth_streaming;
 use super::sweep::{sweep_image, PixelStatus, RaySink, SweepCounts};
-use crate::scene::{Camera, Mode, Rgb, Scene};
+use crate::scene::{Camera, Scene};
 use crate::solid::Tessellation;
+use crate::style::Rgb;
 
 /// Frames' sRGB pictures and thickness channels, for the next frames (two: a caller may hold
 /// one frame while the next is made).

@@ -20,6 +20,27 @@ pub use mesh::{Aabb, MeshDefect, MeshReport, TriangleMesh};
 pub use mesh_solid::MeshSolid;
 pub use pattern::PatternSolid;
 
+/// Where a solid came from (the PLY `comment solid K KIND NAME` of §11).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolidKind {
+    /// A tensor-product B-spline pattern.
+    Pattern,
+    /// A DMS-spline solid around scattered samples.
+    Samples,
+    /// A closed mesh loaded from PLY or OBJ.
+    Mesh,
+}
+
+impl SolidKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SolidKind::Pattern => "pattern",
+            SolidKind::Samples => "samples",
+            SolidKind::Mesh => "mesh",
+        }
+    }
+}
+
 /// A mesh with the chordal error measured on the exact surface it approximates.
 #[derive(Debug, Clone)]
 pub struct Tessellation {

@@ -15,7 +15,7 @@ use toml::Spanned;
 
 use super::pattern::{PatternGeometryError, PatternSolid};
 use crate::composition::{Ratios, PRISM};
-use crate::scene::Rgb;
+use crate::style::Rgb;
 
 /// Default degree `[around, along]`.
 pub const DEFAULT_DEGREE: [usize; 2] = [3, 3];

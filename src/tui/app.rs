@@ -16,8 +16,9 @@ use super::refine::{Choice, Purpose, Refiner};
 use super::sanitize::sanitize;
 use super::snapshot;
 use super::worker;
+use crate::render::Mode;
 use crate::render::RenderOptions;
-use crate::scene::{Camera, Mode, OrbitView, Projection, Scene};
+use crate::scene::{Camera, OrbitView, Projection, Scene};
 
 /// Degrees a rotation key turns.
 pub const ROTATE_STEP_DEG: f64 = 5.0;

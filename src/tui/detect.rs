@@ -18,7 +18,7 @@ pub const PROBE_TIMEOUT: Duration = Duration::from_millis(100);
 pub const PROBE_QUERY: &[u8] = b"\x1b_Gi=31,s=1,v=1,a=q,t=d,f=24;AAAA\x1b\\\x1b[16t\x1b[c";
 
 /// `--graphics`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum GraphicsChoice {
     /// Probe the terminal; half blocks when nothing better answers.
     #[default]
@@ -34,7 +34,7 @@ pub enum GraphicsChoice {
 }
 
 /// `--color`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ColorChoice {
     /// Truecolor when the environment or the probe says so, else 256 colours.
     #[default]
@@ -42,7 +42,6 @@ pub enum ColorChoice {
     /// 24-bit colour.
     Truecolor,
     /// The xterm 256-colour palette (slower links, older terminals).
-    #[value(name = "256")]
     Ansi256,
 }
 

@@ -436,9 +436,10 @@ impl Worker {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{OrbitView, SceneSolid, SolidKind};
+    use crate::scene::{OrbitView, SceneSolid};
     use crate::solid::mesh_solid::MeshSolid;
     use crate::solid::shapes::icosphere;
+    use crate::solid::SolidKind;
     use glam::DVec3;
 
     fn scene() -> Scene {

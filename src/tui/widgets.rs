@@ -13,7 +13,7 @@ use super::keymap::{BINDINGS, MOUSE_HELP};
 use super::legend;
 use crate::composition::PRISM;
 use crate::render::pipeline::MIN_LABEL_HEIGHT;
-use crate::scene::Mode;
+use crate::render::Mode;
 
 /// Where things go on a screen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -7,12 +7,13 @@ use std::sync::Arc;
 
 use crate::common::json::sorted_keys;
 use glam::DVec3;
-use prismview::analysis::accuracy::{thickness_error, ThicknessError};
-use prismview::analysis::bench::{bench_scene, default_level, BenchPlan};
 use prismview::analysis::reference::reference_thickness;
+use prismview::bench::accuracy::{thickness_error, ThicknessError};
+use prismview::bench::{bench_scene, default_level, BenchPlan};
 use prismview::render::{render, RenderOptions};
-use prismview::scene::{Camera, OrbitView, Scene, SceneSolid, SolidKind};
+use prismview::scene::{Camera, OrbitView, Scene, SceneSolid};
 use prismview::solid::shapes::icosphere;
+use prismview::solid::SolidKind;
 use prismview::solid::{MeshSolid, TessellationLevels};
 
 fn demo() -> Scene {

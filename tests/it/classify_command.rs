@@ -8,7 +8,8 @@ use glam::DVec3;
 use prismview::analysis::{ClassifyInput, SampleRow};
 use prismview::commands::classify::{run, ClassifyArgs};
 use prismview::commands::{ReportTarget, UsageError};
-use prismview::scene::{Scene, SceneSolid, SolidKind};
+use prismview::scene::{Scene, SceneSolid};
+use prismview::solid::SolidKind;
 use serde_json::Value;
 
 const PATTERN: Sphere = Sphere {

@@ -14,6 +14,7 @@ mod composition_data;
 mod composition_formula;
 mod dms_basis;
 mod dms_simplex;
+mod layers;
 mod pattern_file;
 mod pattern_fit;
 mod pattern_fit_command;

@@ -1,9 +1,9 @@
 //! The pattern TOML: a valid file loads and round-trips; each kind of mistake is an error
 //! naming the file, line and column; points outside the prism are a warning.
 
-use prismview::scene::Rgb;
 use prismview::solid::pattern_file::{Coordinates, PatternError, PatternErrorKind, PatternSpec};
 use prismview::solid::{PatternSolid, Surface};
+use prismview::style::Rgb;
 
 /// A ring of `n` points around (c, f3, f2) in ratio coordinates.
 fn ring(n: usize, c: f64, f3: f64, f2: f64, r: f64) -> String {

@@ -166,7 +166,7 @@ fn regenerate_demo_pattern() {
         points.len(),
         report.inside
     );
-    spec.color = Some(prismview::scene::Rgb([0x3b, 0x82, 0xf6]));
+    spec.color = Some(prismview::style::Rgb([0x3b, 0x82, 0xf6]));
     spec.density = Some(1.0);
     let header = "# Demo pattern: a fit-pattern surface (coverage 0.9) around real spinel analyses.\n\
                   # Regenerate with: cargo test --test it pattern_fit::regenerate_demo_pattern -- --ignored\n\

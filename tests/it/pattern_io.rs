@@ -6,7 +6,7 @@ use glam::DVec3;
 use prismview::io::obj::{read_obj_str, write_obj};
 use prismview::io::ply::{read_ply_bytes, write_ply, write_ply_as, PlyFormat};
 use prismview::io::{Location, MeshPart, NamedMesh};
-use prismview::scene::SolidKind;
+use prismview::solid::SolidKind;
 use prismview::solid::{PatternSolid, Surface, TriangleMesh};
 
 fn pattern_mesh() -> TriangleMesh {

@@ -11,10 +11,9 @@ use prismview::analysis::reference::{reference_thickness, ReferenceSource};
 use prismview::render::clip::NEAR_FRACTION;
 use prismview::render::pipeline::StretchSource;
 use prismview::render::sweep::RaySink;
-use prismview::scene::{
-    load, Camera, OrbitView, Projection, Scene, SceneSolid, SceneSource, SolidKind,
-};
+use prismview::scene::{load, Camera, OrbitView, Projection, Scene, SceneSolid, SceneSource};
 use prismview::solid::samples::SampleSolid;
+use prismview::solid::SolidKind;
 use prismview::solid::{MeshSolid, PatternSolid, Surface, TriangleMesh};
 
 /// The accuracy the reference promises, prism units.

@@ -8,9 +8,11 @@ use glam::DVec3;
 use prismview::commands::render::{run, Engine, RenderArgs};
 use prismview::commands::ReportTarget;
 use prismview::commands::UsageError;
+use prismview::render::Mode;
 use prismview::render::{render, thickness_image, Frame, RenderOptions};
-use prismview::scene::{Camera, Mode, OrbitView, SampleMark, Scene, SceneSolid, SolidKind};
+use prismview::scene::{Camera, OrbitView, SampleMark, Scene, SceneSolid};
 use prismview::solid::shapes::{cuboid, ellipsoid, icosphere};
+use prismview::solid::SolidKind;
 use prismview::solid::{MeshSolid, TriangleMesh};
 
 fn pattern_mesh() -> TriangleMesh {

@@ -12,9 +12,11 @@ use crossterm::event::{
 };
 use glam::DVec3;
 use prismview::composition::PRISM;
+use prismview::render::Mode;
 use prismview::render::{Frame, RenderOptions, RenderStats};
-use prismview::scene::{Camera, Mode, OrbitView, SampleMark, Scene, SceneSolid, SolidKind};
+use prismview::scene::{Camera, OrbitView, SampleMark, Scene, SceneSolid};
 use prismview::solid::levels::COARSEST_ERROR;
+use prismview::solid::SolidKind;
 use prismview::solid::{Aabb, Surface, Tessellation, TriangleMesh};
 use prismview::tui::canvas::render_size;
 use prismview::tui::keymap::BINDINGS;
@@ -307,7 +309,7 @@ fn a_key_names_the_visible_solids_and_thickness_mode_has_a_scale() {
         "{}",
         h.line(0)
     );
-    let blue = prismview::scene::default_color(prismview::scene::Group::Pattern).0;
+    let blue = prismview::style::default_color(prismview::style::Group::Pattern).0;
     assert_eq!(
         h.terminal.backend().buffer()[(1, 0)].fg,
         Color::Rgb(blue[0], blue[1], blue[2])

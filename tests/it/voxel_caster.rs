@@ -8,7 +8,8 @@ use glam::DVec3;
 use prismview::analysis::voxel_caster::render_voxels;
 use prismview::analysis::voxelize::voxelize_scene;
 use prismview::render::{render, RenderOptions};
-use prismview::scene::{Camera, OrbitView, Scene, SceneSolid, SolidKind};
+use prismview::scene::{Camera, OrbitView, Scene, SceneSolid};
+use prismview::solid::SolidKind;
 use prismview::solid::Surface;
 
 const SPHERE: Sphere = Sphere {

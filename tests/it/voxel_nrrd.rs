@@ -10,8 +10,8 @@ use prismview::analysis::voxel_grid::{LABEL_PATTERN, LABEL_SAMPLES};
 use prismview::analysis::{ColumnGrid, VoxelGrid};
 use prismview::commands::voxelize::nrrd_header;
 use prismview::io::nrrd::{write_u8_volume, NrrdEncoding};
-use prismview::scene::Group;
 use prismview::solid::Surface;
+use prismview::style::Group;
 
 /// Splits a NRRD file into its header fields (`field: value`, and `key:=value` with the key
 /// prefixed by `=`) and its data section.

@@ -7,7 +7,8 @@ use crate::common::analytic::Sphere;
 use glam::DVec3;
 use prismview::commands::render::{run, Engine, RenderArgs};
 use prismview::render::RenderOptions;
-use prismview::scene::{OrbitView, Scene, SceneSolid, SolidKind};
+use prismview::scene::{OrbitView, Scene, SceneSolid};
+use prismview::solid::SolidKind;
 
 /// The float32 payload of an NPY file (after its header).
 fn npy_values(bytes: &[u8]) -> Vec<f32> {

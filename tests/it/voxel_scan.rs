@@ -10,7 +10,8 @@ use prismview::analysis::voxelize::{scene_bounds, scene_columns, voxelize_scene}
 use prismview::analysis::ColumnGrid;
 use prismview::commands::voxelize::{run, VoxelizeArgs};
 use prismview::commands::UsageError;
-use prismview::scene::{Scene, SceneSolid, SolidKind};
+use prismview::scene::{Scene, SceneSolid};
+use prismview::solid::SolidKind;
 use prismview::solid::Surface;
 
 fn scene(solids: Vec<(SolidKind, Arc<dyn Surface>)>) -> Scene {

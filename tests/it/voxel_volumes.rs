@@ -5,8 +5,8 @@ use crate::common::analytic::{exact_columns, Cuboid, Lcg, Sphere};
 use glam::DVec3;
 use prismview::analysis::summary::iou;
 use prismview::analysis::{ColumnGrid, VoxelGrid};
-use prismview::scene::Group;
 use prismview::solid::Surface;
+use prismview::style::Group;
 
 const SPHERE: Sphere = Sphere {
     centre: DVec3::new(0.52, 0.31, 0.47),

@@ -3,7 +3,7 @@
 
 use std::io::Write;
 
-use super::png::encode_rgba;
+use crate::io::png::encode_rgba;
 use crate::render::text;
 
 /// One measured point. Points of a series are joined in the order given.

@@ -1,22 +1,27 @@
-//! Speed against error (DESIGN.md §12): every engine and tessellation level of a scene, timed
-//! and compared with the exact reference engine.
+//! The bench harness (DESIGN.md §12, §14): speed against error of every engine and
+//! tessellation level of a scene, timed and compared with the exact reference engine
+//! (here), the thickness error it measures ([`accuracy`]), the two-sphere scene run beside the
+//! peers' Python scripts ([`peers`]) and the chart of the results ([`plot`]).
 //!
 //! One row per raster tessellation level, per voxel resolution, and one for the reference
-//! itself. Errors come from [`super::accuracy::thickness_error`] on thickness images at
+//! itself. Errors come from [`accuracy::thickness_error`] on thickness images at
 //! [`BenchPlan::accuracy_size`] (the view of the 1080p frame at a size the reference can afford);
 //! times are the best of a few repetitions of the whole frame (tessellation cached, as in the
 //! terminal view after the first frame).
 
+pub mod accuracy;
+pub mod peers;
+pub mod plot;
+
 use std::sync::Arc;
 use std::time::Instant;
 
-use super::accuracy::{thickness_error, ThicknessError};
-use super::reference::reference_thickness;
-use super::{render_voxels, voxelize_scene};
-use crate::analysis::reference::render_reference;
+use crate::analysis::reference::{reference_thickness, render_reference};
+use crate::analysis::{render_voxels, voxelize_scene};
 use crate::render::{lod, render, RenderOptions};
 use crate::scene::{Camera, OrbitView, Scene};
 use crate::solid::{Tessellation, TessellationLevels};
+use accuracy::{thickness_error, ThicknessError};
 
 /// What to measure.
 #[derive(Debug, Clone, PartialEq)]

@@ -22,8 +22,9 @@ use super::accuracy::{thickness_error, ThicknessError};
 use crate::io::ply::write_ply;
 use crate::io::MeshPart;
 use crate::render::{render, thickness_image, RenderOptions};
-use crate::scene::{Camera, Projection, Scene, SceneSolid, SolidKind};
+use crate::scene::{Camera, Projection, Scene, SceneSolid};
 use crate::solid::shapes::icosphere;
+use crate::solid::SolidKind;
 use crate::solid::{MeshSolid, TriangleMesh};
 
 /// The spheres as (centre on the x axis, radius).
