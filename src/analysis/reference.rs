@@ -17,10 +17,10 @@
 
 use std::time::Instant;
 
-use crate::render::clip::ClipSpace;
 use crate::render::pipeline::{cast_each_pixel, compose, invalid_frame, StretchSource};
-use crate::render::sweep::{PixelStatus, RaySink, SweepCounts};
-use crate::render::thickness::ThicknessSink;
+use crate::render::raster::clip::ClipSpace;
+use crate::render::resolve::sweep::{PixelStatus, RaySink, SweepCounts};
+use crate::render::resolve::thickness::ThicknessSink;
 use crate::render::{Frame, RenderOptions, RenderStats};
 use crate::scene::{Camera, Scene};
 use crate::solid::Surface;

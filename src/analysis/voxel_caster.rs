@@ -12,9 +12,9 @@ use std::time::Instant;
 
 use super::voxel_dda::ray_segments;
 use super::voxel_grid::VoxelGrid;
-use crate::render::clip::ClipSpace;
 use crate::render::pipeline::{cast_each_pixel, compose, invalid_frame, StretchSource};
-use crate::render::sweep::{PixelStatus, RaySink, SweepCounts};
+use crate::render::raster::clip::ClipSpace;
+use crate::render::resolve::sweep::{PixelStatus, RaySink, SweepCounts};
 use crate::render::{Frame, RenderOptions};
 use crate::scene::{Camera, Scene};
 

@@ -4,7 +4,7 @@
 use std::io::Write;
 
 use crate::io::png::encode_rgba;
-use crate::render::text;
+use crate::render::overlay::text;
 
 /// One measured point. Points of a series are joined in the order given.
 #[derive(Debug, Clone, PartialEq)]

@@ -2,19 +2,21 @@
 //! fixed-point scan conversion into per-pixel fragment lists, the winding sweep and the
 //! Blinn–Kajiya optics of homogeneous media.
 //!
-//! The stages, in pipeline order, one file each:
+//! The stages, in pipeline order, one folder each:
 //!
 //! ```text
-//! clip (camera → clip space, near plane, guard band) ─► setup (snap to fixed, cull, facing,
-//! edge functions) ─► bin (bands of rows) ─► raster (cover centres → fragment lists) ─►
-//! sweep (winding per solid → stretches of each ray) ─► thickness | intervals | composite
-//! (optics, specular, overlay) ─► pipeline (sRGB, legend: the frame)
+//! raster:  clip (camera → clip space, near plane, guard band) ─► setup (snap to fixed, cull,
+//!          facing, edge functions) ─► bin (bands of rows) ─► cover centres ─► fragment lists
+//! resolve: sweep (winding per solid → stretches of each ray) ─► thickness | intervals |
+//!          composite (optics, decay, specular, colour; the overlay at its depth)
+//! overlay: prism edges, labels and icons in the scene; the legend over the image; text
+//! pipeline: level of detail (lod), the bands on the cores (queue), sRGB, legend: the frame
 //! ```
 //!
 //! Setup and binning run over chunks of the input on all cores; then each band of rows is
 //! rasterized and swept at once by one core (its lists are swept while in cache), except for
-//! [`raster::scan`], which keeps every band. [`fixed`] holds every conversion to and from
-//! fixed-point screen coordinates.
+//! [`raster::scan`], which keeps every band. [`raster::fixed`] holds every conversion to and
+//! from fixed-point screen coordinates.
 //!
 //! # Entry points
 //! - [`render`]: a [`crate::scene::Scene`] and a camera to a [`Frame`] (sRGB picture, thickness
@@ -31,38 +33,22 @@
 //! exact (from the integer edge functions) at a corner of its bounds and a plane in f64 from
 //! there; depth is stored as f32 (relative 2⁻²⁴). At 1920×1080 the two-sphere scene of ../shared/peers agrees with the analytic chords
 //! to a mean of 2e-5 of the scene size (the rest is faceting). The near plane of a perspective
-//! view lies at [`clip::NEAR_FRACTION`] of the eye–target distance: a ray that starts inside a
+//! view lies at [`raster::clip::NEAR_FRACTION`] of the eye–target distance: a ray that starts inside a
 //! solid counts from there.
 
-pub mod bin;
-pub mod clip;
-pub mod color;
-mod composite;
-pub mod decay;
-mod deferred;
-pub mod fixed;
-pub mod fragment;
 pub mod frame;
-pub mod intervals;
-pub mod legend;
 pub mod lod;
 pub mod mode;
-pub mod optics;
 pub mod overlay;
 pub mod pipeline;
 mod pool;
 mod queue;
 pub mod raster;
-pub mod setup;
-pub mod specular;
-mod stream;
-pub mod sweep;
-pub mod text;
-pub mod thickness;
+pub mod resolve;
 
 pub use frame::{Frame, RenderOptions, RenderStats};
-pub use intervals::{segments, Interval, PixelIntervals};
 pub use mode::Mode;
 pub use pipeline::render;
 pub use pool::Recycled;
-pub use thickness::thickness_image;
+pub use resolve::intervals::{segments, Interval, PixelIntervals};
+pub use resolve::thickness::thickness_image;

@@ -7,7 +7,7 @@ use ratatui::layout::Rect;
 use ratatui::style::{Color, Style};
 
 use super::encode::ColorDepth;
-use crate::render::color::{linear_to_srgb, viridis};
+use crate::render::resolve::color::{linear_to_srgb, viridis};
 use crate::scene::Scene;
 
 /// Cells of colour in the bar.

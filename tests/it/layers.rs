@@ -115,7 +115,10 @@ fn every_crate_path_points_down_the_layers() {
         }
         let own = &path[0];
         let Some(own_layer) = layer_of(own) else {
-            wrong.push(format!("src/{}: `{own}` is in no layer", relative.display()));
+            wrong.push(format!(
+                "src/{}: `{own}` is in no layer",
+                relative.display()
+            ));
             continue;
         };
         // Inline modules (`mod tests {`) make `super::` one level shorter.
@@ -145,7 +148,9 @@ fn every_crate_path_points_down_the_layers() {
                 .max()
                 .unwrap_or(0);
             if supers >= depth {
-                wrong.push(format!("{at}: `super::` climbs out of `{own}`; write `crate::`"));
+                wrong.push(format!(
+                    "{at}: `super::` climbs out of `{own}`; write `crate::`"
+                ));
             }
         }
     }

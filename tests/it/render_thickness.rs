@@ -316,7 +316,7 @@ fn orthographic_views_count_from_the_eye_plane() {
 #[test]
 fn a_recycled_image_is_overwritten_everywhere() {
     // Small images, and images large enough that their empty runs are streamed past the
-    // cache (render::stream).
+    // cache (render::raster::stream).
     for scale in [1, 10] {
         recycled_image_is_overwritten(scale);
     }

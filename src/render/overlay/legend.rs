@@ -1,13 +1,13 @@
 //! The legend: a 2-D panel over the finished sRGB image naming the mode, each visible solid
 //! with its colour, the icon colours, and in the thickness mode a scale bar of the colormap.
 
-use super::color::linear_to_srgb;
-use super::color::viridis;
-use super::frame::RenderOptions;
-use super::mode::Mode;
-use super::optics::HIGHLIGHT_COLOR;
-use super::overlay::{icon_color, style};
 use super::text;
+use super::{icon_color, style};
+use crate::render::frame::RenderOptions;
+use crate::render::mode::Mode;
+use crate::render::resolve::color::linear_to_srgb;
+use crate::render::resolve::color::viridis;
+use crate::render::resolve::optics::HIGHLIGHT_COLOR;
 use crate::scene::Scene;
 use crate::style::Rgb;
 

@@ -3,11 +3,11 @@
 
 use std::time::Instant;
 
-use super::frame::RenderStats;
-use super::pool::{Pool, Recycled};
-use super::raster::{MeshRef, Prepared};
-use super::stream::{fence, stream_fill, worth_streaming};
 use super::sweep::{sweep_image, OneStretch, RaySink, TwoSolids};
+use crate::render::frame::RenderStats;
+use crate::render::pool::{Pool, Recycled};
+use crate::render::raster::stream::{fence, stream_fill, worth_streaming};
+use crate::render::raster::{MeshRef, Prepared};
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
 
@@ -27,7 +27,7 @@ pub struct ThicknessSink {
 
 impl ThicknessSink {
     /// A sink for `solids` solids; `streamed` where the image is large enough to write its
-    /// runs of empty pixels with streaming stores, past the cache (see `render::stream`).
+    /// runs of empty pixels with streaming stores, past the cache (see `render::raster::stream`).
     pub fn new(solids: usize, streamed: bool) -> Self {
         ThicknessSink {
             lengths: vec![0.0; solids + 1],
@@ -151,7 +151,7 @@ pub fn thickness_image(meshes: &[&TriangleMesh], camera: &Camera) -> (Recycled<f
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::sweep::two_solid_cases;
+    use crate::render::resolve::sweep::two_solid_cases;
 
     #[test]
     fn streamed_empty_runs_are_zeros() {

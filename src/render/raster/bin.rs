@@ -9,9 +9,9 @@
 //! memory with streaming stores: a frame's bins (11 MB at 1080p) outgrow the cache before the
 //! bands read them, so reading their lines in first would be wasted (−0.15 ms).
 
-use super::pool::Pool;
 use super::setup::TriSetup;
 use super::stream::{fence, stream_value};
+use crate::render::pool::Pool;
 
 /// Setup buffers of finished frames, for the next one.
 static SETUPS: Pool<TriSetup> = Pool::new();

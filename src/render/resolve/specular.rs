@@ -4,7 +4,7 @@
 
 use glam::DVec3;
 
-use super::raster::tag_source;
+use crate::render::raster::tag_source;
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
 

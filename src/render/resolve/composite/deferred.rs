@@ -10,8 +10,8 @@
 
 use wide::{f32x4, CmpGt};
 
-use super::composite::Look;
-use super::optics::{attenuation4, Accumulator, MediumKey};
+use super::Look;
+use crate::render::resolve::optics::{attenuation4, Accumulator, MediumKey};
 
 /// A pixel whose light is left for its band's end: its stretches front to back, each the
 /// medium made ahead and its length (none if ≤ 0 or NaN).

@@ -7,17 +7,28 @@
 //! A band's triangles come in an order fixed by the input alone, so the lists do not depend on
 //! the thread count. Bands can be made all at once ([`scan`]) or one at a time as a sweep asks
 //! for them (`Prepared` is a [`BandSource`]), so each band's lists are swept while in cache.
+//!
+//! The stage's files, in pipeline order: [`clip`] (camera to clip space, near plane, guard
+//! band) ─► [`setup`] (snap to [`fixed`] point, cull, facing, edge functions) ─► [`bin`]
+//! (bands of rows) ─► this module's coverage ─► [`fragment`] lists; `stream` holds the
+//! streaming stores for what is written cold.
+
+pub mod bin;
+pub mod clip;
+pub mod fixed;
+pub mod fragment;
+pub mod setup;
+pub(super) mod stream;
 
 use rayon::prelude::*;
 
-use super::bin::{Bins, ChunkBins};
-use super::clip::ClipSpace;
-use super::fixed;
-use super::fragment::{self, Band, BandSource, DepthPlane, FragmentLists, RawBand, Source};
 use super::queue::map_in_order;
-use super::setup::{project_vertices, setup_chunk, MeshChunk, TriSetup, Viewport};
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
+use bin::{Bins, ChunkBins};
+use clip::ClipSpace;
+use fragment::{Band, BandSource, DepthPlane, FragmentLists, RawBand, Source};
+use setup::{project_vertices, setup_chunk, MeshChunk, TriSetup, Viewport};
 
 /// Rows per band: small enough for many bands per core (34 at 1080p) and for a band's lists to
 /// stay in cache, large enough that few triangles straddle two; a power of two, so rows find
@@ -253,8 +264,8 @@ fn cover(t: &TriSetup, solid: u32, ya: u32, yb: u32, y_lo: u32, width: u32, raw:
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::clip::ScreenVertex;
-    use crate::render::setup::setup;
+    use crate::render::raster::clip::ScreenVertex;
+    use crate::render::raster::setup::setup;
 
     /// How many of `tris` cover each centre of a w×h grid.
     fn counts(tris: &[[ScreenVertex; 3]], w: u32, h: u32) -> Vec<u32> {

@@ -2,10 +2,10 @@
 //! ray factor and sorted list handed to the per-pixel [`Sweeper`].
 
 use super::{RaySink, SweepCounts, Sweeper};
-use crate::render::clip::ClipSpace;
-use crate::render::fragment::{Band, BandSource, Fragment};
 use crate::render::pool::Pool;
 use crate::render::queue::map_in_order;
+use crate::render::raster::clip::ClipSpace;
+use crate::render::raster::fragment::{Band, BandSource, Fragment};
 
 /// Ray factor buffers of finished bands, for the next band.
 static FACTORS: Pool<f64> = Pool::new();

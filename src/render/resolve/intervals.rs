@@ -3,9 +3,9 @@
 
 use std::time::Instant;
 
-use super::frame::RenderStats;
-use super::raster::{MeshRef, Prepared};
 use super::sweep::{sweep_image, RaySink};
+use crate::render::frame::RenderStats;
+use crate::render::raster::{MeshRef, Prepared};
 use crate::scene::Camera;
 use crate::solid::TriangleMesh;
 

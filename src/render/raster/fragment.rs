@@ -11,7 +11,7 @@
 
 use std::cell::RefCell;
 
-use super::pool::Pool;
+use crate::render::pool::Pool;
 
 /// Recycled buffers of finished frames' bands, for the next frame.
 static FRAGMENTS: Pool<Fragment> = Pool::new();

@@ -17,7 +17,7 @@ mod image;
 
 pub use image::{sweep_image, Swept};
 
-use super::fragment::{Fragment, Source};
+use crate::render::raster::fragment::{Fragment, Source};
 
 /// What a pixel's sweep reports, in the order along the ray.
 ///
@@ -487,7 +487,7 @@ fn past(distance: f64, near: f64) -> f64 {
 /// Two-solid pixels for the sinks' tests of [`RaySink::two_solids`].
 #[cfg(test)]
 pub(crate) mod two_solid_cases {
-    use crate::render::fragment::{Fragment, Source};
+    use crate::render::raster::fragment::{Fragment, Source};
 
     /// Crossings as (solid, entering), in depth order: each way two of three solids can follow
     /// each other along a ray, either solid first.

@@ -6,7 +6,7 @@ use std::sync::OnceLock;
 
 use ab_glyph::{point, Font, FontRef, GlyphId, PxScale, ScaleFont};
 
-static FONT_BYTES: &[u8] = include_bytes!("../../data/fonts/DejaVuSans.ttf");
+static FONT_BYTES: &[u8] = include_bytes!("../../../data/fonts/DejaVuSans.ttf");
 
 /// The embedded font, parsed once; `None` only if the embedded file were corrupt.
 fn font() -> Option<&'static FontRef<'static>> {

@@ -1,15 +1,18 @@
 //! The compositor: a ray sink that turns each pixel's stretches into light (front to back,
 //! overlay at its depth, highlights where the ray enters a solid), writes it as sRGB into the
-//! frame and, when the frame carries them, fills its thickness channels.
+//! frame and, when the frame carries them, fills its thickness channels. The light of the
+//! common pixels is made after each band, in [`deferred`].
+
+mod deferred;
 
 use super::color::{viridis, SrgbEncoder};
-use super::deferred::{composite_deferred, Deferred};
 use super::optics::{Accumulator, Media};
-use super::overlay::{Overlay, OverlaySample};
-use super::pool::Pool;
 use super::specular::Specular;
 use super::sweep::{OneStretch, RaySink, TwoSolids};
 use super::thickness::ThicknessSink;
+use crate::render::overlay::{Overlay, OverlaySample};
+use crate::render::pool::Pool;
+use deferred::{composite_deferred, Deferred};
 
 /// How strongly the overlay shows through the false colour where it lies behind the first
 /// surface (the thickness mode has no media to attenuate it).
@@ -387,10 +390,10 @@ impl CompositeSink<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::color::linear;
     use crate::render::mode::Mode;
     use crate::render::pipeline::BACKGROUND;
-    use crate::render::sweep::two_solid_cases;
+    use crate::render::resolve::color::linear;
+    use crate::render::resolve::sweep::two_solid_cases;
     use crate::scene::{Scene, SceneSolid};
     use crate::solid::SolidKind;
     use crate::solid::{shapes::icosphere, MeshSolid};

@@ -11,7 +11,7 @@
 
 use super::color::linear;
 use super::decay::{decay, decay4};
-use super::mode::Mode;
+use crate::render::mode::Mode;
 use crate::scene::Scene;
 use crate::style::{Group, Rgb};
 use wide::{f32x4, CmpLt};

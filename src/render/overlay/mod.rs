@@ -1,12 +1,15 @@
 //! The overlay drawn *in* the scene: prism edges, corner labels and sample icons, each stamped
 //! into a sparse layer with its distance along the pixel's ray, so the compositor lays it over
-//! the media behind it and under the media in front (DESIGN.md §7).
+//! the media behind it and under the media in front (DESIGN.md §7). The [`legend`] is drawn
+//! over the finished image instead; both write their labels with [`text`].
+
+pub mod legend;
+pub mod text;
 
 use glam::{DVec2, DVec3, DVec4};
 
-use super::clip::ClipSpace;
-use super::color::linear;
-use super::text;
+use super::raster::clip::ClipSpace;
+use super::resolve::color::linear;
 use crate::composition::PRISM;
 use crate::scene::SampleMark;
 use crate::style::Rgb;
