@@ -21,7 +21,7 @@ use crate::bench::{bench_scene, BenchPlan, BenchRow};
 use crate::composition::{read_samples, ReadOptions, SampleTable};
 use crate::io::output::StagedFile;
 use crate::scene::{Scene, SceneSolid};
-use crate::solid::fit::{fit_pattern, FitOptions};
+use crate::solid::pattern::fit::{fit_pattern, FitOptions};
 use crate::solid::samples::{SampleSolid, SampleSolidOptions};
 use crate::solid::PatternSolid;
 use crate::solid::SolidKind;

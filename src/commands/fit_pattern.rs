@@ -1,7 +1,7 @@
 //! `prismview fit-pattern FILE.csv --out FILE.toml [--coverage F] [--rings N] [--around M]`:
 //! a pattern solid fitted to historical analyses (oxide wt% or ratios, read by the composition
 //! reader), written as the pattern TOML of DESIGN.md §3. The method is in
-//! [`crate::solid::fit`]; the surface written encloses the asked fraction of the samples,
+//! [`crate::solid::pattern::fit`]; the surface written encloses the asked fraction of the samples,
 //! counted with the exact inside test.
 //!
 //! Skipped rows are listed on standard error with their line, then one summary line.
@@ -16,7 +16,7 @@ use anyhow::Context;
 use super::UsageError;
 use crate::composition::{read_samples, ReadOptions};
 use crate::io::output::{same_file, StagedFile};
-use crate::solid::fit::{fit_pattern_report, FitError, FitOptions};
+use crate::solid::pattern::fit::{fit_pattern_report, FitError, FitOptions};
 
 /// Options of `prismview fit-pattern`.
 #[derive(Debug, Clone, PartialEq)]

@@ -9,7 +9,7 @@ use anyhow::Context;
 use super::{Group, Rgb, SampleMark, Scene, SceneSolid, SolidKind};
 use crate::composition::{read_samples, read_samples_str, ReadOptions, SampleTable};
 use crate::io::{obj, ply, NamedMesh};
-use crate::solid::pattern_file::{PatternMeta, Warning};
+use crate::solid::pattern::file::{PatternMeta, Warning};
 use crate::solid::samples::{SampleSolid, SampleSolidOptions};
 use crate::solid::{MeshSolid, PatternSolid, Surface};
 

@@ -4,12 +4,10 @@
 //! **Chordal error** is defined once, here: the largest distance, in prism units, between a
 //! point of the mesh and the exact surface. Every `max_error` in the crate means this.
 
-pub mod fit;
 pub mod levels;
 pub mod mesh;
 pub mod mesh_solid;
 pub mod pattern;
-pub mod pattern_file;
 pub mod samples;
 pub mod shapes;
 

@@ -1,7 +1,7 @@
 //! The pattern TOML: a valid file loads and round-trips; each kind of mistake is an error
 //! naming the file, line and column; points outside the prism are a warning.
 
-use prismview::solid::pattern_file::{Coordinates, PatternError, PatternErrorKind, PatternSpec};
+use prismview::solid::pattern::file::{Coordinates, PatternError, PatternErrorKind, PatternSpec};
 use prismview::solid::{PatternSolid, Surface};
 use prismview::style::Rgb;
 

@@ -7,8 +7,8 @@ use crate::common::real::{schoneveld_points, SCHONEVELD};
 use crate::common::shared_data;
 use glam::DVec3;
 use prismview::composition::{read_samples, ReadOptions};
-use prismview::solid::fit::{fit_pattern, fit_pattern_report, FitError, FitOptions};
-use prismview::solid::pattern_file::PatternSpec;
+use prismview::solid::pattern::file::PatternSpec;
+use prismview::solid::pattern::fit::{fit_pattern, fit_pattern_report, FitError, FitOptions};
 use prismview::solid::{PatternSolid, Surface};
 
 #[test]

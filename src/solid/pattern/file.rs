@@ -13,7 +13,7 @@ use glam::DVec3;
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::pattern::{PatternGeometryError, PatternSolid};
+use super::{PatternGeometryError, PatternSolid};
 use crate::composition::{Ratios, PRISM};
 use crate::style::Rgb;
 

@@ -9,9 +9,9 @@
 
 use glam::{DMat3, DVec2, DVec3};
 
-use super::pattern::{PatternGeometryError, PatternSolid};
-use super::pattern_file::{Coordinates, PatternSpec, DEFAULT_DEGREE};
-use super::Surface;
+use super::file::{Coordinates, PatternSpec, DEFAULT_DEGREE};
+use super::{PatternGeometryError, PatternSolid};
+use crate::solid::Surface;
 
 /// Options of [`fit_pattern`].
 #[derive(Debug, Clone, PartialEq)]
