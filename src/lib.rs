@@ -19,6 +19,7 @@
 //!
 //! The terminal app (`tui`) is one consumer of the pipeline among the commands; nothing in the
 //! library depends on it.
+#![doc = include_str!("../docs/formats.md")]
 
 pub mod analysis;
 pub mod bench;

@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 use super::UsageError;
-use crate::composition::output::{write_header, LineFormatter};
+use crate::composition::csv::output::{write_header, LineFormatter};
 use crate::composition::{
     CompositionError, ReadOptions, Record, RowIssue, RowParser, SampleReader,
 };

@@ -9,8 +9,8 @@ use std::io::Write;
 
 use super::cells::sanitize_text;
 use super::columns::is_composition_column;
-use super::oxides::Cation;
 use super::rows::ParsedRow;
+use crate::composition::oxides::Cation;
 
 /// The output columns after `line` and the text columns, in order.
 pub fn computed_columns() -> Vec<&'static str> {

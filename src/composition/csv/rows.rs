@@ -4,8 +4,8 @@
 use super::cells::{parse_number, CellError, Number};
 use super::columns::{Basis, ColumnPlan};
 use super::error::RowIssue;
-use super::formula::{Analysis, Formula, Placement};
 use super::records::Record;
+use crate::composition::formula::{Analysis, Formula, Placement};
 
 /// A ratio column whose largest value exceeds this is in percent.
 pub const PERCENT_THRESHOLD: f64 = 1.5;

@@ -8,10 +8,10 @@ use glam::DVec3;
 
 use super::cells::sanitized;
 use super::error::{CompositionError, RowIssue};
-use super::formula::Formula;
-use super::prism::Ratios;
 use super::reader::{ReadOptions, SampleReader};
 use super::rows::ParsedRow;
+use crate::composition::formula::Formula;
+use crate::composition::prism::Ratios;
 
 /// One good row of a sample file.
 ///

@@ -3,7 +3,7 @@
 
 use super::cells::sanitized;
 use super::error::CompositionError;
-use super::oxides::Oxide;
+use crate::composition::oxides::Oxide;
 
 /// A ratio a file may give directly.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

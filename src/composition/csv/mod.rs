@@ -1,0 +1,17 @@
+//! The sample file: CSV in, as every command reads it, and `recalc`'s CSV out.
+//!
+//! [`records`] splits CSV into records with their physical lines, [`columns`] decides once per
+//! file what each header means, [`rows`] turns a record into a composition (cells read by
+//! [`cells`], the recalculation of [`crate::composition::formula`]),
+//! [`reader::SampleReader`] streams a file, [`table`] collects a whole file
+//! ([`crate::composition::read_samples`]), [`error`] names what went wrong and where, and
+//! [`output`] writes CSV.
+
+pub mod cells;
+pub mod columns;
+pub mod error;
+pub mod output;
+pub mod reader;
+pub mod records;
+pub mod rows;
+pub mod table;
