@@ -564,7 +564,7 @@ fn orbit_of(args: &ViewArgs) -> anyhow::Result<OrbitView> {
 #[cfg(test)]
 mod tests {
     use clap::ValueEnum;
-    use prismview::analysis::voxelize::VOXEL_ENGINE_RES;
+    use prismview::analysis::voxel::VOXEL_ENGINE_RES;
 
     use super::EngineArg;
 

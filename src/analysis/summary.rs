@@ -11,7 +11,7 @@
 use serde::Serialize;
 
 use super::classify::Verdict;
-use super::columns::Columns;
+use super::voxel::columns::Columns;
 
 /// Columns a side of the integration behind overlaps and IoU.
 pub const INTEGRATION_RES: usize = 512;

@@ -17,7 +17,7 @@ use crate::analysis::classify::{classify_inputs, slugs, unique, PatternIndex, Ve
 use crate::analysis::summary::{
     summarize, ClassifySummary, PatternCounts, SolidVolume, INTEGRATION_RES,
 };
-use crate::analysis::voxelize::{scene_bounds, scene_columns};
+use crate::analysis::voxel::{scene_bounds, scene_columns};
 use crate::analysis::{ClassifyInput, ColumnGrid};
 use crate::io::output::{same_file, StagedFile};
 use crate::scene::Scene;

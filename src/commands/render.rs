@@ -14,7 +14,7 @@ use anyhow::Context;
 use super::{ReportTarget, UsageError};
 use crate::analysis::reference::render_reference;
 use crate::analysis::render_voxels;
-use crate::analysis::voxelize::{voxelize_scene, VOXEL_ENGINE_RES};
+use crate::analysis::voxel::{voxelize_scene, VOXEL_ENGINE_RES};
 use crate::io::output::{first_repeated, StagedFile};
 use crate::io::{npy, png};
 use crate::render::{render, RenderOptions};

@@ -9,8 +9,8 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::UsageError;
-use crate::analysis::voxel_grid::{LABEL_PATTERN, LABEL_SAMPLES};
-use crate::analysis::voxelize::{voxelize_scene, Voxelization};
+use crate::analysis::voxel::grid::{LABEL_PATTERN, LABEL_SAMPLES};
+use crate::analysis::voxel::{voxelize_scene, Voxelization};
 use crate::analysis::VoxelGrid;
 use crate::io::nrrd::{write_u8_volume, NrrdEncoding, NrrdHeader};
 use crate::io::output::write_replacing;

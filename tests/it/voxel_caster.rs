@@ -5,8 +5,8 @@ use std::sync::Arc;
 
 use crate::common::analytic::Sphere;
 use glam::DVec3;
-use prismview::analysis::voxel_caster::render_voxels;
-use prismview::analysis::voxelize::voxelize_scene;
+use prismview::analysis::voxel::caster::render_voxels;
+use prismview::analysis::voxel::voxelize_scene;
 use prismview::render::{render, RenderOptions};
 use prismview::scene::{Camera, OrbitView, Scene, SceneSolid};
 use prismview::solid::SolidKind;

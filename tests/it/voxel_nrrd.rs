@@ -6,7 +6,7 @@ use std::io::Read;
 
 use crate::common::analytic::{exact_columns, Cuboid, Sphere};
 use glam::DVec3;
-use prismview::analysis::voxel_grid::{LABEL_PATTERN, LABEL_SAMPLES};
+use prismview::analysis::voxel::grid::{LABEL_PATTERN, LABEL_SAMPLES};
 use prismview::analysis::{ColumnGrid, VoxelGrid};
 use prismview::commands::voxelize::nrrd_header;
 use prismview::io::nrrd::{write_u8_volume, NrrdEncoding};

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use crate::common::analytic::{exact_columns, Cuboid, Lcg, Sphere};
 use glam::DVec3;
-use prismview::analysis::voxelize::{scene_bounds, scene_columns, voxelize_scene};
+use prismview::analysis::voxel::{scene_bounds, scene_columns, voxelize_scene};
 use prismview::analysis::ColumnGrid;
 use prismview::commands::voxelize::{run, VoxelizeArgs};
 use prismview::commands::UsageError;

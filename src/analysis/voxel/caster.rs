@@ -10,8 +10,8 @@
 
 use std::time::Instant;
 
-use super::voxel_dda::ray_segments;
-use super::voxel_grid::VoxelGrid;
+use super::dda::ray_segments;
+use super::grid::VoxelGrid;
 use crate::render::pipeline::{cast_each_pixel, compose, invalid_frame, StretchSource};
 use crate::render::raster::clip::ClipSpace;
 use crate::render::resolve::sweep::{PixelStatus, RaySink, SweepCounts};
@@ -125,7 +125,7 @@ pub fn render_voxels(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::columns::{ColumnGrid, Columns, ZInterval};
+    use crate::analysis::voxel::columns::{ColumnGrid, Columns, ZInterval};
     use crate::render::raster::BAND_ROWS;
     use crate::scene::{OrbitView, SceneSolid};
     use crate::solid::MeshSolid;
@@ -219,7 +219,7 @@ mod tests {
             )],
             samples: vec![],
         };
-        let grid = crate::analysis::voxelize::voxelize_scene(&scene, 8).unwrap();
+        let grid = crate::analysis::voxel::voxelize_scene(&scene, 8).unwrap();
         let mut camera = OrbitView::default().camera(8, 8);
         camera.target = camera.eye;
         let f = render_voxels(&grid.voxels, &scene, &camera, &RenderOptions::default());

@@ -2,16 +2,26 @@
 //! straight down the prism's z axis at N × N pixels gives, per pixel, the exact inside
 //! intervals of each solid's mesh along its column; a voxel is set where its centre lies in
 //! one.
+//!
+//! ```text
+//! scene ──► render::segments down z ──► columns (z intervals) ──► volumes, overlap
+//!                                          └──► grid ──► NRRD
+//!                                                 └──► dda ──► caster (render's compositor)
+//! ```
+
+pub mod caster;
+pub mod columns;
+pub mod dda;
+pub mod grid;
 
 use std::sync::Arc;
 
+use crate::analysis::classify::CLASSIFY_MAX_ERROR;
 use crate::render;
 use crate::scene::Scene;
 use crate::solid::{Aabb, Tessellation, TessellationLevels};
-
-use super::classify::CLASSIFY_MAX_ERROR;
-use super::columns::{ColumnGrid, Columns, ZInterval};
-use super::voxel_grid::{TooManySolids, VoxelGrid};
+use columns::{ColumnGrid, Columns, ZInterval};
+use grid::{TooManySolids, VoxelGrid};
 
 /// Voxels a side of the grid `render --engine voxels` casts rays through: a voxel is then
 /// about 1/256 of the scene, and the thickness error at N = 256 is under 1e-3 of the prism

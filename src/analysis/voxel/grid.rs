@@ -198,7 +198,7 @@ impl VoxelGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::columns::ZInterval;
+    use crate::analysis::voxel::columns::ZInterval;
     use glam::DVec3;
 
     fn grid() -> ColumnGrid {

@@ -3,7 +3,7 @@
 
 use glam::DVec3;
 
-use super::voxel_grid::VoxelGrid;
+use super::grid::VoxelGrid;
 
 /// A stretch `t0 < t1` (distance along the unit ray) inside the solids of `mask` (≠ 0).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -101,7 +101,7 @@ pub fn ray_segments(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::columns::{ColumnGrid, Columns, ZInterval};
+    use crate::analysis::voxel::columns::{ColumnGrid, Columns, ZInterval};
     use crate::style::Group;
 
     /// A 4×4×4 grid over the unit cube with solid 0 in the cells whose centres have x < 0.5
