@@ -4,10 +4,11 @@
 //! ```text
 //! detect (probe, env hints) ──► run (terminal session, signals, event loop, pacing)
 //!   └──► app (state, intents) ◄── keymap (keys → actions)
-//!          └──► draw: refine (levels built in the background, the level to draw each solid at)
-//!                     worker (render off the input thread) ──► canvas (fit to the grid, encode)
-//!                       encode::{halfblock, sextant, sixel, kitty, ansi256, resample}
-//!          └──► widgets (view, corner labels, legend, status line, help) ──► backend (lean SGR)
+//!          └──► app::draw: refine (the scheduler; worker, the tessellation thread; policy,
+//!                                  the level each solid is asked for and drawn at)
+//!                          worker (render off the input thread) ──► canvas (fit to the grid,
+//!                            encode::{halfblock, sextant, sixel, kitty, ansi256, resample})
+//!          └──► app::widgets (view, corner labels, legend, status line, help) ──► backend
 //! ```
 //!
 //! The renderer reaches the app as a [`RenderFn`], so tests drive the app with a cheap double.
@@ -16,7 +17,6 @@ pub mod app;
 pub mod backend;
 pub mod canvas;
 pub mod detect;
-mod draw;
 pub mod encode;
 pub mod keymap;
 pub mod legend;
@@ -25,7 +25,6 @@ pub mod run;
 pub mod sanitize;
 pub mod snapshot;
 pub mod terminal;
-pub mod widgets;
 pub mod worker;
 
 pub use app::{App, AppSettings, UiState};

@@ -7,16 +7,16 @@ use ratatui::backend::Backend;
 use ratatui::layout::{Position, Rect};
 use ratatui::Terminal;
 
-use super::app::{App, UiState};
-use super::canvas::PaintTarget;
-use super::refine::Purpose;
 use super::widgets::Screen;
-use super::worker;
+use super::{App, UiState};
+use crate::tui::canvas::PaintTarget;
+use crate::tui::refine::Purpose;
+use crate::tui::worker;
 
 impl App {
     /// Writes what the image protocols have pending (see [`Canvas::write_pending`]).
     ///
-    /// [`Canvas::write_pending`]: super::canvas::Canvas::write_pending
+    /// [`Canvas::write_pending`]: crate::tui::canvas::Canvas::write_pending
     pub fn write_pending_image(&mut self, out: &mut impl std::io::Write) -> std::io::Result<bool> {
         self.canvas.write_pending(out)
     }
@@ -76,7 +76,7 @@ impl App {
     /// resolution (while the view moves), at levels no finer than the full picture's and no
     /// coarser than the preview needs (see [`Refiner::choose_preview`]).
     ///
-    /// [`Refiner::choose_preview`]: super::refine::Refiner::choose_preview
+    /// [`Refiner::choose_preview`]: crate::tui::refine::Refiner::choose_preview
     ///
     /// Each solid is drawn at a level already built, the one the full picture asks for if it
     /// is there, else the nearest (the coarsest at first); the background builds what is

@@ -7,13 +7,13 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Clear, Paragraph, Widget, Wrap};
 
-use super::app::{orbit_of, App, UiState};
-use super::encode::{ansi256, ColorDepth};
-use super::keymap::{BINDINGS, MOUSE_HELP};
-use super::legend;
+use super::{orbit_of, App, UiState};
 use crate::composition::PRISM;
 use crate::render::pipeline::MIN_LABEL_HEIGHT;
 use crate::render::Mode;
+use crate::tui::encode::{ansi256, ColorDepth};
+use crate::tui::keymap::{BINDINGS, MOUSE_HELP};
+use crate::tui::legend;
 
 /// Where things go on a screen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,5 +1,10 @@
-//! The app's state and what each key does to it. Drawing is in `widgets`, the terminal and the
-//! event loop in `run`.
+//! The terminal app: its state and what each key does to it (here); one screen update in
+//! `draw.rs` (pictures at the levels built, the widgets, a PNG that waits); the widgets
+//! themselves in [`widgets`] (`impl Widget for &App`). The terminal and the event loop are in
+//! [`super::run`](mod@super::run).
+
+mod draw;
+pub mod widgets;
 
 use std::path::PathBuf;
 use std::sync::Arc;

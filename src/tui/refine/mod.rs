@@ -8,34 +8,23 @@
 //! for. The thread works down that list, newest list first, one job at a time, and reports
 //! each result; the app then draws again. It is never joined: quitting drops the [`Refiner`],
 //! which tells the thread to stop after its current job, and the process exits without it.
+//!
+//! Here is the scheduler; the thread's side is `worker.rs`, and which level each solid is asked
+//! for and drawn at is [`policy`].
 
-use std::collections::HashSet;
+pub mod policy;
+mod worker;
+
 use std::sync::mpsc;
 use std::sync::{Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
 
-use crate::render::lod;
+use policy::{asked_level, good_enough, stand_ins};
+pub use policy::{view_level, FINER_LEVELS};
+use worker::{lock, Done, Shared, Wants, Worker};
+
 use crate::scene::{Camera, Scene};
 use crate::solid::{levels::MAX_LEVEL, Aabb, TessellationLevels};
-
-/// How many levels finer than asked a built tessellation may be and still be drawn without
-/// saying the picture is refining (each level about doubles the triangles). The view asks for
-/// its own level after everything else all the same: a finer mesh costs render time every
-/// frame (at 800×600, two levels finer is four times the triangles).
-pub const FINER_LEVELS: u32 = 2;
-
-/// The level the view draws a solid of `bounds` at for `camera`: the one whose chordal error
-/// is nearest, in ratio, to the error the renderer's level of detail asks for
-/// ([`lod::error_for`], a quarter pixel at the nearest point), i.e. the coarsest whose error
-/// is at most √2 times it, so between 0.18 and 0.35 pixel.
-///
-/// Levels halve the error. The renderer's rule (the coarsest level at or below the error,
-/// which PNGs keep) gives between ⅛ and ¼ pixel and up to twice the triangles (at 800×600
-/// the demo's pattern and sample solid at 0.14 pixel, 82k triangles, instead of 0.27, 37k);
-/// a terminal's pixels, dithered sixels or half-blocks, do not show the difference.
-pub fn view_level(camera: &Camera, bounds: Aabb) -> u32 {
-    TessellationLevels::level_for(std::f64::consts::SQRT_2 * lod::error_for(camera, bounds))
-}
 
 /// One piece of work for the thread.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -77,44 +66,6 @@ impl Choice {
     }
 }
 
-/// A finished piece of work.
-enum Done {
-    Level,
-    Bounds(usize, Aabb),
-}
-
-#[derive(Default)]
-struct Wants {
-    view: Vec<Want>,
-    png: Vec<Want>,
-    preview: Vec<Want>,
-    stop: bool,
-}
-
-impl Wants {
-    fn of(&mut self, purpose: Purpose) -> &mut Vec<Want> {
-        match purpose {
-            Purpose::View => &mut self.view,
-            Purpose::Png => &mut self.png,
-            Purpose::Preview => &mut self.preview,
-        }
-    }
-
-    /// Every want, in the order they are worked off.
-    fn all(&self) -> impl Iterator<Item = Want> + '_ {
-        self.view
-            .iter()
-            .chain(&self.png)
-            .chain(&self.preview)
-            .copied()
-    }
-}
-
-struct Shared {
-    wants: Mutex<Wants>,
-    changed: Condvar,
-}
-
 /// The background tessellator of a scene's solids and what it has built.
 pub struct Refiner {
     shared: Arc<Shared>,
@@ -137,12 +88,7 @@ impl Refiner {
             changed: Condvar::new(),
         });
         let (tx, done) = mpsc::channel();
-        let worker = || Worker {
-            shared: Arc::clone(&shared),
-            levels: levels.clone(),
-            bounded: HashSet::new(),
-            tx: tx.clone(),
-        };
+        let worker = || Worker::new(Arc::clone(&shared), levels.clone(), tx.clone());
         let thread = worker();
         let spawned = std::thread::Builder::new()
             .name("prismview-tessellate".into())
@@ -250,19 +196,10 @@ impl Refiner {
             if !s.visible || k >= self.levels.len() {
                 continue;
             }
-            let fixed = max_error.filter(|e| *e > 0.0);
-            let asked = match (fixed, self.bounds[k]) {
-                (Some(e), _) => Some(TessellationLevels::level_for(e)),
-                // A PNG is drawn to the renderer's standard, as `prismview render` draws it.
-                (None, Some(b)) if purpose == Purpose::Png => {
-                    Some(TessellationLevels::level_for(lod::error_for(camera, b)))
-                }
-                (None, Some(b)) => Some(view_level(camera, b)),
-                (None, None) => None,
-            };
+            let asked = asked_level(camera, self.bounds[k], max_error, purpose);
             let built = |l: u32| self.levels[k].cached(l).is_some();
             let drawn = match asked {
-                Some(a) => match (a..=(a + FINER_LEVELS).min(MAX_LEVEL)).find(|&l| built(l)) {
+                Some(a) => match good_enough(a).find(|&l| built(l)) {
                     Some(l) => {
                         // A PNG is drawn once: a finer level only makes it better.
                         if l > a && purpose != Purpose::Png {
@@ -273,7 +210,7 @@ impl Refiner {
                     None => {
                         needed.push(Want::Level(k, a));
                         choice.refining = true;
-                        (0..a).rev().chain(a + 1..=MAX_LEVEL).find(|&l| built(l))
+                        stand_ins(a).find(|&l| built(l))
                     }
                 },
                 None => {
@@ -324,12 +261,9 @@ impl Refiner {
         choice.levels.clear();
         let mut wants = Vec::new();
         for &(k, full_level) in &full.levels {
-            let asked = match (max_error.filter(|e| *e > 0.0), self.bounds[k]) {
-                (Some(e), _) => TessellationLevels::level_for(e),
-                (None, Some(b)) => view_level(camera, b),
-                (None, None) => full_level,
-            }
-            .min(full_level);
+            let asked = asked_level(camera, self.bounds[k], max_error, Purpose::Preview)
+                .unwrap_or(full_level)
+                .min(full_level);
             if self.levels[k].cached(asked).is_none() {
                 wants.push(Want::Level(k, asked));
             }
@@ -366,76 +300,10 @@ impl Drop for Refiner {
     }
 }
 
-fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-/// The thread's side: works off the wants, newest first, and reports each result.
-struct Worker {
-    shared: Arc<Shared>,
-    levels: Vec<TessellationLevels>,
-    /// Solids whose bounds were computed and reported.
-    bounded: HashSet<usize>,
-    tx: mpsc::Sender<Done>,
-}
-
-impl Worker {
-    fn run(mut self) {
-        loop {
-            let want = {
-                let mut wants = lock(&self.shared.wants);
-                loop {
-                    if wants.stop {
-                        return;
-                    }
-                    if let Some(w) = self.next(&wants) {
-                        break w;
-                    }
-                    wants = self
-                        .shared
-                        .changed
-                        .wait(wants)
-                        .unwrap_or_else(|e| e.into_inner());
-                }
-            };
-            if !self.work(want) {
-                return;
-            }
-        }
-    }
-
-    /// Does the next unmet want, if any; `false` when there was none.
-    fn step(&mut self) -> bool {
-        let want = self.next(&lock(&self.shared.wants));
-        want.is_some_and(|w| self.work(w))
-    }
-
-    fn next(&self, wants: &Wants) -> Option<Want> {
-        wants.all().find(|&w| match w {
-            Want::Level(k, l) => self.levels[k].cached(l).is_none(),
-            Want::Bounds(k) => !self.bounded.contains(&k),
-        })
-    }
-
-    /// Does `want` and reports it; `false` if nobody listens any more.
-    fn work(&mut self, want: Want) -> bool {
-        let done = match want {
-            Want::Level(k, l) => {
-                self.levels[k].get(l);
-                Done::Level
-            }
-            Want::Bounds(k) => {
-                self.bounded.insert(k);
-                Done::Bounds(k, self.levels[k].surface().bounds())
-            }
-        };
-        self.tx.send(done).is_ok()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::lod;
     use crate::scene::{OrbitView, SceneSolid};
     use crate::solid::mesh_solid::MeshSolid;
     use crate::solid::shapes::icosphere;
