@@ -46,12 +46,12 @@ pub struct BenchArgs {
     pub peers: Option<PathBuf>,
 }
 
-/// Runs of the peers in the two-sphere section: best of this many (about 2 s of Embree's
-/// listings and 3.4 s of VTK's frames).
+/// Runs of the peers in the two-sphere section: best of this many (seconds of each peer's
+/// runs).
 const PEER_RUNS: usize = 5;
 /// prismview's runs there: best of at least 7 and of at least 2 s of runs, about the span the
-/// peers' runs take, so that a slow second of the machine weighs on both sides alike (seven
-/// runs of prismview alone take 0.15 s: one slow stretch of the machine could cover them all).
+/// peers' runs take, so that a slow second of a shared machine weighs on both sides alike
+/// (seven runs alone take a fraction of a second, which one slow stretch could cover whole).
 const TWO_SPHERE_SAMPLING: peers::Sampling = peers::Sampling {
     runs: 7,
     seconds: 2.0,

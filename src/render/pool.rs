@@ -3,8 +3,7 @@
 //! fresh pages (each fresh 4 KiB page costs a fault and a zeroing).
 //!
 //! A thread takes back the buffer it gave last when there is one: that buffer is still in its
-//! core's cache, where another thread's would first have to be fetched from the other core
-//! (2-thread two-sphere sweep: 18.4 → 17.2 ms, median of 60).
+//! core's cache, where another thread's would first have to be fetched from the other core.
 
 use std::ops::{Deref, DerefMut};
 use std::sync::Mutex;
@@ -81,8 +80,8 @@ impl<T: Copy> Default for Pool<T> {
 }
 
 /// A vector that goes back to its pool when dropped: an output image, so that the next frame's
-/// is neither allocated nor cleared (at 1080p a two-solid thickness image is 25 MB, 0.7 ms of
-/// writing on two cores). One made from a plain vector has no pool.
+/// is neither allocated nor cleared (at 1080p a two-solid thickness image is 25 MB). One made
+/// from a plain vector has no pool.
 pub struct Recycled<T: Copy + 'static> {
     values: Vec<T>,
     pool: Option<&'static Pool<T>>,

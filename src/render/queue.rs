@@ -3,8 +3,7 @@
 //! Rayon splits a parallel range into halves and each core works through its half, stealing
 //! only when it runs dry. The bands of an image are very unequal (the rows through a solid's
 //! middle hold most of the fragments), so a core can be left with the last heavy band of its
-//! half while the other idles: in the two-sphere thickness image one core sat idle for 2 ms of
-//! the 16 ms band phase. Taken in order one at a time, the last bands handed out are the
+//! half while the other idles. Taken in order one at a time, the last bands handed out are the
 //! bottom rows, and both cores finish together to within a band.
 
 use std::sync::{Mutex, PoisonError};

@@ -5,9 +5,9 @@
 //! setups by band (a triangle that straddles bands is copied into each), so a band reads its
 //! triangles from each chunk in turn, front to back. The copies cost less than they save: they
 //! are made while the chunk's setups are still in cache, and a band then reads contiguous
-//! setups instead of scattered ones (5 % of the two-sphere thickness image). The copies go to
-//! memory with streaming stores: a frame's bins (11 MB at 1080p) outgrow the cache before the
-//! bands read them, so reading their lines in first would be wasted (−0.15 ms).
+//! setups instead of scattered ones. The copies go to memory with streaming stores: a frame's
+//! bins (11 MB at 1080p) outgrow the cache before the bands read them, so reading their lines
+//! in first would be wasted.
 
 use super::setup::TriSetup;
 use super::stream::{fence, stream_value};

@@ -32,8 +32,8 @@ use setup::{project_vertices, setup_chunk, MeshChunk, TriSetup, Viewport};
 
 /// Rows per band: small enough for many bands per core (34 at 1080p) and for a band's lists to
 /// stay in cache, large enough that few triangles straddle two; a power of two, so rows find
-/// their band by a shift. (Two-sphere thickness image: 28.6 ms at 8, 28.1 at 16, 26.7 at 32,
-/// 28.1 at 64.)
+/// their band by a shift. 32 was the fastest of 8 to 64 on the two-sphere scene
+/// (docs/performance.md).
 pub const BAND_ROWS: u32 = 32;
 
 /// Triangles per chunk of setup and binning: enough work to be worth a task, few enough for

@@ -4,9 +4,8 @@
 //! An ordinary store to a line that is not cached reads the line from memory before writing
 //! it, so writing memory that is not cached moves every byte twice. Non-temporal stores
 //! (x86-64 `movntdq`, part of SSE2 and so of every x86-64 CPU) combine whole lines and write
-//! them to memory directly: clearing a 1080p three-channel f32 image (25 MB) from both cores
-//! takes 1.0 ms instead of 2.2 on the 2-core test machine. Elsewhere the stores are ordinary
-//! ones.
+//! them to memory directly, so each byte moves once (about half the time to clear a 1080p
+//! three-channel f32 image, 25 MB). Elsewhere the stores are ordinary ones.
 //!
 //! Streamed lines leave the cache, so this is only for output that is not read back soon.
 //! Non-temporal stores are not ordered with other stores: [`fence`] must run before another

@@ -6,8 +6,8 @@
 //! e = Σ D_s c_s / Σ D_s (phase function, cos θ and constants folded into c). `1 − exp(−x)` is
 //! computed by [`attenuation`], without the cancellation of `1 − exp(−x)` for tiny σL.
 //! Everything is linear light, in f32: the frame is 8-bit sRGB (f32's 2⁻²⁴ is far below its
-//! steps), and four lanes of f32 make twice the light per instruction that two of f64 do
-//! (two-sphere frame: 28.7 → 26.4 ms). The media are mixed in f64 and rounded once.
+//! steps), and four lanes of f32 make twice the light per instruction that two of f64 do.
+//! The media are mixed in f64 and rounded once.
 
 use super::color::linear;
 use super::decay::{decay, decay4};

@@ -88,7 +88,7 @@ impl RaySink for ThicknessSink {
         // Most of an image is empty, in long runs, and nothing reads the image before it is
         // handed back: in a large image, runs of 48 values (192 bytes, 16 pixels of two
         // solids) or more are cleared with streaming stores, which do not read the lines first
-        // (thickness image −0.2 ms of 21.4 at 1080p).
+        // (docs/performance.md has what it gave).
         if self.streamed && out.len() >= 48 {
             stream_fill(out, 0.0);
         } else {

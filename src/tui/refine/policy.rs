@@ -21,9 +21,8 @@ pub const FINER_LEVELS: u32 = 2;
 /// is at most √2 times it, so between 0.18 and 0.35 pixel.
 ///
 /// Levels halve the error. The renderer's rule (the coarsest level at or below the error,
-/// which PNGs keep) gives between ⅛ and ¼ pixel and up to twice the triangles (at 800×600
-/// the demo's pattern and sample solid at 0.14 pixel, 82k triangles, instead of 0.27, 37k);
-/// a terminal's pixels, dithered sixels or half-blocks, do not show the difference.
+/// which PNGs keep) gives between ⅛ and ¼ pixel and up to twice the triangles; a terminal's
+/// pixels, dithered sixels or half-blocks, do not show the difference.
 pub fn view_level(camera: &Camera, bounds: Aabb) -> u32 {
     TessellationLevels::level_for(std::f64::consts::SQRT_2 * lod::error_for(camera, bounds))
 }

@@ -4,9 +4,7 @@
 //! In a loop of their own, one pixel's light overlaps the next one's, which the sweep's work
 //! and branches between them would not let it do; and four pixels at a time share each vector
 //! operation. The light is bit for bit what the compositor's `Accumulator` gives the same
-//! stretches (two-sphere frame: 32.9 → 30.4 ms for the records, with the sRGB encoder's
-//! rounding by addition; 30.2 → 28.9 ms for two at a time in f64; 28.7 → 26.4 ms for four at a
-//! time in f32).
+//! stretches.
 
 use wide::{f32x4, CmpGt};
 

@@ -236,7 +236,7 @@ impl RaySink for CompositeSink<'_> {
         self.acc.color = [f32::NAN; 3];
     }
 
-    // Inlined into the sweep, which then keeps `one` in registers (frame −0.3 ms).
+    // Inlined into the sweep, which then keeps `one` in registers.
     #[inline]
     fn one_stretch(&mut self, one: OneStretch, out: &mut [u8]) {
         // The commonest pixel, when nothing else lies along its ray: one stretch of one
