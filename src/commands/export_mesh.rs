@@ -51,7 +51,7 @@ pub fn run(args: &ExportMeshArgs, scene: &Scene) -> anyhow::Result<()> {
         .iter()
         .map(|s| s.levels.for_error(args.max_error))
         .collect();
-    let parts: Vec<MeshPart> = scene
+    let parts: Vec<MeshPart<'_>> = scene
         .solids
         .iter()
         .zip(&tessellations)
@@ -102,7 +102,7 @@ mod tests {
                 &scene,
             )
             .unwrap();
-            let back = crate::scene::load::read_mesh_file(&out).unwrap();
+            let back = load::read_mesh_file(&out).unwrap();
             assert_eq!(back.len(), 2);
             if name.ends_with("ply") {
                 assert_eq!(back[0].1, SolidKind::Pattern);

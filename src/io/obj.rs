@@ -12,7 +12,7 @@ use super::{one_line, parse_kind, split_solids, Location, MeshFileError, MeshPar
 use crate::solid::SolidKind;
 
 /// Writes the parts as one OBJ file (normals as `vn` when a part has them).
-pub fn write_obj(w: &mut impl Write, parts: &[MeshPart]) -> std::io::Result<()> {
+pub fn write_obj(w: &mut impl Write, parts: &[MeshPart<'_>]) -> std::io::Result<()> {
     let mut out = std::io::BufWriter::new(w);
     writeln!(out, "# written by prismview")?;
     let mut base = 1usize;

@@ -34,7 +34,7 @@ impl PlyFormat {
 }
 
 /// Writes the parts as one binary little-endian PLY scene (solid k = `parts[k]`).
-pub fn write_ply(w: &mut impl Write, parts: &[MeshPart]) -> std::io::Result<()> {
+pub fn write_ply(w: &mut impl Write, parts: &[MeshPart<'_>]) -> std::io::Result<()> {
     write_ply_as(w, parts, PlyFormat::BinaryLittleEndian)
 }
 
@@ -42,7 +42,7 @@ pub fn write_ply(w: &mut impl Write, parts: &[MeshPart]) -> std::io::Result<()> 
 /// has them.
 pub fn write_ply_as(
     w: &mut impl Write,
-    parts: &[MeshPart],
+    parts: &[MeshPart<'_>],
     format: PlyFormat,
 ) -> std::io::Result<()> {
     let normals = !parts.is_empty()
@@ -112,7 +112,7 @@ struct Record<W: Write> {
 }
 
 impl<W: Write> Record<W> {
-    fn text(&mut self, s: std::fmt::Arguments) -> std::io::Result<()> {
+    fn text(&mut self, s: std::fmt::Arguments<'_>) -> std::io::Result<()> {
         if !self.first {
             self.w.write_all(b" ")?;
         }
@@ -488,7 +488,7 @@ pub fn read_ply_bytes(file: &str, bytes: &[u8]) -> Result<Vec<NamedMesh>, MeshFi
     let mut normals = Vec::new();
     let mut triangles = Vec::new();
     let mut vals = Vec::new();
-    let fail = |body: &Body, m: String| MeshFileError::new(file, body.location(), m);
+    let fail = |body: &Body<'_>, m: String| MeshFileError::new(file, body.location(), m);
     for el in &elements {
         let find = |n: &str| {
             el.props

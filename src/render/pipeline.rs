@@ -248,7 +248,7 @@ fn compose_over(
         width: w,
         false_color: opts.mode == Mode::Thickness,
         solids,
-        streamed: worth_streaming(std::mem::size_of::<f32>() * pixels * channels),
+        streamed: worth_streaming(size_of::<f32>() * pixels * channels),
     };
     // Every value of both is written below (see `RaySink`).
     let mut thickness = if opts.thickness_channels {

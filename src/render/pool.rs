@@ -214,7 +214,7 @@ mod tests {
     fn a_thread_takes_back_its_own_buffer_first() {
         let pool: Pool<u8> = Pool::new();
         pool.give(vec![1; 10]);
-        std::thread::scope(|s| {
+        thread::scope(|s| {
             s.spawn(|| pool.give(vec![2; 20]));
         });
         // The other thread's buffer was given last, but this thread's comes back first.

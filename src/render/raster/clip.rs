@@ -59,8 +59,8 @@ impl ScreenVertex {
     /// The vertex snapped from pixel coordinates (x, y), depth interpolant 1 (for tests).
     pub(crate) fn at(x: f64, y: f64) -> ScreenVertex {
         ScreenVertex {
-            x: super::fixed::snap(x),
-            y: super::fixed::snap(y),
+            x: fixed::snap(x),
+            y: fixed::snap(y),
             z: 1.0,
         }
     }

@@ -51,7 +51,7 @@ pub struct TriSetup {
 }
 
 // One cache line a setup: binning copies them and every band reads them.
-const _: () = assert!(std::mem::size_of::<TriSetup>() == 64);
+const _: () = assert!(size_of::<TriSetup>() == 64);
 
 impl TriSetup {
     /// Edge function k at the snapped point (px, py); exact.

@@ -37,7 +37,7 @@ impl ThicknessSink {
 
     /// A sink for an image of `values` values, streamed if it is large.
     pub fn for_image(solids: usize, values: usize) -> Self {
-        ThicknessSink::new(solids, worth_streaming(std::mem::size_of::<f32>() * values))
+        ThicknessSink::new(solids, worth_streaming(size_of::<f32>() * values))
     }
 }
 

@@ -393,7 +393,7 @@ fn outside_by(p: DVec3) -> f64 {
 }
 
 fn outside_warning(
-    at: &Located,
+    at: &Located<'_>,
     spec: &PatternSpec,
     spans: &[Vec<Range<usize>>],
 ) -> Option<Warning> {

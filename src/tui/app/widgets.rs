@@ -178,7 +178,7 @@ impl App {
         let base = Style::new().bg(Color::Indexed(236)).fg(Color::Indexed(252));
         buf.set_style(area, base);
         let mode = self.options.mode;
-        let mut segments: Vec<(u8, Span)> = vec![(
+        let mut segments: Vec<(u8, Span<'_>)> = vec![(
             0,
             Span::styled(
                 format!(" {} ", mode.name()),
@@ -297,9 +297,9 @@ impl App {
 
 /// Lays out status segments with separators, dropping the least important (highest
 /// priority number) until the rest fit, and cutting the last one that does not.
-fn render_segments(mut segments: Vec<(u8, Span)>, area: Rect, buf: &mut Buffer) {
+fn render_segments(mut segments: Vec<(u8, Span<'_>)>, area: Rect, buf: &mut Buffer) {
     const SEP: &str = " │ ";
-    let width = |s: &[(u8, Span)]| -> usize {
+    let width = |s: &[(u8, Span<'_>)]| -> usize {
         let sep = Span::raw(SEP).width();
         s.iter().map(|(_, sp)| sp.width()).sum::<usize>() + sep * s.len().saturating_sub(1)
     };
@@ -335,7 +335,7 @@ fn render_help(view: Rect, buf: &mut Buffer) {
     let fit_w = ((view.width as usize).saturating_sub(2) / entry_w).max(1);
     let columns = entries.len().div_ceil(inner_h).clamp(1, fit_w);
     let rows = entries.len().div_ceil(columns);
-    let mut lines: Vec<Line> = (0..rows)
+    let mut lines: Vec<Line<'_>> = (0..rows)
         .map(|r| {
             let text: String = (0..columns)
                 .filter_map(|c| entries.get(c * rows + r))

@@ -13,7 +13,7 @@ pub const UPPER_HALF: &str = "▀";
 /// Writes `image` into the cells of `area`: cell (c, r) of the area shows pixel (c, 2r) on top
 /// and (c, 2r + 1) below. Cells outside the buffer or without both pixels are left alone, so
 /// an image of the area's [`pixel_grid`](super::Graphics::pixel_grid) fills it exactly.
-pub fn encode(image: RgbaImage, depth: ColorDepth, area: Rect, buf: &mut Buffer) {
+pub fn encode(image: RgbaImage<'_>, depth: ColorDepth, area: Rect, buf: &mut Buffer) {
     let area = area.intersection(buf.area);
     let cols = (area.width as u32).min(image.width());
     let rows = (area.height as u32).min(image.height() / 2);

@@ -44,7 +44,7 @@ impl KittyEncoder {
     }
 
     /// The escape sequence that shows `image` over `cols × rows` cells from the cursor.
-    pub fn encode(&mut self, image: RgbaImage, cols: u16, rows: u16) -> &[u8] {
+    pub fn encode(&mut self, image: RgbaImage<'_>, cols: u16, rows: u16) -> &[u8] {
         self.out.clear();
         if image.width() == 0 || image.height() == 0 || cols == 0 || rows == 0 {
             return &self.out;

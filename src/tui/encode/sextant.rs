@@ -95,7 +95,7 @@ pub fn fit(px: &[[u8; 3]; 6]) -> CellFit {
 
 /// Writes `image` into the cells of `area`: cell (c, r) shows pixels (2c…2c+1, 3r…3r+2).
 /// Cells outside the buffer or without all six pixels are left alone.
-pub fn encode(image: RgbaImage, depth: ColorDepth, area: Rect, buf: &mut Buffer) {
+pub fn encode(image: RgbaImage<'_>, depth: ColorDepth, area: Rect, buf: &mut Buffer) {
     let area = area.intersection(buf.area);
     let cols = (area.width as usize).min(image.width() as usize / 2);
     let rows = (area.height as usize).min(image.height() as usize / 3);

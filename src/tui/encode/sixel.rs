@@ -156,7 +156,12 @@ impl BandWriter {
 
     /// Encodes bands `bands` (of six rows; the last may be shorter) of `image` into `out`,
     /// each after a `-` except the image's first.
-    fn encode(&mut self, image: super::RgbaImage, dither: &Dither, bands: std::ops::Range<usize>) {
+    fn encode(
+        &mut self,
+        image: super::RgbaImage<'_>,
+        dither: &Dither,
+        bands: std::ops::Range<usize>,
+    ) {
         let (w, h) = (image.width() as usize, image.height() as usize);
         self.out.clear();
         self.used = [0; REGISTERS / 64];
@@ -331,7 +336,7 @@ impl SixelEncoder {
     }
 
     /// The complete sixel sequence for `image`. An empty image gives an empty sequence.
-    pub fn encode(&mut self, image: super::RgbaImage) -> &[u8] {
+    pub fn encode(&mut self, image: super::RgbaImage<'_>) -> &[u8] {
         use rayon::prelude::*;
         self.out.clear();
         let (w, h) = (image.width() as usize, image.height() as usize);
