@@ -19,6 +19,7 @@ use crate::analysis::summary::{
 };
 use crate::analysis::voxel::{scene_bounds, scene_columns};
 use crate::analysis::{ClassifyInput, ColumnGrid};
+use crate::composition::csv::write::push_record;
 use crate::io::output::{same_file, StagedFile};
 use crate::scene::Scene;
 use crate::style::Group;
@@ -175,12 +176,13 @@ impl Table {
 
     fn write(
         &self,
-        w: impl Write,
+        mut w: impl Write,
         inputs: &[ClassifyInput],
         verdicts: &[Vec<Vec<Verdict>>],
     ) -> anyhow::Result<()> {
-        let mut csv = csv::Writer::from_writer(w);
-        csv.write_record(&self.header)?;
+        let mut line = Vec::new();
+        push_record(&mut line, &self.header);
+        w.write_all(&line)?;
         let mut record: Vec<String> = Vec::with_capacity(self.header.len());
         for ((input, slots), rows) in inputs.iter().zip(&self.text_slots).zip(verdicts) {
             for (row, verdict) in input.rows.iter().zip(rows) {
@@ -200,10 +202,12 @@ impl Table {
                     record.push(if v.inside { "1" } else { "0" }.into());
                     record.push(v.distance.to_string());
                 }
-                csv.write_record(&record)?;
+                line.clear();
+                push_record(&mut line, &record);
+                w.write_all(&line)?;
             }
         }
-        csv.flush()?;
+        w.flush()?;
         Ok(())
     }
 }

@@ -4,8 +4,8 @@
 //! file what each header means, [`rows`] turns a record into a composition (cells read by
 //! [`cells`], the recalculation of [`crate::composition::formula`]),
 //! [`reader::SampleReader`] streams a file, [`table`] collects a whole file
-//! ([`crate::composition::read_samples`]), [`error`] names what went wrong and where, and
-//! [`output`] writes CSV.
+//! ([`crate::composition::read_samples`]), [`error`] names what went wrong and where,
+//! [`output`] writes `recalc`'s columns, and [`write`] is the CSV writer of every CSV output.
 
 pub mod cells;
 pub mod columns;
@@ -15,3 +15,4 @@ pub mod reader;
 pub mod records;
 pub mod rows;
 pub mod table;
+pub mod write;

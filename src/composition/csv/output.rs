@@ -3,13 +3,15 @@
 //! row.
 //!
 //! Numbers are the shortest decimal that reads back to the same double (zmij, the Schubfach
-//! algorithm; the same digits as ryu), so `1.0`, `0.48777919723456` or `1e-7`.
+//! algorithm; the same digits as ryu), so `1.0`, `0.48777919723456` or `1e-7`; fields are
+//! quoted as [`super::write`] quotes them.
 
 use std::io::Write;
 
 use super::cells::sanitize_text;
 use super::columns::is_composition_column;
 use super::rows::ParsedRow;
+use super::write::push_field;
 use crate::composition::oxides::Cation;
 
 /// The output columns after `line` and the text columns, in order.
@@ -26,26 +28,6 @@ pub fn computed_columns() -> Vec<&'static str> {
         "z",
     ]);
     names
-}
-
-/// Appends a CSV field: quoted (with doubled quotes) only when it holds a comma, a quote or a
-/// line end.
-fn push_field(out: &mut Vec<u8>, text: &str) {
-    if text
-        .bytes()
-        .any(|b| matches!(b, b',' | b'"' | b'\n' | b'\r'))
-    {
-        out.push(b'"');
-        for b in text.bytes() {
-            if b == b'"' {
-                out.push(b'"');
-            }
-            out.push(b);
-        }
-        out.push(b'"');
-    } else {
-        out.extend_from_slice(text.as_bytes());
-    }
 }
 
 /// Appends the header line: `line`, the text columns, then [`computed_columns`].
