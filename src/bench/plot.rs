@@ -165,6 +165,7 @@ impl Canvas {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::io::png::decode_rgba;
 
     #[test]
     fn a_plot_is_drawn_and_empty_input_is_an_error() {
@@ -178,10 +179,11 @@ mod tests {
             .collect();
         let mut png = Vec::new();
         encode_speed_error_plot(&mut png, &points).unwrap();
-        let img = image::load_from_memory(&png).unwrap().to_rgb8();
-        assert_eq!(img.dimensions(), (SIZE.0 as u32, SIZE.1 as u32));
+        let (w, h, rgba) = decode_rgba(&png);
+        assert_eq!((w, h), (SIZE.0 as u32, SIZE.1 as u32));
         // The series colour appears (its dots and lines were drawn).
-        assert!(img.pixels().filter(|p| p.0 == PALETTE[0]).count() > 100);
+        let drawn = rgba.chunks(4).filter(|p| p[..3] == PALETTE[0]).count();
+        assert!(drawn > 100);
         let none = [PlotPoint {
             series: "x".into(),
             x: 0.0,

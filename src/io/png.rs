@@ -4,8 +4,6 @@ use std::io::Write;
 use std::path::Path;
 
 use anyhow::{bail, Context};
-use image::codecs::png::PngEncoder;
-use image::{ExtendedColorType, ImageEncoder};
 
 use super::output::write_replacing;
 
@@ -17,12 +15,34 @@ pub fn write_rgba(path: &Path, width: u32, height: u32, rgba: &[u8]) -> anyhow::
     })
 }
 
-/// Encodes the image as PNG into `out` (see [`write_rgba`]).
+/// Encodes the image as PNG into `out` (see [`write_rgba`]): 8-bit RGBA, the png crate's
+/// fast compression and adaptive filtering per row (as the `image` crate wrote it before).
 pub fn encode_rgba(out: impl Write, width: u32, height: u32, rgba: &[u8]) -> anyhow::Result<()> {
     check_size(width, height, rgba)?;
-    PngEncoder::new(out)
-        .write_image(rgba, width, height, ExtendedColorType::Rgba8)
-        .context("writing PNG")
+    let mut encoder = png::Encoder::new(out, width, height);
+    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::Fast);
+    encoder.set_filter(png::Filter::Adaptive);
+    let mut writer = encoder.write_header().context("writing PNG")?;
+    writer.write_image_data(rgba).context("writing PNG")?;
+    writer.finish().context("writing PNG")
+}
+
+/// The width, height and RGBA pixels of a PNG that [`encode_rgba`] wrote.
+#[cfg(test)]
+pub(crate) fn decode_rgba(png: &[u8]) -> (u32, u32, Vec<u8>) {
+    let mut reader = png::Decoder::new(std::io::Cursor::new(png))
+        .read_info()
+        .unwrap();
+    let mut rgba = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut rgba).unwrap();
+    assert_eq!(
+        (info.color_type, info.bit_depth),
+        (png::ColorType::Rgba, png::BitDepth::Eight)
+    );
+    rgba.truncate(info.buffer_size());
+    (info.width, info.height, rgba)
 }
 
 fn check_size(width: u32, height: u32, rgba: &[u8]) -> anyhow::Result<()> {
@@ -45,8 +65,8 @@ mod tests {
         let p = dir.path().join("a.png");
         let img: Vec<u8> = (0..4 * 3 * 2).map(|i| (i * 10) as u8).collect();
         write_rgba(&p, 3, 2, &img).unwrap();
-        let back = image::open(&p).unwrap().to_rgba8();
-        assert_eq!(back.as_raw(), &img);
+        let read = || decode_rgba(&std::fs::read(&p).unwrap());
+        assert_eq!(read(), (3, 2, img.clone()));
         write_rgba(&p, 3, 2, &img).unwrap();
         let e = write_rgba(&dir.path().join("no/such/dir.png"), 3, 2, &img).unwrap_err();
         assert!(format!("{e:#}").contains("dir.png"), "{e:#}");
@@ -55,6 +75,6 @@ mod tests {
             format!("{e:#}").contains("4x2 image from 24 bytes"),
             "{e:#}"
         );
-        assert_eq!(image::open(&p).unwrap().to_rgba8().as_raw(), &img);
+        assert_eq!(read(), (3, 2, img));
     }
 }

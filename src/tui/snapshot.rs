@@ -73,9 +73,8 @@ mod tests {
             std::fs::read(dir.path().join("prismview-0001.png")).unwrap(),
             b"keep"
         );
-        let back = image::open(&a).unwrap().to_rgba8();
-        assert_eq!((back.width(), back.height()), (3, 2));
-        assert_eq!(frame().rgba, back.into_raw());
+        let back = png::decode_rgba(&std::fs::read(&a).unwrap());
+        assert_eq!(back, (3, 2, frame().rgba.to_vec()));
     }
 
     #[test]

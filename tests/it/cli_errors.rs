@@ -3,6 +3,7 @@
 //! Outputs: checked before the work, never two onto one file, an old file kept when a run
 //! fails; the camera file's size.
 
+use crate::common::png_size;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -81,7 +82,7 @@ fn render_takes_its_size_from_the_camera_file_unless_told() {
             "width":64,"height":16,"projection":"perspective"}"#,
     )
     .unwrap();
-    let size = |name: &str| image::image_dimensions(d.join(name)).unwrap();
+    let size = |name: &str| png_size(&d.join(name));
     let (code, stderr) = prismview(&["render", "--camera", "wide.json", "--out", "a.png"], d);
     assert_eq!(code, 0, "{stderr}");
     assert_eq!(size("a.png"), (64, 16));

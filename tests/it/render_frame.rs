@@ -4,6 +4,7 @@
 use std::sync::Arc;
 
 use crate::common::json::sorted_keys;
+use crate::common::png_size;
 use glam::DVec3;
 use prismview::commands::render::{run, Engine, RenderArgs};
 use prismview::commands::ReportTarget;
@@ -401,8 +402,7 @@ fn the_render_command_writes_png_npy_and_stats() {
     let dir = tempfile::tempdir().unwrap();
     let a = args(dir.path(), Engine::Raster);
     run(&a, &demo()).unwrap();
-    let png = image::open(dir.path().join("v.png")).unwrap();
-    assert_eq!((png.width(), png.height()), (120, 90));
+    assert_eq!(png_size(&dir.path().join("v.png")), (120, 90));
     let (shape, data) = prismview::io::npy::read_f32(&dir.path().join("t.npy")).unwrap();
     assert_eq!(shape, vec![90, 120, 3]);
     assert!(data.iter().any(|&v| v > 0.0));
@@ -432,8 +432,7 @@ fn the_render_command_writes_png_npy_and_stats() {
         let mut small = args(dir.path(), engine);
         small.camera = small.camera.with_size(24, 18);
         run(&small, &demo()).unwrap();
-        let png = image::open(dir.path().join("v.png")).unwrap();
-        assert_eq!((png.width(), png.height()), (24, 18), "{engine:?}");
+        assert_eq!(png_size(&dir.path().join("v.png")), (24, 18), "{engine:?}");
         let (shape, data) = prismview::io::npy::read_f32(&dir.path().join("t.npy")).unwrap();
         assert_eq!(shape, vec![18, 24, 3], "{engine:?}");
         assert!(data.iter().any(|&v| v > 0.0), "{engine:?}");

@@ -7,6 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
+use crate::common::png_size;
 use crossterm::event::{
     Event, KeyCode, KeyEvent, KeyModifiers, MouseButton, MouseEvent, MouseEventKind,
 };
@@ -653,8 +654,7 @@ fn s_saves_a_new_png_and_says_where() {
         "{}",
         h.status()
     );
-    let png = image::open(&first).unwrap();
-    assert_eq!((png.width(), png.height()), (64, 48));
+    assert_eq!(png_size(&first), (64, 48));
     h.key(KeyCode::Char('s'));
     assert!(h.dir().join("prismview-0002.png").exists());
     // The message lasts until the next key.

@@ -8,6 +8,7 @@ use std::path::Path;
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
+use crate::common::png_size;
 use crate::common::skip_without;
 
 const BIN: &str = env!("CARGO_BIN_EXE_prismview");
@@ -183,8 +184,7 @@ fn keys_drive_the_view_and_q_restores_the_terminal() {
     let s = t.wait_for("v", "the saved message", |s| s.contains("saved"));
     let png = t.dir().join("prismview-0001.png");
     assert!(s.contains("prismview-0001.png"), "{s}");
-    let image = image::open(&png).expect("the saved PNG");
-    assert_eq!((image.width(), image.height()), (160, 120));
+    assert_eq!(png_size(&png), (160, 120));
 
     t.keys("v", &["q"]);
     t.wait_dead("v", Duration::from_secs(10));

@@ -5,7 +5,7 @@ pub mod hull;
 pub mod json;
 pub mod real;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use glam::DVec2;
 use prismview::spline::dms::DmsSpace;
@@ -91,4 +91,13 @@ pub fn basis_sum(space: &DmsSpace, u: DVec2) -> f64 {
     let ones = vec![1.0; space.len()];
     let mut s = Default::default();
     space.evaluate(u, [&ones], &mut s)[0].0
+}
+
+/// The width and height of the PNG at `path`.
+pub fn png_size(path: &Path) -> (u32, u32) {
+    let file = std::fs::File::open(path).unwrap();
+    let reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .unwrap();
+    (reader.info().width, reader.info().height)
 }
