@@ -242,16 +242,20 @@ pub fn decide(
 #[cfg(unix)]
 pub fn probe(timeout: Duration) -> std::io::Result<ProbeReply> {
     use std::io::{IsTerminal, Write};
-    use std::os::fd::AsRawFd;
+    use std::os::fd::{AsFd, BorrowedFd};
     use std::time::Instant;
 
+    use rustix::event::{poll, PollFd, PollFlags, Timespec};
+    use rustix::io::Errno;
+
     // Read where crossterm will read: stdin when it is the terminal, else /dev/tty.
+    let stdin = std::io::stdin();
     let tty;
-    let fd = if std::io::stdin().is_terminal() {
-        std::io::stdin().as_raw_fd()
+    let fd: BorrowedFd<'_> = if stdin.is_terminal() {
+        stdin.as_fd()
     } else {
         tty = std::fs::File::open("/dev/tty")?;
-        tty.as_raw_fd()
+        tty.as_fd()
     };
     let mut out = std::io::stdout();
     out.write_all(PROBE_QUERY)?;
@@ -264,30 +268,20 @@ pub fn probe(timeout: Duration) -> std::io::Result<ProbeReply> {
         if left.is_zero() {
             break;
         }
-        let mut pfd = libc::pollfd {
-            fd,
-            events: libc::POLLIN,
-            revents: 0,
-        };
-        let ms = left.as_millis().clamp(1, i32::MAX as u128) as libc::c_int;
-        // SAFETY: one valid pollfd for the duration of the call.
-        let ready = unsafe { libc::poll(&mut pfd, 1, ms) };
-        if ready < 0 {
-            let e = std::io::Error::last_os_error();
-            if e.kind() == std::io::ErrorKind::Interrupted {
-                continue;
-            }
-            return Err(e);
+        let wait = Timespec::try_from(left).unwrap_or(Timespec {
+            tv_sec: i64::MAX,
+            tv_nsec: 0,
+        });
+        match poll(&mut [PollFd::new(&fd, PollFlags::IN)], Some(&wait)) {
+            Ok(0) => break,
+            Ok(_) => {}
+            Err(Errno::INTR) => continue,
+            Err(e) => return Err(e.into()),
         }
-        if ready == 0 {
-            break;
+        match rustix::io::read(fd, &mut chunk[..]) {
+            Ok(0) | Err(_) => break,
+            Ok(n) => bytes.extend_from_slice(&chunk[..n]),
         }
-        // SAFETY: reads at most chunk.len() bytes into chunk.
-        let n = unsafe { libc::read(fd, chunk.as_mut_ptr().cast(), chunk.len()) };
-        if n <= 0 {
-            break;
-        }
-        bytes.extend_from_slice(&chunk[..n as usize]);
         if parse_reply(&bytes).complete {
             break;
         }
