@@ -33,8 +33,8 @@
 //! exact (from the integer edge functions) at a corner of its bounds and a plane in f64 from
 //! there; depth is stored as f32 (relative 2⁻²⁴). At 1920×1080 the two-sphere scene of ../shared/peers agrees with the analytic chords
 //! to a mean of 2e-5 of the scene size (the rest is faceting). The near plane of a perspective
-//! view lies at [`raster::clip::NEAR_FRACTION`] of the eye–target distance: a ray that starts inside a
-//! solid counts from there.
+//! view lies at [`raster::clip::NEAR_FRACTION`] of the eye–target distance: a ray that starts
+//! inside a solid counts from there.
 
 pub mod frame;
 pub mod lod;

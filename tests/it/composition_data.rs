@@ -1,4 +1,5 @@
-//! The recalculation on published analyses (../shared/data; skipped with a message if absent, failed in CI).
+//! The recalculation on published analyses (../shared/data; skipped with a message if absent,
+//! failed in CI).
 
 use crate::common::shared_data;
 use prismview::composition::{read_samples, Cation, ReadOptions, SampleTable};

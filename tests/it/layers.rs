@@ -41,8 +41,8 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// The module path of a file under `src/`: `render/sweep/image.rs` is `[render, sweep, image]`,
-/// `render/mod.rs` is `[render]`.
+/// The module path of a file under `src/`: `render/resolve/sweep/image.rs` is
+/// `[render, resolve, sweep, image]`, `render/mod.rs` is `[render]`.
 fn module_path(relative: &Path) -> Vec<String> {
     let mut parts: Vec<String> = relative
         .iter()

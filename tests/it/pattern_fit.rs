@@ -152,7 +152,8 @@ fn schoneveld_recalculated() -> Option<Vec<DVec3>> {
 
 /// Regenerates data/demo-pattern.toml from the real data, exactly as
 /// `prismview fit-pattern ../shared/data/Schoneveld2020.csv --coverage 0.9` fits it, with a
-/// name, colour and citation: `cargo test --test it pattern_fit::regenerate_demo_pattern -- --ignored`.
+/// name, colour and citation:
+/// `cargo test --test it pattern_fit::regenerate_demo_pattern -- --ignored`.
 #[test]
 #[ignore = "writes data/demo-pattern.toml"]
 fn regenerate_demo_pattern() {

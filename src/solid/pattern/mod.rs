@@ -1,7 +1,8 @@
 //! Pattern solids (DESIGN.md §3): closed tensor-product B-spline surfaces, periodic around
 //! (u), clamped along (v), with the first and last control rings collapsed to one point each
-//! (the poles), so the solid has the topology of a sphere. Its TOML file is [`file`](mod@file); the fit
-//! of a pattern to a historical sample set (`prismview fit-pattern`) is [`fit`].
+//! (the poles), so the solid has the topology of a sphere. Its TOML file is
+//! [`file`](mod@file); the fit of a pattern to a historical sample set (`prismview
+//! fit-pattern`) is [`fit`].
 
 pub mod file;
 pub mod fit;

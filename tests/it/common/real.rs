@@ -8,8 +8,8 @@ pub const SCHONEVELD: &str = "Schoneveld2020.csv";
 
 /// Prism points from the authors' own apfu columns (an input independent of our
 /// recalculation): Cr# = Cr/(Cr+Al), Fe3# = Fe3/(Fe3+Cr+Al), Fe2# = Fe2/(Fe2+Mg), or `None`
-/// ([`super::skip_without`]) when the file is absent. Rows with a blank, non-numeric, NaN or negative
-/// cation (15 have a negative published Fe³⁺) are left out.
+/// ([`super::skip_without`]) when the file is absent. Rows with a blank, non-numeric, NaN or
+/// negative cation (15 have a negative published Fe³⁺) are left out.
 pub fn schoneveld_points() -> Option<Vec<DVec3>> {
     let mut reader = csv::Reader::from_path(super::shared_data(SCHONEVELD)?).expect("readable");
     let headers = reader.headers().expect("header").clone();
