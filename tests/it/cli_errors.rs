@@ -217,6 +217,36 @@ fn bad_usage_exits_2() {
     }
 }
 
+/// Values the library refuses where it uses them are bad usage too, each checked once: the
+/// sample solid's margin and coverage by its builder, `--max-error` by the commands.
+#[test]
+fn values_the_library_refuses_are_bad_usage() {
+    let dir = tempfile::tempdir().unwrap();
+    for (args, says) in [
+        (
+            &["export-mesh", "--out", "x.ply", "--margin", "0"][..],
+            "margin must be a positive",
+        ),
+        (
+            &["export-mesh", "--out", "x.ply", "--coverage", "1.5"],
+            "coverage must be in (0, 1]",
+        ),
+        (
+            &["export-mesh", "--out", "x.ply", "--max-error", "0"],
+            "--max-error 0 must be positive",
+        ),
+        (
+            &["render", "--out", "x.png", "--max-error", "-1"],
+            "--max-error -1 must be positive",
+        ),
+    ] {
+        let (code, stderr) = prismview(args, dir.path());
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        assert!(stderr.contains(says), "{args:?}: {stderr}");
+    }
+    assert!(listing(dir.path()).is_empty());
+}
+
 #[test]
 fn bench_names_a_missing_peers_folder_at_once() {
     let dir = tempfile::tempdir().unwrap();
