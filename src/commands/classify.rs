@@ -19,7 +19,7 @@ use crate::analysis::summary::{
 };
 use crate::analysis::voxel::{scene_bounds, scene_columns};
 use crate::analysis::{ClassifyInput, ColumnGrid};
-use crate::composition::csv::write::push_record;
+use crate::composition::csv::writer::push_record;
 use crate::io::output::{same_file, StagedFile};
 use crate::scene::Scene;
 use crate::style::Group;

@@ -5,7 +5,7 @@
 //! [`cells`], the recalculation of [`crate::composition::formula`]),
 //! [`reader::SampleReader`] streams a file, [`table`] collects a whole file
 //! ([`crate::composition::read_samples`]), [`error`] names what went wrong and where,
-//! [`output`] writes `recalc`'s columns, and [`write`] is the CSV writer of every CSV output.
+//! [`output`] writes `recalc`'s columns, and [`writer`] is the CSV writer of every CSV output.
 
 pub mod cells;
 pub mod columns;
@@ -15,4 +15,4 @@ pub mod reader;
 pub mod records;
 pub mod rows;
 pub mod table;
-pub mod write;
+pub mod writer;

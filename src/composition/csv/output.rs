@@ -4,14 +4,14 @@
 //!
 //! Numbers are the shortest decimal that reads back to the same double (zmij, the Schubfach
 //! algorithm; the same digits as ryu), so `1.0`, `0.48777919723456` or `1e-7`; fields are
-//! quoted as [`super::write`] quotes them.
+//! quoted as [`super::writer`] quotes them.
 
 use std::io::Write;
 
 use super::cells::sanitize_text;
 use super::columns::is_composition_column;
 use super::rows::ParsedRow;
-use super::write::push_field;
+use super::writer::push_field;
 use crate::composition::oxides::Cation;
 
 /// The output columns after `line` and the text columns, in order.
