@@ -409,8 +409,13 @@ mod tests {
             runs: 1,
             seconds: 0.02,
         };
+        let start = Instant::now();
         let (best, runs) = long.best(|| std::thread::sleep(std::time::Duration::from_millis(5)));
-        assert!(runs >= 4, "{runs}");
+        // However long each run takes on a loaded machine: runs go on until the span has
+        // passed, and stop with the first run that ends past it (each takes at least 5 ms).
+        let took = start.elapsed().as_secs_f64();
+        assert!(took >= 0.02, "{took}");
+        assert!((1..=4).contains(&runs), "{runs}");
         assert!(best >= 0.005, "{best}");
     }
 
