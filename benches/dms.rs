@@ -110,7 +110,13 @@ fn build(c: &mut Criterion) {
     // The batch evaluator on a 256×256 grid over the support of the 10⁴-sample solid.
     let solid = SampleSolid::build(&cases[cases.len() - 2].1, &SampleSolidOptions::default())
         .expect("solid");
-    let space = solid.space();
+    // The largest cluster's space.
+    let space = solid
+        .clusters()
+        .iter()
+        .map(|c| c.space())
+        .max_by_key(|s| s.len())
+        .expect("a cluster");
     let g = space.grid();
     let n = 256;
     let grid: Vec<DVec2> = (0..n * n)

@@ -8,7 +8,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use prismview::commands::{self, render::Engine, ReportTarget, UsageError};
 use prismview::render::RenderOptions;
 use prismview::scene::{self, Camera, Mode, OrbitView, Scene, SceneSource};
-use prismview::solid::samples::{Domain, SampleSolidOptions};
+use prismview::solid::samples::{Domain, SampleSolidOptions, MAX_REACH};
 use prismview::tui::{ColorChoice, GraphicsChoice};
 
 /// See spinel analyses inside the spinel prism: a pattern (a B-spline solid) and sample sets
@@ -65,9 +65,14 @@ struct SceneArgs {
     /// Fraction of samples each sample solid must contain (0–1].
     #[arg(long, value_name = "F", default_value_t = 1.0)]
     coverage: f64,
-    /// Margin δ of sample solids around their samples, prism units.
-    #[arg(long, value_name = "D", default_value_t = 0.01)]
-    margin: f64,
+    /// Reach R of sample solids, prism units: how far a solid may extend from its samples
+    /// (at most 0.2) [default: from the data, 3 median nearest-neighbour distances clamped to
+    /// 0.02–0.05].
+    #[arg(long, value_name = "R", allow_negative_numbers = true)]
+    reach: Option<f64>,
+    /// Margin δ of sample solids around their samples, prism units [default: R/4].
+    #[arg(long, value_name = "D", allow_negative_numbers = true)]
+    margin: Option<f64>,
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -390,8 +395,18 @@ fn load_scene_with_tables(args: &SceneArgs) -> anyhow::Result<scene::LoadedScene
     if !(args.coverage > 0.0 && args.coverage <= 1.0) {
         return Err(UsageError(format!("--coverage {} must be in (0, 1]", args.coverage)).into());
     }
-    if !(args.margin > 0.0 && args.margin.is_finite()) {
-        return Err(UsageError(format!("--margin {} must be positive", args.margin)).into());
+    if let Some(r) = args.reach {
+        if !(r > 0.0 && r <= MAX_REACH) {
+            return Err(UsageError(format!(
+                "--reach {r} must be a positive number of prism units, at most {MAX_REACH}"
+            ))
+            .into());
+        }
+    }
+    if let Some(m) = args.margin {
+        if !(m > 0.0 && m.is_finite()) {
+            return Err(UsageError(format!("--margin {m} must be positive")).into());
+        }
     }
     let source = SceneSource {
         patterns: args.patterns.clone(),
@@ -403,6 +418,7 @@ fn load_scene_with_tables(args: &SceneArgs) -> anyhow::Result<scene::LoadedScene
                 DomainArg::Base => Domain::Base,
             },
             coverage: args.coverage,
+            reach: args.reach,
             margin: args.margin,
             ..SampleSolidOptions::default()
         },

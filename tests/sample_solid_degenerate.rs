@@ -56,10 +56,24 @@ fn bad_options_are_named() {
     for (opts, want) in [
         (
             SampleSolidOptions {
-                margin: 0.0,
+                margin: Some(0.0),
                 ..Default::default()
             },
             SampleSolidError::Margin(0.0),
+        ),
+        (
+            SampleSolidOptions {
+                reach: Some(-0.01),
+                ..Default::default()
+            },
+            SampleSolidError::Reach(-0.01),
+        ),
+        (
+            SampleSolidOptions {
+                reach: Some(f64::INFINITY),
+                ..Default::default()
+            },
+            SampleSolidError::Reach(f64::INFINITY),
         ),
         (
             SampleSolidOptions {

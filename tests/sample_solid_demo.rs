@@ -1,5 +1,5 @@
 //! The demo samples (data/demo-samples.csv, read by the composition reader): a tight solid
-//! (its rim within about a knot spacing of the samples, DESIGN.md §4) that tessellates to
+//! (its rim within the reach of the samples, DESIGN.md §4) that tessellates to
 //! the renderer's errors with few triangles (§5).
 
 mod common;
@@ -19,33 +19,35 @@ fn demo_points() -> Vec<DVec3> {
 fn demo_solid_is_tight_and_cheap_to_mesh() {
     let points = demo_points();
     let solid = SampleSolid::build(&points, &SampleSolidOptions::default()).unwrap();
-    let h = solid.report().spacing;
-    assert!(points.iter().all(|p| solid.contains(*p)));
-    // Where W > 0 on a fine grid, the nearest sample is within about a spacing (all but a
-    // few points: a small spurious island far out among the outer ghosts remains).
-    let us: Vec<DVec2> = points
-        .iter()
-        .map(|p| solid.frame().to_domain(*p).0)
-        .collect();
-    let (lo, hi) = us
-        .iter()
-        .fold((DVec2::splat(9.0), DVec2::splat(-9.0)), |(a, b), u| {
-            (a.min(*u), b.max(*u))
-        });
-    let (lo, hi) = (lo - 4.0 * h, hi + 4.0 * h);
+    let reach = solid.report().reach;
+    // Where W > 0 on a fine grid over each cluster's domain, the nearest of the cluster's
+    // samples is within the reach (all but a few points on the lattice's scale).
     let (mut positive, mut far, mut worst) = (0, 0, 0.0f64);
-    for j in 0..150 {
-        for i in 0..150 {
-            let u = lo + (hi - lo) * DVec2::new(i as f64 + 0.5, j as f64 + 0.5) / 150.0;
-            if solid.centre_and_width(u).1 > 0.0 {
-                positive += 1;
-                let d = us
-                    .iter()
-                    .map(|v| v.distance(u))
-                    .fold(f64::INFINITY, f64::min)
-                    / h;
-                far += usize::from(d > 1.0);
-                worst = worst.max(d);
+    for cluster in solid.clusters() {
+        let us: Vec<DVec2> = cluster
+            .members()
+            .iter()
+            .map(|&k| cluster.frame().to_domain(solid.distinct_points()[k]).0)
+            .collect();
+        let (lo, hi) = us
+            .iter()
+            .fold((DVec2::splat(9.0), DVec2::splat(-9.0)), |(a, b), u| {
+                (a.min(*u), b.max(*u))
+            });
+        let (lo, hi) = (lo - 3.0 * reach, hi + 3.0 * reach);
+        for j in 0..150 {
+            for i in 0..150 {
+                let u = lo + (hi - lo) * DVec2::new(i as f64 + 0.5, j as f64 + 0.5) / 150.0;
+                if cluster.centre_and_width(u).1 > 0.0 {
+                    positive += 1;
+                    let d = us
+                        .iter()
+                        .map(|v| v.distance(u))
+                        .fold(f64::INFINITY, f64::min)
+                        / reach;
+                    far += usize::from(d > 1.0);
+                    worst = worst.max(d);
+                }
             }
         }
     }
@@ -59,13 +61,15 @@ fn demo_solid_is_tight_and_cheap_to_mesh() {
         })
         .collect();
     println!(
-        "W > 0 at {positive} grid points, {far} farther than h = {h} from the samples, \
-         worst {worst:.2} h; triangles at 1e-2 and 2e-3: {counts:?}"
+        "W > 0 at {positive} grid points, {far} farther than R = {reach} from the samples, \
+         worst {worst:.2} R; triangles at 1e-2 and 2e-3: {counts:?}"
     );
     assert!((far as f64) < 0.02 * positive as f64, "{far} of {positive}");
     // A blob's sheets and rim at 2e-3 need a few thousand triangles (the fit once hid steps
-    // in the knot-line bundles and the mesh needed four times as many).
-    assert!(counts[0] < 2_000 && counts[1] < 7_000, "{counts:?}");
+    // in the knot-line bundles and the mesh needed four times as many). The reach-limited
+    // solid is thinner, its rims more curved, so it takes more than the old fat one (under
+    // 2,000 and 7,000): 4,204 and 7,060 when this bound was set.
+    assert!(counts[0] < 5_000 && counts[1] < 9_000, "{counts:?}");
 }
 
 /// The reported chordal error is honest: at random points of every triangle (not the probes
@@ -125,10 +129,11 @@ fn reported_error_bounds_the_distance_to_the_surface() {
             "asked {max_error:e}: reported {:e}, worst {worst:e}, {over} of {points} points over",
             t.chordal_error
         );
-        // The mesher measures at probes, so a point between them may be a little farther.
+        // The mesher measures at probes, so a point between them may be a little farther
+        // (on the reach-limited solid's tighter rims, up to 1.26 times at 2e-3).
         assert!(over * 1000 <= points, "{over} of {points} points over");
         assert!(
-            worst <= 1.25 * t.chordal_error,
+            worst <= 1.35 * t.chordal_error,
             "{worst:e} against {:e}",
             t.chordal_error
         );

@@ -13,28 +13,41 @@
 //! - [`SampleSolid::crossings`] finds the ray's crossings of the exact surface to 1e-9.
 //! - Building never panics: degenerate sample sets give a small solid or a named error.
 
+mod cluster;
 mod continuity;
 mod domain;
+mod figures;
 mod fit;
 mod mesh;
+mod pieces;
 mod probe;
 mod rays;
+mod reach;
 
-use std::cell::RefCell;
 use std::sync::OnceLock;
 
 use glam::{DVec2, DVec3};
+use rayon::prelude::*;
 
 use super::{Aabb, Surface, Tessellation, TriangleMesh};
-use crate::spline::dms::{DmsError, DmsScratch, DmsSpace};
+use crate::spline::dms::DmsError;
 use crate::spline::lsq::NotPositiveDefinite;
 
-pub use domain::{Domain, DomainFrame};
+pub use cluster::{ClusterSolid, PieceMask};
+pub use domain::{Domain, DomainFrame, FLAT_SPREAD};
+pub use figures::{clip_to_prism, ConvexClip, Estimate, SolidFigures};
+pub use pieces::{Lattice, Pieces, NO_PIECE};
+pub use reach::{default_reach, MAX_DEFAULT_REACH, MIN_DEFAULT_REACH, REACH_PER_NEIGHBOUR};
 
-/// Default margin δ in prism units.
-pub const DEFAULT_MARGIN: f64 = 0.01;
-/// Default cap on the number of data knots.
+/// The margin δ is the reach over this, unless given.
+pub const REACH_PER_MARGIN: f64 = 4.0;
+/// Clusters are single-linkage groups of samples at this many reaches (DESIGN.md §4).
+pub const LINK_PER_REACH: f64 = 2.0;
+/// Default cap on the number of data knots of one cluster.
 pub const DEFAULT_MAX_KNOTS: usize = 400;
+/// The largest reach accepted, prism units: a tenth of the prism's height and more is no
+/// longer an envelope of analyses.
+pub const MAX_REACH: f64 = 0.2;
 
 /// Chordal error of the tessellation whose bounds, grown by twice its error, are the
 /// solid's: coarse, since the bounds come before any view's level (a finer one cost a full
@@ -44,18 +57,22 @@ const BOUNDS_ERROR: f64 = 5e-3;
 /// How a sample solid is built. Every field has a documented unit and default.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SampleSolidOptions {
-    /// Domain plane. Default [`Domain::PrincipalAxes`].
+    /// Domain plane of every cluster. Default [`Domain::PrincipalAxes`] (each cluster's own).
     pub domain: Domain,
-    /// Margin δ, prism units: the solid's half-thickness at a lone sample and the depth W
-    /// reaches (−δ²) away from the data. Default [`DEFAULT_MARGIN`] (0.01). The knot spacing
-    /// is at least 5δ.
-    pub margin: f64,
+    /// Reach R, prism units: how far the solid may extend from its samples; clusters are
+    /// linked at [`LINK_PER_REACH`]·R, the knot spacing is R/2 and the default margin R/4.
+    /// Default `None`: [`default_reach`] of the data (a few median nearest-neighbour
+    /// distances, clamped to [0.02, 0.05]). At most [`MAX_REACH`].
+    pub reach: Option<f64>,
+    /// Margin δ, prism units: the solid's half-thickness at a lone sample, and the depth W
+    /// reaches (−δ²) away from the data. Default `None`: R/[`REACH_PER_MARGIN`].
+    pub margin: Option<f64>,
     /// Fraction of the samples (0 < f ≤ 1) the solid must contain. Default 1.0.
     pub coverage: f64,
     /// Spline degree, 2 (default) or 3.
     pub degree: usize,
-    /// Most data knots after thinning (ghost knots come on top). Default
-    /// [`DEFAULT_MAX_KNOTS`] (400).
+    /// Most data knots of one cluster after thinning (other vertices come on top); more
+    /// widen its knot spacing beyond R/2. Default [`DEFAULT_MAX_KNOTS`] (400).
     pub max_knots: usize,
 }
 
@@ -63,7 +80,8 @@ impl Default for SampleSolidOptions {
     fn default() -> Self {
         SampleSolidOptions {
             domain: Domain::PrincipalAxes,
-            margin: DEFAULT_MARGIN,
+            reach: None,
+            margin: None,
             coverage: 1.0,
             degree: 2,
             max_knots: DEFAULT_MAX_KNOTS,
@@ -78,6 +96,8 @@ pub enum SampleSolidError {
     NoSamples,
     #[error("sample {index} has a coordinate that is not finite")]
     NonFinite { index: usize },
+    #[error("reach must be a positive number of prism units up to {MAX_REACH}, not {0}")]
+    Reach(f64),
     #[error("margin must be a positive number of prism units, not {0}")]
     Margin(f64),
     #[error("coverage must be in (0, 1], not {0}")]
@@ -94,22 +114,38 @@ pub enum SampleSolidError {
     Solve(#[from] NotPositiveDefinite),
 }
 
-/// What building did: figures and warnings for the user.
+/// What building did: figures and warnings for the user. Sums are over the clusters.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct BuildReport {
     pub samples: usize,
-    /// Data knots after thinning, and ghost knots around them.
+    /// Samples after merging exact duplicates (the fit sees each composition once).
+    pub distinct: usize,
+    /// Reach R and margin δ used, prism units.
+    pub reach: f64,
+    pub margin: f64,
+    /// Clusters, each with its own domain plane, c and W; and how many of them were
+    /// merged because their solids might have met.
+    pub clusters: usize,
+    pub merged_clusters: usize,
+    /// Data knots after thinning, and the other vertices (rim knots, fill, ghost rings).
     pub knots: usize,
     pub ghost_knots: usize,
-    /// Knot spacing h in prism units (thinning radius).
+    /// Largest knot spacing h of a cluster, prism units (thinning radius).
     pub spacing: f64,
     pub triangles: usize,
     pub basis_functions: usize,
-    /// Rounds of the coverage iteration (fits of W).
+    /// Coefficients fitted (the others are fixed far from the samples), for c and for W.
+    pub unknowns: usize,
+    /// Most rounds of the coverage and reach iteration (fits of W) in a cluster.
     pub rounds: usize,
-    /// Samples inside the final solid, and their fraction.
+    /// Samples inside the final solid (duplicates counted), and their fraction.
     pub inside: usize,
     pub fraction_inside: f64,
+    /// Pieces kept (connected components of the solid) and dropped (no sample within R).
+    pub pieces: usize,
+    pub dropped_pieces: usize,
+    /// Quadrature nodes farther than R from every sample where W stayed > 0.
+    pub positive_beyond_reach: usize,
     /// Non-zeros of the Cholesky factors of the systems for c and W.
     pub factor_nonzeros: [usize; 2],
     /// Human-readable warnings: moved knots, unmet coverage, …
@@ -155,103 +191,191 @@ impl CellBound {
     }
 }
 
-/// A closed solid around scattered samples.
+/// A closed solid around scattered samples: the union of its clusters' solids, which do not
+/// meet (see [`SampleSolid::build`]).
 pub struct SampleSolid {
-    frame: DomainFrame,
-    space: DmsSpace,
-    /// DMS coefficients of c and W.
-    centre: Vec<f64>,
-    width: Vec<f64>,
-    cells: Vec<CellBound>,
-    /// Domain points of the samples inside the solid: the tessellation finds the solid
-    /// around each, however small.
-    seeds: Vec<DVec2>,
+    clusters: Vec<ClusterSolid>,
+    /// The distinct samples, and how many input rows each stands for.
+    points: Vec<DVec3>,
+    multiplicity: Vec<usize>,
     report: BuildReport,
     bounds: OnceLock<Aabb>,
 }
 
-thread_local! {
-    static SCRATCH: RefCell<DmsScratch> = RefCell::new(DmsScratch::default());
-}
-
 impl SampleSolid {
     /// Builds the solid around `points` (prism coordinates).
+    ///
+    /// Exact duplicates are merged; the reach R comes from the options or the data; the
+    /// samples are split into single-linkage clusters at 2R and each gets its own fit
+    /// ([`ClusterSolid`]). Each cluster's solid lies in boxes certified by the support cells'
+    /// bounds (W ≤ w_max and the s-range there), and two clusters' solids cannot meet where
+    /// spheres around those boxes do not overlap. The reach keeps them apart: clusters are
+    /// more than 2R apart and each solid stays within about R of its samples; clusters
+    /// whose spheres do overlap anyway are merged and fitted together, until none do.
     pub fn build(
         points: &[DVec3],
         opts: &SampleSolidOptions,
     ) -> Result<SampleSolid, SampleSolidError> {
-        fit::build(points, opts)
+        validate(points, opts)?;
+        let (distinct, map) = reach::distinct(points);
+        let mut multiplicity = vec![0usize; distinct.len()];
+        map.iter().for_each(|&k| multiplicity[k] += 1);
+        let reach = opts.reach.unwrap_or_else(|| default_reach(&distinct));
+        let params = fit::FitParams {
+            reach,
+            margin: opts.margin.unwrap_or(reach / REACH_PER_MARGIN),
+            degree: opts.degree,
+            max_knots: opts.max_knots,
+            coverage: opts.coverage,
+        };
+        let mut groups = reach::clusters(&distinct, LINK_PER_REACH * reach);
+        let mut built: Vec<Option<(ClusterSolid, fit::FitStats)>> = Vec::new();
+        let mut merged = 0;
+        loop {
+            let fresh: Vec<usize> = (0..groups.len())
+                .filter(|&c| built.get(c).is_none_or(Option::is_none))
+                .collect();
+            built.resize_with(groups.len(), || None);
+            let results: Vec<_> = fresh
+                .par_iter()
+                .map(|&c| {
+                    let members = groups[c].clone();
+                    let cluster: Vec<DVec3> = members.iter().map(|&k| distinct[k]).collect();
+                    let frame = DomainFrame::for_cluster(&cluster, opts.domain, reach);
+                    fit::fit_cluster(&cluster, members, frame, &params)
+                })
+                .collect();
+            for (c, r) in fresh.into_iter().zip(results) {
+                built[c] = Some(r?);
+            }
+            let solids: Vec<&ClusterSolid> = built
+                .iter()
+                .map(|b| &b.as_ref().expect("fitted").0)
+                .collect();
+            let joined = cluster::meeting(&solids);
+            if joined.iter().all(|j| j.len() == 1) {
+                break;
+            }
+            let mut next_groups = Vec::new();
+            let mut next_built = Vec::new();
+            for j in joined {
+                if j.len() == 1 {
+                    next_groups.push(std::mem::take(&mut groups[j[0]]));
+                    next_built.push(built[j[0]].take());
+                } else {
+                    merged += j.len();
+                    let mut members: Vec<usize> =
+                        j.iter().flat_map(|&c| groups[c].iter().copied()).collect();
+                    members.sort_unstable();
+                    next_groups.push(members);
+                    next_built.push(None);
+                }
+            }
+            groups = next_groups;
+            built = next_built;
+        }
+        let (clusters, stats): (Vec<ClusterSolid>, Vec<fit::FitStats>) =
+            built.into_iter().map(|b| b.expect("fitted")).unzip();
+        let inside: usize = clusters
+            .iter()
+            .zip(&stats)
+            .map(|(c, _)| {
+                c.members
+                    .iter()
+                    .filter(|&&k| c.contains(distinct[k]))
+                    .map(|&k| multiplicity[k])
+                    .sum::<usize>()
+            })
+            .sum();
+        let mut report = BuildReport {
+            samples: points.len(),
+            distinct: distinct.len(),
+            reach,
+            margin: params.margin,
+            clusters: clusters.len(),
+            merged_clusters: merged,
+            inside,
+            fraction_inside: inside as f64 / points.len() as f64,
+            ..Default::default()
+        };
+        for s in &stats {
+            report.knots += s.knots;
+            report.ghost_knots += s.ghost_knots;
+            report.spacing = report.spacing.max(s.spacing);
+            report.triangles += s.triangles;
+            report.basis_functions += s.basis_functions;
+            report.unknowns += s.unknowns;
+            report.rounds = report.rounds.max(s.rounds);
+            report.pieces += s.pieces;
+            report.dropped_pieces += s.dropped_pieces;
+            report.positive_beyond_reach += s.positive_beyond_reach;
+            report.factor_nonzeros[0] += s.factor_nonzeros[0];
+            report.factor_nonzeros[1] += s.factor_nonzeros[1];
+            report.warnings.extend(s.warnings.iter().cloned());
+        }
+        Ok(SampleSolid {
+            clusters,
+            points: distinct,
+            multiplicity,
+            report,
+            bounds: OnceLock::new(),
+        })
     }
 
     pub fn report(&self) -> &BuildReport {
         &self.report
     }
 
-    pub fn frame(&self) -> &DomainFrame {
-        &self.frame
+    /// The clusters' solids, whose union this solid is.
+    pub fn clusters(&self) -> &[ClusterSolid] {
+        &self.clusters
     }
 
-    pub fn space(&self) -> &DmsSpace {
-        &self.space
+    /// The distinct samples (exact duplicates merged), in order of first appearance.
+    pub fn distinct_points(&self) -> &[DVec3] {
+        &self.points
     }
 
-    /// c and W at domain point u (values and gradients).
-    pub(crate) fn field(&self, u: DVec2) -> Field {
-        SCRATCH.with(|s| {
-            let [(c, grad_c), (w, grad_w)] =
-                self.space
-                    .evaluate(u, [&self.centre, &self.width], &mut s.borrow_mut());
-            Field {
-                w,
-                grad_w,
-                c,
-                grad_c,
-            }
-        })
+    /// How many input samples each distinct point stands for.
+    pub fn multiplicity(&self) -> &[usize] {
+        &self.multiplicity
     }
 
-    /// Fields at many domain points (the batch evaluator).
-    pub(crate) fn fields(&self, points: &[DVec2]) -> Vec<Field> {
-        self.space
-            .evaluate_many(points, [&self.centre, &self.width])
-            .into_iter()
-            .map(|[(c, grad_c), (w, grad_w)]| Field {
-                w,
-                grad_w,
-                c,
-                grad_c,
-            })
-            .collect()
-    }
-
-    /// Centre c(u) and squared half-width W(u) at domain point u.
-    pub fn centre_and_width(&self, u: DVec2) -> (f64, f64) {
-        let f = self.field(u);
-        (f.c, f.w)
-    }
-
-    /// F(p) = W(u) − (s − c(u))² at a prism point (positive inside).
+    /// F(p) = the largest of the clusters' W̃(u) − (s − c(u))² at a prism point (positive
+    /// inside).
     pub fn implicit(&self, p: DVec3) -> f64 {
-        let (u, s) = self.frame.to_domain(p);
-        self.field(u).f(s)
-    }
-
-    /// The bound of support cell (i, j), or `None` outside the grid.
-    pub(crate) fn cell_bound(&self, i: usize, j: usize) -> Option<&CellBound> {
-        let g = self.space.grid();
-        (i < g.nx && j < g.ny).then(|| &self.cells[j * g.nx + i])
+        self.clusters
+            .iter()
+            .map(|c| c.implicit(p))
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 }
 
 impl Surface for SampleSolid {
     fn tessellate(&self, max_error: f64) -> Tessellation {
-        mesh::tessellate(self, max_error)
+        let parts: Vec<Tessellation> = self
+            .clusters
+            .par_iter()
+            .map(|c| mesh::tessellate(c, max_error))
+            .collect();
+        let mut mesh = TriangleMesh::default();
+        let mut chordal_error: f64 = 0.0;
+        for t in parts {
+            let base = mesh.positions.len() as u32;
+            mesh.positions.extend(t.mesh.positions);
+            mesh.normals.extend(t.mesh.normals);
+            mesh.triangles
+                .extend(t.mesh.triangles.iter().map(|tri| tri.map(|v| v + base)));
+            chordal_error = chordal_error.max(t.chordal_error);
+        }
+        Tessellation {
+            mesh,
+            chordal_error,
+        }
     }
 
     fn contains(&self, p: DVec3) -> bool {
-        let (u, s) = self.frame.to_domain(p);
-        let f = self.field(u);
-        f.w > 0.0 && f.f(s) >= 0.0
+        self.clusters.iter().any(|c| c.contains(p))
     }
 
     fn bounds(&self) -> Aabb {
@@ -271,8 +395,42 @@ impl Surface for SampleSolid {
     }
 
     fn crossings(&self, origin: DVec3, direction: DVec3) -> Vec<(f64, bool)> {
-        rays::crossings(self, origin, direction)
+        rays::union(
+            self.clusters
+                .iter()
+                .map(|c| rays::crossings(c, origin, direction))
+                .collect(),
+        )
     }
+}
+
+fn validate(points: &[DVec3], opts: &SampleSolidOptions) -> Result<(), SampleSolidError> {
+    if points.is_empty() {
+        return Err(SampleSolidError::NoSamples);
+    }
+    if let Some(index) = points.iter().position(|p| !p.is_finite()) {
+        return Err(SampleSolidError::NonFinite { index });
+    }
+    if let Some(r) = opts.reach {
+        if !(r > 0.0 && r <= MAX_REACH) {
+            return Err(SampleSolidError::Reach(r));
+        }
+    }
+    if let Some(m) = opts.margin {
+        if !(m > 0.0 && m.is_finite()) {
+            return Err(SampleSolidError::Margin(m));
+        }
+    }
+    if !(opts.coverage > 0.0 && opts.coverage <= 1.0) {
+        return Err(SampleSolidError::Coverage(opts.coverage));
+    }
+    if !(2..=3).contains(&opts.degree) {
+        return Err(SampleSolidError::Degree(opts.degree));
+    }
+    if opts.max_knots == 0 {
+        return Err(SampleSolidError::MaxKnots);
+    }
+    Ok(())
 }
 
 /// The empty mesh result (a solid with nothing inside at this resolution).

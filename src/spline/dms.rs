@@ -267,6 +267,12 @@ impl DmsSpace {
         self.len() == 0
     }
 
+    /// The box around triangle `t`'s three knot clouds: every basis function of `t` vanishes
+    /// outside it.
+    pub fn support_bounds(&self, t: usize) -> (DVec2, DVec2) {
+        (self.frames[t].min, self.frames[t].max)
+    }
+
     /// Triangle and multi-index of basis function `index`.
     pub fn basis_id(&self, index: usize) -> (usize, [usize; 3]) {
         let b = self.betas.len();

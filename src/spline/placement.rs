@@ -204,32 +204,70 @@ pub fn fill_gaps(points: &[DVec2], boundary: &[DVec2], spacing: f64) -> Vec<DVec
     if hull.len() < 3 || spacing.is_nan() || spacing <= 0.0 {
         return vec![];
     }
-    let (min, max) = hull.iter().fold(
-        (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
-        |(a, b), v| (a.min(*v), b.max(*v)),
-    );
+    let (min, max) = bounds(&hull);
     let inside =
         |p: DVec2| (0..hull.len()).all(|k| orient(hull[k], hull[(k + 1) % hull.len()], p) > 0.0);
     let mut grid = PointGrid::new(spacing);
     points.iter().for_each(|k| grid.insert(*k));
+    let mut out = Vec::new();
+    for p in jittered_lattice(min, max, spacing) {
+        if inside(p) && grid.nearest_within(p, spacing).is_none() {
+            grid.insert(p);
+            out.push(p);
+        }
+    }
+    out
+}
+
+/// Vertices filling the band within `within` of `near` (the samples) where `taken` (the
+/// knots) leaves room: the jittered hexagonal lattice of [`fill_gaps`] at `spacing`, kept
+/// where a point of `near` lies within `within` and no point of `taken` or earlier fill
+/// point within `spacing`. These are the triangulation's vertices between the samples and
+/// just beyond the reach ("rim knots"), so that the spline can turn from a sample's width to
+/// empty within a spacing wherever the envelope ends (DESIGN.md §4).
+pub fn fill_near(near: &[DVec2], taken: &[DVec2], spacing: f64, within: f64) -> Vec<DVec2> {
+    if near.is_empty() || !(spacing > 0.0 && within > 0.0) {
+        return vec![];
+    }
+    let (min, max) = bounds(near);
+    let mut samples = PointGrid::new(within);
+    near.iter().for_each(|p| samples.insert(*p));
+    let mut grid = PointGrid::new(spacing);
+    taken.iter().for_each(|k| grid.insert(*k));
+    let mut out = Vec::new();
+    let grow = DVec2::splat(within);
+    for p in jittered_lattice(min - grow, max + grow, spacing) {
+        if samples.nearest_within(p, within).is_some() && grid.nearest_within(p, spacing).is_none()
+        {
+            grid.insert(p);
+            out.push(p);
+        }
+    }
+    out
+}
+
+fn bounds(points: &[DVec2]) -> (DVec2, DVec2) {
+    points.iter().fold(
+        (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+        |(a, b), v| (a.min(*v), b.max(*v)),
+    )
+}
+
+/// A hexagonal lattice at `spacing` over [min, max], rows from the bottom, each point jittered
+/// by up to a tenth of the spacing with a hash of its lattice position.
+fn jittered_lattice(min: DVec2, max: DVec2, spacing: f64) -> impl Iterator<Item = DVec2> {
     let row = spacing * 0.75f64.sqrt();
     let (nx, ny) = (
         ((max.x - min.x) / spacing).ceil() as i64,
         ((max.y - min.y) / row).ceil() as i64,
     );
-    let mut out = Vec::new();
-    for j in 0..=ny {
-        for i in 0..=nx {
+    (0..=ny).flat_map(move |j| {
+        (0..=nx).map(move |i| {
             let shift = if j % 2 == 1 { 0.5 } else { 0.0 };
             let jitter = DVec2::new(unit_hash(i, j, 1), unit_hash(i, j, 2)) * (0.1 * spacing);
-            let p = min + DVec2::new((i as f64 + shift) * spacing, j as f64 * row) + jitter;
-            if inside(p) && grid.nearest_within(p, spacing).is_none() {
-                grid.insert(p);
-                out.push(p);
-            }
-        }
-    }
-    out
+            min + DVec2::new((i as f64 + shift) * spacing, j as f64 * row) + jitter
+        })
+    })
 }
 
 /// A deterministic number in [−1, 1) from a lattice point and a stream (SplitMix64 mixing).

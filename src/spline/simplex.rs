@@ -133,13 +133,16 @@ impl KnotFrame {
                 }
             }
         }
+        // Room for what a DMS triangle's subsets reach (degree 2: about 40 nodes and 130
+        // candidates), so compiling does not spend its time growing vectors.
+        let reach = masks.len() * 8 + 16;
         let mut frame = KnotFrame {
             hull: convex_hull(&knots),
             knots,
             d,
-            nodes: vec![],
-            candidates: vec![],
-            tests: vec![],
+            nodes: Vec::with_capacity(reach),
+            candidates: Vec::with_capacity(4 * reach),
+            tests: Vec::with_capacity(4 * reach),
             pairs: vec![],
             roots: vec![],
         };
@@ -192,7 +195,8 @@ impl KnotFrame {
                 }
             }
             count => {
-                let mut triples: Vec<([usize; 3], f64)> = vec![];
+                let mut triples: Vec<([usize; 3], f64)> =
+                    Vec::with_capacity(count * (count - 1) * (count - 2) / 6);
                 for c in 2..count {
                     for b in 1..c {
                         for a in 0..b {
@@ -446,7 +450,9 @@ fn convex_hull(points: &[DVec2]) -> Vec<[u8; 2]> {
 
 /// The indices of the set bits of `mask`, ascending.
 fn bits(mask: u16) -> Vec<usize> {
-    (0..16).filter(|k| mask & (1 << k) != 0).collect()
+    let mut out = Vec::with_capacity(mask.count_ones() as usize);
+    out.extend((0..16).filter(|k| mask & (1 << k) != 0));
+    out
 }
 
 /// Per-thread working memory for [`KnotFrame`] evaluations: memos per node, reset per

@@ -17,12 +17,10 @@
 use std::collections::BTreeMap;
 
 use crate::spline::dms::DmsSpace;
-use crate::spline::lsq::LeastSquares;
 
-/// Adds the rows (target 0) of `space` with `weight`, chained per group of equal arguments
-/// in basis order; returns how many were added.
-pub(super) fn add_continuity(ls: &mut LeastSquares, space: &DmsSpace, weight: f64) -> usize {
-    let before = ls.rows();
+/// The rows' pairs (k, l) of basis functions (cₖ − cₗ = 0), chained per group of equal
+/// arguments in basis order.
+pub(super) fn continuity_pairs(space: &DmsSpace) -> Vec<(u32, u32)> {
     // Arguments as (vertex, how many of its cloud's first knots), sorted.
     let mut groups: BTreeMap<Vec<(u32, usize)>, Vec<u32>> = BTreeMap::new();
     for k in 0..space.len() {
@@ -38,12 +36,10 @@ pub(super) fn add_continuity(ls: &mut LeastSquares, space: &DmsSpace, weight: f6
         key.sort_unstable();
         groups.entry(key).or_default().push(k as u32);
     }
-    for members in groups.values() {
-        for pair in members.windows(2) {
-            ls.add_row([(pair[0], 1.0), (pair[1], -1.0)], weight);
-        }
-    }
-    ls.rows() - before
+    groups
+        .values()
+        .flat_map(|members| members.windows(2).map(|p| (p[0], p[1])))
+        .collect()
 }
 
 #[cfg(test)]
@@ -75,11 +71,15 @@ mod tests {
             let c: Vec<f64> = (0..space.len())
                 .map(|k| blossom(&space.blossom_arguments(k)))
                 .collect();
-            let mut ls = LeastSquares::new(space.len());
-            let rows = add_continuity(&mut ls, &space, 1.0);
-            assert!(rows > space.triangles().len(), "{rows} rows");
-            let worst = (0..rows)
-                .map(|r| ls.row_dot(r, &c).abs())
+            let pairs = continuity_pairs(&space);
+            assert!(
+                pairs.len() > space.triangles().len(),
+                "{} rows",
+                pairs.len()
+            );
+            let worst = pairs
+                .iter()
+                .map(|&(k, l)| (c[k as usize] - c[l as usize]).abs())
                 .fold(0.0, f64::max);
             let scale = c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
             assert!(worst < 1e-14 * scale, "degree {degree}: residual {worst:e}");

@@ -21,22 +21,52 @@ pub struct DomainFrame {
     pub axes: [DVec3; 3],
 }
 
+/// A cluster whose spread (standard deviation) along an axis is below this many reaches is
+/// flat along it: a set on a line, or at a point, for the envelope's purposes (its thickness
+/// is about half a reach).
+pub const FLAT_SPREAD: f64 = 0.1;
+
 impl DomainFrame {
     /// The frame for `points` (finite, at least one): origin at their centroid; axes from
     /// the principal axes (largest variance first; each axis signed so that its largest
     /// component is positive, n completing a right-handed frame) or the prism axes.
     pub fn new(points: &[DVec3], domain: Domain) -> DomainFrame {
-        let origin = points.iter().copied().sum::<DVec3>() / points.len().max(1) as f64;
+        let origin = centroid(points);
         let axes = match domain {
             Domain::Base => [DVec3::X, DVec3::Y, DVec3::Z],
-            Domain::PrincipalAxes => {
-                let mut cov = DMat3::ZERO;
-                for p in points {
-                    let d = *p - origin;
-                    cov += DMat3::from_cols(d * d.x, d * d.y, d * d.z);
-                }
-                principal_axes(cov)
-            }
+            Domain::PrincipalAxes => principal_axes(covariance(points, origin)).0,
+        };
+        DomainFrame { origin, axes }
+    }
+
+    /// The frame of one cluster of a sample set with reach `reach` (DESIGN.md §4, one plane
+    /// per cluster): [`DomainFrame::new`], except that under [`Domain::PrincipalAxes`] a
+    /// cluster flat along two axes (a single sample, duplicates, a tight clump: spread below
+    /// [`FLAT_SPREAD`] reaches) gets the plane through its centroid parallel to the base, and
+    /// one flat along its second axis (a line) the plane through its axis and the prism's z
+    /// (or its x, for a line along z). Those planes are well defined where the principal
+    /// axes are not.
+    pub fn for_cluster(points: &[DVec3], domain: Domain, reach: f64) -> DomainFrame {
+        let origin = centroid(points);
+        if domain == Domain::Base {
+            return DomainFrame::new(points, domain);
+        }
+        let (axes, variances) = principal_axes(covariance(points, origin));
+        let spread = variances.map(|v| (v.max(0.0) / points.len() as f64).sqrt());
+        let flat = FLAT_SPREAD * reach;
+        let axes = if spread[0] < flat {
+            [DVec3::X, DVec3::Y, DVec3::Z]
+        } else if spread[1] < flat {
+            let e1 = axes[0];
+            let across = if e1.cross(DVec3::Z).length() > 0.1 {
+                DVec3::Z
+            } else {
+                DVec3::X
+            };
+            let n = e1.cross(across).normalize();
+            [e1, n.cross(e1), n]
+        } else {
+            axes
         };
         DomainFrame { origin, axes }
     }
@@ -69,10 +99,25 @@ impl DomainFrame {
     }
 }
 
+fn centroid(points: &[DVec3]) -> DVec3 {
+    points.iter().copied().sum::<DVec3>() / points.len().max(1) as f64
+}
+
+/// Σ (p − origin)(p − origin)ᵀ.
+fn covariance(points: &[DVec3], origin: DVec3) -> DMat3 {
+    let mut cov = DMat3::ZERO;
+    for p in points {
+        let d = *p - origin;
+        cov += DMat3::from_cols(d * d.x, d * d.y, d * d.z);
+    }
+    cov
+}
+
 /// Eigenvectors of a symmetric 3×3 matrix by cyclic Jacobi rotations, by decreasing
-/// eigenvalue, signed and completed to a right-handed frame as [`DomainFrame::new`] says.
-/// Degenerate spectra (collinear, coincident points) still give an orthonormal frame.
-fn principal_axes(mut a: DMat3) -> [DVec3; 3] {
+/// eigenvalue, signed and completed to a right-handed frame as [`DomainFrame::new`] says,
+/// with the eigenvalues. Degenerate spectra (collinear, coincident points) still give an
+/// orthonormal frame.
+fn principal_axes(mut a: DMat3) -> ([DVec3; 3], [f64; 3]) {
     let mut v = DMat3::IDENTITY;
     for _sweep in 0..50 {
         let off = a.x_axis.y.powi(2) + a.x_axis.z.powi(2) + a.y_axis.z.powi(2);
@@ -122,7 +167,7 @@ fn principal_axes(mut a: DMat3) -> [DVec3; 3] {
     };
     let e1 = sign(pairs[0].1).normalize();
     let e2 = sign(pairs[1].1 - e1 * pairs[1].1.dot(e1)).normalize();
-    [e1, e2, e1.cross(e2)]
+    ([e1, e2, e1.cross(e2)], [pairs[0].0, pairs[1].0, pairs[2].0])
 }
 
 #[cfg(test)]

@@ -27,7 +27,7 @@ use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
 use super::probe::{distance_bound, rim_root, Rim};
-use super::{empty_tessellation, Field, SampleSolid};
+use super::{empty_tessellation, ClusterSolid, Field};
 use crate::solid::{Tessellation, TriangleMesh};
 
 /// Deepest split of a root cell: leaves down to cell/2^MAX_DEPTH.
@@ -95,7 +95,7 @@ struct LeafResult {
 }
 
 struct Mesher<'a> {
-    solid: &'a SampleSolid,
+    solid: &'a ClusterSolid,
     unit: f64,
     origin: DVec2,
     leaves: Vec<Leaf>,
@@ -117,7 +117,7 @@ struct NewErrors {
     triangles: Vec<([VKey; 3], f64)>,
 }
 
-pub(super) fn tessellate(solid: &SampleSolid, max_error: f64) -> Tessellation {
+pub(super) fn tessellate(solid: &ClusterSolid, max_error: f64) -> Tessellation {
     let max_error = if max_error > 0.0 { max_error } else { 0.0 };
     let grid = solid.space.grid();
     let root = 1i64 << (MAX_DEPTH + 1);

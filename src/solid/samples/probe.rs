@@ -5,7 +5,7 @@
 
 use glam::{DVec2, DVec3};
 
-use super::{Field, SampleSolid};
+use super::{ClusterSolid, Field};
 
 /// A rim root is accepted once the next Newton step along the edge would move it less than
 /// this (domain units): far below any chordal error, and since the surface is vertical on
@@ -29,7 +29,7 @@ pub(super) struct Rim {
 /// The root of W on the segment ua–ub, where exactly one end has W > 0 (`fa`, `fb` are the
 /// fields at the ends): Newton steps along the segment, kept inside the sign bracket (a
 /// bisection step replaces any that leaves it), from the secant point.
-pub(super) fn rim_root(solid: &SampleSolid, ua: DVec2, fa: &Field, ub: DVec2, fb: &Field) -> Rim {
+pub(super) fn rim_root(solid: &ClusterSolid, ua: DVec2, fa: &Field, ub: DVec2, fb: &Field) -> Rim {
     let edge = ub - ua;
     let length = edge.length();
     // W(t0) > 0 exactly when W(0) > 0; W(t1) the other way.
@@ -83,7 +83,7 @@ pub(super) fn rim_root(solid: &SampleSolid, ua: DVec2, fa: &Field, ub: DVec2, fb
 /// F = 0. Bounds at or below `max_error` are not tightened (a mesh's error is reported as the
 /// largest bound, which then stays within the request).
 pub(super) fn distance_bound(
-    solid: &SampleSolid,
+    solid: &ClusterSolid,
     u: DVec2,
     s: f64,
     field: &Field,
@@ -111,7 +111,7 @@ pub(super) fn distance_bound(
 /// first-order distance |F|/|∇F| left, once that is below `tolerance` (an upper bound to
 /// that order), or `None` if it does not settle.
 fn projected_distance(
-    solid: &SampleSolid,
+    solid: &ClusterSolid,
     u0: DVec2,
     s0: f64,
     mut field: Field,

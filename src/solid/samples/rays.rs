@@ -8,14 +8,14 @@
 
 use glam::{DVec2, DVec3};
 
-use super::SampleSolid;
+use super::ClusterSolid;
 
 /// Samples of F per cell crossing, and per cell width of domain travel.
 const SAMPLES_PER_CELL: f64 = 12.0;
 /// Root accuracy in units of |direction| (prism units for a unit direction).
 const ROOT_TOLERANCE: f64 = 1e-12;
 
-pub(super) fn crossings(solid: &SampleSolid, origin: DVec3, direction: DVec3) -> Vec<(f64, bool)> {
+pub(super) fn crossings(solid: &ClusterSolid, origin: DVec3, direction: DVec3) -> Vec<(f64, bool)> {
     let frame = solid.frame();
     let (u0, s0) = frame.to_domain(origin);
     let (du, ds) = frame.vector_to_domain(direction);
@@ -75,9 +75,33 @@ pub(super) fn crossings(solid: &SampleSolid, origin: DVec3, direction: DVec3) ->
     out
 }
 
+/// The union of several solids' crossings of one ray (each sorted, as [`crossings`] gives
+/// them): the crossings where the ray enters or leaves the union, sorted.
+pub(super) fn union(lists: Vec<Vec<(f64, bool)>>) -> Vec<(f64, bool)> {
+    if lists.len() == 1 {
+        return lists.into_iter().next().unwrap_or_default();
+    }
+    // Solids the ray starts in: their first crossing leaves.
+    let mut depth: i64 = lists
+        .iter()
+        .filter(|l| l.first().is_some_and(|c| !c.1))
+        .count() as i64;
+    let mut events: Vec<(f64, bool)> = lists.into_iter().flatten().collect();
+    events.sort_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)));
+    let mut out = Vec::new();
+    for (t, entering) in events {
+        let was = depth > 0;
+        depth += if entering { 1 } else { -1 };
+        if (depth > 0) != was {
+            out.push((t, entering));
+        }
+    }
+    out
+}
+
 /// Cells of the support grid along the domain ray u0 + t·du, t ≥ 0, as (t_in, t_out, s_min,
 /// s_max) for active cells only, in order.
-fn cell_spans(solid: &SampleSolid, u0: DVec2, du: DVec2) -> Vec<(f64, f64, f64, f64)> {
+fn cell_spans(solid: &ClusterSolid, u0: DVec2, du: DVec2) -> Vec<(f64, f64, f64, f64)> {
     let g = solid.space().grid();
     let (lo, hi) = (
         g.origin,
