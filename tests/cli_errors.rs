@@ -216,6 +216,30 @@ fn bad_usage_exits_2() {
     }
 }
 
+/// `--reach` is checked once for every scene command, before any file is read: positive,
+/// finite, at most 0.2 prism units.
+#[test]
+fn a_bad_reach_is_bad_usage_in_every_scene_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let commands: [&[&str]; 5] = [
+        &["render", "--out", "x.png"],
+        &["classify"],
+        &["export-mesh", "--out", "x.ply"],
+        &["voxelize", "--res", "8", "--out", "x.nrrd"],
+        &["view"],
+    ];
+    for command in commands {
+        for reach in ["0", "-0.01", "nan", "inf", "0.5"] {
+            let mut args = command.to_vec();
+            args.extend(["--samples", "absent.csv", "--reach", reach]);
+            let (code, stderr) = prismview(&args, dir.path());
+            assert_eq!(code, 2, "{args:?}: {stderr}");
+            assert!(stderr.contains("--reach"), "{args:?}: {stderr}");
+        }
+    }
+    assert!(listing(dir.path()).is_empty());
+}
+
 #[test]
 fn bench_names_a_missing_peers_folder_at_once() {
     let dir = tempfile::tempdir().unwrap();

@@ -43,3 +43,53 @@ pub fn schoneveld_points() -> Option<Vec<DVec3>> {
     }
     Some(points)
 }
+
+/// The folder of the real data (`../shared/data` beside the crate), or `None` with a message
+/// when it is absent; absent under CI (the `CI` variable set) is a failure.
+pub fn real_data_dir() -> Option<std::path::PathBuf> {
+    let dir = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data"));
+    if dir.join("Schoneveld2020.csv").is_file() {
+        return Some(dir.to_path_buf());
+    }
+    assert!(
+        std::env::var_os("CI").is_none(),
+        "{}: the real data must be there under CI",
+        dir.display()
+    );
+    println!("skipped: {} is not there", dir.display());
+    None
+}
+
+/// The real sample sets as README's example makes them, by name and CSV text: the whole
+/// Schoneveld2020 file, its Barnes & Kunilov rows (`Reference` exactly "Barnes and Kunilov,
+/// 2000") and the rest ("new"), and ObesoKelemen2019_spinel.
+pub fn real_sample_sets(dir: &std::path::Path) -> Vec<(String, String)> {
+    let whole = std::fs::read_to_string(dir.join("Schoneveld2020.csv")).expect("readable");
+    let mut reader = csv::Reader::from_reader(whole.as_bytes());
+    let headers = reader.headers().expect("header").clone();
+    let reference = headers
+        .iter()
+        .position(|h| h == "Reference")
+        .expect("a Reference column");
+    let mut split = [
+        csv::Writer::from_writer(Vec::new()),
+        csv::Writer::from_writer(Vec::new()),
+    ];
+    for w in &mut split {
+        w.write_record(&headers).expect("header");
+    }
+    for record in reader.records() {
+        let r = record.expect("row");
+        let old = r.get(reference) == Some("Barnes and Kunilov, 2000");
+        split[usize::from(!old)].write_record(&r).expect("row");
+    }
+    let [historical, new] =
+        split.map(|w| String::from_utf8(w.into_inner().expect("flushed")).expect("utf-8"));
+    let obeso = std::fs::read_to_string(dir.join("ObesoKelemen2019_spinel.csv")).expect("readable");
+    vec![
+        ("Schoneveld2020".into(), whole),
+        ("historical".into(), historical),
+        ("new".into(), new),
+        ("ObesoKelemen2019".into(), obeso),
+    ]
+}

@@ -23,8 +23,9 @@ thread_local! {
 /// are their corners) whose W is negated.
 ///
 /// # Guarantees
-/// A cell is dropped only if none of its corners belongs to a kept piece
-/// ([`super::pieces`]); outside the lattice nothing is dropped.
+/// A cell is dropped only if no corner of it or of the eight cells around it belongs to a
+/// kept piece ([`super::pieces`]); outside the lattice nothing is dropped (W < 0 there for
+/// certain, see [`super::fit`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PieceMask {
     pub origin: DVec2,
@@ -87,13 +88,14 @@ impl ClusterSolid {
     }
 
     fn masked(&self, u: DVec2, field: Field) -> Field {
-        match &self.pieces.mask {
-            Some(m) if field.w > 0.0 && m.drops(u) => Field {
+        if field.w > 0.0 && self.pieces.mask.drops(u) {
+            Field {
                 w: -field.w,
                 grad_w: -field.grad_w,
                 ..field
-            },
-            _ => field,
+            }
+        } else {
+            field
         }
     }
 

@@ -6,7 +6,7 @@
 //! Components are 8-connected sets of lattice nodes with W > 0 (a saddle between diagonal
 //! nodes counts as joined, so a piece is never split in two by the lattice). Features
 //! smaller than the lattice spacing are not seen: a positive bubble between nodes belongs
-//! to no component and is masked only where it touches a dropped piece's cells.
+//! to no component, and is masked unless it lies next to a kept piece.
 
 use std::collections::HashMap;
 
@@ -40,8 +40,8 @@ pub struct Pieces {
     pub labels: Vec<u32>,
     pub kept: usize,
     pub dropped: usize,
-    /// The dropped pieces' cells, if any was dropped.
-    pub mask: Option<PieceMask>,
+    /// The cells masked: those of dropped pieces and any others away from the kept ones.
+    pub mask: PieceMask,
 }
 
 impl Pieces {
@@ -197,7 +197,7 @@ pub fn find(lattice: Lattice, fields: &[NodeField], samples: &DomainSamples, rea
         })
         .collect();
     let dropped = members.len() - kept as usize;
-    let mask = (dropped > 0).then(|| mask_of(lattice, &component, &keep));
+    let mask = mask_of(lattice, &component, &keep);
     Pieces {
         lattice,
         labels,
@@ -229,40 +229,32 @@ fn fibre_near(u: DVec2, f: NodeField, samples: &DomainSamples, reach: f64) -> bo
     })
 }
 
-/// Cells (between lattice nodes) with no corner in a kept piece, within one cell of a
-/// corner in a dropped one.
+/// Cells (between lattice nodes) with no corner in a kept piece, nor any of the eight cells
+/// around them: the dropped pieces, and any positive bubble too small for the lattice to see
+/// away from the kept ones.
 fn mask_of(lattice: Lattice, component: &[u32], keep: &[bool]) -> PieceMask {
     let (nx, ny) = (lattice.nx, lattice.ny);
     let (cx, cy) = (nx.saturating_sub(1).max(1), ny.saturating_sub(1).max(1));
-    let corner = |i: usize, j: usize| -> Option<bool> {
-        (i < nx && j < ny)
-            .then(|| component[j * nx + i])
-            .and_then(|c| (c != NO_PIECE).then(|| keep[c as usize]))
+    let kept_node = |i: usize, j: usize| {
+        i < nx && j < ny && {
+            let c = component[j * nx + i];
+            c != NO_PIECE && keep[c as usize]
+        }
     };
-    let corners = |i: usize, j: usize| [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)];
     let mut has_kept = vec![false; cx * cy];
-    let mut has_dropped = vec![false; cx * cy];
     for j in 0..cy {
         for i in 0..cx {
-            for (a, b) in corners(i, j) {
-                match corner(a, b) {
-                    Some(true) => has_kept[j * cx + i] = true,
-                    Some(false) => has_dropped[j * cx + i] = true,
-                    None => {}
-                }
-            }
+            has_kept[j * cx + i] = [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)]
+                .iter()
+                .any(|&(a, b)| kept_node(a, b));
         }
     }
     let mut dropped = vec![false; cx * cy];
     for j in 0..cy {
         for i in 0..cx {
-            if has_kept[j * cx + i] {
-                continue;
-            }
-            let near_dropped = (j.saturating_sub(1)..=(j + 1).min(cy - 1)).any(|b| {
-                (i.saturating_sub(1)..=(i + 1).min(cx - 1)).any(|a| has_dropped[b * cx + a])
-            });
-            dropped[j * cx + i] = near_dropped;
+            let near_kept = (j.saturating_sub(1)..=(j + 1).min(cy - 1))
+                .any(|b| (i.saturating_sub(1)..=(i + 1).min(cx - 1)).any(|a| has_kept[b * cx + a]));
+            dropped[j * cx + i] = !near_kept;
         }
     }
     PieceMask {
