@@ -328,7 +328,9 @@ fn sample_solid_crossings_are_bracketed_and_none_is_missed() {
     let loaded = load(&SceneSource::default()).unwrap();
     let points: Vec<DVec3> = loaded.scene.samples.iter().map(|m| m.position).collect();
     let solid = SampleSolid::build(&points, &Default::default()).unwrap();
-    let camera = OrbitView::default().camera(40, 24);
+    // 60×36 rays: the reach-limited demo solid covers fewer pixels than the old one did at
+    // 40×24 (28 sign changes there), and the test wants at least 30.
+    let camera = OrbitView::default().camera(60, 36);
     let (mut checked, mut crossings) = (0, 0);
     for y in 0..camera.height {
         for x in 0..camera.width {

@@ -1,6 +1,7 @@
-//! Continuity rows for the fit of a sample solid (DESIGN.md §4): linear conditions on DMS
-//! coefficients that every polynomial of the spline's degree meets exactly, so as a penalty
-//! they bias nothing, but they hold the polynomial pieces of neighbouring triangles together.
+//! Continuity of the fit of a sample solid (DESIGN.md §4): DMS basis functions whose
+//! coefficients every polynomial of the spline's degree makes equal, which the fit ties to
+//! one unknown ([`super::fit`]), so the polynomial pieces of neighbouring triangles hold
+//! together.
 //!
 //! Why: a DMS function over small knot clouds changes from one triangle's piece to the next
 //! within narrow knot-line bundles along the edges, which no smoothing quadrature resolves, and
@@ -9,17 +10,21 @@
 //! With b the blossom of a polynomial, the coefficient of basis function (I, β) is b at the
 //! arguments tᵢ₀,₀..β₀−1, tᵢ₁,₀..β₁−1, tᵢ₂,₀..β₂−1 ([`DmsSpace::blossom_arguments`]), so
 //! functions of different triangles with the same arguments (drawn from a shared edge's or
-//! vertex's clouds only) have equal coefficients: the rows are cₖ − cₗ = 0. (Rows for first
-//! derivatives across edges, the analogue of Bézier C1 conditions, were tried too: strong, they
-//! left C1 piecewise quadratics, nearly one polynomial, and the fit wiggled; weak, they saved
-//! under a tenth of the triangles.)
+//! vertex's clouds only) have equal coefficients, cₖ = cₗ. For degree 2 every function is
+//! such (its β has a zero), so tying leaves one unknown per vertex and per edge, as many as
+//! a quadratic Lagrange element, and a third of the coefficients. (These were once penalty
+//! rows, weighted 100 times the thin-plate term: the tied fit is as smooth and its system a
+//! third the size, factored about three times as fast. Rows for first derivatives across
+//! edges, the analogue of Bézier C1 conditions, were tried too: strong, they left C1
+//! piecewise quadratics, nearly one polynomial, and the fit wiggled; weak, they saved under a
+//! tenth of the triangles.)
 
 use std::collections::BTreeMap;
 
 use crate::spline::dms::DmsSpace;
 
-/// The rows' pairs (k, l) of basis functions (cₖ − cₗ = 0), chained per group of equal
-/// arguments in basis order.
+/// Pairs (k, l) of basis functions with equal blossom arguments (cₖ = cₗ for every
+/// polynomial), chained per group of equal arguments in basis order.
 pub(super) fn continuity_pairs(space: &DmsSpace) -> Vec<(u32, u32)> {
     // Arguments as (vertex, how many of its cloud's first knots), sorted.
     let mut groups: BTreeMap<Vec<(u32, usize)>, Vec<u32>> = BTreeMap::new();

@@ -7,16 +7,19 @@
 //! only where [`SampleSolidOptions::max_knots`] caps the knots), margin δ = R/4 by default
 //! ([`super::MARGIN_PER_REACH`]), so h = 2δ: a lone sample's W falls from δ² at the sample
 //! to −δ² over a spacing or two and its blob stays within R. Vertices: the samples thinned at h,
-//! fill ("rim knots") on a hexagonal lattice at h wherever a sample lies within R + 1.5h, a
+//! fill ("rim knots") on a hexagonal lattice at h wherever a sample lies within R + h, a
 //! coarser fill in holes, and two ghost rings outside.
 //!
-//! **Fixed coefficients.** A triangle none of whose knot clouds comes within R + h of a
-//! sample has its W coefficients fixed at −δ² and its c coefficients at the samples' mean
-//! offset; they are not unknowns. The basis is non-negative and sums to at most one, so W < 0
+//! **Unknowns.** Functions with equal blossom arguments share one unknown
+//! ([`super::continuity`]). A triangle none of whose knot clouds comes within R + h/2 of a
+//! sample has its W coefficients fixed at −δ² and its c coefficients at the centre estimate
+//! ([`CentreEstimate`]); they are not unknowns. The basis is non-negative and sums to at most one, so W < 0
 //! for certain wherever only fixed functions live: beyond R + h plus a triangle's reach there
 //! is nothing to fit, nothing to ring, and no quadrature node. Between R and that, W's negative
 //! targets hold at every quadrature node (spacing h/[`NODES_PER_SPACING`]), and a round that
-//! finds W > 0 at one lowers its target, as a sample outside raises its own.
+//! finds W > 0 at one lowers its target, as a sample outside (or less than half a margin
+//! deep) raises its own. Nodes within R of a sample in the plane whose centre estimate is
+//! farther than R in 3-D get the same target, not enforced (a sample near may need W > 0).
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
@@ -33,7 +36,7 @@ use crate::spline::simplex::SimplexScratch;
 /// The knot spacing is the reach over this (at least).
 pub const REACH_PER_SPACING: f64 = 2.0;
 /// Rim knots: the fine fill reaches this many spacings beyond the reach.
-const RIM_BAND: f64 = 1.5;
+const RIM_BAND: f64 = 1.0;
 /// Holes farther than the rim band from every sample get fill vertices this many spacings
 /// apart (their basis functions are fixed: only the triangles' shapes matter there).
 const HOLE_SPACING: f64 = 2.5;
@@ -41,7 +44,7 @@ const HOLE_SPACING: f64 = 2.5;
 /// offsets and steps in knot spacings.
 const GHOST_RINGS: [(f64, f64, f64); 2] = [(1.0, 2.0, 0.0), (4.0, 3.5, 0.5)];
 /// Triangles whose clouds come within R + this many spacings of a sample are fitted.
-const FREE_BEYOND_REACH: f64 = 1.0;
+const FREE_BEYOND_REACH: f64 = 0.5;
 /// Thin-plate smoothing length as a fraction of the knot spacing.
 const SMOOTHING_LENGTH: f64 = 0.5;
 /// Support-grid cells (and so tessellation roots) per knot spacing.
@@ -54,12 +57,6 @@ pub const NODES_PER_SPACING: f64 = 4.0;
 /// Empty-region targets (W = −δ²) at quadrature nodes farther than R from every sample,
 /// weighted this many times the data's density per node area.
 const EMPTY_WEIGHT: f64 = 16.0;
-/// Weight of the continuity rows ([`super::continuity`]) relative to the thin-plate term, per
-/// h²: a coefficient jump Δ between neighbouring triangles costs about what a bend of Δ over
-/// a spacing costs in thin-plate energy, times this. The DMS basis turns within narrow
-/// knot-line bundles along edges and fans near knots, which no quadrature grid resolves;
-/// without these rows the fit hid steps there that the tessellation had to chase.
-const CONTINUITY: f64 = 100.0;
 /// A weak membrane term (relative to thin-plate, per h²) removes the thin-plate null space
 /// (linear functions) where data cannot fix it, e.g. for one or collinear samples.
 const MEMBRANE: f64 = 1e-3;
@@ -274,19 +271,15 @@ pub(super) fn fit_cluster(
 
     // Free basis functions: those of triangles whose clouds come near a sample.
     let near = reach + FREE_BEYOND_REACH * h;
-    let per = space.per_triangle();
     let free_triangles: Vec<bool> = (0..space.triangles().len())
         .into_par_iter()
         .map(|t| triangle_is_near(&space, t, &samples, near))
         .collect();
-    let mut free = vec![FIXED; m];
-    let mut unknowns = 0u32;
-    for k in 0..m {
-        if free_triangles[k / per] {
-            free[k] = unknowns;
-            unknowns += 1;
-        }
-    }
+    let free = unknowns_of(&space, &free_triangles);
+    let unknowns = free
+        .iter()
+        .filter(|&&i| i != FIXED)
+        .fold(0, |a, &i| a.max(i + 1));
     let n_free = unknowns as usize;
     stats.unknowns = n_free;
     let estimate = CentreEstimate {
@@ -325,10 +318,9 @@ pub(super) fn fit_cluster(
     let smooth = lambda * g * g;
     let membrane = smooth * MEMBRANE / (h * h);
     let empty_weight = EMPTY_WEIGHT * (density * g * g).max(1.0);
-    let continuity = CONTINUITY * lambda / (h * h);
 
     // Rows, each with its target for c and for W: samples (s; (|s − c| + δ)², set below),
-    // nodes beyond the reach (the centre estimate; −δ²), smoothing and continuity (0).
+    // nodes beyond the reach (the centre estimate; −δ²) and smoothing (0).
     let mut rows = Rows::new(n_free);
     let (mut centre_targets, mut width_targets) = (Vec::new(), Vec::new());
     let values = |row: &[BasisSample]| row.iter().map(|b| (b.index, b.value)).collect::<Vec<_>>();
@@ -352,21 +344,18 @@ pub(super) fn fit_cluster(
         rows.add(at(&|b| b.gradient.x).into_iter(), &fix, membrane);
         rows.add(at(&|b| b.gradient.y).into_iter(), &fix, membrane);
     }
-    for (k, l) in continuity_pairs(&space) {
-        if fix.free[k as usize] != FIXED || fix.free[l as usize] != FIXED {
-            rows.add([(k, 1.0), (l, -1.0)].into_iter(), &fix, continuity);
-        }
-    }
     centre_targets.resize(rows.len(), 0.0);
     let positions = basis_positions(&space, &fix.free, n_free);
     let solver = prepare(&rows.ls, &positions)?;
     stats.factor_nonzeros = [solver.factor_nonzeros(); 2];
 
     // c: fitted to the samples' offsets s, tending to the centre estimate beyond the reach.
-    let centre_reference: Vec<f64> = (0..m)
-        .filter(|&k| fix.free[k] != FIXED)
-        .map(|k| fix.centre[k])
-        .collect();
+    let mut centre_reference = vec![0.0; n_free];
+    for (k, &i) in fix.free.iter().enumerate() {
+        if i != FIXED {
+            centre_reference[i as usize] = fix.centre[k];
+        }
+    }
     let centre_free = solver.solve(
         &rows.ls,
         &centre_targets,
@@ -605,7 +594,51 @@ fn basis_rows(space: &DmsSpace, points: &[DVec2], hessian: bool) -> Vec<Vec<Basi
         .collect()
 }
 
-/// Where each free basis function lives (its triangle's centroid), for the solver's ordering.
+/// Per basis function, its unknown, or [`FIXED`]: functions with equal blossom arguments
+/// ([`continuity_pairs`]) share one unknown (every polynomial has equal coefficients there,
+/// so the space still holds them all), and such a group is fixed when any of its triangles
+/// is (so a fixed triangle's functions are all fixed).
+fn unknowns_of(space: &DmsSpace, free_triangles: &[bool]) -> Vec<u32> {
+    let m = space.len();
+    let mut parent: Vec<u32> = (0..m as u32).collect();
+    fn find(parent: &mut [u32], mut i: u32) -> u32 {
+        while parent[i as usize] != i {
+            parent[i as usize] = parent[parent[i as usize] as usize];
+            i = parent[i as usize];
+        }
+        i
+    }
+    for (k, l) in continuity_pairs(space) {
+        let (a, b) = (find(&mut parent, k), find(&mut parent, l));
+        parent[a.max(b) as usize] = a.min(b);
+    }
+    let per = space.per_triangle();
+    let mut fixed = vec![false; m];
+    for k in 0..m {
+        if !free_triangles[k / per] {
+            let r = find(&mut parent, k as u32);
+            fixed[r as usize] = true;
+        }
+    }
+    let mut index = vec![FIXED; m];
+    let mut next = 0u32;
+    (0..m)
+        .map(|k| {
+            let r = find(&mut parent, k as u32) as usize;
+            if fixed[r] {
+                return FIXED;
+            }
+            if index[r] == FIXED {
+                index[r] = next;
+                next += 1;
+            }
+            index[r]
+        })
+        .collect()
+}
+
+/// Where each unknown lives (the centroid of a triangle of one of its functions), for the
+/// solver's ordering.
 fn basis_positions(space: &DmsSpace, free: &[u32], n_free: usize) -> Vec<[f64; 2]> {
     let v = space.vertices();
     let mut out = vec![[0.0; 2]; n_free];
