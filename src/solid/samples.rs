@@ -18,11 +18,13 @@ mod continuity;
 mod domain;
 mod figures;
 mod fit;
+mod layout;
 mod mesh;
 mod pieces;
 mod probe;
 mod rays;
 mod reach;
+mod system;
 
 use std::sync::OnceLock;
 
