@@ -201,8 +201,9 @@ impl DmsSpace {
         }
         debug_assert!(3 * (degree + 1) <= MAX_KNOTS);
         let betas = multi_indices(degree);
+        // In parallel: compiling the frames is most of a space's making (order kept).
         let frames: Vec<TriangleFrame> = triangles
-            .iter()
+            .par_iter()
             .map(|t| triangle_frame(&clouds, *t, &betas))
             .collect();
         let cell = cell.filter(|c| *c > 0.0).unwrap_or_else(|| {

@@ -14,6 +14,7 @@
 //! [`KnotClouds::repair`] moves the knots of offending vertices (and says so).
 
 use glam::DVec2;
+use rayon::prelude::*;
 
 use super::simplex::orient;
 
@@ -175,11 +176,16 @@ impl KnotClouds {
 
     /// Every violated condition, in triangle order.
     pub fn validate(&self, triangles: &[[u32; 3]]) -> Vec<KnotProblem> {
-        let mut problems = Vec::new();
-        for (t, tri) in triangles.iter().enumerate() {
-            self.validate_triangle(t, *tri, &mut problems);
-        }
-        problems
+        // Triangle by triangle in parallel, the problems in triangle order.
+        triangles
+            .par_iter()
+            .enumerate()
+            .flat_map_iter(|(t, tri)| {
+                let mut problems = Vec::new();
+                self.validate_triangle(t, *tri, &mut problems);
+                problems
+            })
+            .collect()
     }
 
     fn validate_triangle(&self, t: usize, tri: [u32; 3], out: &mut Vec<KnotProblem>) {
