@@ -95,20 +95,42 @@ pub(super) struct FitStats {
 /// base plane, a trend steep in s would otherwise carry the rim away from the samples).
 struct CentreEstimate<'a> {
     samples: &'a DomainSamples,
+    /// At most [`ESTIMATE_SAMPLES`] of them, evenly strided, for the weighted mean.
+    subset: DomainSamples,
     reach: f64,
     mean: f64,
 }
 
-impl CentreEstimate<'_> {
+/// The centre estimate averages at most this many samples of a cluster (a stride through
+/// them): a smooth estimate needs no more, and 10⁵ samples would cost seconds.
+const ESTIMATE_SAMPLES: usize = 4000;
+
+impl<'a> CentreEstimate<'a> {
+    fn new(samples: &'a DomainSamples, reach: f64) -> CentreEstimate<'a> {
+        let n = samples.us.len();
+        let stride = n.div_ceil(ESTIMATE_SAMPLES).max(1);
+        let (us, ss): (Vec<DVec2>, Vec<f64>) = (0..n)
+            .step_by(stride)
+            .map(|k| (samples.us[k], samples.ss[k]))
+            .unzip();
+        CentreEstimate {
+            samples,
+            subset: DomainSamples::new(us, ss, 2.0 * reach),
+            reach,
+            mean: samples.ss.iter().sum::<f64>() / n as f64,
+        }
+    }
+
     fn at(&self, u: DVec2) -> f64 {
         let (mut sum, mut weight) = (0.0, 0.0);
         let r = 2.0 * self.reach;
         let inv = 2.0 / (self.reach * self.reach);
-        self.samples.any_near_box(u, u, r, |k| {
-            let d2 = self.samples.us[k].distance_squared(u);
+        let near = &self.subset;
+        near.any_near_box(u, u, r, |k| {
+            let d2 = near.us[k].distance_squared(u);
             if d2 <= r * r {
                 let w = (-d2 * inv).exp();
-                sum += w * self.samples.ss[k];
+                sum += w * near.ss[k];
                 weight += w;
             }
             false
@@ -125,6 +147,12 @@ impl CentreEstimate<'_> {
     /// no sample's u is within `keep` of u (where samples at different offsets overlap in
     /// the plane, the solid must span them, whatever ĉ says), else `None`.
     fn beyond_reach(&self, u: DVec2, keep: f64) -> Option<Beyond> {
+        let kept = self.samples.any_near_box(u, u, keep, |k| {
+            self.samples.us[k].distance_squared(u) <= keep * keep
+        });
+        if kept {
+            return None;
+        }
         let c = self.at(u);
         let r2 = self.reach * self.reach;
         let mut planar = true;
@@ -195,11 +223,7 @@ pub(super) fn fit_cluster(
         .fold(0, |a, &i| a.max(i + 1));
     let n_free = unknowns as usize;
     stats.unknowns = n_free;
-    let estimate = CentreEstimate {
-        samples: &samples,
-        reach,
-        mean: ss.iter().sum::<f64>() / ss.len() as f64,
-    };
+    let estimate = CentreEstimate::new(&samples, reach);
     let fix = Fixing {
         free,
         centre: (0..m)

@@ -23,6 +23,10 @@ pub const REACH_PER_NEIGHBOUR: f64 = 3.5;
 pub const MIN_DEFAULT_REACH: f64 = 0.02;
 pub const MAX_DEFAULT_REACH: f64 = 0.05;
 
+/// The default reach's median nearest-neighbour distance is taken over at most this many
+/// samples (an even stride through them, each against all): its error is a few per cent.
+const MEDIAN_SAMPLES: usize = 5000;
+
 /// Points bucketed in cubes of side `cell`, for "every point within r ≤ cell" queries.
 #[derive(Debug, Clone)]
 pub struct Grid3 {
@@ -90,16 +94,19 @@ pub fn distinct(points: &[DVec3]) -> (Vec<DVec3>, Vec<usize>) {
 /// The median follows the data's density where most samples are, and ignores the isolated
 /// analyses (which get a blob of this reach each) and the densest clumps. Only distances up
 /// to the upper bound over the factor matter to the clamped result, so the search is a
-/// fixed-radius one and takes O(n) for n points.
+/// fixed-radius one, over at most [`MEDIAN_SAMPLES`] of the points.
 pub fn default_reach(points: &[DVec3]) -> f64 {
     if points.len() < 2 {
         return MIN_DEFAULT_REACH;
     }
     let cap = MAX_DEFAULT_REACH / REACH_PER_NEIGHBOUR;
     let grid = Grid3::new(points, cap);
+    // The median of an even stride of at most MEDIAN_SAMPLES points (against all of them).
+    let stride = points.len().div_ceil(MEDIAN_SAMPLES).max(1);
     let mut nearest: Vec<f64> = points
         .iter()
         .enumerate()
+        .step_by(stride)
         .map(|(k, p)| {
             let mut best = cap;
             grid.for_each_near(*p, |j| {
@@ -118,8 +125,22 @@ pub fn default_reach(points: &[DVec3]) -> f64 {
 /// Single-linkage clusters of `points` at distance `link` (> 0): two points are in one
 /// cluster when a chain of points each within `link` of the next joins them. Clusters are
 /// lists of point indices, each in ascending order, ordered by their first point.
+///
+/// Points are bucketed in cubes whose diagonal is `link`, so the points of one cube are
+/// joined without a test; two cubes up to two apart are compared point by point only while
+/// they are not joined yet, and only until a pair within `link` is found — dense data (10⁵
+/// samples) costs about a pass over the cubes.
 pub fn clusters(points: &[DVec3], link: f64) -> Vec<Vec<usize>> {
-    let grid = Grid3::new(points, link);
+    let cell = link / 3f64.sqrt();
+    let key = |p: DVec3| {
+        let q = (p / cell).floor();
+        (q.x as i64, q.y as i64, q.z as i64)
+    };
+    let mut cubes: HashMap<(i64, i64, i64), Vec<u32>, foldhash::fast::FixedState> =
+        HashMap::default();
+    for (k, p) in points.iter().enumerate() {
+        cubes.entry(key(*p)).or_default().push(k as u32);
+    }
     let mut parent: Vec<usize> = (0..points.len()).collect();
     fn find(parent: &mut [usize], mut i: usize) -> usize {
         while parent[i] != i {
@@ -128,15 +149,40 @@ pub fn clusters(points: &[DVec3], link: f64) -> Vec<Vec<usize>> {
         }
         i
     }
-    for (k, p) in points.iter().enumerate() {
-        grid.for_each_near(*p, |j| {
-            if j > k && p.distance(points[j]) <= link {
-                let (a, b) = (find(&mut parent, k), find(&mut parent, j));
-                if a != b {
-                    parent[a.max(b)] = a.min(b);
-                }
+    fn union(parent: &mut [usize], a: usize, b: usize) {
+        let (a, b) = (find(parent, a), find(parent, b));
+        if a != b {
+            parent[a.max(b)] = a.min(b);
+        }
+    }
+    for members in cubes.values() {
+        for &k in &members[1..] {
+            union(&mut parent, members[0] as usize, k as usize);
+        }
+    }
+    let mut keys: Vec<(i64, i64, i64)> = cubes.keys().copied().collect();
+    keys.sort_unstable();
+    for &(i, j, l) in &keys {
+        let own = &cubes[&(i, j, l)];
+        for (di, dj, dl) in (-2..=2i64)
+            .flat_map(|a| (-2..=2i64).flat_map(move |b| (-2..=2i64).map(move |c| (a, b, c))))
+            .filter(|&o| o > (0, 0, 0))
+        {
+            let Some(other) = cubes.get(&(i + di, j + dj, l + dl)) else {
+                continue;
+            };
+            if find(&mut parent, own[0] as usize) == find(&mut parent, other[0] as usize) {
+                continue;
             }
-        });
+            let near = own.iter().any(|&a| {
+                other
+                    .iter()
+                    .any(|&b| points[a as usize].distance(points[b as usize]) <= link)
+            });
+            if near {
+                union(&mut parent, own[0] as usize, other[0] as usize);
+            }
+        }
     }
     let mut first: HashMap<usize, usize> = HashMap::new();
     let mut out: Vec<Vec<usize>> = Vec::new();
