@@ -149,6 +149,24 @@ fn real_sets_are_hugged_on_both_domains() {
                 "{name} {domain:?}: quadrature {} against brute force {brute}",
                 f.clipped_far_share.value
             );
+            // The quadrature's volume against the mesh's, which is within the chordal error
+            // of the exact surface: they differ by at most its area times that error.
+            let mesh_volume = tess.mesh.check().expect("closed").volume;
+            let area: f64 = tess
+                .mesh
+                .triangles
+                .iter()
+                .map(|t| {
+                    let [a, b, c] = t.map(|i| tess.mesh.positions[i as usize]);
+                    0.5 * (b - a).cross(c - a).length()
+                })
+                .sum();
+            assert!(
+                (f.volume.value - mesh_volume).abs()
+                    <= area * tess.chordal_error + f.volume.error + 0.01 * f.volume.value,
+                "{name} {domain:?}: volume {} by quadrature, {mesh_volume} by the mesh",
+                f.volume.value
+            );
             assert_eq!(f.samples_per_component.len(), f.components);
             assert!(f.inside >= 0.99);
         }

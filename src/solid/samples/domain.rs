@@ -193,6 +193,42 @@ mod tests {
     }
 
     #[test]
+    fn clusters_on_a_point_or_a_line_get_well_defined_planes() {
+        let reach = 0.03;
+        // One sample, or a clump far tighter than the reach: parallel to the base.
+        for pts in [
+            vec![DVec3::new(0.4, 0.3, 0.5)],
+            vec![DVec3::new(0.4, 0.3, 0.5), DVec3::new(0.401, 0.3, 0.5)],
+        ] {
+            let f = DomainFrame::for_cluster(&pts, Domain::PrincipalAxes, reach);
+            assert_eq!(f.axes, [DVec3::X, DVec3::Y, DVec3::Z]);
+        }
+        // A line: the plane through it and the prism's z, or its x for a line along z.
+        for dir in [DVec3::new(1.0, 1.0, 0.3).normalize(), DVec3::Z] {
+            let pts: Vec<DVec3> = (0..10)
+                .map(|i| DVec3::splat(0.3) + dir * (0.02 * i as f64))
+                .collect();
+            let f = DomainFrame::for_cluster(&pts, Domain::PrincipalAxes, reach);
+            assert!(f.axes[0].dot(dir).abs() > 1.0 - 1e-12);
+            let across = if dir == DVec3::Z { DVec3::X } else { DVec3::Z };
+            assert!(f.axes[2].dot(across).abs() < 1e-12, "{:?}", f.axes);
+            assert!((f.axes[0].cross(f.axes[1]).dot(f.axes[2]) - 1.0).abs() < 1e-12);
+        }
+        // Spread in two directions: its principal axes, as `new` gives them.
+        let plane: Vec<DVec3> = (0..25)
+            .map(|k| {
+                DVec3::new(
+                    0.2 + 0.02 * (k % 5) as f64,
+                    0.2 + 0.015 * (k / 5) as f64,
+                    0.5,
+                )
+            })
+            .collect();
+        let f = DomainFrame::for_cluster(&plane, Domain::PrincipalAxes, reach);
+        assert_eq!(f, DomainFrame::new(&plane, Domain::PrincipalAxes));
+    }
+
+    #[test]
     fn degenerate_clouds_give_a_frame() {
         for pts in [
             vec![DVec3::splat(0.5)],

@@ -265,3 +265,37 @@ fn mask_of(lattice: Lattice, component: &[u32], keep: &[bool]) -> PieceMask {
         dropped,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_piece_without_a_sample_near_is_dropped_and_masked() {
+        // Two positive discs on a 40×20 lattice at 0.01: one around a sample, one 0.25 away.
+        let lattice = Lattice {
+            origin: DVec2::ZERO,
+            cell: 0.01,
+            nx: 40,
+            ny: 20,
+        };
+        let (a, b) = (DVec2::new(0.08, 0.1), DVec2::new(0.33, 0.1));
+        let fields: Vec<NodeField> = (0..40 * 20)
+            .map(|k| {
+                let u = lattice.node(k % 40, k / 40);
+                let w = (0.05f64.powi(2) - u.distance_squared(a))
+                    .max(0.05f64.powi(2) - u.distance_squared(b))
+                    .min(1e-4);
+                NodeField { w, c: 0.0 }
+            })
+            .collect();
+        let samples = DomainSamples::new(vec![a], vec![0.0], 0.05);
+        let pieces = find(lattice, &fields, &samples, 0.03);
+        assert_eq!((pieces.kept, pieces.dropped), (1, 1));
+        assert_eq!(pieces.piece_at(a), Some(0));
+        assert_eq!(pieces.piece_at(b), None);
+        assert!(pieces.mask.drops(b) && !pieces.mask.drops(a));
+        // The kept disc's rim, just past its outermost positive nodes, is not masked.
+        assert!(!pieces.mask.drops(a + DVec2::new(0.055, 0.0)));
+    }
+}

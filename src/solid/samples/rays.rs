@@ -253,3 +253,27 @@ fn grazing(f: &impl Fn(f64) -> f64, w: &[(f64, f64)], len: f64, out: &mut Vec<(f
         out.push((second, positive));
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_union_of_disjoint_and_nested_stretches() {
+        // [1, 2] and [3, 4]; a ray starting inside one ([0, 0.5]) and [1.5, 2.5].
+        let u = union(vec![
+            vec![(1.0, true), (2.0, false)],
+            vec![(3.0, true), (4.0, false)],
+        ]);
+        assert_eq!(
+            u,
+            vec![(1.0, true), (2.0, false), (3.0, true), (4.0, false)]
+        );
+        let u = union(vec![
+            vec![(0.5, false), (1.0, true), (2.0, false)],
+            vec![(1.5, true), (2.5, false)],
+        ]);
+        assert_eq!(u, vec![(0.5, false), (1.0, true), (2.5, false)]);
+        assert!(union(vec![vec![], vec![]]).is_empty());
+    }
+}
