@@ -13,7 +13,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use prismview::commands::{self, render::Engine, ReportTarget, UsageError};
 use prismview::render::{Mode, RenderOptions};
 use prismview::scene::{self, Camera, OrbitView, Scene, SceneSource};
-use prismview::solid::samples::{Domain, SampleSolidError, SampleSolidOptions};
+use prismview::solid::samples::{self, Domain, SampleSolidOptions};
 use prismview::tui::{ColorChoice, GraphicsChoice};
 
 /// See spinel analyses inside the spinel prism: a pattern (a B-spline solid) and sample sets
@@ -68,11 +68,16 @@ struct SceneArgs {
     #[arg(long, value_enum, default_value_t = DomainArg::Principal)]
     domain: DomainArg,
     /// Fraction of samples each sample solid must contain (0–1].
-    #[arg(long, value_name = "F", default_value_t = 1.0)]
+    #[arg(long, value_name = "F", default_value_t = 1.0, value_parser = sample_option(samples::check_coverage))]
     coverage: f64,
-    /// Margin δ of sample solids around their samples, prism units.
-    #[arg(long, value_name = "D", default_value_t = 0.01)]
-    margin: f64,
+    /// Reach R of sample solids, prism units: how far a solid may extend from its samples
+    /// (at most 0.2) [default: from the data, 3.5 median nearest-neighbour distances clamped to
+    /// 0.02–0.05].
+    #[arg(long, value_name = "R", allow_negative_numbers = true, value_parser = sample_option(samples::check_reach))]
+    reach: Option<f64>,
+    /// Margin δ of sample solids around their samples, prism units [default: R/4].
+    #[arg(long, value_name = "D", allow_negative_numbers = true, value_parser = sample_option(samples::check_margin))]
+    margin: Option<f64>,
 }
 
 /// The command line's mirrors of library enums: clap derives the parser and the help (each
@@ -344,6 +349,20 @@ struct BenchCmd {
 }
 
 /// Parses `WxH`, such as `1600x1200`.
+/// A parser for a sample-solid option: a number the sample solid's own check accepts (the one
+/// the builder applies), so the message names the flag and comes before any file is read.
+fn sample_option(
+    check: fn(f64) -> Result<f64, samples::SampleSolidError>,
+) -> impl Fn(&str) -> Result<f64, String> + Clone {
+    move |s| {
+        let v: f64 = s
+            .trim()
+            .parse()
+            .map_err(|_| format!("{s:?} is not a number"))?;
+        check(v).map_err(|e| e.to_string())
+    }
+}
+
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s
         .split_once(['x', 'X'])
@@ -377,16 +396,9 @@ fn main() -> ExitCode {
     }
 }
 
-/// Whether `e` is a mistake in how prismview was called (exit 2): a [`UsageError`], or an
-/// option of the sample solid (`--margin`, `--coverage`) that its builder refused.
+/// Whether `e` is a mistake in how prismview was called (exit 2): a [`UsageError`].
 fn is_bad_usage(e: &anyhow::Error) -> bool {
-    e.chain().any(|cause| {
-        cause.is::<UsageError>()
-            || matches!(
-                cause.downcast_ref::<SampleSolidError>(),
-                Some(SampleSolidError::Margin(_) | SampleSolidError::Coverage(_))
-            )
-    })
+    e.chain().any(|cause| cause.is::<UsageError>())
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
@@ -498,6 +510,7 @@ fn load_scene_with_tables(args: &SceneArgs) -> anyhow::Result<scene::LoadedScene
         sample_solid: SampleSolidOptions {
             domain: args.domain.into(),
             coverage: args.coverage,
+            reach: args.reach,
             margin: args.margin,
             ..SampleSolidOptions::default()
         },

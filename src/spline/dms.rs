@@ -201,8 +201,9 @@ impl DmsSpace {
         }
         debug_assert!(3 * (degree + 1) <= MAX_KNOTS);
         let betas = multi_indices(degree);
+        // In parallel: compiling the frames is most of a space's making (order kept).
         let frames: Vec<TriangleFrame> = triangles
-            .iter()
+            .par_iter()
             .map(|t| triangle_frame(&clouds, *t, &betas))
             .collect();
         let cell = cell.filter(|c| *c > 0.0).unwrap_or_else(|| {
@@ -265,6 +266,12 @@ impl DmsSpace {
 
     pub fn is_empty(&self) -> bool {
         self.len() == 0
+    }
+
+    /// The box around triangle `t`'s three knot clouds: every basis function of `t` vanishes
+    /// outside it.
+    pub fn support_bounds(&self, t: usize) -> (DVec2, DVec2) {
+        (self.frames[t].min, self.frames[t].max)
     }
 
     /// Triangle and multi-index of basis function `index`.

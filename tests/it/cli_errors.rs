@@ -217,8 +217,9 @@ fn bad_usage_exits_2() {
     }
 }
 
-/// Values the library refuses where it uses them are bad usage too, each checked once: the
-/// sample solid's margin and coverage by its builder, `--max-error` by the commands.
+/// Values the library refuses are bad usage too, each checked by one function: the sample
+/// solid's margin and coverage by the builder's own checks (before any file is read),
+/// `--max-error` by the commands.
 #[test]
 fn values_the_library_refuses_are_bad_usage() {
     let dir = tempfile::tempdir().unwrap();
@@ -243,6 +244,30 @@ fn values_the_library_refuses_are_bad_usage() {
         let (code, stderr) = prismview(args, dir.path());
         assert_eq!(code, 2, "{args:?}: {stderr}");
         assert!(stderr.contains(says), "{args:?}: {stderr}");
+    }
+    assert!(listing(dir.path()).is_empty());
+}
+
+/// `--reach` is checked once for every scene command, before any file is read: positive,
+/// finite, at most 0.2 prism units.
+#[test]
+fn a_bad_reach_is_bad_usage_in_every_scene_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let commands: [&[&str]; 5] = [
+        &["render", "--out", "x.png"],
+        &["classify"],
+        &["export-mesh", "--out", "x.ply"],
+        &["voxelize", "--res", "8", "--out", "x.nrrd"],
+        &["view"],
+    ];
+    for command in commands {
+        for reach in ["0", "-0.01", "nan", "inf", "0.5"] {
+            let mut args = command.to_vec();
+            args.extend(["--samples", "absent.csv", "--reach", reach]);
+            let (code, stderr) = prismview(&args, dir.path());
+            assert_eq!(code, 2, "{args:?}: {stderr}");
+            assert!(stderr.contains("--reach"), "{args:?}: {stderr}");
+        }
     }
     assert!(listing(dir.path()).is_empty());
 }

@@ -27,6 +27,7 @@ mod render_frame;
 mod render_thickness;
 mod sample_solid_degenerate;
 mod sample_solid_demo;
+mod sample_solid_reach;
 mod sample_solid_real;
 mod tui_app;
 mod tui_encoders;
