@@ -136,6 +136,84 @@ impl TriangleMesh {
             / 6.0
     }
 
+    /// Surface area: the sum of the triangles' areas (prism units²).
+    pub fn area(&self) -> f64 {
+        self.triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| self.positions[i as usize]);
+                (b - a).cross(c - a).length()
+            })
+            .sum::<f64>()
+            * 0.5
+    }
+
+    /// The triangles whose vertex indices are in range, as meshes of the groups that share
+    /// vertices (union–find over the triangles' corners), in order of their first triangle;
+    /// each keeps only the vertices it uses. For a closed mesh, its connected pieces.
+    pub fn components(&self) -> Vec<TriangleMesh> {
+        let n = self.positions.len();
+        let valid: Vec<[u32; 3]> = self
+            .triangles
+            .iter()
+            .copied()
+            .filter(|t| t.iter().all(|&i| (i as usize) < n))
+            .collect();
+        let mut parent: Vec<u32> = (0..n as u32).collect();
+        fn root(parent: &mut [u32], mut i: u32) -> u32 {
+            while parent[i as usize] != i {
+                let up = parent[parent[i as usize] as usize];
+                parent[i as usize] = up;
+                i = up;
+            }
+            i
+        }
+        for t in &valid {
+            let r0 = root(&mut parent, t[0]);
+            for &v in &t[1..] {
+                let r = root(&mut parent, v);
+                if r != r0 {
+                    parent[r as usize] = r0;
+                }
+            }
+        }
+        let mut index_of: HashMap<u32, usize> = HashMap::new();
+        let mut groups: Vec<Vec<[u32; 3]>> = Vec::new();
+        for t in valid {
+            let r = root(&mut parent, t[0]);
+            let g = *index_of.entry(r).or_insert_with(|| {
+                groups.push(Vec::new());
+                groups.len() - 1
+            });
+            groups[g].push(t);
+        }
+        groups.iter().map(|g| self.subset(g)).collect()
+    }
+
+    /// The mesh of `triangles` (indices in range of this mesh's vertices) with only the
+    /// vertices they use, renumbered in order of use; normals kept where this mesh has one
+    /// per vertex.
+    pub fn subset(&self, triangles: &[[u32; 3]]) -> TriangleMesh {
+        let mut map = vec![u32::MAX; self.positions.len()];
+        let mut out = TriangleMesh::default();
+        let normals = self.normals.len() == self.positions.len();
+        for t in triangles {
+            let t = t.map(|i| {
+                let m = &mut map[i as usize];
+                if *m == u32::MAX {
+                    *m = out.positions.len() as u32;
+                    out.positions.push(self.positions[i as usize]);
+                    if normals {
+                        out.normals.push(self.normals[i as usize]);
+                    }
+                }
+                *m
+            });
+            out.triangles.push(t);
+        }
+        out
+    }
+
     /// Appends `other`, renumbering its indices.
     pub fn append(&mut self, other: &TriangleMesh) {
         let base = self.positions.len() as u32;
@@ -241,6 +319,24 @@ pub(crate) mod tests {
         let r = cube().check().unwrap();
         assert_eq!(r.euler_characteristic, 2);
         assert!((r.volume - 1.0).abs() < 1e-15);
+        assert!((cube().area() - 6.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn components_are_the_pieces_that_share_vertices() {
+        let mut two = cube();
+        let mut far = cube();
+        far.positions
+            .iter_mut()
+            .for_each(|p| *p += DVec3::splat(3.0));
+        two.append(&far);
+        let parts = two.components();
+        assert_eq!(parts.len(), 2);
+        assert!(parts[1].positions.iter().all(|p| p.min_element() >= 3.0));
+        for p in &parts {
+            assert_eq!(p.positions.len(), 8);
+            assert!((p.check().unwrap().volume - 1.0).abs() < 1e-12);
+        }
     }
 
     #[test]

@@ -4,6 +4,7 @@
 //! **Chordal error** is defined once, here: the largest distance, in prism units, between a
 //! point of the mesh and the exact surface. Every `max_error` in the crate means this.
 
+pub mod clip;
 pub mod levels;
 pub mod mesh;
 pub mod mesh_solid;

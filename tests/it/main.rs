@@ -9,6 +9,7 @@ mod classify_demo;
 mod classify_points;
 mod classify_real;
 mod cli_errors;
+mod clip_mesh;
 mod composition_csv;
 mod composition_data;
 mod composition_formula;
