@@ -14,9 +14,8 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use prismview::render::pipeline::BACKGROUND;
-use prismview::render::{render, RenderOptions};
+use prismview::render::{lod::LodPolicy, render, RenderOptions};
 use prismview::scene::{self, Camera, OrbitView, Scene, SceneSource};
-use prismview::solid::TessellationLevels;
 use prismview::tui::backend::encode_cells;
 use prismview::tui::encode::kitty::KittyEncoder;
 use prismview::tui::encode::resample::Resampler;
@@ -170,16 +169,13 @@ fn print_cpu(id: &str, frame: &mut (dyn FnMut() + Send)) {
 /// `options` with each solid at the level the app draws it at for `camera`
 /// ([`view_level`]).
 fn as_the_app(scene: &Scene, camera: &Camera, options: &RenderOptions) -> RenderOptions {
-    let solid_errors = scene
+    let levels = scene
         .solids
         .iter()
-        .map(|s| {
-            let level = view_level(camera, s.surface().bounds());
-            Some(TessellationLevels::level_error(level))
-        })
+        .map(|s| Some(view_level(camera, s.surface().bounds())))
         .collect();
     RenderOptions {
-        solid_errors,
+        lod: LodPolicy::PerSolid(levels),
         ..options.clone()
     }
 }

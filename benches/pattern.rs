@@ -9,7 +9,7 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use glam::DVec3;
-use prismview::solid::{PatternSolid, Surface, TessellationLevels};
+use prismview::solid::{Level, PatternSolid, Surface};
 
 fn demo() -> PatternSolid {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/demo-pattern.toml");
@@ -21,7 +21,7 @@ fn tessellation(c: &mut Criterion) {
     let mut group = c.benchmark_group("pattern/tessellate");
     group.sample_size(10);
     for level in [0, 2, 4, 6, 8] {
-        let e = TessellationLevels::level_error(level);
+        let e = Level::new(level).error();
         let t = solid.tessellate(e);
         eprintln!(
             "level {level}: asked {e:.2e}, {} triangles, measured chordal error {:.3e}",

@@ -7,7 +7,8 @@
 //!   fragment lists (`scan`), and the per-pixel resolve of those lists into thickness
 //!   (`sweep_image` with the thickness sink);
 //! - a terminal-sized frame (200×120 pixels: a 200×60 half-block view) of two solids in the
-//!   prism, with the prism's edges.
+//!   prism, with the prism's edges; and the same with the second solid across the prism's top
+//!   face, clipped to the prism per ray and not (`--no-clip`).
 //!
 //! `prismview bench --peers` runs the same scene side by side with Open3D and VTK.
 
@@ -25,7 +26,7 @@ use prismview::solid::shapes::{ellipsoid, icosphere};
 use prismview::solid::SolidKind;
 use prismview::solid::{MeshSolid, TriangleMesh};
 
-fn scene(meshes: Vec<TriangleMesh>) -> Scene {
+fn scene_of(meshes: Vec<TriangleMesh>) -> Scene {
     Scene {
         solids: meshes
             .into_iter()
@@ -41,6 +42,7 @@ fn scene(meshes: Vec<TriangleMesh>) -> Scene {
             })
             .collect(),
         samples: vec![],
+        ..Scene::default()
     }
 }
 
@@ -67,6 +69,7 @@ fn peers(c: &mut Criterion) {
             sweep_image(
                 &scanned.lists,
                 &scanned.clip,
+                None,
                 meshes.len(),
                 &mut image,
                 channels,
@@ -95,11 +98,21 @@ fn terminal(c: &mut Criterion) {
         ],
     );
     let samples = icosphere(3, DVec3::new(0.62, 0.3, 0.62), 0.14);
-    let scene = scene(vec![pattern, samples]);
+    let scene = scene_of(vec![pattern.clone(), samples]);
     let camera = OrbitView::default().camera(200, 120);
     let opts = RenderOptions::default();
     render(&scene, &camera, &opts);
     c.bench_function("terminal_200x120_frame", |b| {
+        b.iter(|| render(&scene, &camera, &opts))
+    });
+    let across = icosphere(3, DVec3::new(0.62, 0.3, 0.92), 0.14);
+    let mut scene = scene_of(vec![pattern, across]);
+    render(&scene, &camera, &opts);
+    c.bench_function("terminal_200x120_frame_across_a_face_clipped", |b| {
+        b.iter(|| render(&scene, &camera, &opts))
+    });
+    scene.clip = None;
+    c.bench_function("terminal_200x120_frame_across_a_face_no_clip", |b| {
         b.iter(|| render(&scene, &camera, &opts))
     });
 }

@@ -63,6 +63,7 @@ fn main() -> anyhow::Result<()> {
             ),
         ],
         samples: vec![],
+        ..Scene::default()
     };
     // Scattered samples around the sample solid (a fixed low-discrepancy pattern).
     for k in 0..60 {

@@ -9,7 +9,8 @@ use std::path::Path;
 use std::time::Instant;
 
 use prismview::composition::{read_samples, ReadOptions};
-use prismview::solid::samples::{ConvexClip, Domain, SampleSolid, SampleSolidOptions};
+use prismview::solid::clip::ConvexPolyhedron;
+use prismview::solid::samples::{Domain, SampleSolid, SampleSolidOptions};
 use prismview::solid::Surface;
 
 fn main() {
@@ -38,7 +39,7 @@ fn main() {
             let t = Instant::now();
             let tess = solid.tessellate(1e-3);
             let meshed = t.elapsed();
-            let f = solid.figures(Some(&ConvexClip::prism()));
+            let f = solid.figures(Some(&ConvexPolyhedron::prism()));
             let r = solid.report();
             println!(
                 "{path} {domain:?}: {} samples ({} distinct), R {:.4}, δ {:.4}, h {:.4}, {} clusters \

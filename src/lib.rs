@@ -7,14 +7,14 @@
 //! ```text
 //! commands     one file per subcommand: plain options and a `run`
 //! bench | tui  the speed-against-error bench and the peers | the terminal app
-//! analysis     classification, volumes, voxels, the voxel ray caster, the exact reference
+//! analysis     classification, volumes, describe, voxels, diagram outlines, the reference engine
 //! render       the thickness renderer: camera, scan conversion, optics, overlay, the frame
-//! scene        solids with their styles, the camera, loading files or the demo
+//! scene        solids with their styles, the camera and classic views, loading files or the demo
 //! io           PLY, OBJ, PNG, NPY, NRRD, and output files written whole or not at all
-//! solid        closed solids (patterns, sample solids, meshes) and their tessellation
+//! solid        closed solids (patterns, sample solids, meshes), prism clipping, tessellation levels
 //! spline       tensor-product B-splines, simplex and DMS splines, least squares
-//! composition  oxides, the Droop recalculation, prism coordinates, the sample CSV reader
-//! style        sRGB colours and the pattern and samples groups (a leaf)
+//! composition  oxides, the Droop recalculation, prism coordinates, the sample file readers
+//! style | text  colours, groups and markers | terminal-safe text (leaves)
 //! ```
 //!
 //! The terminal app (`tui`) is one consumer of the pipeline among the commands; nothing in the
@@ -31,4 +31,5 @@ pub mod scene;
 pub mod solid;
 pub mod spline;
 pub mod style;
+pub mod text;
 pub mod tui;

@@ -3,17 +3,25 @@
 //!
 //! clap lives here only: the library's enums (mode, engine, graphics, colour, domain) have
 //! mirrors below that clap derives its parsers and help from, converted with `From`. Values
-//! are checked once, by the library: the sample solid's options where it is built, a
-//! `--max-error` by [`commands::check_max_error`]; this file maps the errors to exit codes.
+//! are checked by the library's own check functions (the sample solid's and the fit's
+//! options, `--max-error`, `--res`, `--fps`, the view's angles), which clap calls as value
+//! parsers through [`checked`], so bad usage is found before any file is read; the checks
+//! of the outputs that need no file (`commands::*::check_outputs`) run before loading too.
+//! This file maps the errors to exit codes.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use prismview::commands::{self, render::Engine, ReportTarget, UsageError};
-use prismview::render::{Mode, RenderOptions};
-use prismview::scene::{self, Camera, OrbitView, Scene, SceneSource};
+use prismview::composition::ReadOptions;
+use prismview::render::{lod::LodPolicy, Mode, RenderOptions};
+use prismview::scene::{self, Camera, Focus, OrbitView, Scene, SceneSource};
+use prismview::solid::pattern::file::DEFAULT_DEGREE;
+use prismview::solid::pattern::fit;
 use prismview::solid::samples::{self, Domain, SampleSolidOptions};
+use prismview::style::Rgb;
+use prismview::text;
 use prismview::tui::{ColorChoice, GraphicsChoice};
 
 /// See spinel analyses inside the spinel prism: a pattern (a B-spline solid) and sample sets
@@ -41,6 +49,9 @@ enum Command {
     Recalc(RecalcCmd),
     /// Classify each sample as inside or outside each pattern; overlap volumes and IoU.
     Classify(ClassifyCmd),
+    /// Each solid's volume, area, mean chord and pieces inside the prism; for sample solids
+    /// also how far they reach from their samples.
+    Describe(DescribeCmd),
     /// Voxelize the scene's solids through the scan converter and write NRRD.
     Voxelize(VoxelizeCmd),
     /// Write the scene's tessellated solids as PLY or OBJ.
@@ -57,9 +68,17 @@ struct SceneArgs {
     /// Pattern file (TOML, DESIGN.md §3); repeatable.
     #[arg(long = "pattern", value_name = "FILE.toml")]
     patterns: Vec<PathBuf>,
-    /// Sample CSV (oxide wt% or ratios) made into a DMS-spline solid; repeatable.
-    #[arg(long = "samples", value_name = "FILE.csv")]
+    /// Sample CSV or spreadsheet (oxide wt% or ratios) made into a DMS-spline solid;
+    /// repeatable.
+    #[arg(long = "samples", value_name = "FILE.csv|xlsx|xls|ods")]
     samples: Vec<PathBuf>,
+    /// The sheet to read of every spreadsheet among --samples [default: each one's first].
+    #[arg(long, value_name = "NAME", requires = "samples")]
+    sheet: Option<String>,
+    /// Use every solid whole, not clipped to the prism (in pictures, volumes, voxels and
+    /// exported meshes).
+    #[arg(long)]
+    no_clip: bool,
     /// Closed mesh (PLY or OBJ) loaded as a solid; repeatable.
     #[arg(long = "mesh", value_name = "FILE.ply|obj")]
     meshes: Vec<PathBuf>,
@@ -67,16 +86,17 @@ struct SceneArgs {
     /// prism base.
     #[arg(long, value_enum, default_value_t = DomainArg::Principal)]
     domain: DomainArg,
-    /// Fraction of samples each sample solid must contain (0–1].
-    #[arg(long, value_name = "F", default_value_t = 1.0, value_parser = sample_option(samples::check_coverage))]
+    /// Fraction of samples each sample solid must contain, (0, 1].
+    #[arg(long, value_name = "F", default_value_t = 1.0, value_parser = checked(samples::check_coverage))]
     coverage: f64,
     /// Reach R of sample solids, prism units: how far a solid may extend from its samples
     /// (at most 0.2) [default: from the data, 3.5 median nearest-neighbour distances clamped to
     /// 0.02–0.05].
-    #[arg(long, value_name = "R", allow_negative_numbers = true, value_parser = sample_option(samples::check_reach))]
+    #[arg(long, value_name = "R", allow_negative_numbers = true, value_parser = checked(samples::check_reach))]
     reach: Option<f64>,
-    /// Margin δ of sample solids around their samples, prism units [default: R/4].
-    #[arg(long, value_name = "D", allow_negative_numbers = true, value_parser = sample_option(samples::check_margin))]
+    /// Margin δ of sample solids around their samples, prism units, at most 0.2
+    /// [default: R/4].
+    #[arg(long, value_name = "D", allow_negative_numbers = true, value_parser = checked(samples::check_margin))]
     margin: Option<f64>,
 }
 
@@ -147,9 +167,11 @@ enum GraphicsArg {
     Halfblock,
     /// Unicode 13 sextants, 2×3 pixels a cell: needs a font that has them.
     Sextant,
-    /// DEC sixel graphics (foot, mlterm, WezTerm, xterm -ti vt340, tmux ≥ 3.4).
+    /// DEC sixel graphics (foot, mlterm, WezTerm, xterm -ti vt340; inside tmux only where
+    /// tmux says it has sixel, ≥ 3.4, else half blocks with a notice).
     Sixel,
-    /// The kitty graphics protocol (kitty, Ghostty, WezTerm; not inside tmux).
+    /// The kitty graphics protocol (kitty, Ghostty, WezTerm; inside tmux half blocks with a
+    /// notice).
     Kitty,
 }
 mirror!(GraphicsArg => GraphicsChoice {
@@ -179,41 +201,65 @@ struct ViewArgs {
     /// Camera JSON (DESIGN.md §11); overrides --yaw, --pitch, --zoom and --ortho.
     #[arg(long, value_name = "FILE.json")]
     camera: Option<PathBuf>,
-    /// Turn about the prism's z axis, degrees (0: looking at the Al–Cr face).
+    /// Turn about the prism's z axis, degrees, -360 … 360 (0: looking at the Al–Cr face).
     #[arg(
         long,
         value_name = "DEG",
         default_value_t = 30.0,
-        allow_negative_numbers = true
+        allow_negative_numbers = true,
+        value_parser = checked(|v| commands::check_within("--yaw", v, commands::YAW_LIMITS))
     )]
     yaw: f64,
-    /// Raise the eye above the base, degrees (−89 … 89).
+    /// Raise the eye above the base, degrees, -89 … 89.
     #[arg(
         long,
         value_name = "DEG",
         default_value_t = 20.0,
-        allow_negative_numbers = true
+        allow_negative_numbers = true,
+        value_parser = checked(|v| commands::check_within("--pitch", v, commands::PITCH_LIMITS))
     )]
     pitch: f64,
-    /// Zoom factor, 0.001 … 1000; 1 fits the whole prism.
+    /// Zoom factor, 0.001 … 1000; 1 fits the data (the visible solids inside the prism and
+    /// the samples), and zooming keeps the data's centre in the middle.
     #[arg(
         long,
         value_name = "Z",
         default_value_t = 1.0,
-        allow_negative_numbers = true
+        allow_negative_numbers = true,
+        value_parser = checked(|v| commands::check_within("--zoom", v, OrbitView::ZOOM_LIMITS))
     )]
     zoom: f64,
     /// Orthographic instead of perspective projection.
     #[arg(long)]
     ortho: bool,
+    /// Aim the --camera file's view at the data and move it along its line of sight until the
+    /// data fits, keeping its direction, projection and field of view (views from --yaw,
+    /// --pitch and --zoom always look at the data).
+    #[arg(long)]
+    fit: bool,
+    /// Factor on every solid's density (at 1 each solid's mean chord has one optical depth,
+    /// so every solid shows alike whatever its size; a pattern file's `density` multiplies in).
+    #[arg(
+        long,
+        value_name = "F",
+        default_value_t = 1.0,
+        allow_negative_numbers = true,
+        value_parser = checked(commands::check_density)
+    )]
+    density: f64,
+    /// Colour of the solid named NAME (a pattern's `name`, a sample file's stem, a mesh's
+    /// solid), as #rrggbb; repeatable. Its sample markers take it too.
+    #[arg(long = "solid-color", value_name = "NAME=#rrggbb", value_parser = parse_solid_color)]
+    solid_colors: Vec<(String, Rgb)>,
     /// How overlapping solids are shown.
     #[arg(long, value_enum, default_value_t = ModeArg::Physical)]
     mode: ModeArg,
     /// Blinn–Phong highlights on the outer surfaces.
     #[arg(long)]
     specular: bool,
-    /// Fix the tessellation's chordal error (prism units) instead of choosing it per view.
-    #[arg(long, value_name = "E", allow_negative_numbers = true)]
+    /// Fix the tessellation's chordal error (prism units, 1e-6 … 1) instead of choosing it
+    /// per view.
+    #[arg(long, value_name = "E", allow_negative_numbers = true, value_parser = checked(commands::check_max_error))]
     max_error: Option<f64>,
     /// Thickness engine: scan conversion, voxel ray casting, or exact ray–surface crossings.
     #[arg(long, value_enum, default_value_t = EngineArg::Raster)]
@@ -235,8 +281,8 @@ struct ViewCmd {
     /// Size of the PNG that `s` saves, WxH pixels.
     #[arg(long, value_name = "WxH", default_value = "1600x1200", value_parser = parse_size)]
     png_size: (u32, u32),
-    /// Frame-rate cap.
-    #[arg(long, default_value_t = 30)]
+    /// Frame-rate cap, 1 … 240 frames a second.
+    #[arg(long, default_value_t = 30, value_parser = checked(commands::view::check_fps))]
     fps: u32,
 }
 
@@ -262,9 +308,13 @@ struct RenderCmd {
 
 #[derive(Args, Debug)]
 struct RecalcCmd {
-    /// Analyses as CSV (comma, semicolon or tab).
-    #[arg(value_name = "FILE.csv")]
+    /// Analyses as CSV (comma, semicolon or tab; UTF-8 or UTF-16) or a spreadsheet (.xlsx,
+    /// .xls, .ods).
+    #[arg(value_name = "FILE.csv|xlsx|xls|ods")]
     input: PathBuf,
+    /// The sheet of a spreadsheet to read [default: its first].
+    #[arg(long, value_name = "NAME")]
+    sheet: Option<String>,
     /// Where to write the recalculated CSV (default: stdout).
     #[arg(long, value_name = "FILE.csv")]
     out: Option<PathBuf>,
@@ -287,11 +337,20 @@ struct ClassifyCmd {
 }
 
 #[derive(Args, Debug)]
+struct DescribeCmd {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Print `{"solids": [...]}` as JSON instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args, Debug)]
 struct VoxelizeCmd {
     #[command(flatten)]
     scene: SceneArgs,
-    /// Voxels along each prism axis.
-    #[arg(long, value_name = "N")]
+    /// Voxels along each prism axis, 1 … 2048.
+    #[arg(long, value_name = "N", value_parser = checked(commands::voxelize::check_res))]
     res: u32,
     /// The NRRD to write.
     #[arg(long, value_name = "FILE.nrrd")]
@@ -305,27 +364,31 @@ struct ExportMeshCmd {
     /// The mesh to write; the extension picks PLY or OBJ.
     #[arg(long, value_name = "FILE.ply|obj")]
     out: PathBuf,
-    /// Chordal error of the tessellation, prism units.
-    #[arg(long, value_name = "E", default_value_t = 1e-3)]
+    /// Chordal error of the tessellation, prism units, 1e-6 … 1.
+    #[arg(long, value_name = "E", default_value_t = 1e-3, allow_negative_numbers = true, value_parser = checked(commands::check_max_error))]
     max_error: f64,
 }
 
 #[derive(Args, Debug)]
 struct FitPatternCmd {
-    /// Historical analyses (oxide wt% or ratios).
-    #[arg(value_name = "FILE.csv")]
+    /// Historical analyses (oxide wt% or ratios), CSV or a spreadsheet.
+    #[arg(value_name = "FILE.csv|xlsx|xls|ods")]
     input: PathBuf,
+    /// The sheet of a spreadsheet to read [default: its first].
+    #[arg(long, value_name = "NAME")]
+    sheet: Option<String>,
     /// The pattern TOML to write.
     #[arg(long, value_name = "FILE.toml")]
     out: PathBuf,
-    /// Fraction of the samples the pattern's surface must enclose.
-    #[arg(long, value_name = "F", default_value_t = 0.9)]
+    /// Fraction of the samples the pattern's surface must enclose, (0, 1].
+    #[arg(long, value_name = "F", default_value_t = 0.9, allow_negative_numbers = true, value_parser = checked(fit::check_coverage))]
     coverage: f64,
-    /// Rings of control points along the principal axis, poles and cap rings included (≥ 5).
-    #[arg(long, default_value_t = 8)]
+    /// Rings of control points along the principal axis, poles and cap rings included,
+    /// 5 … 64.
+    #[arg(long, default_value_t = 8, value_parser = checked(|r| fit::check_rings(r, DEGREE[1])))]
     rings: usize,
-    /// Control points around each ring.
-    #[arg(long, default_value_t = 8)]
+    /// Control points around each ring, 4 … 64.
+    #[arg(long, default_value_t = 8, value_parser = checked(|a| fit::check_around(a, DEGREE[0])))]
     around: usize,
 }
 
@@ -348,14 +411,29 @@ struct BenchCmd {
     peers: Option<PathBuf>,
 }
 
-/// Parses `WxH`, such as `1600x1200`.
-/// A parser for a sample-solid option: a number the sample solid's own check accepts (the one
-/// the builder applies), so the message names the flag and comes before any file is read.
-fn sample_option(
-    check: fn(f64) -> Result<f64, samples::SampleSolidError>,
-) -> impl Fn(&str) -> Result<f64, String> + Clone {
+/// Parses `NAME=#rrggbb` (the name may hold `=`: the colour follows the last).
+fn parse_solid_color(s: &str) -> Result<(String, Rgb), String> {
+    let (name, hex) = s
+        .rsplit_once('=')
+        .ok_or_else(|| format!("`{s}` is not NAME=#rrggbb"))?;
+    let color =
+        Rgb::parse_hex(hex.trim()).ok_or_else(|| format!("`{hex}` is not a colour #rrggbb"))?;
+    Ok((name.to_string(), color))
+}
+
+/// The fit's degree (around, along): fit-pattern has no flag for it.
+const DEGREE: [usize; 2] = DEFAULT_DEGREE;
+
+/// A value parser for a number that the library's own `check` accepts (the check the library
+/// applies where it uses the value), so the message names the flag and comes before any file
+/// is read.
+fn checked<T, E>(check: fn(T) -> Result<T, E>) -> impl Fn(&str) -> Result<T, String> + Clone
+where
+    T: std::str::FromStr,
+    E: std::fmt::Display,
+{
     move |s| {
-        let v: f64 = s
+        let v: T = s
             .trim()
             .parse()
             .map_err(|_| format!("{s:?} is not a number"))?;
@@ -363,6 +441,7 @@ fn sample_option(
     }
 }
 
+/// Parses `WxH`, such as `1600x1200`.
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s
         .split_once(['x', 'X'])
@@ -382,11 +461,20 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // clap's errors quote the value given, which may hold escapes: printed plain and
+        // sanitized. Help and version go out as clap writes them.
+        Err(e) if e.use_stderr() => {
+            eprint!("{}", text::message(&e.render().to_string()));
+            return ExitCode::from(2);
+        }
+        Err(e) => e.exit(),
+    };
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("prismview: {e:#}");
+            text::eprintln(format_args!("prismview: {e:#}"));
             if is_bad_usage(&e) {
                 ExitCode::from(2)
             } else {
@@ -402,12 +490,21 @@ fn is_bad_usage(e: &anyhow::Error) -> bool {
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
-    match cli.command.unwrap_or(Command::View(cli.view)) {
+    let command = cli.command.unwrap_or(Command::View(cli.view));
+    if !matches!(command, Command::View(_)) {
+        // The terminal view catches these signals itself (to restore the terminal first).
+        prismview::io::output::end_cleanly_on_signals()?;
+    }
+    match command {
         Command::View(cmd) => {
             // The view's arguments first: a bad camera should not wait for the scene.
-            let (camera, options) = view_of(&cmd.view, Some(cmd.png_size))?;
-            let view = orbit_of(&cmd.view)?;
-            let scene = load_scene(&cmd.scene)?;
+            check_view(&cmd.view)?;
+            let source = scene_source(&cmd.scene);
+            let mut loaded = scene::load(&source)?;
+            // The view lists the skipped rows itself (`!`); the other warnings are said here.
+            report_warnings(&warnings_besides_skipped_rows(&loaded));
+            let (camera, options) = view_of(&cmd.view, Some(cmd.png_size), &mut loaded.scene)?;
+            let view = orbit_of(&cmd.view, loaded.scene.focus());
             let args = commands::view::ViewArgs {
                 view,
                 camera: cmd.view.camera.is_some().then_some(camera),
@@ -416,18 +513,26 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 color: cmd.color.into(),
                 png_size: cmd.png_size,
                 fps: cmd.fps,
+                open: source,
             };
-            commands::view::run(&args, scene)
+            commands::view::run(&args, loaded)
         }
         Command::Render(cmd) => {
-            let scene = load_scene(&cmd.scene)?;
-            let (camera, options) = view_of(&cmd.view, cmd.size)?;
+            let stats = cmd.stats.map(ReportTarget::from_arg);
+            commands::render::check_outputs(
+                &cmd.out,
+                cmd.thickness_out.as_deref(),
+                stats.as_ref(),
+            )?;
+            check_view(&cmd.view)?;
+            let mut scene = load_scene(&cmd.scene)?;
+            let (camera, options) = view_of(&cmd.view, cmd.size, &mut scene)?;
             let args = commands::render::RenderArgs {
                 out: cmd.out,
                 camera,
                 options,
                 thickness_out: cmd.thickness_out,
-                stats: cmd.stats.map(ReportTarget::from_arg),
+                stats,
                 engine: cmd.view.engine.into(),
             };
             commands::render::run(&args, &scene)
@@ -436,15 +541,22 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             input: cmd.input,
             out: cmd.out,
             strict: cmd.strict,
+            sheet: cmd.sheet,
         }),
         Command::Classify(cmd) => {
-            let loaded = load_scene_with_tables(&cmd.scene)?;
-            let inputs = commands::classify::inputs_from_tables(&loaded.sample_tables);
             let args = commands::classify::ClassifyArgs {
                 out: cmd.out,
                 summary: cmd.summary.map(ReportTarget::from_arg),
             };
+            commands::classify::check_outputs(args.out.as_deref(), args.summary.as_ref())?;
+            let loaded = load_scene_with_tables(&cmd.scene)?;
+            let inputs = prismview::analysis::classified::inputs_from_tables(&loaded.sample_tables);
             commands::classify::run(&args, &loaded.scene, &inputs)
+        }
+        Command::Describe(cmd) => {
+            let loaded = load_scene_with_tables(&cmd.scene)?;
+            let args = commands::describe::DescribeArgs { json: cmd.json };
+            commands::describe::run(&args, &loaded.scene, &loaded.sample_solids)
         }
         Command::Voxelize(cmd) => {
             let scene = load_scene(&cmd.scene)?;
@@ -455,6 +567,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             commands::voxelize::run(&args, &scene)
         }
         Command::ExportMesh(cmd) => {
+            commands::export_mesh::check_out(&cmd.out)?;
             let scene = load_scene(&cmd.scene)?;
             commands::export_mesh::run(
                 &commands::export_mesh::ExportMeshArgs {
@@ -471,6 +584,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 coverage: cmd.coverage,
                 rings: cmd.rings,
                 around: cmd.around,
+                sheet: cmd.sheet,
             })
         }
         Command::Bench(cmd) => {
@@ -503,7 +617,14 @@ fn load_scene(args: &SceneArgs) -> anyhow::Result<Scene> {
 }
 
 fn load_scene_with_tables(args: &SceneArgs) -> anyhow::Result<scene::LoadedScene> {
-    let source = SceneSource {
+    let loaded = scene::load(&scene_source(args))?;
+    report_warnings(&loaded.warnings);
+    Ok(loaded)
+}
+
+/// What the SCENE arguments name, with the sample solid's options.
+fn scene_source(args: &SceneArgs) -> SceneSource {
+    SceneSource {
         patterns: args.patterns.clone(),
         samples: args.samples.clone(),
         meshes: args.meshes.clone(),
@@ -514,64 +635,109 @@ fn load_scene_with_tables(args: &SceneArgs) -> anyhow::Result<scene::LoadedScene
             margin: args.margin,
             ..SampleSolidOptions::default()
         },
-        ..SceneSource::default()
-    };
-    let loaded = scene::load(&source)?;
-    report_warnings(&loaded.warnings);
-    Ok(loaded)
+        read: ReadOptions {
+            sheet: args.sheet.clone(),
+            ..ReadOptions::default()
+        },
+        no_clip: args.no_clip,
+    }
 }
 
-/// Prints load warnings, at most a screenful, then a count of the rest.
-fn report_warnings(warnings: &[String]) {
-    const SHOWN: usize = 20;
-    for w in warnings.iter().take(SHOWN) {
-        eprintln!("prismview: warning: {w}");
+/// The load warnings other than the skipped rows, and a line that counts those.
+fn warnings_besides_skipped_rows(loaded: &scene::LoadedScene) -> Vec<String> {
+    let rows: std::collections::HashSet<String> = loaded
+        .sample_tables
+        .iter()
+        .flat_map(|t| t.skipped.iter().map(|i| i.in_file(&t.source).to_string()))
+        .collect();
+    let mut rest: Vec<String> = loaded
+        .warnings
+        .iter()
+        .filter(|w| !rows.contains(*w))
+        .cloned()
+        .collect();
+    if !rows.is_empty() {
+        rest.push(format!(
+            "{} rows skipped (the view lists them: press !)",
+            rows.len()
+        ));
     }
-    if warnings.len() > SHOWN {
-        eprintln!("prismview: … and {} more warnings", warnings.len() - SHOWN);
+    rest
+}
+
+/// Prints every load warning (each skipped row is named: a user fixing a file needs them all).
+fn report_warnings(warnings: &[String]) {
+    for w in warnings {
+        text::eprintln(format_args!("prismview: warning: {w}"));
     }
 }
 
 /// The image size when neither `--size` nor a camera file gives one.
 const DEFAULT_SIZE: (u32, u32) = (1600, 1200);
 
-/// The camera and render options that the VIEW arguments describe: at `size` if given, else
-/// at the camera file's size, else at [`DEFAULT_SIZE`].
-fn view_of(args: &ViewArgs, size: Option<(u32, u32)>) -> anyhow::Result<(Camera, RenderOptions)> {
+/// Checks the VIEW arguments that need no scene and that the parser cannot: the camera file
+/// (bad usage, exit 2, before the scene is loaded). The numbers were checked as they were
+/// parsed.
+fn check_view(args: &ViewArgs) -> anyhow::Result<()> {
+    if let Some(path) = &args.camera {
+        Camera::from_json_file(path)?;
+    }
+    Ok(())
+}
+
+/// The camera and render options that the VIEW arguments describe for `scene` (given its
+/// `--solid-color`s): at `size` if given, else at the camera file's size, else at
+/// [`DEFAULT_SIZE`]. An orbit frames the scene's data; a camera file is kept as it is,
+/// unless `--fit` aims it at the data.
+fn view_of(
+    args: &ViewArgs,
+    size: Option<(u32, u32)>,
+    scene: &mut Scene,
+) -> anyhow::Result<(Camera, RenderOptions)> {
+    for (name, color) in &args.solid_colors {
+        scene
+            .set_color(name, *color)
+            .map_err(|m| UsageError(format!("--solid-color: {m}")))?;
+    }
     let camera = match &args.camera {
         Some(path) => {
             let camera = Camera::from_json_file(path)?;
             let (w, h) = size.unwrap_or((camera.width, camera.height));
-            camera.with_size(w, h)
+            let camera = camera.with_size(w, h);
+            if args.fit {
+                camera.fitted(scene.focus())
+            } else {
+                camera
+            }
         }
         None => {
             let (w, h) = size.unwrap_or(DEFAULT_SIZE);
-            orbit_of(args)?.camera(w, h)
+            orbit_of(args, scene.focus()).camera(w, h)
         }
     };
     let options = RenderOptions {
         mode: args.mode.into(),
         specular: args.specular,
-        max_error: args.max_error.map(commands::check_max_error).transpose()?,
+        // --max-error was checked as it was parsed.
+        lod: args
+            .max_error
+            .map_or(LodPolicy::Automatic, LodPolicy::max_error),
+        density_scale: args.density,
         ..RenderOptions::default()
     };
     Ok((camera, options))
 }
 
-fn orbit_of(args: &ViewArgs) -> anyhow::Result<OrbitView> {
-    if !(args.yaw.is_finite() && args.pitch.is_finite()) {
-        return Err(UsageError("--yaw and --pitch must be finite".into()).into());
-    }
-    let (lo, hi) = OrbitView::ZOOM_LIMITS;
-    if !(lo..=hi).contains(&args.zoom) {
-        return Err(UsageError(format!("--zoom {} must lie in [{lo}, {hi}]", args.zoom)).into());
-    }
-    Ok(OrbitView {
+/// The orbit the VIEW arguments give about `focus` (their values checked as they were
+/// parsed).
+fn orbit_of(args: &ViewArgs, focus: Focus) -> OrbitView {
+    OrbitView {
         yaw_deg: args.yaw,
         pitch_deg: args.pitch,
         zoom: args.zoom,
         orthographic: args.ortho,
-    })
+        focus,
+    }
 }
 
 #[cfg(test)]

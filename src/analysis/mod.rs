@@ -4,13 +4,19 @@
 //!
 //! ```text
 //! fine mesh ──► bvh ──► winding (exact inside test) + distance ──► classify ──► summary
+//!                                                                   └──► classified (the CSV)
 //! scene ──► voxel: render::segments down z ──► columns ──► volumes, overlap
 //!                                                 └──► grid ──► NRRD; dda ──► caster
 //! Surface::crossings (exact) ──► reference (stretches for the renderer's sinks)
+//! meshes ──► clipped to the prism ──► describe (volume, area, mean chord, pieces)
+//! tessellation mapped into a diagram ──► outline (the region's boundary)
 //! ```
 
 pub mod bvh;
+pub mod classified;
 pub mod classify;
+pub mod describe;
+pub mod outline;
 pub mod reference;
 pub mod summary;
 pub mod voxel;

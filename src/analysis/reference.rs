@@ -5,8 +5,9 @@
 //!
 //! The crossings become the same stretches the scan converter's sweep gives — distances along
 //! the pixel's ray from the eye (or the eye's plane for orthographic views), starting at the
-//! near plane, a solid occupying a stretch where its winding is > 0, every event of one distance
-//! applied together — and go to the same ray sinks, so thickness channels and optics are the
+//! near plane, cut to the scene's clip region by the same [`RayWindow`], a solid occupying a
+//! stretch where its winding is > 0, every event of one distance applied together — and go
+//! to the same ray sinks, so thickness channels and optics are the
 //! renderer's own ([`crate::render::pipeline::compose`]). The sweep here is separate from the
 //! renderer's because the renderer's fragments carry f32 depths (2⁻²⁴ relative), which would
 //! spoil the 1e-9 this engine exists to give.
@@ -19,10 +20,11 @@ use std::time::Instant;
 
 use crate::render::pipeline::{cast_each_pixel, compose, invalid_frame, StretchSource};
 use crate::render::raster::clip::ClipSpace;
-use crate::render::resolve::sweep::{PixelStatus, RaySink, SweepCounts};
+use crate::render::resolve::sweep::{PixelStatus, RaySink, RayWindow, SweepCounts};
 use crate::render::resolve::thickness::ThicknessSink;
 use crate::render::{Frame, RenderOptions, RenderStats};
 use crate::scene::{Camera, Scene};
+use crate::solid::clip::ConvexPolyhedron;
 use crate::solid::Surface;
 
 /// One crossing of a pixel's ray with a solid's exact surface.
@@ -40,6 +42,8 @@ pub struct ReferenceSource<'a> {
     clip: ClipSpace,
     /// (channel, exact surface) of each solid that is drawn.
     solids: Vec<(u32, &'a dyn Surface)>,
+    /// The region the rays are clipped to.
+    region: Option<&'a ConvexPolyhedron>,
     /// Channels of the output: the scene's solid count.
     channels: usize,
 }
@@ -55,7 +59,7 @@ struct Scratch {
 
 impl<'a> ReferenceSource<'a> {
     /// The visible solids of `scene` (hidden solids keep zero channels) seen by a valid
-    /// `camera`.
+    /// `camera`, clipped to `scene.clip`.
     pub fn new(scene: &'a Scene, camera: &'a Camera) -> Self {
         let surfaces = scene
             .solids
@@ -64,14 +68,16 @@ impl<'a> ReferenceSource<'a> {
             .filter(|(_, s)| s.visible)
             .map(|(k, s)| (k as u32, &**s.surface()))
             .collect();
-        Self::from_surfaces(surfaces, scene.solids.len(), camera)
+        Self::from_surfaces(surfaces, scene.solids.len(), camera, scene.clip.as_ref())
     }
 
-    /// The given surfaces, each writing channel `k` of `channels` (k < channels).
+    /// The given surfaces, each writing channel `k` of `channels` (k < channels), clipped to
+    /// `region` where one is given.
     pub fn from_surfaces(
         surfaces: Vec<(u32, &'a dyn Surface)>,
         channels: usize,
         camera: &'a Camera,
+        region: Option<&'a ConvexPolyhedron>,
     ) -> Self {
         // No culling by bounds here: each surface culls its own rays, and a sample solid's
         // bounds cost a tessellation.
@@ -83,6 +89,7 @@ impl<'a> ReferenceSource<'a> {
             camera,
             clip: ClipSpace::new(camera),
             solids,
+            region,
             channels,
         }
     }
@@ -99,7 +106,9 @@ impl<'a> ReferenceSource<'a> {
     /// Sends the stretches of pixel (x, y) to `sink` (between its `begin` and `finish`).
     fn cast(&self, x: u32, y: u32, scratch: &mut Scratch, sink: &mut impl RaySink) -> PixelStatus {
         let (origin, direction) = self.camera.pixel_ray(f64::from(x), f64::from(y));
-        let near = self.clip.near() * self.clip.ray_factor(x, y);
+        let factor = self.clip.ray_factor(x, y);
+        let near = self.clip.near() * factor;
+        let window = RayWindow::of_pixel(&self.clip, self.region, x, y, factor);
         let found = &mut scratch.crossings;
         found.clear();
         for &(solid, surface) in &self.solids {
@@ -112,17 +121,18 @@ impl<'a> ReferenceSource<'a> {
                     .map(|(t, entering)| Crossing { t, solid, entering }),
             );
         }
-        sweep(scratch, near, sink)
+        sweep(scratch, window, sink)
     }
 }
 
-/// Sweeps one pixel's crossings (`scratch.crossings`, any order) from the near plane at `near`: sorted by (distance,
-/// solid, leaving before entering); each solid's winding starts at minus its net count, so a
-/// ray that starts inside counts from the near plane; a stretch goes to the sink for each run
-/// between distinct distances where some solid's winding is > 0. The status is unbalanced when a
-/// solid's net count is neither 0 nor −1 or its winding goes negative (a missed crossing), NaN
-/// when a distance is.
-fn sweep(scratch: &mut Scratch, near: f64, sink: &mut impl RaySink) -> PixelStatus {
+/// Sweeps one pixel's crossings (`scratch.crossings`, any order, none in front of the near
+/// plane) through `window`: sorted by (distance, solid, leaving before entering); each solid's
+/// winding starts at minus its net count, so a ray that starts inside counts from the
+/// window's start; a stretch goes to the sink for each run between distinct distances where
+/// some solid's winding is > 0, its ends clamped into the window. The status is unbalanced
+/// when a solid's net count is neither 0 nor −1 or its winding goes negative (a missed
+/// crossing), NaN when a distance is.
+fn sweep(scratch: &mut Scratch, window: RayWindow, sink: &mut impl RaySink) -> PixelStatus {
     let Scratch {
         crossings,
         winding,
@@ -161,14 +171,15 @@ fn sweep(scratch: &mut Scratch, near: f64, sink: &mut impl RaySink) -> PixelStat
         inside.extend(touched.iter().filter(|&&s| winding[s as usize] > 0));
     };
     refresh(inside, winding);
-    let mut from = near;
+    let mut from = window.start;
     let mut i = 0;
     while i < crossings.len() {
-        let at = crossings[i].t;
+        let raw = crossings[i].t;
+        let at = window.clamp(raw);
         if !inside.is_empty() && at > from {
             sink.segment(from, at, inside);
         }
-        while i < crossings.len() && crossings[i].t == at {
+        while i < crossings.len() && crossings[i].t == raw {
             let c = crossings[i];
             let w = &mut winding[c.solid as usize];
             *w += if c.entering { 1 } else { -1 };

@@ -1,8 +1,9 @@
 //! The classification summary (DESIGN.md §8): per pattern the fraction of samples inside, the
 //! volumes of each solid, and the overlap volume and IoU with each sample solid.
 //!
-//! Volumes come two ways: from the fine mesh by the divergence theorem, and from the thickness
-//! integral over the columns down z (Σ length inside × column area). Overlaps can only come
+//! Volumes come two ways: from the fine mesh (clipped to the scene's clip region, the prism,
+//! and capped) by the divergence theorem, and from the thickness integral over the columns
+//! down z (Σ length inside × column area, the columns cut to the same region). Overlaps can only come
 //! from the integral. It is a midpoint rule over the columns; for smooth solids its error
 //! shrinks faster than the column size h (the thickness goes to zero like √distance at a
 //! silhouette, so the rim contributes O(h^1.5)), and the change from N/2 to N columns a side
@@ -10,7 +11,7 @@
 
 use serde::Serialize;
 
-use super::classify::Verdict;
+use super::classify::{ClassifyInput, Verdict};
 use super::voxel::columns::Columns;
 
 /// Columns a side of the integration behind overlaps and IoU.
@@ -37,8 +38,12 @@ impl Estimate {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct OverlapSummary {
     pub samples_solid: String,
-    /// Volume of the sample solid's mesh (divergence theorem), prism units³.
+    /// Volume of the sample solid's clipped mesh (divergence theorem), prism units³.
     pub samples_volume_mesh: f64,
+    /// The estimated error of `samples_volume_mesh`, prism units³ (see
+    /// [`crate::analysis::classify::volume_error`]); the integrals through the sample solid use
+    /// the same mesh.
+    pub samples_volume_mesh_error: f64,
     pub samples_volume_integrated: Estimate,
     /// Volume inside both solids.
     pub overlap: Estimate,
@@ -62,9 +67,23 @@ pub struct PatternSummary {
     /// Chordal error of the mesh behind the inside test and distances, prism units.
     pub chordal_error: f64,
     pub volume_mesh: f64,
+    /// Its estimated error, prism units³.
+    pub volume_mesh_error: f64,
     pub volume_integrated: Estimate,
     /// Against each sample solid of the scene.
     pub overlaps: Vec<OverlapSummary>,
+}
+
+/// A row of a sample file that was skipped, and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SkippedRow {
+    /// The file, as messages name it.
+    pub file: String,
+    /// Physical 1-based line where the row starts (the header is line 1).
+    pub line: u64,
+    /// 1-based field number of the offending cell; `None` when no single field is to blame.
+    pub field: Option<usize>,
+    pub reason: String,
 }
 
 /// The whole summary, as written to `--summary`.
@@ -73,14 +92,19 @@ pub struct ClassifySummary {
     /// Columns a side of the thickness integration (N; the error estimates compare N/2).
     pub integration_res: usize,
     pub patterns: Vec<PatternSummary>,
+    /// Every row of the sample files that was skipped, file by file in file order.
+    pub skipped: Vec<SkippedRow>,
 }
 
-/// A solid taking part in the summary: its index in the columns, name and mesh volume.
+/// A solid taking part in the summary: its index in the columns, name and (clipped) mesh
+/// volume.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolidVolume {
     pub solid: usize,
     pub name: String,
     pub volume_mesh: f64,
+    /// Its estimated error, prism units³.
+    pub volume_mesh_error: f64,
 }
 
 /// Pattern figures that do not depend on the columns.
@@ -101,11 +125,13 @@ pub fn iou(a: f64, b: f64, overlap: f64) -> f64 {
     }
 }
 
-/// Builds the summary. `verdicts[set][row][p]` as [`super::classify::classify_inputs`] gives;
-/// `fine` and `coarse` are the same scene's columns at N and N/2 a side.
+/// Builds the summary of `inputs` (for their skipped rows). `verdicts[set][row][p]` as
+/// [`super::classify::classify_inputs`] gives; `fine` and `coarse` are the same scene's
+/// columns at N and N/2 a side.
 pub fn summarize(
     patterns: &[PatternCounts],
     samples: &[SolidVolume],
+    inputs: &[ClassifyInput],
     verdicts: &[Vec<Vec<Verdict>>],
     fine: &Columns,
     coarse: &Columns,
@@ -139,6 +165,7 @@ pub fn summarize(
                     OverlapSummary {
                         samples_solid: s.name.clone(),
                         samples_volume_mesh: s.volume_mesh,
+                        samples_volume_mesh_error: s.volume_mesh_error,
                         samples_volume_integrated: both(&volume),
                         overlap: both(&overlap),
                         iou: both(&iou_at),
@@ -154,14 +181,27 @@ pub fn summarize(
                 decided_by_surface: by_surface,
                 chordal_error: pat.chordal_error,
                 volume_mesh: pat.solid.volume_mesh,
+                volume_mesh_error: pat.solid.volume_mesh_error,
                 volume_integrated: both(&|c: &Columns| c.union_volume(&[ps])),
                 overlaps,
             }
         })
         .collect();
+    let skipped = inputs
+        .iter()
+        .flat_map(|input| {
+            input.skipped.iter().map(|issue| SkippedRow {
+                file: input.name.clone(),
+                line: issue.line,
+                field: issue.column,
+                reason: issue.reason.clone(),
+            })
+        })
+        .collect();
     ClassifySummary {
         integration_res: fine.grid.dims[0],
         patterns: summaries,
+        skipped,
     }
 }
 

@@ -10,6 +10,7 @@
 //! terminal view after the first frame).
 
 pub mod accuracy;
+pub mod end_to_end;
 pub mod peers;
 pub mod plot;
 
@@ -18,9 +19,10 @@ use std::time::Instant;
 
 use crate::analysis::reference::{reference_thickness, render_reference};
 use crate::analysis::{render_voxels, voxelize_scene};
-use crate::render::{lod, render, RenderOptions};
+use crate::render::lod::{self, Level, LodPolicy};
+use crate::render::{render, RenderOptions};
 use crate::scene::{Camera, OrbitView, Scene};
-use crate::solid::{Tessellation, TessellationLevels};
+use crate::solid::Tessellation;
 use accuracy::{thickness_error, ThicknessError};
 
 /// What to measure.
@@ -104,15 +106,15 @@ pub struct BenchRow {
 pub const REFERENCE_TOLERANCE: f64 = 1e-9;
 
 /// The level the renderer picks for `camera` on its own: that of its most demanding visible
-/// solid (see [`lod::error_for`]).
-pub fn default_level(scene: &Scene, camera: &Camera) -> u32 {
+/// solid (see [`lod::automatic`]).
+pub fn default_level(scene: &Scene, camera: &Camera) -> Level {
     scene
         .solids
         .iter()
         .filter(|s| s.visible)
-        .map(|s| TessellationLevels::level_for(lod::error_for(camera, s.surface().bounds())))
+        .map(|s| lod::automatic(camera, s.surface().bounds()))
         .max()
-        .unwrap_or(0)
+        .unwrap_or(Level::COARSEST)
 }
 
 /// Measures `scene` by `plan`; `progress(done, total, what)` is called before each step.
@@ -126,8 +128,8 @@ pub fn bench_scene(
     let small = plan.view.camera(plan.terminal_size.0, plan.terminal_size.1);
     let probe = plan.view.camera(plan.accuracy_size.0, plan.accuracy_size.1);
     let default = default_level(scene, &big);
-    let top = (default + plan.levels_past_default).min(crate::solid::levels::MAX_LEVEL);
-    let total = top as usize + 2 + plan.voxel_resolutions.len();
+    let top = default.finer(plan.levels_past_default);
+    let total = top.index() as usize + 2 + plan.voxel_resolutions.len();
     let mut step = 0;
     let mut tell = |what: String| {
         progress(step, total, &what);
@@ -168,8 +170,8 @@ pub fn bench_scene(
         (None, reference_ms),
     ));
 
-    for level in 0..=top {
-        let max_error = TessellationLevels::level_error(level);
+    for level in Level::COARSEST.up_to(top) {
+        let max_error = level.error();
         tell(format!("{name}: raster level {level} ({max_error:.1e})"));
         let t0 = Instant::now();
         let meshes: Vec<Arc<Tessellation>> = scene
@@ -180,7 +182,7 @@ pub fn bench_scene(
             .collect();
         let tessellate_ms = ms(t0);
         let opts = RenderOptions {
-            max_error: Some(max_error),
+            lod: LodPolicy::Fixed(level),
             ..RenderOptions::default()
         };
         let times = (
@@ -194,7 +196,7 @@ pub fn bench_scene(
         let triangles = meshes.iter().map(|t| t.mesh.triangles.len()).sum();
         let mut r = row(
             BenchEngine::Raster,
-            Some(level),
+            Some(level.index()),
             max_error,
             triangles,
             tessellate_ms,

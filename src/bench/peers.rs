@@ -66,7 +66,11 @@ impl TwoSpheres {
 
     /// The meshes as a scene of two mesh solids (no samples).
     pub fn scene(&self) -> anyhow::Result<Scene> {
-        let mut scene = Scene::default();
+        // Not a prism scene: nothing clips the spheres, as nothing clips the peers' rays.
+        let mut scene = Scene {
+            clip: None,
+            ..Scene::default()
+        };
         for (k, m) in self.meshes.iter().enumerate() {
             let solid = MeshSolid::new(m.clone()).context("an icosphere is not closed")?;
             scene.solids.push(SceneSolid::new(
@@ -325,7 +329,7 @@ pub fn peers_python(peers: &Path) -> anyhow::Result<PathBuf> {
 }
 
 /// Runs `script` with `python` and returns the JSON object of its last line of output.
-fn run_script(
+pub(super) fn run_script(
     python: &Path,
     script: &Path,
     args: impl IntoIterator<Item = std::ffi::OsString>,
@@ -360,7 +364,7 @@ fn last_line(output: &[u8]) -> Option<String> {
         .map(str::to_owned)
 }
 
-fn number(v: &serde_json::Value, key: &str) -> anyhow::Result<f64> {
+pub(super) fn number(v: &serde_json::Value, key: &str) -> anyhow::Result<f64> {
     v.get(key)
         .and_then(serde_json::Value::as_f64)
         .with_context(|| format!("the peer's JSON has no number `{key}`: {v}"))

@@ -15,12 +15,13 @@ use std::sync::Arc;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 
+use crate::bench::end_to_end::{self, EndToEnd, EndToEndPlan, Split};
 use crate::bench::peers::{self, OwnFigures, PeerFigures, TwoSpheres};
 use crate::bench::plot::{encode_speed_error_plot, PlotPoint};
 use crate::bench::{bench_scene, BenchPlan, BenchRow};
 use crate::composition::{read_samples, ReadOptions, SampleTable};
 use crate::io::output::StagedFile;
-use crate::scene::{Scene, SceneSolid};
+use crate::scene::{OrbitView, Scene, SceneSolid};
 use crate::solid::pattern::fit::{fit_pattern, FitOptions};
 use crate::solid::samples::{SampleSolid, SampleSolidOptions};
 use crate::solid::PatternSolid;
@@ -32,6 +33,9 @@ const SPLIT_COLUMN: &str = "Reference";
 /// Rows whose `Reference` is this are the historical trend; the others ("This Study") are the
 /// new analyses.
 const HISTORICAL: &str = "Barnes and Kunilov, 2000";
+
+/// The real-data scene's name in the rows.
+const NORILSK: &str = "norilsk";
 
 /// Options of `bench`.
 #[derive(Debug, Clone, PartialEq)]
@@ -91,7 +95,7 @@ pub fn run(args: &BenchArgs, given: Option<(String, Scene)>) -> anyhow::Result<(
             bar.set_length(total as u64);
             bar.set_position(done as u64);
             if bar.is_hidden() {
-                eprintln!("bench: {what}");
+                crate::text::eprintln(format_args!("bench: {what}"));
             } else {
                 bar.set_message(what.to_string());
             }
@@ -99,15 +103,35 @@ pub fn run(args: &BenchArgs, given: Option<(String, Scene)>) -> anyhow::Result<(
         bar.finish_and_clear();
     }
     let section = if two_spheres {
-        Some(two_sphere_section(peers)?)
+        Some(two_sphere_section(peers.clone())?)
     } else {
         None
     };
+    // README's example end to end, beside the Python way: with the peers and the real scene.
+    let mut whole = Vec::new();
+    let norilsk = scenes.iter().find(|(n, _)| n == NORILSK);
+    if let (Some((dir, python)), Some((_, scene))) = (&peers, norilsk) {
+        whole.push(end_to_end_section(
+            &args.data_dir,
+            dir,
+            python,
+            scene,
+            &plan,
+            &rows,
+        )?);
+    }
     let mut out = std::io::stdout().lock();
     if args.json {
         let mut json = serde_json::json!({ "rows": rows });
         if let Some(section) = &section {
             json["two_spheres"] = serde_json::to_value(section)?;
+        }
+        if !whole.is_empty() {
+            let by_scene: serde_json::Map<String, serde_json::Value> = whole
+                .iter()
+                .map(|e| Ok((e.scene.clone(), serde_json::to_value(e)?)))
+                .collect::<Result<_, serde_json::Error>>()?;
+            json["end_to_end"] = by_scene.into();
         }
         serde_json::to_writer(&mut out, &json)?;
         writeln!(out)?;
@@ -116,12 +140,15 @@ pub fn run(args: &BenchArgs, given: Option<(String, Scene)>) -> anyhow::Result<(
         if let Some(section) = &section {
             write!(out, "\n{}", two_sphere_table(section))?;
         }
+        for e in &whole {
+            write!(out, "\n{}", end_to_end_table(e))?;
+        }
     }
     if let Some(mut file) = plot {
         let shown = file.path().display().to_string();
         encode_speed_error_plot(file.writer(), &plot_points(&rows)).context(shown.clone())?;
         file.commit()?;
-        eprintln!("plot written to {shown}");
+        crate::text::eprintln(format_args!("plot written to {shown}"));
     }
     Ok(())
 }
@@ -129,7 +156,7 @@ pub fn run(args: &BenchArgs, given: Option<(String, Scene)>) -> anyhow::Result<(
 /// Measures the two-sphere scene at 1920×1080, and beside it the peers of the folder given,
 /// with its python.
 fn two_sphere_section(peers: Option<(&Path, PathBuf)>) -> anyhow::Result<TwoSphereSection> {
-    let note = |what: &str| eprintln!("bench: two spheres: {what}");
+    let note = |what: &str| crate::text::eprintln(format_args!("bench: two spheres: {what}"));
     note("prismview");
     let spheres = TwoSpheres::new(1920, 1080);
     let analytic = spheres.analytic_thickness();
@@ -153,6 +180,72 @@ fn two_sphere_section(peers: Option<(&Path, PathBuf)>) -> anyhow::Result<TwoSphe
         prismview: ours,
         peers: peer,
     })
+}
+
+/// README's Norilsk example end to end: the data file split as README splits it, prismview's
+/// `render` of it against the Python pipeline on the same sets, with `render`'s default camera
+/// for `scene` (the bench's orbit framing the scene's data) at the bench's frame size; the
+/// errors are those of the default level's row of the Norilsk scene in `rows`.
+fn end_to_end_section(
+    data_dir: &Path,
+    peers_dir: &Path,
+    python: &Path,
+    scene: &Scene,
+    plan: &BenchPlan,
+    rows: &[BenchRow],
+) -> anyhow::Result<EndToEnd> {
+    eprintln!(
+        "bench: end to end: prismview render and {}",
+        end_to_end::PEER_SCRIPT
+    );
+    let exe = std::env::current_exe().context("the prismview binary's path")?;
+    let errors = rows
+        .iter()
+        .find(|r| r.scene == NORILSK && r.default)
+        .map_or((f64::NAN, f64::NAN), |r| (r.p99_rel, r.max_rel));
+    let (w, h) = plan.frame_size;
+    let work = std::env::temp_dir().join("prismview-end-to-end");
+    let e2e = EndToEndPlan {
+        exe: &exe,
+        data: &data_dir.join(REAL_DATA_FILE),
+        split: Split {
+            column: SPLIT_COLUMN,
+            pattern_value: HISTORICAL,
+        },
+        camera: &OrbitView {
+            focus: scene.focus(),
+            ..plan.view
+        }
+        .camera(w, h),
+        python,
+        peers: peers_dir,
+        work: &work,
+    };
+    end_to_end::measure(NORILSK, &e2e, errors)
+}
+
+/// The end-to-end section as text.
+pub fn end_to_end_table(e: &EndToEnd) -> String {
+    format!(
+        "end to end, README's {} example at {}×{}:\n  \
+         prismview render, whole command, best of {}: {:.2} s  the Python way (KDE, marching \
+         cubes, depth peeling; {}), best of {}: {:.2} s  {:.1}×\n  \
+         the default level's thickness error / prism height: p99 {:.1e}, max {:.1e}\n  \
+         (in {}: {})\n",
+        e.scene,
+        e.width,
+        e.height,
+        end_to_end::OWN_RUNS,
+        e.prismview_s,
+        end_to_end::PEER_SCRIPT,
+        end_to_end::PEER_RUNS,
+        e.peer_s,
+        e.ratio,
+        e.p99_rel,
+        e.max_rel,
+        e.work,
+        e.command
+    )
 }
 
 /// The two-sphere section as text.
@@ -219,12 +312,12 @@ fn default_scenes(data_dir: &Path) -> anyhow::Result<Vec<(String, Scene)>> {
     let mut scenes = vec![("demo".to_string(), demo)];
     let real = data_dir.join(REAL_DATA_FILE);
     if real.is_file() {
-        scenes.push(("norilsk".to_string(), norilsk_scene(&real)?));
+        scenes.push((NORILSK.to_string(), norilsk_scene(&real)?));
     } else {
-        eprintln!(
+        crate::text::eprintln(format_args!(
             "note: {} is absent; the bench measures the demo scene only",
             real.display()
-        );
+        ));
     }
     Ok(scenes)
 }

@@ -2,26 +2,28 @@
 //! row per sample saying whether it lies inside each pattern and how far from its surface, and
 //! a summary (fraction inside, volumes, overlap, IoU) in words on stderr and as JSON.
 //!
-//! CSV columns: `set` (only with several sample files), `line`, the text columns of the
-//! inputs (the union, in order of first appearance; empty where a file lacks one), `x y z`
-//! (prism units), then per pattern `inside_<slug>` (1 or 0) and `distance_<slug>` (prism units,
-//! negative inside). Numbers are the shortest decimal that reads back to the same double.
+//! The CSV's columns are [`crate::analysis::classified`]'s (the terminal view's `c` writes the
+//! same bytes); the summary lists the skipped rows too.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use rayon::prelude::*;
 
 use super::{ReportTarget, UsageError};
-use crate::analysis::classify::{classify_inputs, slugs, unique, PatternIndex, Verdict};
+use crate::analysis::classified::ClassifiedCsv;
+use crate::analysis::classify::{
+    classify_inputs, volume_error, volume_level, PatternIndex, Verdict, CLASSIFY_MAX_ERROR,
+};
 use crate::analysis::summary::{
     summarize, ClassifySummary, PatternCounts, SolidVolume, INTEGRATION_RES,
 };
 use crate::analysis::voxel::{scene_bounds, scene_columns};
 use crate::analysis::{ClassifyInput, ColumnGrid};
-use crate::composition::csv::writer::push_record;
 use crate::io::output::{same_file, StagedFile};
 use crate::scene::Scene;
+use crate::solid::Level;
 use crate::style::Group;
 
 /// Options of `classify`.
@@ -33,11 +35,26 @@ pub struct ClassifyArgs {
     pub summary: Option<ReportTarget>,
 }
 
-/// `s` with control characters replaced, safe to print on a terminal.
+/// `s` safe to print on a terminal, on one line ([`crate::text::sanitize`]).
 pub fn printable(s: &str) -> String {
-    s.chars()
-        .map(|c| if c.is_control() { '?' } else { c })
-        .collect()
+    crate::text::sanitize(s, usize::MAX)
+}
+
+/// Bad usage of the outputs, found before anything is read: `--summary -` without `--out`
+/// (standard output carries the rows), or `--out` and `--summary` naming one file.
+pub fn check_outputs(out: Option<&Path>, summary: Option<&ReportTarget>) -> Result<(), UsageError> {
+    match (out, summary) {
+        (None, Some(ReportTarget::Stdout)) => Err(UsageError(
+            "classify: --summary - needs --out FILE.csv (standard output carries the rows)".into(),
+        )),
+        (Some(out), Some(ReportTarget::File(summary))) if same_file(out, summary) => {
+            Err(UsageError(format!(
+                "classify: --out and --summary are the same file {}",
+                out.display()
+            )))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Runs the command on the samples of `inputs` against the pattern solids of `scene`.
@@ -52,33 +69,19 @@ pub fn run(args: &ClassifyArgs, scene: &Scene, inputs: &[ClassifyInput]) -> anyh
     if inputs.iter().all(|i| i.rows.is_empty()) {
         return Err(UsageError("classify needs samples to classify (--samples)".into()).into());
     }
+    check_outputs(args.out.as_deref(), args.summary.as_ref())?;
     let summary_file = match &args.summary {
         Some(ReportTarget::File(path)) => Some(path),
         _ => None,
     };
     let summary_to_stdout = args.summary == Some(ReportTarget::Stdout);
-    if args.out.is_none() && summary_to_stdout {
-        return Err(UsageError(
-            "classify: --summary - needs --out FILE.csv (standard output carries the rows)".into(),
-        )
-        .into());
-    }
-    if let (Some(out), Some(summary)) = (&args.out, summary_file) {
-        if same_file(out, summary) {
-            return Err(UsageError(format!(
-                "classify: --out and --summary are the same file {}",
-                out.display()
-            ))
-            .into());
-        }
-    }
     // Created before the work, so an unwritable path fails at once; renamed into place only
     // once everything is written.
     let mut csv_file = args.out.as_deref().map(StagedFile::create).transpose()?;
     let mut summary_staged = summary_file.map(|p| StagedFile::create(p)).transpose()?;
     let (solid_ids, patterns): (Vec<usize>, Vec<PatternIndex>) = indexed.into_iter().unzip();
     let verdicts = classify_inputs(&patterns, inputs);
-    let table = Table::new(&patterns, inputs);
+    let table = ClassifiedCsv::new(patterns.iter().map(|p| p.name.as_str()), inputs);
     match &mut csv_file {
         Some(f) => {
             let shown = f.path().display().to_string();
@@ -93,7 +96,14 @@ pub fn run(args: &ClassifyArgs, scene: &Scene, inputs: &[ClassifyInput]) -> anyh
                 .context("standard output: cannot write the CSV")?;
         }
     }
-    let summary = summary(scene, &patterns, &solid_ids, &table.slugs, &verdicts);
+    let summary = summary(
+        scene,
+        &patterns,
+        &solid_ids,
+        &table.slugs,
+        inputs,
+        &verdicts,
+    );
     let json = serde_json::to_string_pretty(&summary).context("summary to JSON")?;
     if let Some(f) = &mut summary_staged {
         let shown = f.path().display().to_string();
@@ -102,114 +112,15 @@ pub fn run(args: &ClassifyArgs, scene: &Scene, inputs: &[ClassifyInput]) -> anyh
     }
     csv_file.map(StagedFile::commit).transpose()?;
     summary_staged.map(StagedFile::commit).transpose()?;
-    eprint!("{}", in_words(&summary));
+    crate::text::eprintln(format_args!(
+        "{}",
+        in_words(&summary).trim_end_matches('\n')
+    ));
     if summary_to_stdout {
         writeln!(std::io::stdout().lock(), "{json}")
             .context("standard output: cannot write the summary")?;
     }
     Ok(())
-}
-
-/// The CSV layout: header names and where each input's text columns go.
-struct Table {
-    with_set: bool,
-    text_headers: Vec<String>,
-    /// Per input, the position in `text_headers` of each of its text columns.
-    text_slots: Vec<Vec<usize>>,
-    slugs: Vec<String>,
-    header: Vec<String>,
-}
-
-impl Table {
-    fn new(patterns: &[PatternIndex], inputs: &[ClassifyInput]) -> Table {
-        let with_set = inputs.len() > 1;
-        let mut text_headers: Vec<String> = Vec::new();
-        let text_slots = inputs
-            .iter()
-            .map(|input| {
-                input
-                    .headers
-                    .iter()
-                    .map(|h| match text_headers.iter().position(|t| t == h) {
-                        Some(k) => k,
-                        None => {
-                            text_headers.push(h.clone());
-                            text_headers.len() - 1
-                        }
-                    })
-                    .collect()
-            })
-            .collect();
-        let mut header: Vec<String> = Vec::new();
-        if with_set {
-            header.push("set".into());
-        }
-        header.push("line".into());
-        // Text columns keep their names unless they clash with a column of ours.
-        let reserved = ["set", "line", "x", "y", "z"];
-        for t in &text_headers {
-            let name = if reserved.contains(&t.as_str())
-                || t.starts_with("inside_")
-                || t.starts_with("distance_")
-            {
-                format!("input_{t}")
-            } else {
-                t.clone()
-            };
-            header.push(unique(&name, &header));
-        }
-        header.extend(["x", "y", "z"].map(String::from));
-        let taken: Vec<String> = header.clone();
-        let slugs = slugs(patterns.iter().map(|p| p.name.as_str()), &taken);
-        for s in &slugs {
-            header.push(format!("inside_{s}"));
-            header.push(format!("distance_{s}"));
-        }
-        Table {
-            with_set,
-            text_headers,
-            text_slots,
-            slugs,
-            header,
-        }
-    }
-
-    fn write(
-        &self,
-        mut w: impl Write,
-        inputs: &[ClassifyInput],
-        verdicts: &[Vec<Vec<Verdict>>],
-    ) -> anyhow::Result<()> {
-        let mut line = Vec::new();
-        push_record(&mut line, &self.header);
-        w.write_all(&line)?;
-        let mut record: Vec<String> = Vec::with_capacity(self.header.len());
-        for ((input, slots), rows) in inputs.iter().zip(&self.text_slots).zip(verdicts) {
-            for (row, verdict) in input.rows.iter().zip(rows) {
-                record.clear();
-                if self.with_set {
-                    record.push(input.name.clone());
-                }
-                record.push(row.line.to_string());
-                let mut text = vec![String::new(); self.text_headers.len()];
-                for (value, &slot) in row.text.iter().zip(slots) {
-                    text[slot] = value.clone();
-                }
-                record.extend(text);
-                let p = row.position;
-                record.extend([p.x, p.y, p.z].map(|v| v.to_string()));
-                for v in verdict {
-                    record.push(if v.inside { "1" } else { "0" }.into());
-                    record.push(v.distance.to_string());
-                }
-                line.clear();
-                push_record(&mut line, &record);
-                w.write_all(&line)?;
-            }
-        }
-        w.flush()?;
-        Ok(())
-    }
 }
 
 /// Integrates the overlaps at [`INTEGRATION_RES`] and half that, and builds the summary.
@@ -218,19 +129,32 @@ fn summary(
     patterns: &[PatternIndex],
     solid_ids: &[usize],
     slugs: &[String],
+    inputs: &[ClassifyInput],
     verdicts: &[Vec<Vec<Verdict>>],
 ) -> ClassifySummary {
     let bounds = scene_bounds(scene);
-    let max_error = crate::analysis::classify::CLASSIFY_MAX_ERROR;
-    let (fine, volumes) = scene_columns(
-        scene,
-        ColumnGrid::around(bounds, INTEGRATION_RES),
-        max_error,
-    );
+    // Patterns at the level they were classified at; sample solids (seconds to tessellate
+    // finely) at the level their volume needs, each with its volume's error; the volumes
+    // those of the meshes clipped to the scene's region.
+    let pattern_level = Level::for_error(CLASSIFY_MAX_ERROR);
+    let region = scene.clip.as_ref();
+    let (levels, errors): (Vec<Level>, Vec<f64>) = scene
+        .solids
+        .par_iter()
+        .map(|s| match s.group {
+            Group::Pattern => (
+                pattern_level,
+                volume_error(&s.levels, pattern_level, region),
+            ),
+            Group::Samples => volume_level(&s.levels, region),
+        })
+        .unzip();
+    let (fine, volumes) =
+        scene_columns(scene, ColumnGrid::around(bounds, INTEGRATION_RES), &levels);
     let (coarse, _) = scene_columns(
         scene,
         ColumnGrid::around(bounds, INTEGRATION_RES / 2),
-        max_error,
+        &levels,
     );
     let counts: Vec<PatternCounts> = patterns
         .iter()
@@ -240,7 +164,8 @@ fn summary(
             solid: SolidVolume {
                 solid,
                 name: p.name.clone(),
-                volume_mesh: p.mesh_volume,
+                volume_mesh: volumes[solid],
+                volume_mesh_error: errors[solid],
             },
             slug: slug.clone(),
             chordal_error: p.chordal_error,
@@ -255,9 +180,10 @@ fn summary(
             solid: k,
             name: s.name.clone(),
             volume_mesh: volumes[k],
+            volume_mesh_error: errors[k],
         })
         .collect();
-    summarize(&counts, &samples, verdicts, &fine, &coarse)
+    summarize(&counts, &samples, inputs, verdicts, &fine, &coarse)
 }
 
 /// The summary as sentences, one block per pattern.
@@ -281,16 +207,18 @@ pub fn in_words(s: &ClassifySummary) -> String {
             );
         }
         out += &format!(
-            "\n  volume {} (mesh), {} ± {:.1e} (thickness integral, {n}² columns)\n",
+            "\n  volume {} ± {:.1e} (mesh), {} ± {:.1e} (thickness integral, {n}² columns)\n",
             volume(p.volume_mesh),
+            p.volume_mesh_error,
             volume(p.volume_integrated.value),
             p.volume_integrated.error_estimate
         );
         for o in &p.overlaps {
             out += &format!(
-                "  with samples \"{}\": volume {} (mesh); overlap {} ± {:.1e}; IoU {:.4} ± {:.1e}\n",
+                "  with samples \"{}\": volume {} ± {:.1e} (mesh); overlap {} ± {:.1e}; IoU {:.4} ± {:.1e}\n",
                 printable(&o.samples_solid),
                 volume(o.samples_volume_mesh),
+                o.samples_volume_mesh_error,
                 volume(o.overlap.value),
                 o.overlap.error_estimate,
                 o.iou.value,
@@ -309,26 +237,6 @@ fn volume(v: f64) -> String {
     } else {
         format!("{v:.4e}")
     }
-}
-
-/// The sample files of a loaded scene as classification inputs.
-pub fn inputs_from_tables(tables: &[crate::composition::SampleTable]) -> Vec<ClassifyInput> {
-    tables
-        .iter()
-        .map(|t| ClassifyInput {
-            name: t.source.clone(),
-            headers: t.text_headers.clone(),
-            rows: t
-                .rows
-                .iter()
-                .map(|r| crate::analysis::classify::SampleRow {
-                    line: r.line,
-                    text: r.text.clone(),
-                    position: r.prism,
-                })
-                .collect(),
-        })
-        .collect()
 }
 
 #[cfg(test)]

@@ -1,6 +1,8 @@
-//! `prismview export-mesh`: every solid of the scene, tessellated at one chordal error, as the
-//! PLY scene of DESIGN.md §11 (binary little-endian, with the `solid` face property and one
-//! `comment solid K KIND NAME` line per solid) or as OBJ (one `o` group per solid).
+//! `prismview export-mesh`: every solid of the scene, tessellated at one chordal error and
+//! clipped to the prism (the cut capped, so each stays closed; `--no-clip` writes them whole),
+//! as the PLY scene of DESIGN.md §11 (binary little-endian, with the `solid` face property and
+//! one `comment solid K KIND NAME` line per solid) or as OBJ (one `o` group per solid). A
+//! solid with nothing inside the prism is left out of the file, and stderr says so.
 //!
 //! The file is written whole to a temporary name beside it and then renamed, so a failed export
 //! never leaves half a mesh behind; an existing file is replaced.
@@ -13,6 +15,8 @@ use super::{check_max_error, UsageError};
 use crate::io::output::write_replacing;
 use crate::io::{obj, ply, MeshPart};
 use crate::scene::Scene;
+use crate::solid::clip::clip_mesh;
+use crate::solid::TriangleMesh;
 
 /// The plain options of `prismview export-mesh`.
 #[derive(Debug, Clone)]
@@ -24,7 +28,7 @@ pub struct ExportMeshArgs {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum MeshFormat {
+pub enum MeshFormat {
     Ply,
     Obj,
 }
@@ -37,28 +41,44 @@ fn format_of(path: &Path) -> Option<MeshFormat> {
     }
 }
 
-/// Writes the scene's solids; reports on stderr what was written.
-pub fn run(args: &ExportMeshArgs, scene: &Scene) -> anyhow::Result<()> {
-    let format = format_of(&args.out).ok_or_else(|| {
+/// The format `--out` names by its extension, else bad usage (checked before anything is
+/// read, and again by [`run`]).
+pub fn check_out(out: &Path) -> Result<MeshFormat, UsageError> {
+    format_of(out).ok_or_else(|| {
         UsageError(format!(
             "{}: the output must end in .ply or .obj",
-            args.out.display()
+            out.display()
         ))
-    })?;
+    })
+}
+
+/// Writes the scene's solids; reports on stderr what was written.
+pub fn run(args: &ExportMeshArgs, scene: &Scene) -> anyhow::Result<()> {
+    let format = check_out(&args.out)?;
     check_max_error(args.max_error)?;
     let tessellations: Vec<_> = scene
         .solids
         .iter()
         .map(|s| s.levels.for_error(args.max_error))
         .collect();
+    let clipped: Vec<Option<TriangleMesh>> = tessellations
+        .iter()
+        .map(|t| scene.clip.as_ref().map(|region| clip_mesh(&t.mesh, region)))
+        .collect();
+    let meshes: Vec<&TriangleMesh> = tessellations
+        .iter()
+        .zip(&clipped)
+        .map(|(t, c)| c.as_ref().unwrap_or(&t.mesh))
+        .collect();
     let parts: Vec<MeshPart<'_>> = scene
         .solids
         .iter()
-        .zip(&tessellations)
-        .map(|(s, t)| MeshPart {
+        .zip(&meshes)
+        .filter(|(_, m)| !m.triangles.is_empty())
+        .map(|(s, m)| MeshPart {
             name: &s.name,
             kind: s.kind,
-            mesh: &t.mesh,
+            mesh: m,
         })
         .collect();
     let shown = args.out.display();
@@ -69,15 +89,30 @@ pub fn run(args: &ExportMeshArgs, scene: &Scene) -> anyhow::Result<()> {
         }
         .with_context(|| format!("{shown}: cannot write the mesh"))
     })?;
-    for (s, t) in scene.solids.iter().zip(&tessellations) {
-        eprintln!(
-            "{shown}: {} `{}`: {} triangles, chordal error {:.2e} (asked {:.2e})",
-            s.kind.as_str(),
-            s.name,
-            t.mesh.triangles.len(),
+    for ((s, t), c) in scene.solids.iter().zip(&tessellations).zip(&clipped) {
+        let name = super::classify::printable(&s.name);
+        let kind = s.kind.as_str();
+        let m = c.as_ref().unwrap_or(&t.mesh);
+        if m.triangles.is_empty() {
+            let why = if t.mesh.triangles.is_empty() {
+                "has no triangles at this error"
+            } else {
+                "lies wholly outside the prism"
+            };
+            crate::text::eprintln(format_args!("{shown}: {kind} `{name}` {why}: left out"));
+            continue;
+        }
+        let cut = if m == &t.mesh {
+            String::new()
+        } else {
+            format!(" (clipped to the prism; {} whole)", t.mesh.triangles.len())
+        };
+        crate::text::eprintln(format_args!(
+            "{shown}: {kind} `{name}`: {} triangles{cut}, chordal error {:.2e} (asked {:.2e})",
+            m.triangles.len(),
             t.chordal_error,
             args.max_error
-        );
+        ));
     }
     Ok(())
 }

@@ -31,6 +31,8 @@ pub struct FitPatternArgs {
     pub rings: usize,
     /// Control points around each ring (at least 4 for the default cubic degree).
     pub around: usize,
+    /// The sheet of a spreadsheet input; `None`: its first.
+    pub sheet: Option<String>,
 }
 
 /// Runs `prismview fit-pattern`.
@@ -42,12 +44,16 @@ pub fn run(args: &FitPatternArgs) -> anyhow::Result<()> {
         ))
         .into());
     }
-    let table = read_samples(&args.input, &ReadOptions::default())?;
+    let read = ReadOptions {
+        sheet: args.sheet.clone(),
+        ..ReadOptions::default()
+    };
+    let table = read_samples(&args.input, &read)?;
     // Created before the fit, so an unwritable path fails at once; renamed into place only
     // once written whole.
     let mut out = StagedFile::create(&args.out)?;
     for issue in &table.skipped {
-        eprintln!("{}", issue.in_file(&table.source));
+        crate::text::eprintln(format_args!("{}", issue.in_file(&table.source)));
     }
     let points: Vec<_> = table.rows.iter().map(|r| r.prism).collect();
     let opts = FitOptions {
@@ -84,7 +90,7 @@ pub fn run(args: &FitPatternArgs) -> anyhow::Result<()> {
         .write_all(spec.to_toml().as_bytes())
         .with_context(|| format!("{}: cannot write", args.out.display()))?;
     out.commit()?;
-    eprintln!(
+    crate::text::eprintln(format_args!(
         "{}: {} samples ({} skipped); {} inside the fitted surface (coverage {:.4}), written to {}",
         table.source,
         report.total,
@@ -92,6 +98,6 @@ pub fn run(args: &FitPatternArgs) -> anyhow::Result<()> {
         report.inside,
         report.coverage(),
         args.out.display()
-    );
+    ));
     Ok(())
 }

@@ -5,6 +5,7 @@
 
 pub mod bench;
 pub mod classify;
+pub mod describe;
 pub mod render;
 pub mod voxelize;
 
@@ -14,13 +15,45 @@ pub mod voxelize;
 #[error("{0}")]
 pub struct UsageError(pub String);
 
-/// Checks a `--max-error E` (a chordal error, prism units): positive and finite, else bad
-/// usage. Every command that takes one checks it here, once.
+/// The chordal errors a `--max-error` may ask for, prism units: finer than 1e-6 the
+/// tessellation outgrows memory, coarser than 1 (the prism's size) it is no surface.
+pub const MAX_ERROR_LIMITS: (f64, f64) = (1e-6, 1.0);
+
+/// Checks a `--max-error E` (a chordal error, prism units): within [`MAX_ERROR_LIMITS`], else
+/// bad usage. Every command that takes one checks it here, once (the command line as it
+/// parses, the commands again where they use it).
 pub fn check_max_error(e: f64) -> Result<f64, UsageError> {
-    if e > 0.0 && e.is_finite() {
+    let (lo, hi) = MAX_ERROR_LIMITS;
+    if (lo..=hi).contains(&e) {
         Ok(e)
     } else {
-        Err(UsageError(format!("--max-error {e} must be positive")))
+        Err(UsageError(format!(
+            "--max-error {e} is outside {lo:e} … {hi}"
+        )))
+    }
+}
+
+/// The factor on every solid's automatic density (`--density`): a thousandth to a thousand
+/// times it.
+pub const DENSITY_LIMITS: (f64, f64) = (1e-3, 1e3);
+
+/// A `--density` within [`DENSITY_LIMITS`], else bad usage.
+pub fn check_density(f: f64) -> Result<f64, UsageError> {
+    check_within("--density", f, DENSITY_LIMITS)
+}
+
+/// The turn about the prism's axis (`--yaw`), degrees: a turn either way is every view.
+pub const YAW_LIMITS: (f64, f64) = (-360.0, 360.0);
+/// The eye's height above the base (`--pitch`), degrees: short of straight up or down, where
+/// the orbit's basis degenerates.
+pub const PITCH_LIMITS: (f64, f64) = (-89.0, 89.0);
+
+/// A number within `limits` (inclusive), else bad usage naming `flag`.
+pub fn check_within(flag: &str, value: f64, (lo, hi): (f64, f64)) -> Result<f64, UsageError> {
+    if (lo..=hi).contains(&value) {
+        Ok(value)
+    } else {
+        Err(UsageError(format!("{flag} {value} is outside {lo} … {hi}")))
     }
 }
 

@@ -12,7 +12,6 @@
 //! (rayon) while the previous batch is written and the next one read, and the pieces are written
 //! in file order, so the output bytes do not depend on the thread count.
 
-use std::fs::File;
 use std::io::{self, Read, Write};
 use std::mem;
 use std::path::{Path, PathBuf};
@@ -22,9 +21,10 @@ use rayon::prelude::*;
 use super::UsageError;
 use crate::composition::csv::output::{write_header, LineFormatter};
 use crate::composition::{
-    CompositionError, ReadOptions, Record, RowIssue, RowParser, SampleReader,
+    open_samples, CompositionError, ReadOptions, Record, RowIssue, RowParser, SampleReader,
 };
 use crate::io::output::{same_file, write_replacing};
+use crate::text;
 
 /// Options of `prismview recalc`.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -35,6 +35,8 @@ pub struct RecalcArgs {
     pub out: Option<PathBuf>,
     /// Stop at the first bad row (exit 1) instead of skipping it.
     pub strict: bool,
+    /// The sheet of a spreadsheet input; `None`: its first.
+    pub sheet: Option<String>,
 }
 
 /// Counts of one recalculation.
@@ -69,32 +71,35 @@ impl RecalcError {
 /// Runs `prismview recalc`: writes the output CSV, lists skipped rows on standard error and
 /// ends with a summary line there.
 pub fn run(args: &RecalcArgs) -> anyhow::Result<()> {
-    let source = args.input.display().to_string();
     if let Some(out) = &args.out {
         check_output(&args.input, out)?;
     }
-    let file = File::open(&args.input).map_err(|error| CompositionError::Io {
-        path: source.clone(),
-        error,
-    })?;
     let opts = ReadOptions {
         strict: args.strict,
+        sheet: args.sheet.clone(),
         ..ReadOptions::default()
     };
-    let mut reader = SampleReader::new(source.clone(), file, &opts)?;
+    let (source, input) = open_samples(&args.input, &opts)?;
+    let mut reader = SampleReader::new(source.clone(), input, &opts)?;
     let mut stderr = io::BufWriter::new(io::stderr().lock());
     let mut report = |issue: &RowIssue| {
         // A failing stderr must not stop the output; there is nowhere left to say so.
-        let _ = writeln!(stderr, "{}", issue.in_file(&source));
+        let _ = writeln!(
+            stderr,
+            "{}",
+            text::message(&issue.in_file(&source).to_string())
+        );
     };
     let summary = match &args.out {
         None => match recalculate(&mut reader, io::stdout(), args.strict, &mut report) {
             Err(RecalcError::Write(e)) if e.kind() == io::ErrorKind::BrokenPipe => return Ok(()),
-            other => other.map_err(|e| e.located("standard output"))?,
+            other => usable(other.map_err(|e| e.located("standard output"))?, &source)?,
         },
         Some(out) => write_replacing(out, |file| {
-            recalculate(&mut reader, file, args.strict, &mut report)
-                .map_err(|e| e.located(&out.display().to_string()))
+            let summary = recalculate(&mut reader, file, args.strict, &mut report)
+                .map_err(|e| e.located(&out.display().to_string()))?;
+            // Refused before the output is renamed into place: no empty table is left.
+            usable(summary, &source)
         })?,
     };
     let target = args
@@ -102,13 +107,27 @@ pub fn run(args: &RecalcArgs) -> anyhow::Result<()> {
         .as_ref()
         .map(|o| format!(", written to {}", o.display()))
         .unwrap_or_default();
-    writeln!(
-        stderr,
+    let line = format!(
         "{source}: {} rows recalculated, {} skipped{target}",
         summary.written, summary.skipped
-    )?;
+    );
+    writeln!(stderr, "{}", text::message(&line))?;
     stderr.flush()?;
     Ok(())
+}
+
+/// `summary`, or [`CompositionError::NoUsableRows`] when no row was recalculated (the skipped
+/// rows are reported one by one already).
+fn usable(summary: Summary, source: &str) -> anyhow::Result<Summary> {
+    if summary.written == 0 {
+        return Err(CompositionError::NoUsableRows {
+            path: source.to_string(),
+            skipped: summary.skipped,
+            shown: Vec::new(),
+        }
+        .into());
+    }
+    Ok(summary)
 }
 
 /// Records per batch, and per piece formatted by one task.

@@ -7,7 +7,7 @@
 //! before the render starts, so an unwritable path fails at once and a failed run writes none.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
@@ -48,6 +48,30 @@ pub struct RenderArgs {
     pub engine: Engine,
 }
 
+/// Bad usage of the outputs, found before anything is read: two of them naming one file.
+pub fn check_outputs(
+    out: &Path,
+    thickness_out: Option<&Path>,
+    stats: Option<&ReportTarget>,
+) -> Result<(), UsageError> {
+    let stats_file = match stats {
+        Some(ReportTarget::File(path)) => Some(path.as_path()),
+        _ => None,
+    };
+    let paths: Vec<&Path> = [Some(out), thickness_out, stats_file]
+        .into_iter()
+        .flatten()
+        .collect();
+    match first_repeated(&paths) {
+        Some((a, b)) => Err(UsageError(format!(
+            "render: {} and {} are the same file; give each output its own",
+            a.display(),
+            b.display()
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// Renders the view and writes the files asked for.
 ///
 /// Errors: [`UsageError`] (exit 2) for an invalid size or camera, or two outputs naming one
@@ -58,23 +82,15 @@ pub fn run(args: &RenderArgs, scene: &Scene) -> anyhow::Result<()> {
     camera
         .validate()
         .map_err(|m| UsageError(format!("render: {m}")))?;
+    check_outputs(
+        &args.out,
+        args.thickness_out.as_deref(),
+        args.stats.as_ref(),
+    )?;
     let stats_file = match &args.stats {
         Some(ReportTarget::File(path)) => Some(path),
         _ => None,
     };
-    let paths: Vec<&std::path::Path> = [Some(&args.out), args.thickness_out.as_ref(), stats_file]
-        .into_iter()
-        .flatten()
-        .map(PathBuf::as_path)
-        .collect();
-    if let Some((a, b)) = first_repeated(&paths) {
-        return Err(UsageError(format!(
-            "render: {} and {} are the same file; give each output its own",
-            a.display(),
-            b.display()
-        ))
-        .into());
-    }
     let mut png_file = StagedFile::create(&args.out)?;
     let mut npy_file = args
         .thickness_out

@@ -72,11 +72,19 @@ pub fn nrrd_header(grid: &VoxelGrid, names: &[String]) -> NrrdHeader {
     }
 }
 
+/// A `--res` within 1 … [`MAX_RES`], else bad usage (checked as the command line is parsed,
+/// and again by [`run`]).
+pub fn check_res(res: u32) -> Result<u32, UsageError> {
+    if (1..=MAX_RES).contains(&res) {
+        Ok(res)
+    } else {
+        Err(UsageError(format!("--res {res} is outside 1 … {MAX_RES}")))
+    }
+}
+
 /// Runs the command.
 pub fn run(args: &VoxelizeArgs, scene: &Scene) -> anyhow::Result<()> {
-    if !(1..=MAX_RES).contains(&args.res) {
-        return Err(UsageError(format!("--res {} is outside 1 … {MAX_RES}", args.res)).into());
-    }
+    check_res(args.res)?;
     if scene.solids.is_empty() {
         anyhow::bail!("the scene has no solids to voxelize");
     }

@@ -18,7 +18,8 @@ pub use csv::reader::{ReadOptions, SampleReader};
 pub use csv::records::Record;
 pub use csv::rows::{ParsedRow, RowParser};
 pub use csv::table::{
-    read_samples, read_samples_from_reader, read_samples_str, SampleRow, SampleTable,
+    open_samples, read_samples, read_samples_from_reader, read_samples_str, read_workbook,
+    SampleRow, SampleTable,
 };
 pub use formula::{Analysis, Formula, FormulaError, Placement};
 pub use oxides::{Cation, Oxide};

@@ -5,13 +5,53 @@
 //! written: a full disk, a failed encoding or a later error leaves any earlier file at that path
 //! as it was and no partial output. Creating the temporary files before the work starts also
 //! turns an unwritable path into an error before a long render, not after it.
+//!
+//! No temporary file outlives the run: an error or a panic drops it (and the drop removes it),
+//! a failed rename removes it, and a SIGINT, SIGTERM or SIGHUP removes every live one before
+//! the process ends by that signal ([`end_cleanly_on_signals`], which the command line
+//! installs; the terminal view, which catches those signals itself, calls
+//! [`remove_temporaries`] on its way out).
 
 use std::ffi::OsString;
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, PoisonError};
 
 use anyhow::Context;
+
+/// The temporary files of every [`StagedFile`] not yet committed or dropped.
+static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    LIVE.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// Removes the temporary file of every output still being written (the outputs themselves,
+/// and any earlier file at their paths, are untouched).
+pub fn remove_temporaries() {
+    for temporary in live().drain(..) {
+        let _ = fs::remove_file(temporary);
+    }
+}
+
+/// Makes SIGINT, SIGTERM and SIGHUP remove the live temporary files, then end the process
+/// by that same signal (so a shell or a supervisor sees what stopped it). Call once, at the
+/// start of a command that is not the terminal view.
+pub fn end_cleanly_on_signals() -> io::Result<()> {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP])?;
+    std::thread::Builder::new()
+        .name("prismview-outputs".into())
+        .spawn(move || {
+            if let Some(signal) = signals.forever().next() {
+                remove_temporaries();
+                let _ = signal_hook::low_level::emulate_default_handler(signal);
+                std::process::exit(128 + signal);
+            }
+        })?;
+    Ok(())
+}
 
 /// An output file being written: a temporary file beside `path` until [`StagedFile::commit`]
 /// renames it over `path`.
@@ -24,6 +64,8 @@ pub struct StagedFile {
     path: PathBuf,
     temporary: PathBuf,
     writer: Option<BufWriter<File>>,
+    /// Renamed into place: nothing left to remove.
+    committed: bool,
 }
 
 impl StagedFile {
@@ -42,15 +84,25 @@ impl StagedFile {
         temporary.push(name);
         temporary.push(format!(".{}.partial", std::process::id()));
         let temporary = path.with_file_name(temporary);
+        // Listed before it exists, so a signal between the two cannot miss it.
+        live().push(temporary.clone());
         let file = OpenOptions::new()
             .write(true)
             .create_new(true)
             .open(&temporary)
-            .with_context(|| format!("{shown}: cannot create"))?;
+            .with_context(|| format!("{shown}: cannot create"));
+        let file = match file {
+            Ok(file) => file,
+            Err(e) => {
+                forget(&temporary);
+                return Err(e);
+            }
+        };
         Ok(StagedFile {
             path: path.to_path_buf(),
             temporary,
             writer: Some(BufWriter::new(file)),
+            committed: false,
         })
     }
 
@@ -67,7 +119,8 @@ impl StagedFile {
     }
 
     /// Flushes the temporary file and renames it over the path. (No fsync: the guarantee is
-    /// against failures of the run, not of the machine.)
+    /// against failures of the run, not of the machine.) On an error the temporary file is
+    /// removed and the path is as it was.
     pub fn commit(mut self) -> anyhow::Result<()> {
         let shown = self.path.display().to_string();
         let writer = self.writer.take().expect("committed once");
@@ -75,14 +128,27 @@ impl StagedFile {
             .into_inner()
             .map_err(io::IntoInnerError::into_error)
             .with_context(|| format!("{shown}: cannot write"))?;
-        fs::rename(&self.temporary, &self.path).with_context(|| format!("{shown}: cannot write"))
+        fs::rename(&self.temporary, &self.path)
+            .with_context(|| format!("{shown}: cannot write"))?;
+        self.committed = true;
+        forget(&self.temporary);
+        Ok(())
+    }
+}
+
+/// Takes `temporary` off the list of live temporaries.
+fn forget(temporary: &Path) {
+    let mut live = live();
+    if let Some(i) = live.iter().position(|t| t == temporary) {
+        live.swap_remove(i);
     }
 }
 
 impl Drop for StagedFile {
     fn drop(&mut self) {
-        if self.writer.take().is_some() {
+        if !self.committed {
             let _ = fs::remove_file(&self.temporary);
+            forget(&self.temporary);
         }
     }
 }

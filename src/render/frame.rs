@@ -1,5 +1,6 @@
 //! What a render produces and what it is asked for.
 
+use super::lod::LodPolicy;
 use super::mode::Mode;
 use super::pool::Recycled;
 
@@ -9,19 +10,20 @@ pub struct RenderOptions {
     pub mode: Mode,
     /// Blinn–Phong highlights on the outer surfaces.
     pub specular: bool,
-    /// Draw sample icons (coloured inside/outside the pattern).
+    /// Draw sample markers (each set's colour and shape; filled inside a pattern, hollow
+    /// outside).
     pub icons: bool,
-    /// Draw the prism's edges and corner labels.
+    /// Draw the prism's edges and, with `labels`, its corner labels and ticks.
     pub prism: bool,
+    /// Draw text in the picture: the corner labels and the ticks' values (with `prism`). The
+    /// terminal's cell graphics write them in cells instead.
+    pub labels: bool,
     /// Draw the legend and, in thickness mode, the scale bar.
     pub legend: bool,
-    /// Fixed chordal error (prism units) instead of the one the pixels need.
-    pub max_error: Option<f64>,
-    /// Per scene solid (by index), a chordal error (prism units) that overrides `max_error`
-    /// and the level of detail for that solid; solids past its end, or with `None`, choose as
-    /// usual. The terminal app draws each solid at a level it has already built.
-    pub solid_errors: Vec<Option<f64>>,
-    /// Density multiplier applied to every solid (the terminal's `[` and `]`).
+    /// How each solid's tessellation level is chosen (default: the level the view needs).
+    pub lod: LodPolicy,
+    /// Density multiplier applied to every solid, on top of each solid's automatic density and
+    /// its own factor (`--density`, the terminal's `[` and `]` with no solid selected).
     pub density_scale: f64,
     /// Fill [`Frame::thickness`]. A frame that is only looked at does without: at 1080p the
     /// channels of two solids are 25 MB to fill.
@@ -35,9 +37,9 @@ impl Default for RenderOptions {
             specular: false,
             icons: true,
             prism: true,
+            labels: true,
             legend: true,
-            max_error: None,
-            solid_errors: Vec::new(),
+            lod: LodPolicy::Automatic,
             density_scale: 1.0,
             thickness_channels: true,
         }

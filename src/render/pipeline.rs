@@ -8,10 +8,11 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::frame::{Frame, RenderOptions, RenderStats};
-use super::lod;
 use super::mode::Mode;
-use super::overlay::legend::{self, nice_ceiling, Canvas};
-use super::overlay::{Overlay, Painter, Sizes};
+use super::overlay::canvas::Canvas;
+use super::overlay::legend::{self, nice_ceiling};
+use super::overlay::marks::{self, Mark};
+use super::overlay::{labels, Overlay, Painter, Sizes};
 use super::pool::{Pool, Recycled};
 use super::queue::map_in_order;
 use super::raster::clip::ClipSpace;
@@ -21,9 +22,10 @@ use super::resolve::color::{linear, SrgbEncoder};
 use super::resolve::composite::{CompositeSink, Look};
 use super::resolve::optics::Media;
 use super::resolve::specular::Specular;
-use super::resolve::sweep::{sweep_image, PixelStatus, RaySink, SweepCounts};
+use super::resolve::sweep::{region_cutting, sweep_image, PixelStatus, RaySink, SweepCounts};
 use crate::scene::{Camera, Scene};
-use crate::solid::Tessellation;
+use crate::solid::clip::ConvexPolyhedron;
+use crate::solid::{Aabb, Tessellation};
 use crate::style::Rgb;
 
 /// Frames' sRGB pictures and thickness channels, for the next frames (two: a caller may hold
@@ -33,18 +35,19 @@ static CHANNELS: Pool<f32> = Pool::with_limit(2);
 
 /// The background, composited behind everything (a warm white, like paper).
 pub const BACKGROUND: Rgb = Rgb([0xfb, 0xfb, 0xf8]);
-/// Images less high than this get no corner labels (they would cover the prism).
+/// Images less high than this get no labels (they would cover the prism).
 pub const MIN_LABEL_HEIGHT: u32 = 120;
 /// Images smaller than this (width, height) get no legend.
 pub const MIN_LEGEND_SIZE: (u32, u32) = (240, 160);
 
 /// Renders `scene` as seen by `camera` (DESIGN.md §5–§7).
 ///
-/// Each visible solid is tessellated at the level the view needs (about a quarter pixel of
-/// chordal error at its nearest point, [`lod::error_for`]), unless `opts.solid_errors[k]` or
-/// else `opts.max_error` gives a positive error; hidden solids keep their (zero) thickness
-/// channels. The frame's thickness has one channel per scene solid plus the overlap channel;
-/// its colour follows `opts.mode`. An invalid camera (see [`Camera::validate`]) gives a
+/// Each visible solid is tessellated at the level `opts.lod` picks (by default the one the
+/// view needs, [`super::lod::automatic`]); hidden solids keep their (zero) thickness channels.
+/// The frame's thickness has one channel per scene solid plus the overlap channel; its colour
+/// follows `opts.mode`. Each pixel's ray counts only inside `scene.clip` where there is one
+/// (DESIGN.md §4), exactly: the fragments' distances are clamped into the ray's window. An
+/// invalid camera (see [`Camera::validate`]) gives a
 /// background frame whose every pixel counts as NaN.
 pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
     // On a thread of the pool: the stages' parallel loops then start without handing work
@@ -60,21 +63,16 @@ fn render_on_pool(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame
         return invalid_frame(scene, camera, opts, t0);
     }
 
+    // Solids are tessellated side by side (a pattern's few ms beside a sample solid's
+    // seconds); the list keeps scene order.
     let meshes: Vec<(u32, Arc<Tessellation>)> = scene
         .solids
-        .iter()
+        .par_iter()
         .enumerate()
         .filter(|(_, s)| s.visible)
         .map(|(k, s)| {
-            let error = opts
-                .solid_errors
-                .get(k)
-                .copied()
-                .flatten()
-                .filter(|e| *e > 0.0)
-                .or(opts.max_error.filter(|e| *e > 0.0))
-                .unwrap_or_else(|| lod::error_for(camera, s.surface().bounds()));
-            (k as u32, s.levels.for_error(error))
+            let level = opts.lod.level(k, camera, || s.surface().bounds());
+            (k as u32, s.levels.get(level))
         })
         .collect();
     let tessellate_s = t0.elapsed().as_secs_f64();
@@ -101,8 +99,12 @@ fn render_on_pool(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame
             &prepared.tag_base,
         )
     });
+    let bounds = meshes
+        .iter()
+        .fold(Aabb::EMPTY, |b, (_, t)| b.union(t.mesh.bounds()));
     let source = ScanSource {
         prepared: &prepared,
+        region: region_cutting(scene.clip.as_ref(), bounds),
         solids,
         fragments: AtomicUsize::new(0),
     };
@@ -169,6 +171,8 @@ where
 /// The scan converter's bands, rasterized and swept one at a time.
 struct ScanSource<'a> {
     prepared: &'a Prepared,
+    /// The region the rays are clipped to.
+    region: Option<&'a ConvexPolyhedron>,
     solids: usize,
     /// The fragments swept (set by `drive`).
     fragments: AtomicUsize,
@@ -181,7 +185,7 @@ impl StretchSource for ScanSource<'_> {
         F: Fn(u32, u32) -> S + Sync,
     {
         let p = self.prepared;
-        let swept = sweep_image(p, &p.clip, self.solids, out, per_pixel, make);
+        let swept = sweep_image(p, &p.clip, self.region, self.solids, out, per_pixel, make);
         self.fragments.store(swept.fragments, Ordering::Relaxed);
         (swept.sinks, swept.counts)
     }
@@ -200,29 +204,41 @@ pub fn compose(
     source: &impl StretchSource,
 ) -> Frame {
     let t2 = Instant::now();
-    let overlay = paint_overlay(scene, camera, opts, clip);
-    let mut frame = compose_over(scene, camera, opts, &overlay, specular, source);
+    let painted = paint_overlay(scene, camera, opts, clip);
+    let mut frame = compose_over(scene, camera, opts, &painted, specular, source);
     frame.stats.composite_s = t2.elapsed().as_secs_f64();
     frame
 }
 
-/// The overlay of the view (prism edges and labels, sample icons) as `opts` asks for it.
+/// What is drawn besides the solids, made from the camera alone: the overlay in the scene (the
+/// prism's edges) and the sample markers over it, as `opts` asks for them.
+struct Painted {
+    overlay: Overlay,
+    marks: Vec<Mark>,
+}
+
 fn paint_overlay(
     scene: &Scene,
     camera: &Camera,
     opts: &RenderOptions,
     clip: &ClipSpace,
-) -> Overlay {
+) -> Painted {
     let (w, h) = (camera.width, camera.height);
     let sizes = Sizes::for_height(h);
     let mut painter = Painter::new(clip, w, h);
     if opts.prism {
-        painter.prism(sizes, h >= MIN_LABEL_HEIGHT);
+        painter.prism(sizes);
     }
-    if opts.icons {
-        painter.samples(&scene.samples, sizes);
+    let neutral = opts.mode == Mode::Thickness;
+    let marks = if opts.icons {
+        marks::marks(scene, clip, w, h, sizes.icon_radius, neutral)
+    } else {
+        Vec::new()
+    };
+    Painted {
+        overlay: painter.finish(),
+        marks,
     }
-    painter.finish()
 }
 
 /// [`compose`] with the overlay already painted.
@@ -230,10 +246,16 @@ fn compose_over(
     scene: &Scene,
     camera: &Camera,
     opts: &RenderOptions,
-    overlay: &Overlay,
+    painted: &Painted,
     specular: Option<Specular<'_>>,
     source: &impl StretchSource,
 ) -> Frame {
+    let overlay = &painted.overlay;
+    let probes: Vec<(u32, f32)> = painted
+        .marks
+        .iter()
+        .map(|m| (m.pixel, m.distance))
+        .collect();
     let (w, h) = (camera.width, camera.height);
     let solids = scene.solids.len();
     let pixels = w as usize * h as usize;
@@ -249,6 +271,7 @@ fn compose_over(
         false_color: opts.mode == Mode::Thickness,
         solids,
         streamed: worth_streaming(size_of::<f32>() * pixels * channels),
+        probes: &probes,
     };
     // Every value of both is written below (see `RaySink`).
     let mut thickness = if opts.thickness_channels {
@@ -280,19 +303,32 @@ fn compose_over(
             .zip(sinks.par_iter())
             .for_each(|(out, sink)| sink.paint_false_color(top, out));
     }
+    // The probes' depths, band after band: in the order of the probes, the marks'.
+    let depths: Vec<f32> = sinks
+        .iter()
+        .flat_map(|s| s.probe_depths.iter().copied())
+        .collect();
+    let mut canvas = Canvas {
+        rgba: &mut rgba,
+        width: w,
+        height: h,
+    };
+    marks::draw(&mut canvas, &painted.marks, &depths);
+    let mut blocked = Vec::new();
     if opts.legend && w >= MIN_LEGEND_SIZE.0 && h >= MIN_LEGEND_SIZE.1 {
-        let mut canvas = Canvas {
-            rgba: &mut rgba,
-            width: w,
-            height: h,
-        };
-        // What a panel would hide: overlay strokes and labels (a few pixels of a label carry
+        // What a panel would hide: overlay strokes and markers (a few pixels of a label carry
         // more than as many of a solid's inside, hence the weight), and pixels that see a solid.
         const OVERLAY_WEIGHT: f64 = 4.0;
         let busy = |x0: f64, y0: f64, x1: f64, y1: f64| {
+            let marked = painted
+                .marks
+                .iter()
+                .filter(|m| (x0..x1).contains(&m.centre.x) && (y0..y1).contains(&m.centre.y))
+                .map(|m| m.style.radius.powi(2) * std::f64::consts::PI)
+                .sum::<f64>();
             let (x0, x1) = (x0.max(0.0) as u32, (x1.max(0.0) as u32).min(w));
             let (y0, y1) = (y0.max(0.0) as u32, (y1.max(0.0) as u32).min(h));
-            let mut sum = 0.0;
+            let mut sum = OVERLAY_WEIGHT * marked;
             for y in y0..y1 {
                 let row = overlay.range(y * w + x0, y * w + x1);
                 sum += OVERLAY_WEIGHT * row.iter().map(|o| f64::from(o.1.alpha)).sum::<f64>();
@@ -302,7 +338,10 @@ fn compose_over(
             sum
         };
         let top = color_top.unwrap_or(1.0);
-        legend::draw(&mut canvas, scene, opts, top, busy);
+        blocked.push(legend::draw(&mut canvas, scene, opts, top, busy));
+    }
+    if opts.prism && opts.labels && h >= MIN_LABEL_HEIGHT {
+        labels::draw(&mut canvas, camera, Sizes::for_height(h), &blocked);
     }
     // The compositors hold the bands of the thickness channels.
     drop(sinks);

@@ -67,8 +67,13 @@ impl Camera {
     pub fn from_json_file(path: &Path) -> Result<Camera, CameraError> {
         let shown = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| CameraError::Io(e, shown.clone()))?;
-        let camera: Camera = serde_json::from_str(&text).map_err(|e| CameraError::Json {
-            path: shown.clone(),
+        Camera::from_json_str(&shown, &text)
+    }
+
+    /// Reads a camera from JSON text; `shown` names it in messages as a file would be.
+    pub fn from_json_str(shown: &str, text: &str) -> Result<Camera, CameraError> {
+        let camera: Camera = serde_json::from_str(text).map_err(|e| CameraError::Json {
+            path: shown.to_string(),
             line: e.line(),
             column: e.column(),
             message: e.to_string(),
@@ -183,9 +188,56 @@ impl Camera {
     }
 }
 
-/// An orbit around the prism: the view the command line (`--yaw --pitch --zoom --ortho`) and
+/// A sphere a view frames: its centre and radius (prism units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Focus {
+    pub centre: DVec3,
+    pub radius: f64,
+}
+
+impl Focus {
+    /// The sphere about the prism's centre that holds its six corners.
+    pub fn prism() -> Focus {
+        let centre = PRISM.centre();
+        let radius = PRISM
+            .corners
+            .iter()
+            .map(|k| (k.position - centre).length())
+            .fold(0.0, f64::max);
+        Focus { centre, radius }
+    }
+
+    /// A sphere holding every finite point of `points`: centred on their bounding box, as
+    /// large as the farthest point needs (at most √3/2 of the box's diagonal, so at most
+    /// about 15 % larger than the smallest sphere). `None` without a finite point; a single
+    /// point (or a cloud far smaller than [`Focus::MIN_RADIUS`]) gets that radius.
+    pub fn of_points(points: &[DVec3]) -> Option<Focus> {
+        let finite = || points.iter().filter(|p| p.is_finite());
+        let (lo, hi) = finite().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        );
+        if !(lo.is_finite() && hi.is_finite()) {
+            return None;
+        }
+        let centre = (lo + hi) * 0.5;
+        let radius = finite().map(|p| (*p - centre).length()).fold(0.0, f64::max);
+        Some(Focus {
+            centre,
+            radius: radius.max(Self::MIN_RADIUS),
+        })
+    }
+
+    /// The smallest radius a view frames (prism units): a hundredth of the prism's height.
+    pub const MIN_RADIUS: f64 = 0.01;
+}
+
+/// An orbit around a [`Focus`]: the view the command line (`--yaw --pitch --zoom --ortho`) and
 /// the terminal app steer. Yaw turns about the prism's z axis (0: looking along +y at the
-/// Al–Cr face), pitch raises the eye (degrees, clamped to ±89), zoom 1 fits the whole prism.
+/// Al–Cr face), pitch raises the eye (degrees, clamped to ±89), and zoom 1 fits the focus
+/// sphere (with 8 % to spare) in the smaller of the view's two fields; zooming keeps the
+/// focus's centre in the middle of the view. The default orbit frames the whole prism; the
+/// command line and the terminal frame the data ([`crate::scene::Scene::focus`]).
 ///
 /// Zooms outside [`OrbitView::ZOOM_LIMITS`] give no useful view (the prism a dot, or the eye
 /// so far that the camera's basis loses its precision); the command line refuses them.
@@ -195,6 +247,8 @@ pub struct OrbitView {
     pub pitch_deg: f64,
     pub zoom: f64,
     pub orthographic: bool,
+    /// What the view looks at and frames at zoom 1.
+    pub focus: Focus,
 }
 
 impl OrbitView {
@@ -209,18 +263,28 @@ impl Default for OrbitView {
             pitch_deg: 20.0,
             zoom: 1.0,
             orthographic: false,
+            focus: Focus::prism(),
         }
     }
 }
 
-/// Radius of the sphere about the prism centre that holds every corner.
-fn prism_radius() -> f64 {
-    let c = PRISM.centre();
-    PRISM
-        .corners
-        .iter()
-        .map(|k| (k.position - c).length())
-        .fold(0.0, f64::max)
+/// The room a framed sphere leaves at zoom 1: its radius is enlarged by this much.
+const FRAME_MARGIN: f64 = 1.08;
+
+/// The eye's distance from a focus of `radius` for a perspective view of `width`×`height` at
+/// `zoom` (≤ 0 or non-finite counts as 1), and the height (prism units) of an orthographic
+/// view of it.
+fn framing(radius: f64, width: u32, height: u32, zoom: f64) -> (f64, f64) {
+    let zoom = if zoom.is_finite() && zoom > 0.0 {
+        zoom
+    } else {
+        1.0
+    };
+    // Fit the sphere in the smaller of the two fields of view.
+    let aspect = (width.max(1) as f64 / height.max(1) as f64).min(1.0);
+    let r = radius * FRAME_MARGIN;
+    let half = (OrbitView::FOV_Y_DEG.to_radians() * 0.5).tan() * aspect;
+    (r / half.atan().sin() / zoom, 2.0 * r / zoom / aspect)
 }
 
 impl OrbitView {
@@ -228,19 +292,10 @@ impl OrbitView {
 
     /// The camera for this orbit at a pixel size.
     pub fn camera(&self, width: u32, height: u32) -> Camera {
-        let target = PRISM.centre();
+        let target = self.focus.centre;
         let yaw = self.yaw_deg.to_radians();
         let pitch = self.pitch_deg.clamp(-89.0, 89.0).to_radians();
-        let zoom = if self.zoom.is_finite() && self.zoom > 0.0 {
-            self.zoom
-        } else {
-            1.0
-        };
-        // Fit the bounding sphere in the smaller of the two fields of view.
-        let aspect = (width.max(1) as f64 / height.max(1) as f64).min(1.0);
-        let r = prism_radius() * 1.08;
-        let half = (Self::FOV_Y_DEG.to_radians() * 0.5).tan() * aspect;
-        let distance = r / half.atan().sin() / zoom;
+        let (distance, ortho_height) = framing(self.focus.radius, width, height, self.zoom);
         let dir = DVec3::new(
             yaw.sin() * pitch.cos(),
             -yaw.cos() * pitch.cos(),
@@ -258,7 +313,53 @@ impl OrbitView {
             } else {
                 Projection::Perspective
             },
-            ortho_height: 2.0 * r / zoom / aspect,
+            ortho_height,
+        }
+    }
+
+    /// The orbit that looks as `camera` does: from its direction, at its target, framing
+    /// `radius` (prism units) at zoom 1, and zoomed to its distance (perspective) or height
+    /// (orthographic). Its field of view and up vector are not kept (an orbit has its own).
+    pub fn of_camera(camera: &Camera, radius: f64) -> OrbitView {
+        let offset = camera.eye - camera.target;
+        let d = offset.normalize_or_zero();
+        let (distance, ortho_height) = framing(radius, camera.width, camera.height, 1.0);
+        let zoom = match camera.projection {
+            Projection::Perspective => distance / offset.length(),
+            Projection::Orthographic => ortho_height / camera.ortho_height,
+        };
+        OrbitView {
+            yaw_deg: d.x.atan2(-d.y).to_degrees(),
+            pitch_deg: d.z.clamp(-1.0, 1.0).asin().to_degrees(),
+            zoom: if zoom.is_finite() && zoom > 0.0 {
+                zoom
+            } else {
+                1.0
+            },
+            orthographic: camera.projection == Projection::Orthographic,
+            focus: Focus {
+                centre: camera.target,
+                radius,
+            },
+        }
+    }
+}
+
+impl Camera {
+    /// This camera aimed at `focus` and moved along its line of sight so that the sphere fits
+    /// its smaller field of view as an orbit at zoom 1 fits it (`--fit`): the direction,
+    /// up vector, field of view, projection and size are kept.
+    pub fn fitted(&self, focus: Focus) -> Camera {
+        let forward = (self.target - self.eye).normalize_or_zero();
+        let aspect = self.aspect().min(1.0);
+        let r = focus.radius * FRAME_MARGIN;
+        let half = (self.fov_y_deg.to_radians() * 0.5).tan() * aspect;
+        let distance = r / half.atan().sin();
+        Camera {
+            eye: focus.centre - forward * distance,
+            target: focus.centre,
+            ortho_height: 2.0 * r / aspect,
+            ..self.clone()
         }
     }
 }
@@ -291,6 +392,50 @@ mod tests {
             let (x, y, _) = c.project(o + d * 2.5);
             assert!((x - 4.5).abs() < 1e-9 && (y - 11.5).abs() < 1e-9, "{x} {y}");
         }
+    }
+
+    #[test]
+    fn an_orbit_of_a_camera_looks_as_it_does() {
+        let focus = Focus {
+            centre: DVec3::new(0.6, 0.3, 0.4),
+            radius: 0.2,
+        };
+        for orthographic in [false, true] {
+            let orbit = OrbitView {
+                yaw_deg: -40.0,
+                pitch_deg: 12.0,
+                zoom: 1.7,
+                orthographic,
+                focus,
+            };
+            let c = orbit.camera(300, 200);
+            let back = OrbitView::of_camera(&c, focus.radius);
+            assert!((back.yaw_deg - orbit.yaw_deg).abs() < 1e-9);
+            assert!((back.pitch_deg - orbit.pitch_deg).abs() < 1e-9);
+            assert!((back.zoom - orbit.zoom).abs() < 1e-9, "{back:?}");
+            assert!((back.focus.centre - focus.centre).length() < 1e-12);
+            // Fitting the camera again gives zoom 1's view.
+            let fitted = c.fitted(focus);
+            let one = OrbitView { zoom: 1.0, ..orbit }.camera(300, 200);
+            assert!((fitted.eye - one.eye).length() < 1e-9, "{fitted:?} {one:?}");
+            assert!((fitted.ortho_height - one.ortho_height).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn a_focus_holds_its_points() {
+        let points = [
+            DVec3::new(0.1, 0.2, 0.3),
+            DVec3::new(0.5, 0.1, 0.9),
+            DVec3::new(f64::NAN, 0.0, 0.0),
+        ];
+        let f = Focus::of_points(&points).unwrap();
+        assert!(points[..2]
+            .iter()
+            .all(|p| (*p - f.centre).length() <= f.radius + 1e-12));
+        assert!(Focus::of_points(&[DVec3::NAN]).is_none());
+        let one = Focus::of_points(&points[..1]).unwrap();
+        assert_eq!(one.radius, Focus::MIN_RADIUS);
     }
 
     #[test]

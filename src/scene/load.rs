@@ -6,12 +6,15 @@ use std::sync::Arc;
 
 use anyhow::Context;
 
-use super::{Group, Rgb, SampleMark, Scene, SceneSolid, SolidKind};
-use crate::composition::{read_samples, read_samples_str, ReadOptions, SampleTable};
+use super::{Group, SampleMark, Scene, SceneSolid, SolidKind};
+use crate::composition::csv::workbook::is_workbook;
+use crate::composition::{read_samples, read_samples_str, ReadOptions, SampleRow, SampleTable};
 use crate::io::{obj, ply, NamedMesh};
+use crate::solid::clip::ConvexPolyhedron;
 use crate::solid::pattern::file::{PatternMeta, Warning};
 use crate::solid::samples::{SampleSolid, SampleSolidOptions};
 use crate::solid::{MeshSolid, PatternSolid, Surface};
+use crate::style::{default_color, Marker};
 
 /// The demo pattern: fitted from real analyses (see its header for the source).
 pub const DEMO_PATTERN: &str = include_str!("../../data/demo-pattern.toml");
@@ -26,6 +29,8 @@ pub struct SceneSource {
     pub meshes: Vec<PathBuf>,
     pub sample_solid: SampleSolidOptions,
     pub read: ReadOptions,
+    /// Use the solids whole (`--no-clip`) instead of clipped to the prism ([`Scene::clip`]).
+    pub no_clip: bool,
 }
 
 impl SceneSource {
@@ -35,27 +40,43 @@ impl SceneSource {
 }
 
 /// A scene and the tables its sample solids came from (classification writes their rows back).
+///
+/// # Guarantees
+/// `scene.samples` begin with the rows of `sample_tables`, table after table in row order
+/// (mark k is row k of the tables counted together); from files there are no other marks, a
+/// scene made in code ([`From<Scene>`]) may have marks and no tables.
 pub struct LoadedScene {
     pub scene: Scene,
     /// One per sample file, in the order given; `SampleMark::solid` indexes `scene.solids`.
     pub sample_tables: Vec<SampleTable>,
+    /// The sample solids, one per sample file in the same order, each with its index in
+    /// `scene.solids` (for their own figures, [`SampleSolid::figures`]).
+    pub sample_solids: Vec<(usize, Arc<SampleSolid>)>,
     /// Things worth telling the user that did not stop the load (skipped rows, points
     /// outside the prism), each naming its file.
     pub warnings: Vec<String>,
 }
 
+impl From<Scene> for LoadedScene {
+    /// A scene made in code: no tables (its marks come from no file), no warnings.
+    fn from(scene: Scene) -> LoadedScene {
+        LoadedScene {
+            scene,
+            sample_tables: Vec::new(),
+            sample_solids: Vec::new(),
+            warnings: Vec::new(),
+        }
+    }
+}
+
 /// Loads every file of `source` (or the demo scene). Errors name the file, and the line and
 /// column where there is one.
 pub fn load(source: &SceneSource) -> anyhow::Result<LoadedScene> {
-    let mut loaded = LoadedScene {
-        scene: Scene::default(),
-        sample_tables: Vec::new(),
-        warnings: Vec::new(),
-    };
+    let mut loaded = LoadedScene::empty(source);
     if source.is_demo() {
-        // The demo's fitted control net reaches 0.066 outside the prism (its surface does
-        // not); the user did not write that file, so the warning would only be noise.
-        let (solid, meta, _net_outside_prism) =
+        // The demo's surface stays inside the prism (its fitted net does not), so there is
+        // nothing to warn about; and the user did not write that file.
+        let (solid, meta, _no_warnings) =
             PatternSolid::from_toml_str("demo-pattern.toml", DEMO_PATTERN)?;
         loaded.add_pattern(solid, meta, Vec::new());
         let table = read_samples_str("demo-samples.csv", DEMO_SAMPLES, &source.read)?;
@@ -70,12 +91,74 @@ pub fn load(source: &SceneSource) -> anyhow::Result<LoadedScene> {
                 loaded.add_mesh(path, named)?;
             }
         }
+        // `--sheet` names a sheet of each spreadsheet among the sample files; text files
+        // beside one ignore it (alone, they refuse it).
+        let any_workbook = source.samples.iter().any(|p| is_workbook(p));
         for path in &source.samples {
-            let table = read_samples(path, &source.read)?;
+            let mut read = source.read.clone();
+            if any_workbook && !is_workbook(path) {
+                read.sheet = None;
+            }
+            let table = read_samples(path, &read)?;
             loaded.add_samples(table, &source.sample_solid)?;
         }
     }
     loaded.classify_marks();
+    Ok(loaded)
+}
+
+/// What a file holds, by its extension: `.toml` a pattern, `.ply` or `.obj` a mesh, anything
+/// else a sample file (the reader decides whether it can read it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FileKind {
+    Pattern,
+    Mesh,
+    Samples,
+}
+
+impl FileKind {
+    pub fn of(path: &Path) -> FileKind {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("toml") => FileKind::Pattern,
+            Some("ply" | "obj") => FileKind::Mesh,
+            _ => FileKind::Samples,
+        }
+    }
+
+    /// What it is called in messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            FileKind::Pattern => "pattern",
+            FileKind::Mesh => "mesh",
+            FileKind::Samples => "sample set",
+        }
+    }
+}
+
+/// Loads one file as [`FileKind::of`] says, with `source`'s options for sample solids and the
+/// reader (its file lists are not used). The sample marks are not classified: that needs the
+/// patterns of the scene the result joins (see [`LoadedScene::append`]).
+pub fn load_file(path: &Path, source: &SceneSource) -> anyhow::Result<LoadedScene> {
+    let mut loaded = LoadedScene::empty(source);
+    match FileKind::of(path) {
+        FileKind::Pattern => {
+            let (solid, meta, warnings) = PatternSolid::from_toml_file(path)?;
+            loaded.add_pattern(solid, meta, warnings);
+        }
+        FileKind::Mesh => {
+            for named in read_mesh_file(path)? {
+                loaded.add_mesh(path, named)?;
+            }
+        }
+        FileKind::Samples => {
+            let table = read_samples(path, &source.read)?;
+            loaded.add_samples(table, &source.sample_solid)?;
+        }
+    }
     Ok(loaded)
 }
 
@@ -93,17 +176,80 @@ pub fn read_mesh_file(path: &Path) -> anyhow::Result<Vec<NamedMesh>> {
 }
 
 impl LoadedScene {
+    /// Nothing loaded yet, clipped as `source` says.
+    fn empty(source: &SceneSource) -> LoadedScene {
+        LoadedScene {
+            scene: Scene {
+                clip: (!source.no_clip).then(ConvexPolyhedron::prism),
+                ..Scene::default()
+            },
+            sample_tables: Vec::new(),
+            sample_solids: Vec::new(),
+            warnings: Vec::new(),
+        }
+    }
+
+    /// Adds `s` with the next colour of its group's palette (and, for a sample solid, the next
+    /// marker shape); returns its index.
+    fn push_styled(&mut self, mut s: SceneSolid) -> usize {
+        let solids = &self.scene.solids;
+        let nth = solids.iter().filter(|t| t.group == s.group).count();
+        s.color = default_color(s.group, nth);
+        let sets = solids
+            .iter()
+            .filter(|t| t.kind == SolidKind::Samples)
+            .count();
+        if s.kind == SolidKind::Samples {
+            s.marker = Marker::for_set(sets);
+        }
+        self.scene.solids.push(s);
+        self.scene.solids.len() - 1
+    }
+
+    /// Adds the solids, marks, tables and warnings of `other` after this scene's (its marks'
+    /// solid indices moved along). Each solid takes the next colour and marker shape of this
+    /// scene's palette, as if it had been loaded with it, unless its file stated a colour. Marks
+    /// keep their classification, which the patterns of `other` may have made stale.
+    pub fn append(&mut self, other: LoadedScene) {
+        let offset = self.scene.solids.len();
+        let mut seen: Vec<Group> = Vec::new();
+        for s in other.scene.solids {
+            let nth = seen.iter().filter(|&&g| g == s.group).count();
+            seen.push(s.group);
+            let stated = (s.color != default_color(s.group, nth)).then_some(s.color);
+            let k = self.push_styled(s);
+            if let Some(c) = stated {
+                self.scene.solids[k].color = c;
+            }
+        }
+        self.scene
+            .samples
+            .extend(other.scene.samples.into_iter().map(|mut m| {
+                m.solid = m.solid.map(|k| k + offset);
+                m
+            }));
+        self.sample_tables.extend(other.sample_tables);
+        self.sample_solids.extend(
+            other
+                .sample_solids
+                .into_iter()
+                .map(|(k, solid)| (k + offset, solid)),
+        );
+        self.warnings.extend(other.warnings);
+    }
+
     fn add_pattern(&mut self, solid: PatternSolid, meta: PatternMeta, warnings: Vec<Warning>) {
         self.warnings
             .extend(warnings.iter().map(Warning::to_string));
-        let mut s = SceneSolid::new(meta.name, SolidKind::Pattern, Arc::new(solid));
+        let s = SceneSolid::new(meta.name, SolidKind::Pattern, Arc::new(solid));
+        let k = self.push_styled(s);
+        let s = &mut self.scene.solids[k];
         if let Some(c) = meta.color {
             s.color = c;
         }
         if let Some(d) = meta.density {
             s.density = d;
         }
-        self.scene.solids.push(s);
     }
 
     fn add_mesh(&mut self, path: &Path, (name, kind, mesh): NamedMesh) -> anyhow::Result<()> {
@@ -119,12 +265,7 @@ impl LoadedScene {
         } else {
             name
         };
-        let mut s = SceneSolid::new(name, kind, Arc::new(solid));
-        // Meshes of no stated kind alternate colours so two of them can be told apart.
-        if kind == SolidKind::Mesh && self.scene.solids.len() % 2 == 1 {
-            s.color = Rgb([0xe1, 0x4d, 0x5a]);
-        }
-        self.scene.solids.push(s);
+        self.push_styled(SceneSolid::new(name, kind, Arc::new(solid)));
         Ok(())
     }
 
@@ -133,21 +274,19 @@ impl LoadedScene {
             self.warnings
                 .push(format!("{}", issue.in_file(&table.source)));
         }
+        // Not empty: the reader refuses a file without a usable row.
         let points: Vec<_> = table.rows.iter().map(|r| r.prism).collect();
-        if points.is_empty() {
-            anyhow::bail!(no_usable_rows(&table));
-        }
-        let solid = SampleSolid::build(&points, opts)
-            .with_context(|| format!("{}: cannot build the sample solid", table.source))?;
-        let index = self.scene.solids.len();
+        let solid = Arc::new(
+            SampleSolid::build(&points, opts)
+                .with_context(|| format!("{}: cannot build the sample solid", table.source))?,
+        );
         let name = Path::new(&table.source).file_stem().map_or_else(
             || table.source.clone(),
             |s| s.to_string_lossy().into_owned(),
         );
-        self.scene
-            .solids
-            .push(SceneSolid::new(name, SolidKind::Samples, Arc::new(solid)));
-        let label_column = label_column(&table.text_headers);
+        let index = self.push_styled(SceneSolid::new(name, SolidKind::Samples, solid.clone()));
+        self.sample_solids.push((index, solid));
+        let label_column = label_column(&table.text_headers, &table.rows);
         self.scene.samples.extend(table.rows.iter().map(|r| {
             SampleMark {
                 position: r.prism,
@@ -180,38 +319,65 @@ impl LoadedScene {
     }
 }
 
-/// How many skipped rows the error for a file without a usable row names.
-const REASONS_SHOWN: usize = 3;
-
-/// The error for a sample file none of whose rows is usable: the first
-/// [`REASONS_SHOWN`] reasons (`FILE:LINE:FIELD: reason`), and how many more there are.
-fn no_usable_rows(table: &SampleTable) -> String {
-    let skipped = &table.skipped;
-    if skipped.is_empty() {
-        return format!("{}: no usable sample rows (no data rows)", table.source);
-    }
-    let mut message = format!(
-        "{}: no usable sample rows, {} skipped:",
-        table.source,
-        skipped.len()
-    );
-    for issue in skipped.iter().take(REASONS_SHOWN) {
-        message += &format!("\n  {}", issue.in_file(&table.source));
-    }
-    if skipped.len() > REASONS_SHOWN {
-        message += &format!("\n  … and {} more", skipped.len() - REASONS_SHOWN);
-    }
-    message
-}
-
-/// The text column that best names a sample: one called sample, name, id, spot or analysis.
-fn label_column(headers: &[String]) -> Option<usize> {
-    const NAMES: [&str; 6] = ["sample", "name", "id", "spot", "analysis", "label"];
-    NAMES.iter().find_map(|n| {
+/// The text column that best names a sample: one whose header is a name (`sample`, `name`,
+/// `id`, `spot`, `analysis`, `label`, `grain`, `point` and the like, ignoring case, spaces and
+/// punctuation), else the one of words (not all numbers, as a `Total` column is) that tells
+/// the most rows apart (most distinct values; the first of equals), else the numbers that do.
+/// A column whose rows all say the same names nothing.
+pub fn label_column(headers: &[String], rows: &[SampleRow]) -> Option<usize> {
+    const NAMES: [&str; 12] = [
+        "sample",
+        "samplename",
+        "sampleid",
+        "name",
+        "id",
+        "spot",
+        "analysis",
+        "analysisno",
+        "label",
+        "grain",
+        "point",
+        "comment",
+    ];
+    let distinct = |c: usize| {
+        let mut values: Vec<&str> = rows
+            .iter()
+            .filter_map(|r| r.text.get(c).map(|t| t.trim()))
+            .collect();
+        values.sort_unstable();
+        values.dedup();
+        values.len()
+    };
+    let normalized = |h: &str| -> String {
+        h.chars()
+            .filter(|c| c.is_alphanumeric())
+            .flat_map(char::to_lowercase)
+            .collect()
+    };
+    let named = NAMES.iter().find_map(|n| {
         headers
             .iter()
-            .position(|h| h.trim().to_ascii_lowercase().starts_with(n))
-    })
+            .position(|h| normalized(h) == *n)
+            .filter(|&c| distinct(c) > 1)
+    });
+    let numbers = |c: usize| {
+        rows.iter()
+            .filter_map(|r| r.text.get(c).map(|t| t.trim()))
+            .filter(|t| !t.is_empty())
+            .all(|t| t.parse::<f64>().is_ok())
+    };
+    let most_distinct = |words: bool| {
+        (0..headers.len())
+            .filter(|&c| numbers(c) != words)
+            .map(|c| (distinct(c), c))
+            .filter(|&(d, _)| d > 1)
+            // The most distinct; of equals, the first.
+            .max_by(|a, b| a.0.cmp(&b.0).then(b.1.cmp(&a.1)))
+            .map(|(_, c)| c)
+    };
+    named
+        .or_else(|| most_distinct(true))
+        .or_else(|| most_distinct(false))
 }
 
 #[cfg(test)]
@@ -236,5 +402,65 @@ mod tests {
             marks.len()
         );
         assert!(marks[0].label.starts_with("DEMO-"));
+    }
+
+    #[test]
+    fn labels_come_from_a_name_column_or_the_one_that_tells_rows_apart() {
+        let table = |headers: &[&str], rows: &[&[&str]]| {
+            (
+                headers.iter().map(|h| h.to_string()).collect::<Vec<_>>(),
+                rows.iter()
+                    .enumerate()
+                    .map(|(k, r)| SampleRow {
+                        line: k as u64 + 2,
+                        text: r.iter().map(|t| t.to_string()).collect(),
+                        formula: None,
+                        ratios: crate::composition::Ratios {
+                            cr_num: 0.5,
+                            fe3_num: 0.1,
+                            fe2_num: 0.5,
+                        },
+                        cr_num_defined: true,
+                        mg_num: 0.5,
+                        prism: glam::DVec3::ZERO,
+                    })
+                    .collect::<Vec<_>>(),
+            )
+        };
+        let (h, r) = table(
+            &[
+                "Mineral",
+                "Analysis Type",
+                "Section",
+                "Img. Ref. No.",
+                "Total",
+            ],
+            &[
+                &["spinel", "EDS", "UK35 89.2", "1", "99.1"],
+                &["spinel", "EDS", "UK35 89.2", "3", "98.7"],
+                &["spinel", "WDS", "OYG2", "11", "97.0"],
+                &["spinel", "WDS", "OYG2-1213", "11", "99.9"],
+            ],
+        );
+        assert_eq!(label_column(&h, &r), Some(2), "the most distinct words");
+        let (h, r) = table(
+            &["Img. Ref. No.", "Total"],
+            &[&["1", "99.1"], &["1", "98.7"]],
+        );
+        assert_eq!(
+            label_column(&h, &r),
+            Some(1),
+            "else the most distinct numbers"
+        );
+        let (h, r) = table(&["site", "Sample ID"], &[&["a", "S1"], &["b", "S1"]]);
+        assert_eq!(
+            label_column(&h, &r),
+            Some(0),
+            "a name column that names nothing"
+        );
+        let (h, r) = table(&["site", "Sample ID"], &[&["a", "S1"], &["a", "S2"]]);
+        assert_eq!(label_column(&h, &r), Some(1));
+        let (h, r) = table(&["Mineral"], &[&["spinel"], &["spinel"]]);
+        assert_eq!(label_column(&h, &r), None);
     }
 }

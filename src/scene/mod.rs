@@ -1,16 +1,21 @@
-//! The scene: solids with their styles, the sample points shown as icons, and how to view them.
+//! The scene: solids with their styles, the sample points shown as icons, and how to view them
+//! (an orbit, a camera file, or one of the classic views).
 
 pub mod camera;
+pub mod classic;
 pub mod load;
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use glam::DVec3;
 
-use crate::solid::{SolidKind, Surface, TessellationLevels};
-use crate::style::{default_color, Group, Rgb};
+use crate::solid::chord::mean_chord;
+use crate::solid::clip::{clip_to_prism, ConvexPolyhedron};
+use crate::solid::{Level, SolidKind, Surface, TessellationLevels};
+use crate::style::{default_color, Group, Marker, Rgb};
 
-pub use camera::{Camera, OrbitView, Projection};
+pub use camera::{Camera, Focus, OrbitView, Projection};
+pub use classic::ClassicView;
 pub use load::{load, LoadedScene, SceneSource};
 
 /// One solid of the scene, with its style.
@@ -19,11 +24,25 @@ pub struct SceneSolid {
     pub kind: SolidKind,
     pub group: Group,
     pub color: Rgb,
-    /// Density of the homogeneous medium, relative (1 = the default opacity per prism unit).
+    /// The shape of the markers of the samples this solid was built from (sample sets).
+    pub marker: Marker,
+    /// Density of the homogeneous medium relative to the automatic one (1: the solid's mean
+    /// chord has the optical depth every solid's has, see `render::resolve::optics`). A
+    /// pattern file's `density` and the terminal's `[ ]` keys set it.
     pub density: f64,
     pub visible: bool,
     /// The exact solid and its cached tessellation levels.
     pub levels: TessellationLevels,
+    /// The figures of its coarsest level, measured on first use.
+    coarse: OnceLock<Coarse>,
+}
+
+/// What [`SceneSolid::mean_chord`] and [`Scene::focus`] take from a solid's coarsest level.
+#[derive(Debug, Clone, Default)]
+struct Coarse {
+    mean_chord: Option<f64>,
+    /// The vertices of its prism-clipped mesh, the caps' included.
+    points: Vec<DVec3>,
 }
 
 impl SceneSolid {
@@ -36,17 +55,45 @@ impl SceneSolid {
             name: name.into(),
             kind,
             group,
-            color: default_color(group),
+            color: default_color(group, 0),
+            marker: Marker::default(),
             density: 1.0,
             visible: true,
             levels: TessellationLevels::new(surface),
+            coarse: OnceLock::new(),
         }
     }
 
     pub fn surface(&self) -> &Arc<dyn Surface> {
         self.levels.surface()
     }
+
+    /// The mean chord L̄ = 4V/S (prism units, [`crate::solid::chord`]) of the solid's part
+    /// inside the prism (DESIGN.md §4: what is drawn), measured once on its coarsest
+    /// tessellation level ([`COARSE_LEVEL`]) clipped to the prism with capped cuts
+    /// ([`clip_to_prism`]); `None` if nothing of it lies inside.
+    ///
+    /// On the demo, Norilsk and small real scenes the coarsest level's clipped L̄ lies within
+    /// 2.2 % of level 5's (chordal error 6e-4; the patterns' 1.7–2.2 % short, the sample
+    /// solids' within 1.6 %), and it is the level the terminal view builds first: measuring
+    /// costs no extra tessellation, and the clip 0.3–1.6 ms a solid (2-core machine, load 12).
+    pub fn mean_chord(&self) -> Option<f64> {
+        self.coarse().mean_chord
+    }
+
+    fn coarse(&self) -> &Coarse {
+        self.coarse.get_or_init(|| {
+            let clipped = clip_to_prism(&self.levels.get(COARSE_LEVEL).mesh);
+            Coarse {
+                mean_chord: mean_chord(&clipped),
+                points: clipped.positions,
+            }
+        })
+    }
 }
+
+/// The tessellation level [`SceneSolid::mean_chord`] and [`Scene::focus`] are measured on.
+pub const COARSE_LEVEL: Level = Level::COARSEST;
 
 /// A sample shown as an icon: its prism position and a display label (sanitized text).
 #[derive(Debug, Clone, PartialEq)]
@@ -61,8 +108,58 @@ pub struct SampleMark {
 }
 
 /// Everything that is drawn.
-#[derive(Default)]
 pub struct Scene {
     pub solids: Vec<SceneSolid>,
     pub samples: Vec<SampleMark>,
+    /// The region every solid is clipped to, in rendering, volumes, voxels and exported
+    /// meshes (DESIGN.md §4: no composition lies outside the prism). Default: the spinel
+    /// prism ([`ConvexPolyhedron::prism`]); `None` (`--no-clip`) uses the solids whole.
+    pub clip: Option<ConvexPolyhedron>,
+}
+
+impl Default for Scene {
+    /// No solids and no samples, clipped to the prism.
+    fn default() -> Scene {
+        Scene {
+            solids: Vec::new(),
+            samples: Vec::new(),
+            clip: Some(ConvexPolyhedron::prism()),
+        }
+    }
+}
+
+impl Scene {
+    /// The sphere that frames the data: the vertices of the visible solids' coarsest levels
+    /// clipped to the prism (within that level's 0.02 chordal error) and every sample; the whole
+    /// prism's when there is neither.
+    pub fn focus(&self) -> Focus {
+        let solids = self.solids.iter().filter(|s| s.visible);
+        let points: Vec<DVec3> = solids
+            .flat_map(|s| s.coarse().points.iter().copied())
+            .chain(self.samples.iter().map(|m| m.position))
+            .collect();
+        Focus::of_points(&points).unwrap_or_else(Focus::prism)
+    }
+
+    /// Gives the solid named `name` the colour `color`; `Err` with the names there are when
+    /// no solid has that name.
+    pub fn set_color(&mut self, name: &str, color: Rgb) -> Result<(), String> {
+        let mut found = false;
+        for s in self.solids.iter_mut().filter(|s| s.name == name) {
+            s.color = color;
+            found = true;
+        }
+        if found {
+            return Ok(());
+        }
+        let names: Vec<String> = self
+            .solids
+            .iter()
+            .map(|s| format!("`{}`", s.name))
+            .collect();
+        Err(format!(
+            "no solid is named `{name}` (the scene has {})",
+            names.join(", ")
+        ))
+    }
 }

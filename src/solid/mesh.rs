@@ -52,6 +52,14 @@ impl Aabb {
         }
     }
 
+    /// The box both boxes hold (empty when they do not meet).
+    pub fn intersection(self, o: Aabb) -> Aabb {
+        Aabb {
+            min: self.min.max(o.min),
+            max: self.max.min(o.max),
+        }
+    }
+
     /// Whether `p` lies in the box (boundary included).
     pub fn contains(&self, p: DVec3) -> bool {
         p.cmpge(self.min).all() && p.cmple(self.max).all()

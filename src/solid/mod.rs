@@ -4,6 +4,7 @@
 //! **Chordal error** is defined once, here: the largest distance, in prism units, between a
 //! point of the mesh and the exact surface. Every `max_error` in the crate means this.
 
+pub mod chord;
 pub mod clip;
 pub mod levels;
 pub mod mesh;
@@ -14,7 +15,7 @@ pub mod shapes;
 
 use glam::DVec3;
 
-pub use levels::TessellationLevels;
+pub use levels::{Level, TessellationLevels};
 pub use mesh::{Aabb, MeshDefect, MeshReport, TriangleMesh};
 pub use mesh_solid::MeshSolid;
 pub use pattern::PatternSolid;

@@ -37,7 +37,7 @@ use crate::spline::lsq::NotPositiveDefinite;
 
 pub use cluster::{ClusterSolid, PieceMask};
 pub use domain::{Domain, DomainFrame, FLAT_SPREAD};
-pub use figures::{clip_to_prism, ConvexClip, Estimate, SolidFigures};
+pub use figures::{Estimate, SolidFigures};
 pub use pieces::{Lattice, Pieces, NO_PIECE};
 pub use reach::{default_reach, MAX_DEFAULT_REACH, MIN_DEFAULT_REACH, REACH_PER_NEIGHBOUR};
 
@@ -100,7 +100,7 @@ pub enum SampleSolidError {
     NonFinite { index: usize },
     #[error("reach must be a positive number of prism units up to {MAX_REACH}, not {0}")]
     Reach(f64),
-    #[error("margin must be a positive number of prism units, not {0}")]
+    #[error("margin must be a positive number of prism units up to {MAX_REACH}, not {0}")]
     Margin(f64),
     #[error("coverage must be in (0, 1], not {0}")]
     Coverage(f64),
@@ -416,9 +416,10 @@ pub fn check_reach(r: f64) -> Result<f64, SampleSolidError> {
     }
 }
 
-/// A margin δ the builder accepts: positive and finite, prism units.
+/// A margin δ the builder accepts: positive, at most [`MAX_REACH`] prism units (a margin
+/// beyond the largest reach is no envelope either).
 pub fn check_margin(m: f64) -> Result<f64, SampleSolidError> {
-    if m > 0.0 && m.is_finite() {
+    if m > 0.0 && m <= MAX_REACH {
         Ok(m)
     } else {
         Err(SampleSolidError::Margin(m))

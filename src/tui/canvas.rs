@@ -222,6 +222,40 @@ impl Canvas {
         self.area == area && self.graphics == Some(graphics)
     }
 
+    /// The camera of the last picture (at the render's size).
+    pub fn camera(&self) -> Option<&Camera> {
+        self.camera.as_ref()
+    }
+
+    /// The mean colour of the pixels a cell of the area shows (cell graphics; `None` for a
+    /// cell outside the picture or for image protocols).
+    pub fn cell_color(&self, column: u16, row: u16) -> Option<[u8; 3]> {
+        let per_cell = match self.graphics? {
+            Graphics::Halfblock => (1, 2),
+            Graphics::Sextant => (2, 3),
+            Graphics::Sixel | Graphics::Kitty => return None,
+        };
+        let (c, r) = (
+            column.checked_sub(self.area.x)?,
+            row.checked_sub(self.area.y)?,
+        );
+        let (x0, y0) = (u32::from(c) * per_cell.0, u32::from(r) * per_cell.1);
+        if x0 + per_cell.0 > self.pixels_size.0 || y0 + per_cell.1 > self.pixels_size.1 {
+            return None;
+        }
+        let mut sum = [0u32; 3];
+        for y in y0..y0 + per_cell.1 {
+            for x in x0..x0 + per_cell.0 {
+                let i = 4 * (y * self.pixels_size.0 + x) as usize;
+                for (s, &v) in sum.iter_mut().zip(&self.pixels[i..i + 3]) {
+                    *s += u32::from(v);
+                }
+            }
+        }
+        let n = per_cell.0 * per_cell.1;
+        Some(sum.map(|s| ((s + n / 2) / n) as u8))
+    }
+
     /// Where a prism-space point falls in the area's cells (column, row, fractional), with its
     /// view depth; `None` before the first picture.
     pub fn cell_of(&self, p: glam::DVec3) -> Option<(f64, f64, f64)> {

@@ -6,6 +6,16 @@
 //! device attributes mark the end: a `4` among them means sixel. When nothing comes back in
 //! time (a slow link), the environment decides: TERM, COLORTERM, TERM_PROGRAM and TMUX
 //! (inside tmux the kitty protocol does not pass). The fallback is `halfblock`.
+//!
+//! Inside tmux the kitty query is not sent: tmux does not pass it on, and takes the APC
+//! string for a pane title (`Gi=31,…` would stay as the title after the app quits). The cell
+//! size and device attributes, which tmux answers itself, are still asked for.
+//!
+//! Inside tmux an image protocol is used only where tmux passes it: sixel when tmux's own
+//! device attributes say so (tmux ≥ 3.4 built with sixel), kitty never (its APC strings
+//! would need tmux's DCS passthrough wrapping, which the encoders do not write). A sixel or
+//! kitty asked for there (`--graphics`) falls back to half blocks with a [`Capabilities`]
+//! notice for the status line, instead of a blank picture; `g` does not offer them.
 
 use std::time::Duration;
 
@@ -16,6 +26,17 @@ pub const PROBE_TIMEOUT: Duration = Duration::from_millis(100);
 
 /// The kitty query (a 1×1 image that is checked, not stored), then `CSI 16 t`, then `CSI c`.
 pub const PROBE_QUERY: &[u8] = b"\x1b_Gi=31,s=1,v=1,a=q,t=d,f=24;AAAA\x1b\\\x1b[16t\x1b[c";
+/// [`PROBE_QUERY`] without the kitty query, for inside tmux.
+pub const TMUX_PROBE_QUERY: &[u8] = b"\x1b[16t\x1b[c";
+
+/// The probe to send: [`TMUX_PROBE_QUERY`] inside tmux, else [`PROBE_QUERY`].
+pub fn probe_query(env: &EnvHints) -> &'static [u8] {
+    if env.in_tmux {
+        TMUX_PROBE_QUERY
+    } else {
+        PROBE_QUERY
+    }
+}
 
 /// `--graphics`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -27,9 +48,11 @@ pub enum GraphicsChoice {
     Halfblock,
     /// Unicode 13 sextants, 2×3 pixels a cell: needs a font that has them.
     Sextant,
-    /// DEC sixel graphics (foot, mlterm, WezTerm, xterm -ti vt340, tmux ≥ 3.4).
+    /// DEC sixel graphics (foot, mlterm, WezTerm, xterm -ti vt340; inside tmux only where
+    /// tmux says it has sixel, ≥ 3.4, else half blocks with a notice).
     Sixel,
-    /// The kitty graphics protocol (kitty, Ghostty, WezTerm; not inside tmux).
+    /// The kitty graphics protocol (kitty, Ghostty, WezTerm; inside tmux half blocks with a
+    /// notice).
     Kitty,
 }
 
@@ -176,13 +199,17 @@ pub struct Capabilities {
     /// Cell size in pixels (width, height); a guess of 8×16 when unknown, small enough that
     /// an image never spills over the status line.
     pub cell_px: (u16, u16),
+    /// Why the graphics asked for are not used (`kitty does not pass through tmux:
+    /// halfblock`), for the status line.
+    pub notice: Option<String>,
 }
 
 /// Whether [`decide`] needs the probe: for `auto`, or for an image protocol whose cell size
-/// the OS did not report.
-pub fn needs_probe(graphics: GraphicsChoice, cell_px_known: bool) -> bool {
+/// the OS did not report or that tmux may not pass (its device attributes say).
+pub fn needs_probe(graphics: GraphicsChoice, cell_px_known: bool, env: &EnvHints) -> bool {
     graphics == GraphicsChoice::Auto
-        || (matches!(graphics, GraphicsChoice::Sixel | GraphicsChoice::Kitty) && !cell_px_known)
+        || (matches!(graphics, GraphicsChoice::Sixel | GraphicsChoice::Kitty)
+            && (!cell_px_known || env.in_tmux))
 }
 
 /// Decides from the choices, the environment, the probe (if sent) and the cell size the OS
@@ -199,11 +226,12 @@ pub fn decide(
         Some(r) => r.kitty && !env.in_tmux,
         None => env.kitty_like(),
     };
+    // Inside tmux the answer is tmux's own; without one, TERM names tmux, not the terminal.
     let sixel = match answered {
         Some(r) => r.sixel,
-        None => env.sixel_like(),
+        None => !env.in_tmux && env.sixel_like(),
     };
-    let chosen = match graphics {
+    let asked = match graphics {
         GraphicsChoice::Auto if kitty => Graphics::Kitty,
         GraphicsChoice::Auto if sixel => Graphics::Sixel,
         GraphicsChoice::Auto | GraphicsChoice::Halfblock => Graphics::Halfblock,
@@ -211,6 +239,20 @@ pub fn decide(
         GraphicsChoice::Sixel => Graphics::Sixel,
         GraphicsChoice::Kitty => Graphics::Kitty,
     };
+    let blocked_by_tmux = env.in_tmux
+        && ((asked == Graphics::Sixel && !sixel) || (asked == Graphics::Kitty && !kitty));
+    let chosen = if blocked_by_tmux {
+        Graphics::Halfblock
+    } else {
+        asked
+    };
+    let notice = blocked_by_tmux.then(|| {
+        format!(
+            "{} does not pass through tmux: {}",
+            asked.name(),
+            chosen.name()
+        )
+    });
     let available = Graphics::ALL
         .into_iter()
         .filter(|&g| {
@@ -234,13 +276,14 @@ pub fn decide(
         available,
         color,
         cell_px,
+        notice,
     }
 }
 
-/// Sends [`PROBE_QUERY`] and collects the answers until the device attributes arrive or
-/// `timeout` passes. The terminal must be in raw mode.
+/// Sends `query` ([`probe_query`]) and collects the answers until the device attributes
+/// arrive or `timeout` passes. The terminal must be in raw mode.
 #[cfg(unix)]
-pub fn probe(timeout: Duration) -> std::io::Result<ProbeReply> {
+pub fn probe(query: &[u8], timeout: Duration) -> std::io::Result<ProbeReply> {
     use std::io::{IsTerminal, Write};
     use std::os::fd::{AsFd, BorrowedFd};
     use std::time::Instant;
@@ -258,7 +301,7 @@ pub fn probe(timeout: Duration) -> std::io::Result<ProbeReply> {
         tty.as_fd()
     };
     let mut out = std::io::stdout();
-    out.write_all(PROBE_QUERY)?;
+    out.write_all(query)?;
     out.flush()?;
     let deadline = Instant::now() + timeout;
     let mut bytes = Vec::with_capacity(256);
@@ -291,13 +334,24 @@ pub fn probe(timeout: Duration) -> std::io::Result<ProbeReply> {
 
 /// Without poll(2) there is no bounded read: the environment decides.
 #[cfg(not(unix))]
-pub fn probe(_timeout: Duration) -> std::io::Result<ProbeReply> {
+pub fn probe(_query: &[u8], _timeout: Duration) -> std::io::Result<ProbeReply> {
     Ok(ProbeReply::default())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn inside_tmux_the_probe_sends_no_kitty_query() {
+        let tmux = EnvHints {
+            in_tmux: true,
+            ..EnvHints::default()
+        };
+        assert!(find(probe_query(&tmux), b"\x1b_G").is_none());
+        assert!(probe_query(&tmux).ends_with(b"\x1b[c"));
+        assert!(find(probe_query(&EnvHints::default()), b"\x1b_G").is_some());
+    }
 
     #[test]
     fn replies_are_read_in_any_company() {
@@ -423,7 +477,68 @@ mod tests {
             c.available,
             vec![Graphics::Halfblock, Graphics::Sextant, Graphics::Sixel]
         );
-        assert!(!needs_probe(GraphicsChoice::Sextant, false));
-        assert!(needs_probe(GraphicsChoice::Auto, true));
+        assert!(!needs_probe(GraphicsChoice::Sextant, false, &env));
+        assert!(needs_probe(GraphicsChoice::Auto, true, &env));
+        assert!(!needs_probe(GraphicsChoice::Sixel, true, &env));
+    }
+
+    #[test]
+    fn inside_tmux_image_protocols_it_does_not_pass_fall_back_with_a_notice() {
+        let tmux = EnvHints {
+            in_tmux: true,
+            term: "foot".into(),
+            kitty_window: true,
+            ..Default::default()
+        };
+        assert!(needs_probe(GraphicsChoice::Sixel, true, &tmux));
+        // tmux 3.3 answers the device attributes without 4; a late answer says nothing.
+        let no_sixel = ProbeReply {
+            complete: true,
+            ..Default::default()
+        };
+        for reply in [Some(&no_sixel), None] {
+            for (choice, name) in [
+                (GraphicsChoice::Kitty, "kitty"),
+                (GraphicsChoice::Sixel, "sixel"),
+            ] {
+                let c = decide(choice, ColorChoice::Auto, &tmux, reply, Some((8, 16)));
+                assert_eq!(c.graphics, Graphics::Halfblock, "{name}");
+                assert_eq!(c.available, vec![Graphics::Halfblock, Graphics::Sextant]);
+                assert_eq!(
+                    c.notice.as_deref(),
+                    Some(format!("{name} does not pass through tmux: halfblock").as_str())
+                );
+            }
+        }
+        // A tmux with sixel says so, and sixel is drawn; kitty still is not.
+        let sixel = ProbeReply {
+            sixel: true,
+            ..no_sixel
+        };
+        let c = decide(
+            GraphicsChoice::Sixel,
+            ColorChoice::Auto,
+            &tmux,
+            Some(&sixel),
+            None,
+        );
+        assert_eq!((c.graphics, c.notice), (Graphics::Sixel, None));
+        let c = decide(
+            GraphicsChoice::Kitty,
+            ColorChoice::Auto,
+            &tmux,
+            Some(&sixel),
+            None,
+        );
+        assert_eq!(c.graphics, Graphics::Halfblock);
+        // Outside tmux what is asked for is used.
+        let c = decide(
+            GraphicsChoice::Kitty,
+            ColorChoice::Auto,
+            &EnvHints::default(),
+            None,
+            None,
+        );
+        assert_eq!((c.graphics, c.notice), (Graphics::Kitty, None));
     }
 }

@@ -1,6 +1,8 @@
 //! The legend in text, for the cell encoders (the renderer's legend, drawn in pixels, would be
-//! a smudge at two pixels a cell): a key of the visible solids along the view's top row, and in
-//! thickness mode the colour scale along its bottom row.
+//! a smudge at two pixels a cell): a key along the view's top row of what is drawn — each
+//! visible solid in its colour (not in the thickness mode, where none shows its own) and each
+//! sample set's marker glyphs (filled inside a pattern, hollow outside) — and in the thickness
+//! mode the colour scale along its bottom row.
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -8,18 +10,20 @@ use ratatui::style::{Color, Style};
 
 use super::encode::ColorDepth;
 use crate::render::resolve::color::{linear_to_srgb, viridis};
+use crate::render::Mode;
 use crate::scene::Scene;
 
 /// Cells of colour in the bar.
 const BAR_CELLS: u16 = 12;
 
-/// `thickness 0 ▕bar▏ TOP` on the bottom row of `view`, right-aligned, when it fits.
-pub fn render_scale(view: Rect, top: f64, depth: ColorDepth, buf: &mut Buffer) {
+/// `thickness 0 ▕bar▏ TOP` on the bottom row of `view`, right-aligned, when it fits; returns
+/// the cells it covers.
+pub fn render_scale(view: Rect, top: f64, depth: ColorDepth, buf: &mut Buffer) -> Option<Rect> {
     let text_top = format!(" {top} ");
     let label = " thickness 0 ";
     let width = label.chars().count() as u16 + BAR_CELLS + text_top.chars().count() as u16;
     if view.width < width + 2 || view.height < 3 {
-        return;
+        return None;
     }
     let y = view.bottom() - 1;
     let x0 = view.right() - width - 1;
@@ -35,28 +39,74 @@ pub fn render_scale(view: Rect, top: f64, depth: ColorDepth, buf: &mut Buffer) {
         }
     }
     buf.set_string(bar_x + BAR_CELLS, y, text_top, style);
+    Some(Rect::new(x0, y, width, 1))
 }
 
-/// `■ name` per visible solid, in the solid's colour, from the view's top-left corner, as many
-/// as fit. `names` are the sanitized names, by solid.
+/// The key on the view's top row, from its left, as many entries as fit; returns the cells it
+/// covers. Per solid: `■ name` in the solid's colour when it is visible (not in the thickness
+/// mode), then, with `icons`, the marker glyphs of its samples that are drawn — filled for
+/// those inside a pattern, hollow for those outside — in its colour (neutral in the thickness
+/// mode). `names` are the sanitized names, by solid.
 pub fn render_key(
     view: Rect,
     scene: &Scene,
     names: &[String],
+    mode: Mode,
+    icons: bool,
     depth: ColorDepth,
     buf: &mut Buffer,
-) {
+) -> Option<Rect> {
     let style = Style::new().bg(Color::Indexed(236)).fg(Color::Indexed(252));
+    let neutral = mode == Mode::Thickness;
     let mut x = view.x;
-    for (solid, name) in scene.solids.iter().zip(names).filter(|(s, _)| s.visible) {
-        let len = name.chars().count() as u16 + 4;
+    for (k, (solid, name)) in scene.solids.iter().zip(names).enumerate() {
+        let swatch = solid.visible && !neutral;
+        let mut glyphs = String::new();
+        if icons {
+            for filled in [true, false] {
+                let drawn = scene
+                    .samples
+                    .iter()
+                    .any(|m| m.solid == Some(k) && (m.inside_pattern != Some(false)) == filled);
+                if drawn {
+                    glyphs.push(solid.marker.glyph(filled));
+                }
+            }
+        }
+        if !swatch && glyphs.is_empty() {
+            continue;
+        }
+        let glyph_cells = if glyphs.is_empty() {
+            0
+        } else {
+            glyphs.chars().count() as u16 + 1
+        };
+        let len = 1 + 2 * u16::from(swatch) + name.chars().count() as u16 + glyph_cells + 1;
         if x + len > view.right() {
             break;
         }
-        buf.set_string(x, view.y, " ■ ", style.fg(depth.color(solid.color.0)));
-        buf.set_string(x + 3, view.y, format!("{name} "), style);
+        let color = style.fg(if neutral {
+            Color::Indexed(252)
+        } else {
+            depth.color(solid.color.0)
+        });
+        buf.set_string(x, view.y, " ", style);
+        let mut at = x + 1;
+        if swatch {
+            buf.set_string(at, view.y, "■ ", color);
+            at += 2;
+        }
+        buf.set_string(at, view.y, name, style);
+        at += name.chars().count() as u16;
+        if !glyphs.is_empty() {
+            buf.set_string(at, view.y, " ", style);
+            buf.set_string(at + 1, view.y, &glyphs, color);
+            at += glyph_cells;
+        }
+        buf.set_string(at, view.y, " ", style);
         x += len;
     }
+    (x > view.x).then(|| Rect::new(view.x, view.y, x - view.x, 1))
 }
 
 #[cfg(test)]

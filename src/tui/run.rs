@@ -10,17 +10,18 @@ use std::io::{IsTerminal, Write};
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
-use crossterm::event::{self, Event, KeyCode, KeyModifiers};
+use crossterm::event::{Event, KeyCode, KeyModifiers};
 use ratatui::backend::Backend;
 use ratatui::Terminal;
 
 use super::app::{App, AppSettings, UiState};
 use super::canvas::RenderFn;
 use super::detect::{self, ColorChoice, EnvHints, GraphicsChoice};
+use super::input::Input;
 use super::keymap::{action_for, Action};
 use super::terminal::{Session, Signals};
 use crate::render::RenderOptions;
-use crate::scene::{Camera, OrbitView, Scene};
+use crate::scene::{Camera, LoadedScene, OrbitView, SceneSource};
 
 /// How long the view must rest before the full picture replaces a coarse one.
 pub const REFINE_DELAY: Duration = Duration::from_millis(150);
@@ -47,6 +48,9 @@ pub struct Launch {
     pub png_size: (u32, u32),
     /// Most pictures a second (`--fps`, default 30).
     pub fps: u32,
+    /// How `O` loads files: the sample solid's and the reader's options of the command line
+    /// (its file lists are not used).
+    pub open: SceneSource,
 }
 
 impl Launch {
@@ -64,6 +68,7 @@ impl Default for Launch {
             color: ColorChoice::Auto,
             png_size: Self::DEFAULT_PNG_SIZE,
             fps: Self::DEFAULT_FPS,
+            open: SceneSource::default(),
         }
     }
 }
@@ -75,7 +80,7 @@ pub struct Stopped(pub &'static str);
 
 /// Runs the app on the controlling terminal until the user quits or a signal arrives; the
 /// terminal is restored in every case.
-pub fn run(scene: Scene, render: RenderFn, launch: &Launch) -> anyhow::Result<()> {
+pub fn run(scene: LoadedScene, render: RenderFn, launch: &Launch) -> anyhow::Result<()> {
     if !std::io::stdout().is_terminal() {
         anyhow::bail!(
             "the view needs a terminal on standard output (use `prismview render` to write a PNG)"
@@ -87,15 +92,17 @@ pub fn run(scene: Scene, render: RenderFn, launch: &Launch) -> anyhow::Result<()
         .ok()
         .filter(|w| w.width > 0 && w.height > 0 && w.columns > 0 && w.rows > 0)
         .map(|w| (w.width / w.columns, w.height / w.rows));
-    let reply = if detect::needs_probe(launch.graphics, os_cell_px.is_some()) {
-        Some(detect::probe(detect::PROBE_TIMEOUT).context("probing the terminal")?)
+    let env = EnvHints::from_env();
+    let reply = if detect::needs_probe(launch.graphics, os_cell_px.is_some(), &env) {
+        let query = detect::probe_query(&env);
+        Some(detect::probe(query, detect::PROBE_TIMEOUT).context("probing the terminal")?)
     } else {
         None
     };
     let capabilities = detect::decide(
         launch.graphics,
         launch.color,
-        &EnvHints::from_env(),
+        &env,
         reply.as_ref(),
         os_cell_px,
     );
@@ -109,6 +116,7 @@ pub fn run(scene: Scene, render: RenderFn, launch: &Launch) -> anyhow::Result<()
         capabilities,
         png_size: launch.png_size,
         png_dir: std::env::current_dir().context("the working directory")?,
+        open: launch.open.clone(),
     };
     let mut app = App::new(scene, render, settings);
     let result = event_loop(&mut terminal, &mut app, &signals, launch.fps);
@@ -196,10 +204,14 @@ impl LateReplyFilter {
     }
 }
 
-/// Whether an event asks to quit whatever else is going on (`q`, Ctrl-C): the only keys
-/// acted on while a render is still running.
-fn is_quit(event: &Event) -> bool {
-    matches!(event, Event::Key(k) if action_for(*k) == Some(Action::Quit))
+/// Whether an event asks to quit whatever else is going on (`q`, Ctrl-C; only Ctrl-C while
+/// the user `typing` into the prompt): the only keys acted on while a render is still running.
+fn is_quit(event: &Event, typing: bool) -> bool {
+    let Event::Key(k) = event else {
+        return false;
+    };
+    let ctrl_c = k.code == KeyCode::Char('c') && k.modifiers.contains(KeyModifiers::CONTROL);
+    ctrl_c || (!typing && action_for(*k) == Some(Action::Quit))
 }
 
 /// Handles events and draws until the user quits or a signal arrives.
@@ -214,6 +226,7 @@ where
 {
     let mut pacing = Pacing::new(fps);
     let mut filter = LateReplyFilter::default();
+    let mut input = Input::default();
     let mut next_frame = Instant::now();
     let mut refine_at: Option<Instant> = None;
     // Events that came while a render ran, handled after it in their order.
@@ -239,17 +252,17 @@ where
         };
         let mut ready = !waiting.is_empty();
         if !ready {
-            ready = event::poll(wake.saturating_duration_since(now).min(poll))?;
+            ready = input.poll(wake.saturating_duration_since(now).min(poll))?;
         }
         if ready {
             for e in waiting.drain(..) {
                 app.handle_event(e);
             }
             for _ in 0..MAX_EVENTS_PER_FRAME {
-                if !event::poll(Duration::ZERO)? {
+                if !input.poll(Duration::ZERO)? {
                     break;
                 }
-                let e = event::read()?;
+                let e = input.read()?;
                 if filter.pass(&e) {
                     app.handle_event(e);
                 }
@@ -266,16 +279,17 @@ where
             } else {
                 1
             };
+            let typing = app.is_typing();
             let mut interrupt = || {
                 if signals.caught().is_some() {
                     return true;
                 }
-                while let Ok(true) = event::poll(Duration::ZERO) {
-                    let Ok(e) = event::read() else { break };
+                while let Ok(true) = input.poll(Duration::ZERO) {
+                    let Ok(e) = input.read() else { break };
                     if !filter.pass(&e) {
                         continue;
                     }
-                    if is_quit(&e) {
+                    if is_quit(&e, typing) {
                         return true;
                     }
                     waiting.push(e);

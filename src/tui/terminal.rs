@@ -144,6 +144,7 @@ impl Signals {
                 if let Some(sig) = caught.forever().next() {
                     std::thread::sleep(SIGNAL_GRACE);
                     restore();
+                    crate::io::output::remove_temporaries();
                     let name = CAUGHT
                         .iter()
                         .find(|c| c.1 == sig)

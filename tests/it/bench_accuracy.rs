@@ -1,7 +1,7 @@
 //! Speed against error (DESIGN.md §12): the raster engine's thickness error against the exact
-//! reference falls as the requested chordal error falls, the level the renderer picks for a
-//! 1080p view meets 1e-3 of the prism height on the demo scene, and the bench's rows carry the
-//! keys §12 names.
+//! reference falls as the requested chordal error falls, the levels the renderer picks for a
+//! 1080p view meet 1e-3 of the prism height on the demo scene and on README's Norilsk scene,
+//! and the bench's rows carry the keys §12 names.
 
 use std::sync::Arc;
 
@@ -10,11 +10,12 @@ use glam::DVec3;
 use prismview::analysis::reference::reference_thickness;
 use prismview::bench::accuracy::{thickness_error, ThicknessError};
 use prismview::bench::{bench_scene, default_level, BenchPlan};
+use prismview::render::lod::{self, LodPolicy};
 use prismview::render::{render, RenderOptions};
 use prismview::scene::{Camera, OrbitView, Scene, SceneSolid};
 use prismview::solid::shapes::icosphere;
 use prismview::solid::SolidKind;
-use prismview::solid::{MeshSolid, TessellationLevels};
+use prismview::solid::{Level, MeshSolid};
 
 fn demo() -> Scene {
     prismview::scene::load::load(&Default::default())
@@ -22,9 +23,9 @@ fn demo() -> Scene {
         .scene
 }
 
-fn error_at(scene: &Scene, camera: &Camera, truth: &[f32], level: u32) -> ThicknessError {
+fn error_at(scene: &Scene, camera: &Camera, truth: &[f32], level: Level) -> ThicknessError {
     let opts = RenderOptions {
-        max_error: Some(TessellationLevels::level_error(level)),
+        lod: LodPolicy::Fixed(level),
         ..RenderOptions::default()
     };
     let frame = render(scene, camera, &opts);
@@ -46,7 +47,7 @@ fn the_raster_error_falls_as_the_error_bound_falls() {
     assert_eq!(stats.unbalanced_pixels, 0);
     let errors: Vec<ThicknessError> = [0, 2, 4, 6]
         .iter()
-        .map(|&l| error_at(&scene, &camera, &truth, l))
+        .map(|&l| error_at(&scene, &camera, &truth, Level::new(l)))
         .collect();
     for pair in errors.windows(2) {
         assert!(pair[1].mae_rel < pair[0].mae_rel, "{errors:#?}");
@@ -71,6 +72,39 @@ fn the_default_level_meets_1e_3_of_the_prism_height_on_the_demo_scene() {
     assert!(
         e.mae_rel <= 1e-3 && e.p99_rel <= 1e-3,
         "level {level}: {e:?}"
+    );
+}
+
+/// Issue 22's accuracy goal on real solids: each solid of README's Norilsk scene (the fitted
+/// trend and the new analyses' sample solid) at the level the renderer picks for the 1080p view
+/// by itself, measured on a smaller image of the same view against the exact reference: p99
+/// ≤ 1e-3 and max ≤ 1e-2 of the prism height outside silhouettes.
+#[test]
+fn the_automatic_levels_meet_1e_3_of_the_prism_height_on_the_norilsk_scene() {
+    let Some(path) = crate::common::shared_data(crate::common::real::SCHONEVELD) else {
+        return;
+    };
+    let scene = prismview::commands::bench::norilsk_scene(&path).unwrap();
+    let view = OrbitView::default();
+    let big = view.camera(1920, 1080);
+    let levels: Vec<Option<Level>> = scene
+        .solids
+        .iter()
+        .map(|s| Some(lod::automatic(&big, s.surface().bounds())))
+        .collect();
+    let camera = view.camera(480, 270);
+    let (truth, stats) = reference_thickness(&scene, &camera);
+    assert_eq!(stats.unbalanced_pixels, 0);
+    let opts = RenderOptions {
+        lod: LodPolicy::PerSolid(levels.clone()),
+        ..RenderOptions::default()
+    };
+    let frame = render(&scene, &camera, &opts);
+    let e = thickness_error(&frame.thickness, &truth, 480, 270, scene.solids.len());
+    assert!(e.counted > 2_000, "{e:?}");
+    assert!(
+        e.p99_rel <= 1e-3 && e.max_rel <= 1e-2,
+        "levels {levels:?}: {e:?}"
     );
 }
 

@@ -75,7 +75,6 @@ fn box_points_exactly() {
     };
     let idx = index("box", cuboid, 1e-4);
     assert_eq!(idx.chordal_error, 0.0);
-    assert!((idx.mesh_volume - 0.5 * 0.3 * 0.6).abs() < 1e-15);
     let cases = [
         (DVec3::new(0.35, 0.35, 0.6), true, -0.15),
         (DVec3::new(0.2, 0.3, 0.8), true, -0.1),

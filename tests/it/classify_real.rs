@@ -5,8 +5,9 @@ use std::sync::Arc;
 
 use crate::common::real::SCHONEVELD;
 use crate::common::shared_data;
+use prismview::analysis::classified::inputs_from_tables;
 use prismview::analysis::classify::{classify_inputs, DecidedBy, CLASSIFY_MAX_ERROR};
-use prismview::analysis::{ClassifyInput, PatternIndex, SampleRow};
+use prismview::analysis::PatternIndex;
 use prismview::composition::{read_samples, ReadOptions};
 use prismview::solid::{PatternSolid, Surface};
 
@@ -18,19 +19,7 @@ fn schoneveld_against_the_pattern_fitted_from_it() {
         return;
     };
     let table = read_samples(&data, &ReadOptions::default()).unwrap();
-    let input = ClassifyInput {
-        name: table.source.clone(),
-        headers: table.text_headers.clone(),
-        rows: table
-            .rows
-            .iter()
-            .map(|r| SampleRow {
-                line: r.line,
-                text: r.text.clone(),
-                position: r.prism,
-            })
-            .collect(),
-    };
+    let input = inputs_from_tables(std::slice::from_ref(&table)).remove(0);
     let (solid, meta, _) = PatternSolid::from_toml_str("demo-pattern.toml", DEMO).unwrap();
     let solid: Arc<dyn Surface> = Arc::new(solid);
     let tess = solid.tessellate(CLASSIFY_MAX_ERROR);

@@ -3,6 +3,7 @@
 //! Outputs: checked before the work, never two onto one file, an old file kept when a run
 //! fails; the camera file's size.
 
+use crate::common::cli::listing;
 use crate::common::png_size;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -14,27 +15,8 @@ fn prismview(args: &[&str], dir: &Path) -> (i32, String) {
 
 /// Exit code, standard output and standard error.
 fn prismview_out(args: &[&str], dir: &Path) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_prismview"))
-        .args(args)
-        .current_dir(dir)
-        .env("TERM", "dumb")
-        .output()
-        .expect("the binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-/// The names in `dir`, sorted.
-fn listing(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
+    let run = crate::common::cli::prismview(args, dir);
+    (run.code, run.stdout, run.stderr)
 }
 
 #[test]
@@ -63,7 +45,7 @@ fn outputs_are_checked_before_the_work_and_a_failed_run_keeps_the_old_file() {
     for zoom in ["-1", "0", "1e-300", "1e300", "NaN"] {
         let (code, stderr) = prismview(&["render", "--out", "x.png", "--zoom", zoom], d);
         assert_eq!(code, 2, "{zoom}: {stderr}");
-        assert!(stderr.contains("must lie in [0.001, 1000]"), "{stderr}");
+        assert!(stderr.contains("is outside 0.001 … 1000"), "{stderr}");
     }
     // A run that succeeds replaces the file, and leaves nothing else.
     let (code, stderr) = prismview(&render, d);
@@ -234,11 +216,11 @@ fn values_the_library_refuses_are_bad_usage() {
         ),
         (
             &["export-mesh", "--out", "x.ply", "--max-error", "0"],
-            "--max-error 0 must be positive",
+            "--max-error 0 is outside 1e-6 … 1",
         ),
         (
             &["render", "--out", "x.png", "--max-error", "-1"],
-            "--max-error -1 must be positive",
+            "--max-error -1 is outside 1e-6 … 1",
         ),
     ] {
         let (code, stderr) = prismview(args, dir.path());

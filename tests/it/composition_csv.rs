@@ -213,9 +213,9 @@ fn files_without_usable_columns() {
             other => panic!("{text:?}: {other:?}"),
         }
     }
-    // A header alone is a valid, empty file.
-    let t = read("MgO,Al2O3\n");
-    assert!(t.rows.is_empty() && t.skipped.is_empty());
+    // A header alone has no rows to use: an error that says so, not an empty table.
+    let e = read_samples_str("h.csv", "MgO,Al2O3\n", &ReadOptions::default()).unwrap_err();
+    assert_eq!(e.to_string(), "h.csv: no usable sample rows (no data rows)");
 }
 
 #[test]
@@ -291,7 +291,7 @@ proptest! {
     #[test]
     fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
         for strict in [false, true] {
-            let opts = ReadOptions { strict, recalculate_fe3: false };
+            let opts = ReadOptions { strict, ..ReadOptions::default() };
             if let Ok(t) = read_samples_from_reader("r.csv", &bytes[..], &opts) {
                 check_table(&t)?;
             }
@@ -300,7 +300,7 @@ proptest! {
 
     #[test]
     fn malformed_csv_never_panics(bytes in csv_like(), recalc in any::<bool>()) {
-        let opts = ReadOptions { strict: false, recalculate_fe3: recalc };
+        let opts = ReadOptions { recalculate_fe3: recalc, ..ReadOptions::default() };
         match read_samples_from_reader("m.csv", &bytes[..], &opts) {
             Ok(t) => check_table(&t)?,
             Err(e) => prop_assert!(e.to_string().starts_with("m.csv")),
@@ -339,10 +339,10 @@ fn a_quote_left_open_at_the_end_of_the_file_is_named() {
     );
     // Opened earlier, the quote swallows the rows after it: still one row, named where it
     // starts.
-    let t = read("MgO,Al2O3,Cr2O3\n10,\"50,30\n10,50,30\n");
+    let t = read("MgO,Al2O3,Cr2O3\n10,50,30\n10,\"50,30\n10,50,30\n");
     assert_eq!(
         (t.rows.len(), skipped(&t)[0].0, skipped(&t)[0].1),
-        (0, 2, Some(2))
+        (1, 3, Some(2))
     );
     let strict = ReadOptions {
         strict: true,

@@ -1,5 +1,5 @@
 //! The pattern TOML: a valid file loads and round-trips; each kind of mistake is an error
-//! naming the file, line and column; points outside the prism are a warning.
+//! naming the file, line and column; a surface outside the prism is a warning.
 
 use prismview::solid::pattern::file::{Coordinates, PatternError, PatternErrorKind, PatternSpec};
 use prismview::solid::{PatternSolid, Surface};
@@ -67,12 +67,10 @@ fn a_valid_file_loads_and_round_trips() {
     assert_eq!(meta.density, Some(1.5));
     let t = solid.tessellate(1e-3);
     assert_eq!(t.mesh.check().unwrap().euler_characteristic, 2);
-    let (spec, _) = PatternSpec::from_toml_str("ok.toml", &text).unwrap();
+    let spec = PatternSpec::from_toml_str("ok.toml", &text).unwrap();
     assert_eq!(spec.coordinates, Coordinates::Ratios);
     assert_eq!(spec.degree, [3, 3]);
-    let again = PatternSpec::from_toml_str("again.toml", &spec.to_toml())
-        .unwrap()
-        .0;
+    let again = PatternSpec::from_toml_str("again.toml", &spec.to_toml()).unwrap();
     assert_eq!(again, spec);
     // Integers are numbers too.
     let ints = text.replace("[[0.55, 0.06, 0.30]]", "[[1, 0, 0]]");
@@ -219,14 +217,18 @@ fn flat_rings_are_an_error() {
 }
 
 #[test]
-fn points_outside_the_prism_warn() {
+fn a_surface_outside_the_prism_warns() {
     let text = file("[3, 3]", "prism", &good_rings())
         .replace("[[0.58, 0.10, 0.55]]", "[[0.58, -0.01, 0.55]]");
     let (_, _, warnings) = PatternSolid::from_toml_str("w.toml", &text).unwrap();
     assert_eq!(warnings.len(), 1, "{warnings:?}");
     let w = &warnings[0];
     assert_eq!((w.line, w.column), (12, 4));
-    assert!(w.message.contains("slightly outside"), "{}", w);
+    assert!(
+        w.message
+            .contains("the surface leaves the prism by up to 0.01"),
+        "{w}"
+    );
     assert!(w.to_string().starts_with("w.toml:12:4: "));
 }
 

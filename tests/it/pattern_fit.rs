@@ -152,7 +152,7 @@ fn schoneveld_recalculated() -> Option<Vec<DVec3>> {
 
 /// Regenerates data/demo-pattern.toml from the real data, exactly as
 /// `prismview fit-pattern ../shared/data/Schoneveld2020.csv --coverage 0.9` fits it, with a
-/// name, colour and citation:
+/// name and citation (its colour is the palette's first for patterns):
 /// `cargo test --test it pattern_fit::regenerate_demo_pattern -- --ignored`.
 #[test]
 #[ignore = "writes data/demo-pattern.toml"]
@@ -167,7 +167,6 @@ fn regenerate_demo_pattern() {
         points.len(),
         report.inside
     );
-    spec.color = Some(prismview::style::Rgb([0x3b, 0x82, 0xf6]));
     spec.density = Some(1.0);
     let header = "# Demo pattern: a fit-pattern surface (coverage 0.9) around real spinel analyses.\n\
                   # Regenerate with: cargo test --test it pattern_fit::regenerate_demo_pattern -- --ignored\n\

@@ -18,6 +18,7 @@ fn args(input: &Path, out: &Path, coverage: f64) -> FitPatternArgs {
         coverage,
         rings: 8,
         around: 8,
+        sheet: None,
     }
 }
 

@@ -368,9 +368,9 @@ fn mesh_normals_are_continuous_everywhere() {
 #[test]
 fn cached_levels_meet_their_errors() {
     let levels = prismview::solid::TessellationLevels::new(std::sync::Arc::new(egg(3, 3, 8)));
-    for k in [0, 3, 6] {
+    for k in [0, 3, 6].map(prismview::solid::Level::new) {
         let t = levels.get(k);
-        assert!(t.chordal_error <= prismview::solid::TessellationLevels::level_error(k));
+        assert!(t.chordal_error <= k.error());
         assert!(std::sync::Arc::ptr_eq(&t, &levels.get(k)), "cached");
     }
 }

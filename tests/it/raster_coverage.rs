@@ -314,7 +314,7 @@ fn ten_thousand_random_closed_meshes_and_cameras_balance() {
         }
         cam.validate().expect("valid camera");
         let refs: Vec<&TriangleMesh> = meshes.iter().collect();
-        let (iv, stats) = segments(&refs, &cam);
+        let (iv, stats) = segments(&refs, &cam, None);
         assert_eq!(stats.unbalanced_pixels, 0, "case {case}: {cam:?}");
         assert_eq!(stats.nan_pixels, 0, "case {case}");
         pixels += (cam.width * cam.height) as u64;

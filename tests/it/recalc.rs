@@ -184,6 +184,7 @@ fn out_replaces_a_file_only_when_everything_is_written() {
         input: input.clone(),
         out: Some(out.clone()),
         strict: true,
+        sheet: None,
     };
     let err = run(&args).unwrap_err();
     let message = format!("{err:#}");
@@ -223,6 +224,7 @@ fn bad_usage_and_unreadable_inputs_name_the_file() {
         input: input.clone(),
         out: Some(input.clone()),
         strict: false,
+        sheet: None,
     })
     .unwrap_err();
     assert!(same.downcast_ref::<UsageError>().is_some(), "{same:#}");
@@ -231,6 +233,7 @@ fn bad_usage_and_unreadable_inputs_name_the_file() {
         input: input.clone(),
         out: Some(dir.path().to_path_buf()),
         strict: false,
+        sheet: None,
     })
     .unwrap_err();
     assert!(to_dir.downcast_ref::<UsageError>().is_some(), "{to_dir:#}");
@@ -239,6 +242,7 @@ fn bad_usage_and_unreadable_inputs_name_the_file() {
             input: bad.clone(),
             out: Some(dir.path().join("o.csv")),
             strict: false,
+            sheet: None,
         })
         .unwrap_err();
         assert!(err.downcast_ref::<UsageError>().is_none());
@@ -254,6 +258,7 @@ fn bad_usage_and_unreadable_inputs_name_the_file() {
         input: unusable.clone(),
         out: None,
         strict: false,
+        sheet: None,
     })
     .unwrap_err();
     assert!(

@@ -5,13 +5,13 @@
 
 use std::sync::Arc;
 
-use crate::common::analytic::Sphere;
+use crate::common::analytic::{in_prism, near_of, Sphere};
 use glam::DVec3;
 use prismview::analysis::reference::{reference_thickness, ReferenceSource};
+use prismview::composition::prism::PRISM;
 use prismview::render::pipeline::StretchSource;
-use prismview::render::raster::clip::NEAR_FRACTION;
 use prismview::render::resolve::sweep::RaySink;
-use prismview::scene::{load, Camera, OrbitView, Projection, Scene, SceneSolid, SceneSource};
+use prismview::scene::{load, Camera, OrbitView, Scene, SceneSolid, SceneSource};
 use prismview::solid::samples::SampleSolid;
 use prismview::solid::SolidKind;
 use prismview::solid::{MeshSolid, PatternSolid, Surface, TriangleMesh};
@@ -62,17 +62,7 @@ fn scene_of(surfaces: Vec<Arc<dyn Surface>>) -> Scene {
             .map(|(k, s)| SceneSolid::new(format!("solid {k}"), SolidKind::Mesh, s))
             .collect(),
         samples: vec![],
-    }
-}
-
-/// Where pixel (x, y)'s ray starts: the near plane (perspective) or the eye's plane.
-fn near_of(camera: &Camera, direction: DVec3) -> f64 {
-    match camera.projection {
-        Projection::Perspective => {
-            let forward = (camera.target - camera.eye).normalize();
-            NEAR_FRACTION * (camera.target - camera.eye).length() / direction.dot(forward)
-        }
-        Projection::Orthographic => 0.0,
+        ..Scene::default()
     }
 }
 
@@ -100,29 +90,51 @@ fn overlap(a: Option<(f64, f64)>, b: Option<(f64, f64)>) -> f64 {
     }
 }
 
-/// Checks every pixel of `camera` against the analytic chords of `spheres`; returns the number
-/// of pixels that see two of them.
-fn check_spheres(spheres: &[Sphere; 2], camera: &Camera) -> usize {
-    let scene = scene_of(
-        spheres
-            .iter()
-            .map(|s| Arc::new(*s) as Arc<dyn Surface>)
-            .collect(),
-    );
-    let got = exact_lengths(&scene, camera);
+/// Checks every pixel of `camera` against the analytic chords of `spheres`, whole and clipped
+/// to the prism (the scene's default); returns the number of pixels that see two of them
+/// whole and clipped.
+fn check_spheres(spheres: &[Sphere; 2], camera: &Camera) -> [usize; 2] {
+    [false, true].map(|clipped| {
+        let mut scene = scene_of(
+            spheres
+                .iter()
+                .map(|s| Arc::new(*s) as Arc<dyn Surface>)
+                .collect(),
+        );
+        if !clipped {
+            scene.clip = None;
+        }
+        check_sphere_scene(&scene, spheres, camera, clipped)
+    })
+}
+
+fn check_sphere_scene(
+    scene: &Scene,
+    spheres: &[Sphere; 2],
+    camera: &Camera,
+    clipped: bool,
+) -> usize {
+    let got = exact_lengths(scene, camera);
     let mut both = 0;
     for y in 0..camera.height {
         for x in 0..camera.width {
             let (o, d) = camera.pixel_ray(f64::from(x), f64::from(y));
             let near = near_of(camera, d);
-            let [a, b] = spheres.map(|s| sphere_interval(&s, o, d, near));
+            let [a, b] = spheres.map(|s| {
+                let whole = sphere_interval(&s, o, d, near);
+                if clipped {
+                    in_prism(whole, o, d)
+                } else {
+                    whole
+                }
+            });
             let want = [length(a), length(b), overlap(a, b)];
             let p = (y * camera.width + x) as usize * 3;
             for k in 0..3 {
                 let err = (got[p + k] - want[k]).abs();
                 assert!(
                     err <= EXACT,
-                    "pixel ({x}, {y}) channel {k}: {} against {} ({err:e})",
+                    "pixel ({x}, {y}) channel {k}, clipped {clipped}: {} against {} ({err:e})",
                     got[p + k],
                     want[k]
                 );
@@ -151,10 +163,14 @@ fn two_overlapping_spheres_match_their_chords() {
             pitch_deg: 25.0,
             zoom: 1.4,
             orthographic,
+            ..OrbitView::default()
         }
         .camera(96, 64);
         let both = check_spheres(&spheres, &camera);
-        assert!(both > 150, "only {both} pixels see the overlap");
+        assert!(
+            both[0] > 150 && both[1] > 150,
+            "only {both:?} pixels see the overlap"
+        );
     }
 }
 
@@ -170,8 +186,10 @@ fn a_camera_inside_a_sphere_counts_from_the_near_plane() {
     };
     let camera = OrbitView::default().camera(48, 32);
     assert!(outer.contains(camera.eye));
+    // Outside the prism: clipped, the outer sphere counts only inside it.
+    assert!(!PRISM.contains(camera.eye, 0.0));
     let both = check_spheres(&[outer, inner], &camera);
-    assert!(both > 100, "{both}");
+    assert!(both[0] > 100 && both[1] > 100, "{both:?}");
 }
 
 /// A lat-long polyhedron inscribed in a sphere: its rings (poles first and last) and its faces
@@ -292,6 +310,7 @@ fn a_degree_one_pattern_and_its_mesh_give_the_polyhedron_chords() {
         pitch_deg: 31.0,
         zoom: 1.6,
         orthographic: false,
+        ..OrbitView::default()
     }
     .camera(80, 60);
     let got = exact_lengths(&scene, &camera);

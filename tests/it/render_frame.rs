@@ -53,10 +53,12 @@ fn scene_of(pattern: TriangleMesh, samples: TriangleMesh) -> Scene {
                 inside_pattern: Some(k % 3 != 0),
             })
             .collect(),
+        ..Scene::default()
     }
 }
 
-fn demo() -> Scene {
+/// The small fixed scene these tests and the golden images draw.
+pub(crate) fn demo() -> Scene {
     scene_of(pattern_mesh(), samples_mesh())
 }
 
@@ -258,8 +260,11 @@ fn frames_hold_the_documented_layout() {
     assert!(overlap > 20, "{overlap}");
 }
 
+/// The modes of docs/modes.md: pattern-first keeps the pattern as in the physical mode and
+/// dims the samples (and leaves them out where the two overlap), samples-first the other way
+/// round; where pattern and samples overlap all three differ.
 #[test]
-fn modes_differ_only_where_they_should() {
+fn modes_differ_where_they_should() {
     let scene = demo();
     let cam = OrbitView::default().camera(200, 150);
     let no_overlay = RenderOptions {
@@ -281,9 +286,14 @@ fn modes_differ_only_where_they_should() {
     let physical = frame(Mode::Physical);
     let pattern_first = frame(Mode::PatternFirst);
     let samples_first = frame(Mode::SamplesFirst);
-    let (mut same_outside, mut differ_inside) = (true, 0);
+    let (mut differ_inside, mut overlap_pixels) = (0, 0);
+    let (mut pattern_alone, mut samples_alone) = (0, 0);
     for y in 0..150 {
         for x in 0..200 {
+            let (pattern, samples) = (
+                physical.thickness_at(x, y, 0) > 0.0,
+                physical.thickness_at(x, y, 1) > 0.0,
+            );
             let overlap = physical.thickness_at(x, y, 2) > 0.0;
             let (p, q, r) = (
                 physical.pixel(x, y),
@@ -291,14 +301,34 @@ fn modes_differ_only_where_they_should() {
                 samples_first.pixel(x, y),
             );
             if overlap {
+                overlap_pixels += 1;
                 differ_inside += usize::from(p != q && p != r && q != r);
-            } else {
-                same_outside &= p == q && p == r;
+            }
+            if !samples {
+                // The pattern first: as it is; the samples first: the pattern dimmed.
+                assert_eq!(
+                    p, q,
+                    "({x}, {y}): pattern-first changed a pattern-only pixel"
+                );
+                pattern_alone += usize::from(pattern && p != r);
+            }
+            if !pattern {
+                assert_eq!(
+                    p, r,
+                    "({x}, {y}): samples-first changed a samples-only pixel"
+                );
+                samples_alone += usize::from(samples && p != q);
             }
         }
     }
-    assert!(same_outside, "modes change pixels without overlap");
-    assert!(differ_inside > 20, "{differ_inside}");
+    assert!(
+        pattern_alone > 100 && samples_alone > 100,
+        "{pattern_alone} {samples_alone}"
+    );
+    assert!(
+        differ_inside > overlap_pixels / 2,
+        "{differ_inside} of {overlap_pixels}"
+    );
     // Without solids or overlay the frame is the background everywhere.
     let empty = render(&Scene::default(), &cam, &no_overlay);
     let bg = empty.pixel(0, 0);
@@ -378,11 +408,11 @@ fn tiny_odd_and_invalid_cameras_do_not_panic() {
 #[test]
 fn level_of_detail_follows_the_image_size() {
     // A mesh solid has one level, so check the chordal error asked for instead.
-    use prismview::render::lod::error_for;
+    use prismview::render::lod::pixel_error;
     let m = MeshSolid::new(cuboid(DVec3::splat(0.2), DVec3::splat(0.6))).unwrap();
     use prismview::solid::Surface;
-    let small = error_for(&OrbitView::default().camera(80, 48), m.bounds());
-    let big = error_for(&OrbitView::default().camera(1920, 1080), m.bounds());
+    let small = pixel_error(&OrbitView::default().camera(80, 48), m.bounds());
+    let big = pixel_error(&OrbitView::default().camera(1920, 1080), m.bounds());
     assert!(small > 10.0 * big && big > 0.0);
 }
 
@@ -459,4 +489,53 @@ fn camera_json_views_render() {
     let cam = Camera::from_json_file(&p).unwrap();
     let f = render(&demo(), &cam, &RenderOptions::default());
     assert_eq!((f.width, f.height), (50, 40));
+}
+
+/// Issue 21's markers: a filled marker (a sample inside the pattern) shows its set's colour
+/// exactly at its centre in every mode, behind a medium or not (the thickness mode's neutral
+/// white), so no medium tints it.
+#[test]
+fn filled_markers_keep_their_set_colour_in_every_mode() {
+    let scene = demo();
+    let cam = OrbitView {
+        focus: scene.focus(),
+        ..OrbitView::default()
+    }
+    .camera(480, 360);
+    let set = scene.solids[1].color.0;
+    for mode in [
+        Mode::Physical,
+        Mode::PatternFirst,
+        Mode::SamplesFirst,
+        Mode::Intersection,
+        Mode::Thickness,
+    ] {
+        let opts = RenderOptions {
+            mode,
+            labels: false,
+            legend: false,
+            ..RenderOptions::default()
+        };
+        let f = render(&scene, &cam, &opts);
+        let want = if mode == Mode::Thickness {
+            [255; 3]
+        } else {
+            set
+        };
+        let mut behind_media = 0;
+        for m in scene
+            .samples
+            .iter()
+            .filter(|m| m.inside_pattern == Some(true))
+        {
+            let (x, y, _) = cam.project(m.position);
+            let [r, g, b, _] = f.pixel(x as u32, y as u32);
+            assert_eq!([r, g, b], want, "{mode:?}: the marker at ({x:.0}, {y:.0})");
+            behind_media += usize::from(f.thickness_at(x as u32, y as u32, 0) > 0.0);
+        }
+        assert!(
+            behind_media >= 4,
+            "{mode:?}: {behind_media} markers in the pattern's medium"
+        );
+    }
 }

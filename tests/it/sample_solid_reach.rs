@@ -11,42 +11,9 @@ use glam::DVec3;
 use prismview::analysis::{winding_number, TriangleBvh};
 use prismview::composition::prism::PRISM;
 use prismview::composition::{read_samples_str, ReadOptions};
-use prismview::solid::samples::{ConvexClip, Domain, SampleSolid, SampleSolidOptions};
-use prismview::solid::{Surface, TriangleMesh};
-
-/// The mesh's connected components (by shared vertices), as lists of vertex indices.
-fn components(mesh: &TriangleMesh) -> Vec<Vec<usize>> {
-    let mut parent: Vec<usize> = (0..mesh.positions.len()).collect();
-    fn find(p: &mut [usize], mut i: usize) -> usize {
-        while p[i] != i {
-            p[i] = p[p[i]];
-            i = p[i];
-        }
-        i
-    }
-    for t in &mesh.triangles {
-        for k in 1..3 {
-            let (a, b) = (
-                find(&mut parent, t[0] as usize),
-                find(&mut parent, t[k] as usize),
-            );
-            parent[a] = b;
-        }
-    }
-    let mut by_root: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
-    let mut used = vec![false; mesh.positions.len()];
-    for t in &mesh.triangles {
-        for &v in t {
-            if !std::mem::replace(&mut used[v as usize], true) {
-                by_root
-                    .entry(find(&mut parent, v as usize))
-                    .or_default()
-                    .push(v as usize);
-            }
-        }
-    }
-    by_root.into_values().collect()
-}
+use prismview::solid::clip::ConvexPolyhedron;
+use prismview::solid::samples::{Domain, SampleSolid, SampleSolidOptions};
+use prismview::solid::Surface;
 
 fn nearest(points: &[DVec3], p: DVec3) -> f64 {
     points
@@ -90,11 +57,12 @@ fn real_sets_are_hugged_on_both_domains() {
             assert!(by_implicit as f64 >= 0.99 * points.len() as f64);
 
             // No empty piece: each mesh component holds a sample or comes within R of one.
-            let pieces = components(&tess.mesh);
+            let pieces = tess.mesh.components();
             for piece in &pieces {
                 let near = piece
+                    .positions
                     .iter()
-                    .map(|&v| nearest(&points, tess.mesh.positions[v]))
+                    .map(|&v| nearest(&points, v))
                     .fold(f64::INFINITY, f64::min);
                 assert!(
                     near <= reach,
@@ -122,7 +90,7 @@ fn real_sets_are_hugged_on_both_domains() {
             }
             let brute = far as f64 / inside as f64;
             let error = (brute * (1.0 - brute) / inside as f64).sqrt();
-            let f = solid.figures(Some(&ConvexClip::prism()));
+            let f = solid.figures(Some(&ConvexPolyhedron::prism()));
             println!(
                 "{name} {domain:?}: R {reach:.4}, {} clusters, {} pieces ({} in the mesh, {} \
                  dropped), inside {share:.4} (implicit {by_implicit}), far {:.4} ± {:.4} \

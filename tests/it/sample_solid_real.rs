@@ -12,45 +12,20 @@ use prismview::solid::samples::{SampleSolid, SampleSolidOptions};
 use prismview::solid::{Surface, TriangleMesh};
 
 /// Vertices, edges and faces of one component.
-type Counts = (i64, std::collections::HashSet<(u32, u32)>, i64);
-
 /// Euler characteristic of each connected component (by shared vertices).
 fn component_euler(mesh: &TriangleMesh) -> Vec<i64> {
-    let n = mesh.positions.len();
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn find(p: &mut [usize], mut i: usize) -> usize {
-        while p[i] != i {
-            p[i] = p[p[i]];
-            i = p[i];
-        }
-        i
-    }
-    for t in &mesh.triangles {
-        for k in 1..3 {
-            let (a, b) = (
-                find(&mut parent, t[0] as usize),
-                find(&mut parent, t[k] as usize),
-            );
-            parent[a] = b;
-        }
-    }
-    let mut chi: std::collections::BTreeMap<usize, Counts> = Default::default();
-    let mut used = vec![false; n];
-    for t in &mesh.triangles {
-        let root = find(&mut parent, t[0] as usize);
-        let e = chi.entry(root).or_default();
-        e.2 += 1;
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            e.1.insert((a.min(b), a.max(b)));
-            if !used[a as usize] {
-                used[a as usize] = true;
-                e.0 += 1;
-            }
-        }
-    }
-    chi.values()
-        .map(|(v, e, f)| v - e.len() as i64 + f)
+    mesh.components()
+        .iter()
+        .map(|c| {
+            let edges: std::collections::HashSet<(u32, u32)> = c
+                .triangles
+                .iter()
+                .flat_map(|t| {
+                    (0..3).map(move |k| (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3])))
+                })
+                .collect();
+            c.positions.len() as i64 - edges.len() as i64 + c.triangles.len() as i64
+        })
         .collect()
 }
 

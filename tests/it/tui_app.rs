@@ -15,12 +15,14 @@ use glam::DVec3;
 use prismview::composition::PRISM;
 use prismview::render::Mode;
 use prismview::render::{Frame, RenderOptions, RenderStats};
-use prismview::scene::{Camera, OrbitView, SampleMark, Scene, SceneSolid};
+use prismview::scene::{Camera, OrbitView, SampleMark, Scene, SceneSolid, SceneSource};
 use prismview::solid::levels::COARSEST_ERROR;
+use prismview::solid::Level;
 use prismview::solid::SolidKind;
 use prismview::solid::{Aabb, Surface, Tessellation, TriangleMesh};
 use prismview::tui::canvas::render_size;
-use prismview::tui::keymap::BINDINGS;
+use prismview::tui::keymap::{Action, BINDINGS, PANEL_BINDINGS};
+use prismview::tui::refine::FINER_LEVELS;
 use prismview::tui::{App, AppSettings, Capabilities, ColorDepth, Graphics, UiState};
 use ratatui::backend::TestBackend;
 use ratatui::layout::Rect;
@@ -53,7 +55,7 @@ impl Surface for BoxSolid {
 }
 
 /// Red across, green down, blue from the view direction; 12 triangles per visible solid.
-fn gradient(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
+pub(crate) fn gradient(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
     let (w, h) = (camera.width, camera.height);
     let dir = (camera.target - camera.eye).normalize();
     let blue = ((dir.x.atan2(dir.y) + std::f64::consts::PI) * 40.0) as u8 ^ (opts.mode as u8 * 50);
@@ -111,10 +113,11 @@ fn scene() -> Scene {
                 inside_pattern: Some(false),
             },
         ],
+        ..Scene::default()
     }
 }
 
-fn settings(graphics: Graphics, png_dir: &std::path::Path) -> AppSettings {
+pub(crate) fn settings(graphics: Graphics, png_dir: &std::path::Path) -> AppSettings {
     AppSettings {
         view: OrbitView::default(),
         camera: None,
@@ -124,15 +127,18 @@ fn settings(graphics: Graphics, png_dir: &std::path::Path) -> AppSettings {
             available: vec![Graphics::Halfblock, Graphics::Sextant, Graphics::Sixel],
             color: ColorDepth::Truecolor,
             cell_px: (10, 20),
+            notice: None,
         },
         png_size: (64, 48),
         png_dir: png_dir.to_path_buf(),
+        open: SceneSource::default(),
     }
 }
 
-struct Harness {
-    app: App,
-    terminal: Terminal<TestBackend>,
+/// The app on a TestBackend, with a scratch directory for what it saves.
+pub(crate) struct Harness {
+    pub app: App,
+    pub terminal: Terminal<TestBackend>,
     _dir: tempfile::TempDir,
 }
 
@@ -144,6 +150,11 @@ impl Harness {
     fn with(w: u16, h: u16, graphics: Graphics) -> Harness {
         let dir = tempfile::tempdir().unwrap();
         let app = App::new(scene(), gradient, settings(graphics, dir.path()));
+        Self::of(app, dir, w, h)
+    }
+
+    /// `app` (saving into `dir`) on a `w`×`h` terminal, drawn once.
+    pub(crate) fn of(app: App, dir: tempfile::TempDir, w: u16, h: u16) -> Harness {
         let mut h = Harness {
             app,
             terminal: Terminal::new(TestBackend::new(w, h)).unwrap(),
@@ -155,7 +166,7 @@ impl Harness {
 
     /// Draws, and again after each batch of background tessellations, until the picture is
     /// the one the view asks for.
-    fn draw(&mut self) {
+    pub(crate) fn draw(&mut self) {
         self.app.draw(&mut self.terminal, 1, &mut || false).unwrap();
         while self.app.is_refining() {
             assert!(
@@ -166,13 +177,13 @@ impl Harness {
         }
     }
 
-    fn key(&mut self, code: KeyCode) {
+    pub(crate) fn key(&mut self, code: KeyCode) {
         self.app
             .handle_event(Event::Key(KeyEvent::new(code, KeyModifiers::NONE)));
         self.draw();
     }
 
-    fn mouse(&mut self, kind: MouseEventKind, column: u16, row: u16) {
+    pub(crate) fn mouse(&mut self, kind: MouseEventKind, column: u16, row: u16) {
         self.app.handle_event(Event::Mouse(MouseEvent {
             kind,
             column,
@@ -182,21 +193,21 @@ impl Harness {
         self.draw();
     }
 
-    fn line(&self, y: u16) -> String {
+    pub(crate) fn line(&self, y: u16) -> String {
         let buf = self.terminal.backend().buffer();
         (0..buf.area.width).map(|x| buf[(x, y)].symbol()).collect()
     }
 
-    fn status(&self) -> String {
+    pub(crate) fn status(&self) -> String {
         self.line(self.terminal.backend().buffer().area.height - 1)
     }
 
-    fn screen(&self) -> String {
+    pub(crate) fn screen(&self) -> String {
         let h = self.terminal.backend().buffer().area.height;
         (0..h).map(|y| self.line(y) + "\n").collect()
     }
 
-    fn dir(&self) -> &std::path::Path {
+    pub(crate) fn dir(&self) -> &std::path::Path {
         self._dir.path()
     }
 }
@@ -310,7 +321,7 @@ fn a_key_names_the_visible_solids_and_thickness_mode_has_a_scale() {
         "{}",
         h.line(0)
     );
-    let blue = prismview::style::default_color(prismview::style::Group::Pattern).0;
+    let blue = prismview::style::default_color(prismview::style::Group::Pattern, 0).0;
     assert_eq!(
         h.terminal.backend().buffer()[(1, 0)].fg,
         Color::Rgb(blue[0], blue[1], blue[2])
@@ -350,29 +361,46 @@ fn formula_char(c: char) -> bool {
     c.is_alphanumeric() || ('₀'..='₉').contains(&c)
 }
 
+/// At pitch 20° and at ±89° (where the corners above and below one another project close
+/// together), at every eighth of a turn: no two labels run together, and none is written into
+/// the status line.
 #[test]
 fn corner_labels_never_run_into_each_other() {
-    for (w, h) in [(20, 8), (24, 9), (30, 10), (36, 12), (44, 14)] {
+    for (w, h) in [(20, 8), (24, 9), (30, 10), (36, 12), (44, 14), (80, 24)] {
         let mut harness = Harness::new(w, h);
-        for _ in 0..8 {
-            let screen = harness.screen();
-            // The status line (last) and the solids' key (names, no subscripts) aside, every run
-            // of formula characters that holds a subscript is one label, or a part of one cut
-            // by the view's edge.
-            for line in screen.lines().take(h as usize - 1) {
-                let chars: Vec<char> = line.chars().collect();
-                for run in chars.split(|&c| !formula_char(c)) {
-                    let run: String = run.iter().collect();
-                    if run.chars().any(|c| ('₀'..='₉').contains(&c)) {
-                        assert!(
-                            PRISM.corners.iter().any(|k| k.formula.contains(&run)),
-                            "{w}×{h}: labels ran together into {run:?}:\n{screen}"
-                        );
+        // Pitch 20°, then up to 89° (14 steps of 5°), then down to −89°.
+        for (steps, key) in [(0, KeyCode::Up), (14, KeyCode::Up), (36, KeyCode::Down)] {
+            for _ in 0..steps {
+                harness.key(key);
+            }
+            for _ in 0..8 {
+                let screen = harness.screen();
+                // The status line (last) and the solids' key (names, no subscripts) aside, every
+                // run of formula characters that holds a subscript is one label, or a part of one
+                // cut by the view's edge.
+                for line in screen.lines().take(h as usize - 1) {
+                    let chars: Vec<char> = line.chars().collect();
+                    for run in chars.split(|&c| !formula_char(c)) {
+                        let run: String = run.iter().collect();
+                        if run.chars().any(|c| ('₀'..='₉').contains(&c)) {
+                            assert!(
+                                PRISM.corners.iter().any(|k| k.formula.contains(&run)),
+                                "{w}×{h}: labels ran together into {run:?}:\n{screen}"
+                            );
+                        }
                     }
                 }
+                let status = harness.status();
+                assert!(
+                    !status.chars().any(|c| ('₀'..='₉').contains(&c)),
+                    "{w}×{h}: a label in the status line {status:?}"
+                );
+                harness.key(KeyCode::Left);
             }
-            harness.key(KeyCode::Left);
         }
+        // The narrow status lines leave the angles out.
+        let status = harness.status();
+        assert!(w < 80 || status.contains("pitch -89°"), "{status}");
     }
 }
 
@@ -382,7 +410,7 @@ fn help_lists_every_key_and_esc_closes_it_first() {
     h.key(KeyCode::Char('?'));
     assert_eq!(h.app.ui(), UiState::Help);
     let screen = h.screen();
-    for b in BINDINGS {
+    for b in BINDINGS.iter().chain(PANEL_BINDINGS) {
         assert!(screen.contains(b.shown), "{:?} missing", b.shown);
         assert!(screen.contains(b.help), "{:?} missing", b.help);
     }
@@ -401,11 +429,11 @@ fn help_lists_every_key_and_esc_closes_it_first() {
 }
 
 #[test]
-fn help_on_a_short_screen_uses_two_columns() {
+fn help_on_an_80x24_screen_lists_every_key() {
     let mut h = Harness::new(80, 24);
     h.key(KeyCode::Char('?'));
     let screen = h.screen();
-    for b in BINDINGS {
+    for b in BINDINGS.iter().chain(PANEL_BINDINGS) {
         assert!(screen.contains(b.help), "{:?} missing at 80×24", b.help);
     }
 }
@@ -424,7 +452,7 @@ fn golden(name: &str, actual: &str) {
 }
 
 /// The level the view asks for the unit box at a camera size.
-fn level_asked(width: u32, height: u32) -> u32 {
+fn level_asked(width: u32, height: u32) -> Level {
     let camera = OrbitView::default().camera(width, height);
     let unit = Aabb {
         min: DVec3::ZERO,
@@ -451,13 +479,22 @@ fn a_smaller_view_draws_the_finer_levels_built_until_its_own_are_built() {
     assert!(h.app.settle(Duration::from_secs(30)));
     h.draw();
     assert_eq!(h.app.drawn_levels(), [(0, next), (1, next)]);
-    // Much smaller: more than two levels coarser, so a level of its own.
+    // Much smaller: more than two levels coarser, so a level of its own, or one built
+    // already that is at most FINER_LEVELS finer (the pattern's classification builds its
+    // fine level in the background, so the pattern may have had no coarsest level drawn).
     h.terminal.backend_mut().resize(20, 5);
     h.draw();
     let (w, h_px) = render_size(Graphics::Halfblock, Rect::new(0, 0, 20, 4), (10, 20));
     let own = level_asked(w, h_px);
-    assert!(own + 2 < built, "{own} {built}");
-    assert_eq!(h.app.drawn_levels(), [(0, own), (1, own)]);
+    assert!(own.finer(FINER_LEVELS) < built, "{own} {built}");
+    let drawn = h.app.drawn_levels();
+    assert_eq!(drawn.len(), 2);
+    for &(_, level) in drawn {
+        assert!(
+            own.up_to(own.finer(FINER_LEVELS)).any(|l| l == level),
+            "{drawn:?}, own {own}"
+        );
+    }
 }
 
 /// Opened by the test below: until then the box's fine levels cannot be built.
@@ -517,13 +554,18 @@ fn the_first_picture_does_not_wait_for_the_fine_levels() {
     };
     let built = level_asked(120, 78);
     let s = draw_until(&mut app, "a picture", &|a| !a.drawn_levels().is_empty());
-    assert_eq!(app.drawn_levels(), [(0, 0), (1, 0)], "the coarsest first");
+    let coarsest = Level::COARSEST;
+    assert_eq!(
+        app.drawn_levels(),
+        [(0, coarsest), (1, coarsest)],
+        "the coarsest first"
+    );
     assert!(s.contains("refining…"), "{s}");
     let s = draw_until(&mut app, "the pattern refined", &|a| {
         a.drawn_levels()[0] == (0, built)
     });
     // The slow one is still shown at its coarsest.
-    assert_eq!(app.drawn_levels(), [(0, built), (1, 0)]);
+    assert_eq!(app.drawn_levels(), [(0, built), (1, coarsest)]);
     assert!(s.contains("refining…") && s.contains("24 tri"), "{s}");
     // Keys act while the fine level is being built.
     app.handle_key(KeyEvent::new(KeyCode::Right, KeyModifiers::NONE));
@@ -550,6 +592,7 @@ fn q_quits_while_a_tessellation_runs() {
     let scene = Scene {
         solids: vec![SceneSolid::new("stuck", SolidKind::Mesh, Arc::new(stuck))],
         samples: Vec::new(),
+        ..Scene::default()
     };
     let dir = tempfile::tempdir().unwrap();
     let mut app = App::new(scene, gradient, settings(Graphics::Halfblock, dir.path()));
@@ -637,6 +680,41 @@ fn selection_hides_solids_and_changes_density() {
     assert!(h.app.options().specular && !h.app.options().icons);
 }
 
+/// `f` aims the view at the data (the samples, here: the box solids have no mesh) at zoom 1
+/// from where it looks; `r` brings back the start's view, visibility and densities.
+#[test]
+fn f_fits_the_data_and_r_resets_view_visibility_and_densities() {
+    let mut h = Harness::new(160, 40);
+    let start = h.app.camera_at(100, 80);
+    h.key(KeyCode::Tab);
+    h.key(KeyCode::Char(' '));
+    h.key(KeyCode::Char(']'));
+    h.key(KeyCode::Tab);
+    h.key(KeyCode::Tab);
+    h.key(KeyCode::Char('['));
+    h.key(KeyCode::Char('+'));
+    h.key(KeyCode::Char('+'));
+    h.key(KeyCode::Left);
+    h.key(KeyCode::Char('f'));
+    let focus = h.app.scene().focus();
+    let fitted = h.app.camera_at(100, 80);
+    assert!(h.status().contains("yaw 35° pitch 20°"), "{}", h.status());
+    assert!(h.status().contains("zoom 1.00"), "{}", h.status());
+    assert!(
+        fitted.target.distance(focus.centre) < 1e-12,
+        "{fitted:?} {focus:?}"
+    );
+    assert!(
+        fitted.target.distance(start.target) > 0.05,
+        "the samples' centre is not the prism's"
+    );
+    h.key(KeyCode::Char('r'));
+    assert_eq!(h.app.camera_at(100, 80), start);
+    let solids = &h.app.scene().solids;
+    assert!(solids.iter().all(|s| s.visible && s.density == 1.0));
+    assert_eq!(h.app.options().density_scale, 1.0);
+}
+
 #[test]
 fn s_saves_a_new_png_and_says_where() {
     let mut h = Harness::new(120, 40);
@@ -660,6 +738,20 @@ fn s_saves_a_new_png_and_says_where() {
     // The message lasts until the next key.
     h.key(KeyCode::Left);
     assert!(!h.status().contains("saved"));
+    // Presses during a save are queued, and each is saved in turn.
+    h.app.apply(Action::SavePng);
+    h.app.apply(Action::SavePng);
+    h.app
+        .draw_screen(&mut h.terminal, 1, &mut || false)
+        .unwrap();
+    assert!(h.status().contains("(1 more queued)"), "{}", h.status());
+    h.draw();
+    h.draw();
+    for n in [3, 4] {
+        let path = h.dir().join(format!("prismview-{n:04}.png"));
+        assert_eq!(png_size(&path), (64, 48), "{}", path.display());
+    }
+    assert!(!h.dir().join("prismview-0005.png").exists());
 }
 
 #[test]
@@ -676,7 +768,8 @@ fn g_cycles_the_graphics_and_sextants_draw_two_colour_cells() {
             ('\u{1FB00}'..='\u{1FB3B}').contains(&c) || "▌▐█ ".contains(c)
         })
         .count();
-    assert!(sextants > 80 * 18 - 60, "{sextants} sextant cells");
+    // Every other cell holds a letter of a label or tick, or a marker.
+    assert!(sextants > 80 * 18 - 150, "{sextants} sextant cells");
     h.key(KeyCode::Char('g'));
     assert_eq!(h.app.graphics(), Graphics::Sixel);
     h.key(KeyCode::Char('g'));
@@ -760,7 +853,16 @@ fn dragging_orbits_and_a_click_names_a_sample() {
     h.mouse(MouseEventKind::Down(MouseButton::Left), x, y);
     h.mouse(MouseEventKind::Up(MouseButton::Left), x, y);
     let s = h.status();
-    assert!(s.contains("sample TK-7]52;c;x: inside the pattern"), "{s}");
+    assert!(
+        s.contains("◉ TK-7]52;c;x · Cr# 0.500 Fe3# 0.333 Fe2# 0.500"),
+        "{s}"
+    );
+    assert_eq!(h.app.picked(), Some(0));
+    // A click away from every sample lets the selection go.
+    h.mouse(MouseEventKind::Down(MouseButton::Left), 2, 2);
+    h.mouse(MouseEventKind::Up(MouseButton::Left), 2, 2);
+    assert_eq!(h.app.picked(), None);
+    assert!(!h.status().contains('◉'), "{}", h.status());
 }
 
 #[test]
@@ -771,6 +873,7 @@ fn a_fixed_camera_is_kept_until_steered() {
         pitch_deg: 10.0,
         zoom: 2.0,
         orthographic: false,
+        ..OrbitView::default()
     }
     .camera(800, 600);
     let mut s = settings(Graphics::Halfblock, dir.path());

@@ -1,15 +1,17 @@
 //! End to end in tmux: the real binary on the embedded demo scene in a detached 120×40
 //! session, driven by keys, read back with capture-pane; the terminal must leave the alternate
-//! screen after `q`, SIGTERM and SIGHUP, also while the background still tessellates. Every
-//! wait polls the screen (generous limits, for a loaded machine). Skipped (with a message)
-//! when tmux is not installed, except in CI (`CI` set), where that fails.
+//! screen after `q`, SIGTERM and SIGHUP, also while the background still tessellates; and one
+//! pass of the working view (table, sort, filter, classic view, diagrams, skipped rows, the
+//! CSV and camera saved) on README's Norilsk example. Every wait polls the screen (generous
+//! limits, for a loaded machine). Skipped (with a message) when tmux is not installed, except
+//! in CI (`CI` set), where that fails.
 
 use std::path::Path;
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-use crate::common::png_size;
-use crate::common::skip_without;
+use crate::common::real::SCHONEVELD;
+use crate::common::{png_size, shared_data, skip_without};
 
 const BIN: &str = env!("CARGO_BIN_EXE_prismview");
 
@@ -264,4 +266,233 @@ fn a_terminal_that_hangs_up_ends_the_app() {
         }
         std::thread::sleep(Duration::from_millis(50));
     }
+}
+
+/// README's Norilsk example in `dir`: `historical.csv` (the Barnes & Kunilov rows of
+/// Schoneveld2020.csv) and `new.csv` (the rest), split by the Reference column as README's
+/// script splits them, and `trend.toml` fitted to the historical rows by the binary.
+fn norilsk_example(data: &Path, dir: &Path) {
+    let mut reader = csv::Reader::from_path(data).unwrap();
+    let headers = reader.headers().unwrap().clone();
+    let reference = headers.iter().position(|h| h == "Reference").unwrap();
+    let mut old = csv::Writer::from_path(dir.join("historical.csv")).unwrap();
+    let mut new = csv::Writer::from_path(dir.join("new.csv")).unwrap();
+    old.write_record(&headers).unwrap();
+    new.write_record(&headers).unwrap();
+    for record in reader.records() {
+        let r = record.unwrap();
+        let target = if &r[reference] == "Barnes and Kunilov, 2000" {
+            &mut old
+        } else {
+            &mut new
+        };
+        target.write_record(&r).unwrap();
+    }
+    old.flush().unwrap();
+    new.flush().unwrap();
+    let fit = Command::new(BIN)
+        .args(["fit-pattern", "historical.csv", "--out", "trend.toml"])
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    assert!(
+        fit.status.success(),
+        "{}",
+        String::from_utf8_lossy(&fit.stderr)
+    );
+}
+
+/// The signed distances of the table's rows on a screen (`in -0.012`, `out +0.034`).
+fn distances(screen: &str) -> Vec<f64> {
+    screen
+        .lines()
+        .filter_map(|l| {
+            let words: Vec<&str> = l.split_whitespace().collect();
+            let at = words.iter().rposition(|w| *w == "in" || *w == "out")?;
+            words.get(at + 1)?.trim_end_matches('│').parse().ok()
+        })
+        .collect()
+}
+
+#[test]
+fn the_working_view_on_the_norilsk_example() {
+    let Some(data) = shared_data(SCHONEVELD) else {
+        return;
+    };
+    let Some(t) = Tmux::new("work") else { return };
+    norilsk_example(&data, t.dir());
+    let args = ["--pattern", "trend.toml", "--samples", "new.csv"];
+    let mut view = args.to_vec();
+    view.extend(["--graphics", "halfblock", "--png-size", "320x240"]);
+    t.start("w", &view);
+    // The rows the reader skipped are counted at once; the picture comes.
+    t.wait_for("w", "the first picture", |s| {
+        let status = Tmux::status_line(s);
+        status.contains(" ms │") && status.contains("46 skipped (!)")
+    });
+    t.keys("w", &["t"]);
+    t.wait_for("w", "the table", |s| s.contains(" new · 174 rows "));
+    // The classification comes from the background: every row gets its verdict.
+    let s = t.wait_for("w", "the verdicts", |s| {
+        distances(s).len() > 20 && !s.contains("classifying")
+    });
+    assert!(s.contains("line▲"), "{s}");
+    // Sorted by the distance to the pattern, the farthest outside first.
+    t.keys("w", &["<"]);
+    let s = t.wait_for("w", "the sort", |s| s.contains('▼'));
+    let d = distances(&s);
+    assert!(
+        d.windows(2).all(|w| w[0] >= w[1]) && d[0] > 0.0,
+        "{d:?}\n{s}"
+    );
+    // Outside only: README's 21 of 174.
+    t.keys("w", &["x"]);
+    let s = t.wait_for("w", "the filter", |s| {
+        s.contains(" new · 21 rows · outside only ")
+    });
+    assert!(distances(&s).iter().all(|&d| d > 0.0), "{s}");
+    assert_eq!(distances(&s).len(), 21, "every row in sight:\n{s}");
+    // The view from straight above the base.
+    t.keys("w", &["v"]);
+    t.wait_for("w", "the base view", |s| {
+        Tmux::status_line(s).contains("base Cr–Al–Fe³⁺")
+    });
+    t.keys("w", &["d"]);
+    t.wait_for("w", "the diagrams", |s| {
+        s.contains("diagrams") && s.contains("Mg#") && s.contains("Fe3#")
+    });
+    t.keys("w", &["!"]);
+    let s = t.wait_for("w", "the skipped rows", |s| s.contains(" 46 skipped rows "));
+    assert!(s.contains("new.csv") && s.contains("reason"), "{s}");
+    t.keys("w", &["c"]);
+    t.wait_for("w", "the CSV", |s| {
+        s.contains("prismview-0001.csv (174 rows)")
+    });
+    t.keys("w", &["C"]);
+    t.wait_for("w", "the camera", |s| s.contains("prismview-0001.json"));
+    t.keys("w", &["s"]);
+    t.wait_for("w", "the PNG", |s| {
+        s.contains("prismview-0001.png (320×240)")
+    });
+    t.keys("w", &["q"]);
+    t.wait_dead("w", Duration::from_secs(10));
+    assert!(t.left_alternate_screen("w"));
+
+    // The CSV is what `classify --out` writes for the same files.
+    let mut classify = vec!["classify"];
+    classify.extend(args);
+    classify.extend(["--out", "classified.csv"]);
+    let run = |argv: &[&str]| {
+        let out = Command::new(BIN)
+            .args(argv)
+            .current_dir(t.dir())
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    run(&classify);
+    let read = |name: &str| std::fs::read(t.dir().join(name)).unwrap();
+    assert_eq!(read("prismview-0001.csv"), read("classified.csv"));
+    // `render --camera` of the JSON draws the PNG that `s` saved, pixel for pixel.
+    let mut render = vec!["render"];
+    render.extend(args);
+    render.extend(["--camera", "prismview-0001.json", "--out", "rendered.png"]);
+    run(&render);
+    // Both are written by the same encoder, so the same pixels give the same bytes.
+    assert_eq!(png_size(&t.dir().join("prismview-0001.png")), (320, 240));
+    assert!(
+        read("prismview-0001.png") == read("rendered.png"),
+        "render --camera differs from the saved PNG"
+    );
+}
+
+/// Inside tmux, `auto` probes only with what tmux answers itself: the kitty query (an APC
+/// string, which tmux takes as a pane title) is not sent, so the title is what it was.
+#[test]
+fn inside_tmux_the_probe_leaves_the_pane_title_alone() {
+    let Some(t) = Tmux::new("title") else { return };
+    t.start("p", &[]);
+    t.wait_for("p", "the status line", |s| s.contains(" physical "));
+    let host = t.display("p", "#{host}");
+    t.keys("p", &["q"]);
+    t.wait_dead("p", Duration::from_secs(10));
+    assert_eq!(t.display("p", "#{pane_title}"), host);
+}
+
+/// Whether the tmux here may have been built with sixel (3.4 and later; `tmux -V` says
+/// `tmux 3.3a`, `tmux next-3.5`, `tmux master`): an older one never has it.
+fn may_have_sixel() -> bool {
+    let out = Command::new("tmux").arg("-V").output().unwrap();
+    let version = String::from_utf8_lossy(&out.stdout);
+    let number: String = (version
+        .trim_start_matches(|c: char| !c.is_ascii_digit())
+        .chars())
+    .take_while(|c| c.is_ascii_digit() || *c == '.')
+    .collect();
+    let mut parts = number.split('.').map(|p| p.parse::<u32>().unwrap_or(0));
+    let (major, minor) = (parts.next(), parts.next().unwrap_or(0));
+    major.is_none_or(|major| (major, minor) >= (3, 4))
+}
+
+/// Image protocols tmux cannot pass on (kitty never, sixel where tmux does not say it has
+/// it) fall back to half blocks with a note, instead of a blank picture.
+#[test]
+fn image_protocols_tmux_cannot_show_fall_back_to_half_blocks() {
+    let Some(t) = Tmux::new("images") else { return };
+    for graphics in ["kitty", "sixel"] {
+        t.start(graphics, &["--graphics", graphics]);
+        let s = t.wait_for(graphics, "the first picture", |s| {
+            Tmux::status_line(s).contains(" ms │")
+        });
+        if graphics == "sixel" && may_have_sixel() && !s.contains("tmux") {
+            // This tmux has sixel: it draws it, and nothing falls back.
+            t.keys(graphics, &["q"]);
+            continue;
+        }
+        assert!(
+            s.contains('▀'),
+            "{graphics}: half blocks fill the view:\n{s}"
+        );
+        assert!(
+            Tmux::status_line(&s).contains(&format!("{graphics} does not pass through tmux")),
+            "{s}"
+        );
+        assert!(Tmux::status_line(&s).contains("halfblock"), "{s}");
+        t.keys(graphics, &["q"]);
+        t.wait_dead(graphics, Duration::from_secs(10));
+    }
+}
+
+/// A key's escape sequence split by the link (Esc alone, the rest 10 ms later) is still the
+/// key; an Esc with nothing after it quits once the wait for the rest is over.
+#[test]
+fn an_escape_sequence_split_in_two_is_one_key() {
+    let Some(t) = Tmux::new("escape") else { return };
+    t.start("e", &["--graphics", "halfblock"]);
+    t.wait_for("e", "the status line", |s| s.contains("yaw 30° pitch 20°"));
+    let split = [
+        "send-keys",
+        "-t",
+        "e",
+        "Escape",
+        ";",
+        "run-shell",
+        "sleep 0.01",
+        ";",
+        "send-keys",
+        "-t",
+        "e",
+        "-l",
+        "[D",
+    ];
+    assert!(t.tmux(&split).status.success());
+    t.wait_for("e", "the turn", |s| s.contains("yaw 35° pitch 20°"));
+    assert_eq!(t.display("e", "#{pane_dead}"), "0", "Esc [D quit the view");
+    t.keys("e", &["Escape"]);
+    t.wait_dead("e", Duration::from_secs(10));
+    assert!(t.left_alternate_screen("e"));
 }

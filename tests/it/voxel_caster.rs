@@ -7,7 +7,7 @@ use crate::common::analytic::Sphere;
 use glam::DVec3;
 use prismview::analysis::voxel::caster::render_voxels;
 use prismview::analysis::voxel::voxelize_scene;
-use prismview::render::{render, RenderOptions};
+use prismview::render::{lod::LodPolicy, render, RenderOptions};
 use prismview::scene::{Camera, OrbitView, Scene, SceneSolid};
 use prismview::solid::SolidKind;
 use prismview::solid::Surface;
@@ -63,6 +63,7 @@ fn voxel_thickness_converges_to_the_sphere_and_the_raster_engine() {
             Arc::new(SPHERE),
         )],
         samples: vec![],
+        ..Scene::default()
     };
     let camera = OrbitView::default().camera(160, 120);
     let (w, h) = (camera.width as usize, camera.height as usize);
@@ -76,7 +77,7 @@ fn voxel_thickness_converges_to_the_sphere_and_the_raster_engine() {
         })
         .collect();
     let opts = RenderOptions {
-        max_error: Some(1e-4),
+        lod: LodPolicy::max_error(1e-4),
         ..RenderOptions::default()
     };
     let mesh = scene.solids[0].levels.for_error(1e-4);

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use crate::common::analytic::Sphere;
 use glam::DVec3;
 use prismview::commands::render::{run, Engine, RenderArgs};
-use prismview::render::RenderOptions;
+use prismview::render::{lod::LodPolicy, RenderOptions};
 use prismview::scene::{OrbitView, Scene, SceneSolid};
 use prismview::solid::SolidKind;
 
@@ -31,6 +31,7 @@ fn the_voxel_engine_renders_like_the_raster_engine() {
             }),
         )],
         samples: vec![],
+        ..Scene::default()
     };
     let dir = tempfile::tempdir().unwrap();
     let images: Vec<Vec<f32>> = [Engine::Raster, Engine::Voxels]
@@ -45,7 +46,7 @@ fn the_voxel_engine_renders_like_the_raster_engine() {
                 camera: OrbitView::default().camera(160, 120),
                 // A fine mesh, so the raster engine is the closer of the two to the sphere.
                 options: RenderOptions {
-                    max_error: Some(1e-4),
+                    lod: LodPolicy::max_error(1e-4),
                     ..RenderOptions::default()
                 },
                 thickness_out: Some(npy.clone()),

@@ -11,8 +11,8 @@ use prismview::analysis::ColumnGrid;
 use prismview::commands::voxelize::{run, VoxelizeArgs};
 use prismview::commands::UsageError;
 use prismview::scene::{Scene, SceneSolid};
-use prismview::solid::SolidKind;
 use prismview::solid::Surface;
+use prismview::solid::{Level, SolidKind};
 
 fn scene(solids: Vec<(SolidKind, Arc<dyn Surface>)>) -> Scene {
     Scene {
@@ -22,6 +22,7 @@ fn scene(solids: Vec<(SolidKind, Arc<dyn Surface>)>) -> Scene {
             .map(|(k, (kind, s))| SceneSolid::new(format!("solid {k}"), kind, s))
             .collect(),
         samples: vec![],
+        ..Scene::default()
     }
 }
 
@@ -34,7 +35,8 @@ const SPHERE: Sphere = Sphere {
 fn scan_converted_columns_match_the_exact_surface() {
     let sc = scene(vec![(SolidKind::Pattern, Arc::new(SPHERE))]);
     let grid = ColumnGrid::around(scene_bounds(&sc), 64);
-    let (scanned, volumes) = scene_columns(&sc, grid, 1e-5);
+    let fine = vec![Level::for_error(1e-5); sc.solids.len()];
+    let (scanned, volumes) = scene_columns(&sc, grid, &fine);
     let exact = exact_columns(grid, &[&SPHERE]);
     let mut worst: f64 = 0.0;
     let mut mismatched = 0;
@@ -123,7 +125,8 @@ fn identical_solids_overlap_fully_and_disjoint_ones_not_at_all() {
         (SolidKind::Samples, Arc::new(other)),
     ]);
     let grid = ColumnGrid::around(scene_bounds(&sc), 128);
-    let (cols, _) = scene_columns(&sc, grid, 1e-4);
+    let levels = vec![Level::for_error(1e-4); sc.solids.len()];
+    let (cols, _) = scene_columns(&sc, grid, &levels);
     let v = |s: usize| cols.union_volume(&[s]);
     let iou = prismview::analysis::summary::iou;
     assert_eq!(iou(v(0), v(1), cols.overlap_volume(&[0], &[1])), 1.0);

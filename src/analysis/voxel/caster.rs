@@ -3,9 +3,9 @@
 //! compositor ([`crate::render::pipeline::compose`]) — the same optics, modes, overlay and legend as
 //! the thickness renderer — so the two engines differ only in where the stretches come from.
 //!
-//! A ray starts where the scan converter's does (the near plane, along the pixel's ray) and
-//! distances are measured the same way (from the eye, or the eye's plane for orthographic
-//! cameras). Voxels have no smooth normals, so the caster reports no surface entries and
+//! A ray starts where the scan converter's does (the near plane, along the pixel's ray), is
+//! cut to the scene's clip region by the same [`RayWindow`], and distances are measured the
+//! same way (from the eye, or the eye's plane for orthographic cameras). Voxels have no smooth normals, so the caster reports no surface entries and
 //! draws no highlights (`opts.specular` is ignored).
 
 use std::time::Instant;
@@ -14,15 +14,18 @@ use super::dda::ray_segments;
 use super::grid::VoxelGrid;
 use crate::render::pipeline::{cast_each_pixel, compose, invalid_frame, StretchSource};
 use crate::render::raster::clip::ClipSpace;
-use crate::render::resolve::sweep::{PixelStatus, RaySink, SweepCounts};
+use crate::render::resolve::sweep::{PixelStatus, RaySink, RayWindow, SweepCounts};
 use crate::render::{Frame, RenderOptions};
 use crate::scene::{Camera, Scene};
+use crate::solid::clip::ConvexPolyhedron;
 
 /// The stretches of a camera's pixel rays through a voxel grid.
 struct VoxelSource<'a> {
     grid: &'a VoxelGrid,
     camera: &'a Camera,
     clip: ClipSpace,
+    /// The region the rays are clipped to.
+    region: Option<&'a ConvexPolyhedron>,
     /// Solids drawn: the bits of the visible ones.
     visible: u64,
 }
@@ -31,7 +34,8 @@ impl VoxelSource<'_> {
     /// Sends pixel (x, y)'s stretches to `sink`.
     fn cast<S: RaySink>(&self, x: u32, y: u32, sink: &mut S, inside: &mut Vec<u32>) {
         let (origin, direction) = self.camera.pixel_ray(x as f64, y as f64);
-        let t_min = self.clip.near() * self.clip.ray_factor(x, y);
+        let factor = self.clip.ray_factor(x, y);
+        let window = RayWindow::of_pixel(&self.clip, self.region, x, y, factor);
         // Neighbouring stretches that differ only in hidden solids join into one.
         let mut pending: Option<(f64, f64, u64)> = None;
         let mut emit = |sink: &mut S, (t0, t1, mask): (f64, f64, u64)| {
@@ -43,18 +47,19 @@ impl VoxelSource<'_> {
             }
             sink.segment(t0, t1, inside);
         };
-        for s in ray_segments(self.grid, origin, direction, t_min) {
+        for s in ray_segments(self.grid, origin, direction, window.start) {
             let mask = s.mask & self.visible;
-            if mask == 0 {
+            let (t0, t1) = (window.clamp(s.t0), window.clamp(s.t1));
+            if mask == 0 || t1 <= t0 {
                 continue;
             }
             pending = match pending {
-                Some((t0, t1, m)) if m == mask && t1 >= s.t0 => Some((t0, s.t1, m)),
+                Some((from, to, m)) if m == mask && to >= t0 => Some((from, t1, m)),
                 Some(p) => {
                     emit(sink, p);
-                    Some((s.t0, s.t1, mask))
+                    Some((t0, t1, mask))
                 }
-                None => Some((s.t0, s.t1, mask)),
+                None => Some((t0, t1, mask)),
             };
         }
         if let Some(p) = pending {
@@ -115,6 +120,7 @@ pub fn render_voxels(
         grid,
         camera,
         clip: ClipSpace::new(camera),
+        region: scene.clip.as_ref(),
         visible,
     };
     let mut frame = compose(scene, camera, opts, &source.clip, None, &source);
@@ -185,6 +191,7 @@ mod tests {
                 grid: &grid,
                 camera: &camera,
                 clip: ClipSpace::new(&camera),
+                region: None,
                 visible,
             };
             let mut out = vec![0u8; 9 * rows as usize];
@@ -218,6 +225,7 @@ mod tests {
                 Arc::new(MeshSolid::new(mesh).unwrap()),
             )],
             samples: vec![],
+            ..Scene::default()
         };
         let grid = crate::analysis::voxel::voxelize_scene(&scene, 8).unwrap();
         let mut camera = OrbitView::default().camera(8, 8);

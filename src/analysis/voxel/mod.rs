@@ -16,10 +16,13 @@ pub mod grid;
 
 use std::sync::Arc;
 
+use rayon::prelude::*;
+
 use crate::analysis::classify::CLASSIFY_MAX_ERROR;
 use crate::render;
 use crate::scene::Scene;
-use crate::solid::{Aabb, Tessellation, TessellationLevels};
+use crate::solid::clip::clipped_volume;
+use crate::solid::{Aabb, Level, Tessellation};
 use columns::{ColumnGrid, Columns, ZInterval};
 use grid::{TooManySolids, VoxelGrid};
 
@@ -35,18 +38,24 @@ pub struct Voxelization {
     /// volume estimate).
     pub columns: Columns,
     pub voxels: VoxelGrid,
-    /// Each solid's mesh volume by the divergence theorem, prism units³.
+    /// Each solid's mesh volume by the divergence theorem (the mesh clipped to the scene's
+    /// clip region and capped), prism units³.
     pub mesh_volumes: Vec<f64>,
     /// The chordal error the meshes were asked for, prism units.
     pub max_error: f64,
 }
 
-/// Bounds of every solid of the scene (visible or not).
+/// Bounds of every solid of the scene (visible or not), cut to the bounds of the scene's clip
+/// region where it has one (nothing of a solid lies outside them).
 pub fn scene_bounds(scene: &Scene) -> Aabb {
-    scene
+    let solids = scene
         .solids
         .iter()
-        .fold(Aabb::EMPTY, |b, s| b.union(s.surface().bounds()))
+        .fold(Aabb::EMPTY, |b, s| b.union(s.surface().bounds()));
+    match &scene.clip {
+        Some(region) => solids.intersection(region.bounds()),
+        None => solids,
+    }
 }
 
 /// The chordal error a grid asks of the meshes: a quarter of its smallest spacing, and no more
@@ -54,24 +63,30 @@ pub fn scene_bounds(scene: &Scene) -> Aabb {
 /// sphere's volume, which must stay below what the voxels resolve — but no finer than the
 /// finest cached level.
 pub fn error_for(grid: &ColumnGrid) -> f64 {
-    let finest = TessellationLevels::level_error(crate::solid::levels::MAX_LEVEL);
+    let finest = Level::FINEST.error();
     (grid.spacing.min_element() * 0.25)
         .min(CLASSIFY_MAX_ERROR)
         .max(finest)
 }
 
 /// The columns of `grid` through every solid of `scene`, from the scan converter on meshes
-/// at `max_error`; also the meshes' volumes.
-pub fn scene_columns(scene: &Scene, grid: ColumnGrid, max_error: f64) -> (Columns, Vec<f64>) {
+/// at `levels` (one per scene solid), cut to the scene's clip region; also the meshes'
+/// volumes, of the meshes clipped to that region and capped.
+pub fn scene_columns(scene: &Scene, grid: ColumnGrid, levels: &[Level]) -> (Columns, Vec<f64>) {
     let tess: Vec<Arc<Tessellation>> = scene
         .solids
         .iter()
-        .map(|s| s.levels.for_error(max_error))
+        .zip(levels)
+        .map(|(s, &l)| s.levels.get(l))
         .collect();
-    let volumes = tess.iter().map(|t| t.mesh.volume()).collect();
+    let region = scene.clip.as_ref();
+    let volumes = tess
+        .par_iter()
+        .map(|t| clipped_volume(&t.mesh, region))
+        .collect();
     let meshes: Vec<_> = tess.iter().map(|t| &t.mesh).collect();
     let camera = grid.camera();
-    let (pixels, _) = render::segments(&meshes, &camera);
+    let (pixels, _) = render::segments(&meshes, &camera, region);
     // Orthographic distances run from the eye's plane: z = eye − t.
     let eye_z = camera.eye.z;
     let ny = grid.dims[1];
@@ -93,7 +108,8 @@ pub fn scene_columns(scene: &Scene, grid: ColumnGrid, max_error: f64) -> (Column
 pub fn voxelize_scene(scene: &Scene, n: usize) -> Result<Voxelization, TooManySolids> {
     let grid = ColumnGrid::around(scene_bounds(scene), n);
     let max_error = error_for(&grid);
-    let (columns, mesh_volumes) = scene_columns(scene, grid, max_error);
+    let levels = vec![Level::for_error(max_error); scene.solids.len()];
+    let (columns, mesh_volumes) = scene_columns(scene, grid, &levels);
     let groups = scene.solids.iter().map(|s| s.group).collect();
     let voxels = VoxelGrid::from_columns(&columns, groups)?;
     Ok(Voxelization {

@@ -1,5 +1,7 @@
 //! Reading one CSV cell: numbers (with the below-detection notations of microprobe tables) and
-//! text made safe for a terminal.
+//! text made safe for a terminal (by [`crate::text`]).
+
+use crate::text::sanitized;
 
 /// What a numeric cell holds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -75,54 +77,11 @@ fn parse_f64(cell: &[u8]) -> Option<f64> {
 
 /// The cell as a message shows it: sanitized, at most 40 characters, in single quotes.
 fn quote_cell(cell: &[u8]) -> String {
-    let mut text = String::new();
-    sanitize_text(cell, &mut text);
+    let mut text = sanitized(cell);
     if text.chars().count() > 40 {
         text = text.chars().take(39).collect::<String>() + "…";
     }
     format!("'{text}'")
-}
-
-/// Whether `c` reorders or hides text on a terminal: the Unicode bidirectional controls
-/// (embeddings, overrides, isolates, marks) and the zero-width no-break space (a stray BOM).
-fn is_bidi_or_invisible_control(c: char) -> bool {
-    matches!(
-        c,
-        '\u{061C}' | '\u{200E}' | '\u{200F}' | '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}' | '\u{FEFF}'
-    )
-}
-
-/// Appends `cell` to `out` as safe text: invalid UTF-8 becomes U+FFFD; tab, CR and LF become a
-/// space (a quoted field may span lines); every other control character (C0, DEL, C1, hence
-/// ESC and CSI) and every bidirectional control is dropped.
-///
-/// # Guarantees
-/// `out` gains no character for which `char::is_control` holds and no bidi control.
-pub fn sanitize_text(cell: &[u8], out: &mut String) {
-    if cell.iter().all(|&b| (0x20..0x7f).contains(&b)) {
-        // Printable ASCII, the common case: nothing to change.
-        out.push_str(std::str::from_utf8(cell).unwrap_or_default());
-        return;
-    }
-    for chunk in cell.utf8_chunks() {
-        for c in chunk.valid().chars() {
-            match c {
-                '\t' | '\n' | '\r' => out.push(' '),
-                c if c.is_control() || is_bidi_or_invisible_control(c) => {}
-                c => out.push(c),
-            }
-        }
-        if !chunk.invalid().is_empty() {
-            out.push(char::REPLACEMENT_CHARACTER);
-        }
-    }
-}
-
-/// [`sanitize_text`] into a new string.
-pub fn sanitized(cell: &[u8]) -> String {
-    let mut s = String::new();
-    sanitize_text(cell, &mut s);
-    s
 }
 
 #[cfg(test)]
@@ -158,16 +117,6 @@ mod tests {
             parse_number(b"\xff\xfe"),
             Err(CellError::NotNumber(_))
         ));
-    }
-
-    #[test]
-    fn text_loses_control_and_bidi_characters() {
-        let s = sanitized(b"Nor\x1b[31mil\x07sk\tA\r\nB \xc2\x9b\xe2\x80\xae end\xff");
-        assert_eq!(s, "Nor[31milsk A  B  end\u{FFFD}");
-        assert!(!s
-            .chars()
-            .any(|c| c.is_control() || is_bidi_or_invisible_control(c)));
-        assert_eq!(sanitized(b"plain, ascii"), "plain, ascii");
     }
 
     #[test]

@@ -1,9 +1,9 @@
 //! Matching a CSV header to composition columns (DESIGN.md §2) and deciding, once per file,
 //! which columns give the composition and which are passed through as text.
 
-use super::cells::sanitized;
 use super::error::CompositionError;
 use crate::composition::oxides::Oxide;
+use crate::text::sanitized;
 
 /// A ratio a file may give directly.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

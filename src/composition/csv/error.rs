@@ -81,9 +81,53 @@ pub enum CompositionError {
     /// the whole file.
     #[error("{path}:1:{column}: the header: {}", super::rows::UNCLOSED_QUOTE)]
     UnclosedHeaderQuote { path: String, column: usize },
+    /// A spreadsheet that calamine cannot read (not a workbook, cut short, encrypted).
+    #[error("{path}: cannot read the workbook: {detail}")]
+    Workbook { path: String, detail: String },
+    /// The sheet asked for is not in the workbook.
+    #[error("{path}: no sheet \"{sheet}\"; its sheets: {}", quoted_list(sheets))]
+    NoSheet {
+        path: String,
+        sheet: String,
+        sheets: Vec<String>,
+    },
+    /// A sheet was asked for of a text file.
+    #[error("{path}: --sheet {sheet}: a text file has no sheets")]
+    SheetOfText { path: String, sheet: String },
+    /// Not one row of the file gives a composition: nothing to show, classify or fit, which
+    /// is a failure rather than an empty result. `shown` holds the first reasons (empty when
+    /// every skipped row was already reported, as `recalc` does).
+    #[error("{}", no_usable_rows(path, *skipped, shown))]
+    NoUsableRows {
+        path: String,
+        skipped: u64,
+        shown: Vec<RowIssue>,
+    },
     /// `strict` was asked for and a row was bad.
     #[error("{}: (strict: the first bad row stops the read)", issue.in_file(path))]
     Strict { path: String, issue: RowIssue },
+}
+
+fn quoted_list(names: &[String]) -> String {
+    let quoted: Vec<String> = names.iter().map(|n| format!("\"{n}\"")).collect();
+    quoted.join(", ")
+}
+
+fn no_usable_rows(path: &str, skipped: u64, shown: &[RowIssue]) -> String {
+    if skipped == 0 {
+        return format!("{path}: no usable sample rows (no data rows)");
+    }
+    let mut message = format!("{path}: no usable sample rows, {skipped} skipped");
+    if !shown.is_empty() {
+        message.push(':');
+        for issue in shown {
+            message += &format!("\n  {}", issue.in_file(path));
+        }
+        if skipped > shown.len() as u64 {
+            message += &format!("\n  … and {} more", skipped - shown.len() as u64);
+        }
+    }
+    message
 }
 
 fn list_or_none(found: &[String]) -> String {

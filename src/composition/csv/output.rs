@@ -8,11 +8,11 @@
 
 use std::io::Write;
 
-use super::cells::sanitize_text;
 use super::columns::is_composition_column;
 use super::rows::ParsedRow;
 use super::writer::push_field;
 use crate::composition::oxides::Cation;
+use crate::text::sanitize_bytes;
 
 /// The output columns after `line` and the text columns, in order.
 pub fn computed_columns() -> Vec<&'static str> {
@@ -89,7 +89,7 @@ impl LineFormatter {
         for cell in text {
             out.push(b',');
             self.text.clear();
-            sanitize_text(cell, &mut self.text);
+            sanitize_bytes(cell, &mut self.text);
             push_field(out, &self.text);
         }
         for c in Cation::ALL {

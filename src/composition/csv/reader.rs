@@ -6,12 +6,13 @@ use std::io::{BufRead, BufReader, Read};
 
 use super::cells::{parse_number, Number};
 use super::columns::{Basis, ColumnPlan};
+use super::encoding::Decoded;
 use super::error::{CompositionError, RowIssue};
 use super::records::{Record, RecordReader};
 use super::rows::{ParsedRow, RowParser, PERCENT_THRESHOLD};
 
 /// How to read a sample file.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct ReadOptions {
     /// The first bad row is an error ([`CompositionError::Strict`]) instead of being skipped.
     /// Default false.
@@ -19,16 +20,20 @@ pub struct ReadOptions {
     /// Recalculate Fe³⁺ with Droop (1987) even when FeO and Fe₂O₃ are both given (their iron
     /// then counts as total iron). Default false: both are used as measured.
     pub recalculate_fe3: bool,
+    /// The sheet to read of a spreadsheet (.xlsx, .xls, .ods); `None`: its first sheet. Default
+    /// `None`. A text file has no sheets: naming one for it is an error
+    /// ([`CompositionError::SheetOfText`]).
+    pub sheet: Option<String>,
 }
 
 /// Reads a sample CSV row by row.
 ///
-/// The delimiter (comma, semicolon or tab) is the one most frequent in the header line; a UTF-8
-/// byte-order mark is skipped; CRLF and quoted fields (with doubled quotes and newlines inside)
+/// The delimiter (comma, semicolon or tab) is the one most frequent in the header line; the
+/// text is UTF-8 (a byte-order mark skipped) or UTF-16 with a mark ([`Decoded`]); CRLF and quoted fields (with doubled quotes and newlines inside)
 /// are handled by [`RecordReader`].
 pub struct SampleReader<R: Read> {
     source: String,
-    records: RecordReader<R>,
+    records: RecordReader<Decoded<R>>,
     parser: RowParser,
     /// The record last read by [`SampleReader::next_row`].
     record: Record,
@@ -48,13 +53,9 @@ impl<R: Read> SampleReader<R> {
             path: source.clone(),
             error,
         };
-        let mut input = BufReader::with_capacity(1 << 16, reader);
-        let head = input.fill_buf().map_err(io_error)?;
-        let bom = head.starts_with(b"\xEF\xBB\xBF");
-        let delimiter = sniff_delimiter(if bom { &head[3..] } else { head });
-        if bom {
-            input.consume(3);
-        }
+        let decoded = Decoded::new(reader).map_err(io_error)?;
+        let mut input = BufReader::with_capacity(1 << 16, decoded);
+        let delimiter = sniff_delimiter(input.fill_buf().map_err(io_error)?);
         let mut records = RecordReader::new(input, delimiter);
         let mut header = Record::default();
         records.read(&mut header).map_err(io_error)?;
@@ -123,7 +124,7 @@ impl<R: Read> SampleReader<R> {
     }
 
     /// The raw text cells of the row last returned by [`SampleReader::next_row`], in the order
-    /// of the plan's `text_headers` (unsanitized; see [`super::cells::sanitize_text`]).
+    /// of the plan's `text_headers` (unsanitized; see [`crate::text::sanitize_bytes`]).
     pub fn text_fields(&self) -> impl Iterator<Item = &[u8]> + '_ {
         self.parser.text_fields(&self.record)
     }

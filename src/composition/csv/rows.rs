@@ -62,7 +62,7 @@ impl RowParser {
     }
 
     /// The raw text cells of `record`, in the order of the plan's `text_headers` (unsanitized;
-    /// see [`super::cells::sanitize_text`]).
+    /// see [`crate::text::sanitize_bytes`]).
     pub fn text_fields<'a>(&'a self, record: &'a Record) -> impl Iterator<Item = &'a [u8]> + 'a {
         self.plan
             .text

@@ -1,17 +1,18 @@
 //! A whole sample file in memory: the reader every scene command uses for `--samples`.
 
 use std::fs::File;
-use std::io::Read;
+use std::io::{Cursor, Read};
 use std::path::Path;
 
 use glam::DVec3;
 
-use super::cells::sanitized;
 use super::error::{CompositionError, RowIssue};
 use super::reader::{ReadOptions, SampleReader};
 use super::rows::ParsedRow;
+use super::workbook::{is_workbook, workbook_bytes_csv, workbook_csv};
 use crate::composition::formula::Formula;
 use crate::composition::prism::Ratios;
+use crate::text::sanitized;
 
 /// One good row of a sample file.
 ///
@@ -63,14 +64,50 @@ pub struct SampleTable {
     pub skipped: Vec<RowIssue>,
 }
 
-/// Reads the sample file at `path`. I/O errors (missing file, a directory, unreadable) name it.
+/// How many skipped rows [`CompositionError::NoUsableRows`] names when it is the whole story.
+pub const REASONS_SHOWN: usize = 3;
+
+/// Reads the sample file at `path`: a spreadsheet by its extension
+/// ([`super::workbook::is_workbook`]), else text. I/O errors (missing file, a directory,
+/// unreadable) name it; a file without a single usable row is
+/// [`CompositionError::NoUsableRows`].
 pub fn read_samples(path: &Path, opts: &ReadOptions) -> Result<SampleTable, CompositionError> {
+    let (source, input) = open_samples(path, opts)?;
+    read_samples_from_reader(&source, input, opts)
+}
+
+/// The text of the sample file at `path` and the name messages give it: a spreadsheet's
+/// sheet as CSV (`PATH[SHEET]`), or the file itself.
+pub fn open_samples(
+    path: &Path,
+    opts: &ReadOptions,
+) -> Result<(String, Box<dyn Read + Send>), CompositionError> {
+    if is_workbook(path) {
+        let (source, csv) = workbook_csv(path, opts)?;
+        return Ok((source, Box::new(Cursor::new(csv))));
+    }
     let source = path.display().to_string();
+    if let Some(sheet) = &opts.sheet {
+        return Err(CompositionError::SheetOfText {
+            path: source,
+            sheet: sheet.clone(),
+        });
+    }
     let file = File::open(path).map_err(|error| CompositionError::Io {
         path: source.clone(),
         error,
     })?;
-    read_samples_from_reader(&source, file, opts)
+    Ok((source, Box::new(file)))
+}
+
+/// Reads a spreadsheet's bytes (`name` for messages): its first sheet, or `opts.sheet`.
+pub fn read_workbook(
+    name: &str,
+    data: &[u8],
+    opts: &ReadOptions,
+) -> Result<SampleTable, CompositionError> {
+    let (source, csv) = workbook_bytes_csv(name, data, opts.sheet.as_deref())?;
+    read_samples_from_reader(&source, &csv[..], opts)
 }
 
 /// Reads samples from the text of a CSV file (the embedded demo scene); `name` is used in
@@ -83,8 +120,9 @@ pub fn read_samples_str(
     read_samples_from_reader(name, text.as_bytes(), opts)
 }
 
-/// Reads samples from any byte stream (which need not be UTF-8: text cells are decoded
-/// lossily); `name` is used in messages.
+/// Reads samples from any byte stream (UTF-8, UTF-16 with a mark, or bytes whose text cells
+/// are decoded lossily); `name` is used in messages. No usable row is
+/// [`CompositionError::NoUsableRows`].
 pub fn read_samples_from_reader<R: Read>(
     name: &str,
     reader: R,
@@ -111,6 +149,13 @@ pub fn read_samples_from_reader<R: Read>(
             }
             Err(issue) => table.skipped.push(issue),
         }
+    }
+    if table.rows.is_empty() {
+        return Err(CompositionError::NoUsableRows {
+            path: table.source,
+            skipped: table.skipped.len() as u64,
+            shown: table.skipped.into_iter().take(REASONS_SHOWN).collect(),
+        });
     }
     Ok(table)
 }

@@ -1,101 +1,28 @@
-//! The legend: a 2-D panel over the finished sRGB image naming the mode, each visible solid
-//! with its colour, the icon colours, and in the thickness mode a scale bar of the colormap.
+//! The legend: a 2-D panel over the finished sRGB image that lists what the picture shows and
+//! nothing else: the mode, each visible solid with its colour (not in the thickness mode,
+//! where no solid shows its own), the overlap's colour in the intersection mode, each sample
+//! set's markers as they are drawn, and in the thickness mode the colour map and its scale.
 
+use glam::DVec2;
+
+use super::canvas::{Canvas, MarkerStyle};
+use super::marks;
+use super::place::Bounds;
+use super::style;
 use super::text;
-use super::{icon_color, style};
 use crate::render::frame::RenderOptions;
 use crate::render::mode::Mode;
 use crate::render::resolve::color::linear_to_srgb;
 use crate::render::resolve::color::viridis;
-use crate::render::resolve::optics::HIGHLIGHT_COLOR;
 use crate::scene::Scene;
-use crate::style::Rgb;
-
-/// A view of an sRGB RGBA image for 2-D drawing (blending in sRGB, as text usually is).
-pub struct Canvas<'a> {
-    pub rgba: &'a mut [u8],
-    pub width: u32,
-    pub height: u32,
-}
-
-impl Canvas<'_> {
-    fn blend(&mut self, x: i64, y: i64, c: [u8; 3], alpha: f64) {
-        if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 {
-            return;
-        }
-        let a = alpha.clamp(0.0, 1.0);
-        let i = 4 * (y as usize * self.width as usize + x as usize);
-        for (d, &c) in self.rgba[i..i + 3].iter_mut().zip(&c) {
-            *d = blend_channel(*d, c, a);
-        }
-    }
-
-    fn rect(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, c: [u8; 3], alpha: f64) {
-        let clamp = |v: f64, n: u32| (v.round() as i64).clamp(0, i64::from(n)) as usize;
-        let (x0, x1) = (clamp(x0, self.width), clamp(x1, self.width));
-        let (y0, y1) = (clamp(y0, self.height), clamp(y1, self.height));
-        if x0 >= x1 || y0 >= y1 {
-            return;
-        }
-        // One colour at one alpha: each channel's blend is a function of the old value alone.
-        // Its table (3 × 256 blends) pays from a few hundred pixels (the panel covers tens of
-        // thousands; the scale bar's columns are a few dozen each).
-        if (x1 - x0) * (y1 - y0) < 256 {
-            for y in y0..y1 {
-                for x in x0..x1 {
-                    self.blend(x as i64, y as i64, c, alpha);
-                }
-            }
-            return;
-        }
-        let a = alpha.clamp(0.0, 1.0);
-        let table: [[u8; 256]; 3] =
-            std::array::from_fn(|k| std::array::from_fn(|d| blend_channel(d as u8, c[k], a)));
-        let w = self.width as usize;
-        for y in y0..y1 {
-            for px in self.rgba[4 * (y * w + x0)..4 * (y * w + x1)].chunks_exact_mut(4) {
-                for (d, t) in px.iter_mut().zip(&table) {
-                    *d = t[*d as usize];
-                }
-            }
-        }
-    }
-
-    fn disc(&mut self, cx: f64, cy: f64, r: f64, c: [u8; 3]) {
-        for y in (cy - r - 1.0).floor() as i64..=(cy + r + 1.0).ceil() as i64 {
-            for x in (cx - r - 1.0).floor() as i64..=(cx + r + 1.0).ceil() as i64 {
-                let d = ((x as f64 + 0.5 - cx).powi(2) + (y as f64 + 0.5 - cy).powi(2)).sqrt();
-                self.blend(x, y, c, r + 0.5 - d);
-            }
-        }
-    }
-
-    fn text(&mut self, s: &str, px: f64, x: f64, baseline: f64, c: [u8; 3]) {
-        text::draw(s, px, x, baseline, |x, y, cov| {
-            self.blend(x, y, c, cov as f64)
-        });
-    }
-}
-
-/// Channel value `d` blended towards `c` by `a` (in [0, 1]).
-#[inline]
-fn blend_channel(d: u8, c: u8, a: f64) -> u8 {
-    round_channel(f64::from(d) + (f64::from(c) - f64::from(d)) * a)
-}
-
-/// `v.round() as u8` for a channel value (NaN gives 0), without the library call the
-/// baseline x86-64 needs for `round`: the panel blends every pixel it covers.
-#[inline]
-fn round_channel(v: f64) -> u8 {
-    let t = v as u8;
-    t.saturating_add(u8::from(v - t as f64 >= 0.5))
-}
+use crate::style::{Rgb, HIGHLIGHT_COLOR};
 
 /// One row of the legend.
+#[derive(Debug, Clone, PartialEq)]
 enum Entry {
     Title(String),
     Swatch(Rgb, String),
-    Icon(Rgb, String),
+    Marker(MarkerStyle, String),
     ScaleBar { scale: f64 },
 }
 
@@ -154,27 +81,44 @@ fn placement(pad: f64, far_x: f64, far_y: f64, busy: impl Fn(f64, f64) -> f64) -
     best.1
 }
 
-/// The legend's lines, top to bottom (see [`draw`]).
-fn entries(scene: &Scene, opts: &RenderOptions, thickness_scale: f64) -> Vec<Entry> {
+/// The legend's lines, top to bottom (see [`draw`]); markers at `radius` pixels.
+fn entries(scene: &Scene, opts: &RenderOptions, thickness_scale: f64, radius: f64) -> Vec<Entry> {
     let (mode, specular) = (opts.mode, opts.specular);
     let mut entries = vec![Entry::Title(format!(
         "mode: {}{}",
         mode.name(),
         if specular { " · specular" } else { "" }
     ))];
-    for s in scene.solids.iter().filter(|s| s.visible) {
-        entries.push(Entry::Swatch(s.color, clean(&s.name)));
+    let neutral = mode == Mode::Thickness;
+    if !neutral {
+        for s in scene.solids.iter().filter(|s| s.visible) {
+            entries.push(Entry::Swatch(s.color, clean(&s.name)));
+        }
     }
     if mode == Mode::Intersection {
         entries.push(Entry::Swatch(HIGHLIGHT_COLOR, "overlap".into()));
     }
-    for (inside, what) in [
-        (Some(true), "sample inside pattern"),
-        (Some(false), "sample outside pattern"),
-        (None, "sample"),
-    ] {
-        if opts.icons && scene.samples.iter().any(|s| s.inside_pattern == inside) {
-            entries.push(Entry::Icon(icon_color(inside), what.into()));
+    if opts.icons {
+        // Each set's markers, inside first, in the order of the sets' solids.
+        let mut sets: Vec<Option<usize>> = scene.samples.iter().map(|m| m.solid).collect();
+        sets.sort_unstable();
+        sets.dedup();
+        for set in sets {
+            let name = set.map_or("samples".into(), |k| clean(&scene.solids[k].name));
+            for (inside, what) in [
+                (Some(true), " inside pattern"),
+                (Some(false), " outside pattern"),
+                (None, ""),
+            ] {
+                let mark = scene
+                    .samples
+                    .iter()
+                    .find(|m| m.solid == set && m.inside_pattern == inside);
+                if let Some(m) = mark {
+                    let look = marks::look(scene, m, radius, neutral);
+                    entries.push(Entry::Marker(look, format!("{name}{what}")));
+                }
+            }
         }
     }
     if mode == Mode::Thickness {
@@ -186,20 +130,20 @@ fn entries(scene: &Scene, opts: &RenderOptions, thickness_scale: f64) -> Vec<Ent
     entries
 }
 
-/// Draws the legend of `scene` under `mode` along the image border where it hides least:
-/// `busy(x0, y0, x1, y1)` says how much of the picture a rectangle would cover (see
-/// `placement`).
-/// `thickness_scale` is the top of the colormap's range in the thickness mode. The entries
-/// follow `opts`: its mode, the specular toggle, and the sample icons only when they are drawn.
+/// Draws the legend of `scene` under `mode` along the image border where it hides least, and
+/// returns where: `busy(x0, y0, x1, y1)` says how much of the picture a rectangle would cover
+/// (see `placement`). `thickness_scale` is the top of the colormap's range in the thickness
+/// mode. The entries follow `opts`: its mode, the specular toggle, and the sample markers
+/// only when they are drawn.
 pub fn draw(
     canvas: &mut Canvas<'_>,
     scene: &Scene,
     opts: &RenderOptions,
     thickness_scale: f64,
     busy: impl Fn(f64, f64, f64, f64) -> f64,
-) {
+) -> Bounds {
     let px = (canvas.height as f64 / 42.0).clamp(10.0, 30.0);
-    let entries = entries(scene, opts, thickness_scale);
+    let entries = entries(scene, opts, thickness_scale, 0.36 * px);
     let line = 1.45 * px;
     let pad = 0.6 * px;
     let swatch = 0.9 * px;
@@ -208,7 +152,7 @@ pub fn draw(
         .iter()
         .map(|e| match e {
             Entry::Title(t) => text::measure(t, px).width,
-            Entry::Swatch(_, t) | Entry::Icon(_, t) => {
+            Entry::Swatch(_, t) | Entry::Marker(_, t) => {
                 swatch + 0.5 * px + text::measure(t, px).width
             }
             Entry::ScaleBar { .. } => bar_width + px,
@@ -244,15 +188,8 @@ pub fn draw(
                 canvas.rect(x, y + 0.1 * px, x + swatch, y + 0.1 * px + swatch, c.0, 1.0);
                 canvas.text(t, px, x + swatch + 0.5 * px, base, ink);
             }
-            Entry::Icon(c, t) => {
-                let r = 0.32 * px;
-                canvas.disc(
-                    x + 0.5 * swatch,
-                    y + 0.55 * px,
-                    r + 0.15 * px,
-                    style::HALO.0,
-                );
-                canvas.disc(x + 0.5 * swatch, y + 0.55 * px, r, c.0);
+            Entry::Marker(look, t) => {
+                canvas.marker(DVec2::new(x + 0.5 * swatch, y + 0.55 * px), look);
                 canvas.text(t, px, x + swatch + 0.5 * px, base, ink);
             }
             Entry::ScaleBar { scale } => {
@@ -278,6 +215,7 @@ pub fn draw(
         }
         y += line;
     }
+    Bounds::new(DVec2::new(x0, y0), DVec2::new(x1, y1))
 }
 
 #[cfg(test)]
@@ -285,63 +223,75 @@ mod tests {
     use super::*;
     use crate::scene::SampleMark;
 
-    #[test]
-    fn a_rectangle_blends_each_pixel_as_blend_does() {
-        let (w, h) = (40u32, 30u32);
-        let image: Vec<u8> = (0..4 * w * h).map(|i| (i * 37 % 256) as u8).collect();
-        // A large rectangle (tabled), a small one (blended pixel by pixel), one past the edges.
-        for (x0, y0, x1, y1) in [
-            (3.4, 2.0, 37.6, 29.0),
-            (5.0, 5.0, 9.0, 8.0),
-            (-4.0, 20.0, 50.0, 40.0),
-        ] {
-            let (c, alpha) = ([200, 17, 90], 0.82);
-            let (mut by_rect, mut by_pixel) = (image.clone(), image.clone());
-            let canvas = |rgba| Canvas {
-                rgba,
-                width: w,
-                height: h,
-            };
-            canvas(&mut by_rect).rect(x0, y0, x1, y1, c, alpha);
-            let mut each = canvas(&mut by_pixel);
-            for y in y0.round() as i64..y1.round() as i64 {
-                for x in x0.round() as i64..x1.round() as i64 {
-                    each.blend(x, y, c, alpha);
-                }
-            }
-            assert_eq!(by_rect, by_pixel, "{x0} {y0} {x1} {y1}");
-            assert_ne!(by_rect, image);
+    /// A pattern, a sample set built into solid 1, and two of its samples, one inside and one
+    /// outside the pattern.
+    fn scene() -> Scene {
+        use crate::scene::SceneSolid;
+        use crate::solid::{shapes::icosphere, MeshSolid, SolidKind};
+        use std::sync::Arc;
+        let solid = |name: &str, kind| {
+            let mesh = icosphere(1, glam::DVec3::splat(0.4), 0.1);
+            SceneSolid::new(name, kind, Arc::new(MeshSolid::new(mesh).unwrap()))
+        };
+        let mut samples = solid("new", SolidKind::Samples);
+        samples.marker = crate::style::Marker::Diamond;
+        let mark = |inside| SampleMark {
+            position: glam::DVec3::splat(0.3),
+            label: "s".into(),
+            solid: Some(1),
+            inside_pattern: inside,
+        };
+        Scene {
+            solids: vec![solid("trend", SolidKind::Pattern), samples],
+            samples: vec![mark(Some(true)), mark(Some(false))],
+            ..Scene::default()
         }
     }
 
     #[test]
-    fn sample_entries_only_when_their_icons_are_drawn() {
-        let mark = |inside| SampleMark {
-            position: glam::DVec3::splat(0.3),
-            label: "s".into(),
-            solid: None,
-            inside_pattern: inside,
-        };
-        let scene = Scene {
-            solids: Vec::new(),
-            samples: vec![mark(Some(true)), mark(Some(false))],
-        };
-        let icons = |opts: &RenderOptions| -> Vec<String> {
-            entries(&scene, opts, 1.0)
-                .into_iter()
-                .filter_map(|e| match e {
-                    Entry::Icon(_, what) => Some(what),
-                    _ => None,
-                })
-                .collect()
-        };
+    fn the_legend_lists_what_is_drawn() {
+        let scene = scene();
+        let set_color = scene.solids[1].color;
         let on = RenderOptions::default();
+        let e = entries(&scene, &on, 1.0, 4.0);
+        let markers: Vec<(MarkerStyle, String)> = e
+            .iter()
+            .filter_map(|e| match e {
+                Entry::Marker(m, what) => Some((*m, what.clone())),
+                _ => None,
+            })
+            .collect();
+        let what: Vec<&str> = markers.iter().map(|m| m.1.as_str()).collect();
+        assert_eq!(what, ["new inside pattern", "new outside pattern"]);
+        // The set's colour and shape, filled inside and hollow outside.
+        assert!(markers.iter().all(|m| m.0.color == set_color));
+        assert!(markers
+            .iter()
+            .all(|m| m.0.shape == crate::style::Marker::Diamond));
+        assert!(markers[0].0.filled && !markers[1].0.filled);
         assert_eq!(
-            icons(&on),
-            ["sample inside pattern", "sample outside pattern"]
+            e.iter().filter(|e| matches!(e, Entry::Swatch(..))).count(),
+            2
         );
-        let off = RenderOptions { icons: false, ..on };
-        assert!(icons(&off).is_empty());
+        // No markers drawn, none listed.
+        let off = RenderOptions {
+            icons: false,
+            ..on.clone()
+        };
+        assert!(!entries(&scene, &off, 1.0, 4.0)
+            .iter()
+            .any(|e| matches!(e, Entry::Marker(..))));
+        // The thickness mode: no solid's colour, neutral markers, the scale.
+        let thick = RenderOptions {
+            mode: Mode::Thickness,
+            ..on
+        };
+        let e = entries(&scene, &thick, 1.0, 4.0);
+        assert!(!e.iter().any(|e| matches!(e, Entry::Swatch(..))));
+        assert!(e.iter().any(|e| matches!(e, Entry::ScaleBar { .. })));
+        assert!(e
+            .iter()
+            .all(|e| !matches!(e, Entry::Marker(m, _) if m.color != style::NEUTRAL)));
     }
 
     #[test]
@@ -379,19 +329,5 @@ mod tests {
         assert_eq!(nice_ceiling(0.0), 1.0);
         assert_eq!(format_tick(0.25), "0.25");
         assert_eq!(format_tick(2.0), "2");
-        for v in [
-            0.0,
-            0.49,
-            0.5,
-            1.5,
-            2.4999,
-            127.5,
-            254.5,
-            254.6,
-            255.0,
-            f64::NAN,
-        ] {
-            assert_eq!(round_channel(v), v.round() as u8, "{v}");
-        }
     }
 }

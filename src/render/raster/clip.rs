@@ -223,6 +223,20 @@ impl ClipSpace {
         }
     }
 
+    /// The ray through the centre of pixel (i, j) by view depth: the point of view depth d on
+    /// it is `origin + d·direction` (for perspective views `origin` is the eye, and
+    /// |direction| is [`ClipSpace::ray_factor`]; for orthographic ones `direction` is the
+    /// unit view axis).
+    pub fn depth_ray(&self, i: u32, j: u32) -> (DVec3, DVec3) {
+        let a = (i as f64 + 0.5 - 0.5 * self.width) / self.scale;
+        let b = (0.5 * self.height - (j as f64 + 0.5)) / self.scale;
+        let across = self.right * a + self.up * b;
+        match self.projection {
+            Projection::Perspective => (self.eye, self.forward + across),
+            Projection::Orthographic => (self.eye + across, self.forward),
+        }
+    }
+
     /// |ray through the centre of pixel (i, j)| / |view axis|: converts a view depth to the
     /// Euclidean distance along that pixel's ray (from the eye, or from the eye's plane).
     #[inline]
@@ -331,6 +345,10 @@ mod tests {
             let q = o + dir * 2.0;
             let depth = cs.to_clip(q).z;
             assert!((depth * cs.ray_factor(10, 30) - 2.0).abs() < 1e-12);
+            // The same ray by view depth.
+            let (origin, along) = cs.depth_ray(10, 30);
+            assert!((origin + along * depth - q).length() < 1e-12);
+            assert!((along.length() - cs.ray_factor(10, 30)).abs() < 1e-12);
         }
     }
 

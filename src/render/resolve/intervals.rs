@@ -3,11 +3,13 @@
 
 use std::time::Instant;
 
-use super::sweep::{sweep_image, RaySink};
+use super::sweep::{region_cutting, sweep_image, RaySink};
+use super::thickness::sweep_stats;
 use crate::render::frame::RenderStats;
 use crate::render::raster::{MeshRef, Prepared};
 use crate::scene::Camera;
-use crate::solid::TriangleMesh;
+use crate::solid::clip::ConvexPolyhedron;
+use crate::solid::{Aabb, TriangleMesh};
 
 /// A stretch of a pixel's ray inside one solid.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -23,10 +25,10 @@ pub struct Interval {
 /// Every pixel's intervals.
 ///
 /// # Guarantees
-/// For each pixel, the maximal intervals where each solid's winding is > 0, sorted by
-/// (enter, solid); a solid's intervals do not touch or overlap. An interval that starts at the
-/// near plane (the ray starts inside the solid) has `enter` = the near plane's distance along
-/// the ray (0 for orthographic cameras).
+/// For each pixel, the maximal intervals where each solid's winding is > 0 (inside the clip
+/// region, where there is one), sorted by (enter, solid); a solid's intervals do not touch or
+/// overlap. An interval that starts at the near plane (the ray starts inside the solid) has
+/// `enter` = the near plane's distance along the ray (0 for orthographic cameras).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PixelIntervals {
     pub width: u32,
@@ -89,8 +91,13 @@ impl RaySink for IntervalSink {
 }
 
 /// The inside intervals of `meshes` (solid k is `meshes[k]`) along every pixel's ray of a valid
-/// `camera`, with the stats of [`super::thickness::thickness_image`].
-pub fn segments(meshes: &[&TriangleMesh], camera: &Camera) -> (PixelIntervals, RenderStats) {
+/// `camera`, cut to `region` where one is given (an interval across its boundary ends there,
+/// one outside it is gone), with the stats of [`super::thickness::thickness_image`].
+pub fn segments(
+    meshes: &[&TriangleMesh],
+    camera: &Camera,
+    region: Option<&ConvexPolyhedron>,
+) -> (PixelIntervals, RenderStats) {
     let t0 = Instant::now();
     let refs = MeshRef::numbered(meshes);
     let prepared = Prepared::new(&refs, camera);
@@ -101,6 +108,10 @@ pub fn segments(meshes: &[&TriangleMesh], camera: &Camera) -> (PixelIntervals, R
     let swept = sweep_image(
         &prepared,
         &prepared.clip,
+        region_cutting(
+            region,
+            meshes.iter().fold(Aabb::EMPTY, |b, m| b.union(m.bounds())),
+        ),
         meshes.len(),
         &mut counts,
         1,
@@ -116,19 +127,15 @@ pub fn segments(meshes: &[&TriangleMesh], camera: &Camera) -> (PixelIntervals, R
         offsets.push(offsets.last().copied().unwrap_or(0) + *c as usize);
     }
     let intervals: Vec<Interval> = swept.sinks.into_iter().flat_map(|s| s.intervals).collect();
-    let composite_s = t1.elapsed().as_secs_f64();
-    let stats = RenderStats {
-        width: w,
-        height: h,
-        triangles: prepared.triangles,
-        fragments: swept.fragments,
-        unbalanced_pixels: swept.counts.unbalanced,
-        nan_pixels: swept.counts.nan,
-        tessellate_s: 0.0,
+    let stats = sweep_stats(
+        camera,
+        prepared.triangles,
+        swept.fragments,
+        swept.counts,
         raster_s,
-        composite_s,
-        total_s: t0.elapsed().as_secs_f64(),
-    };
+        t0,
+        t1,
+    );
     (
         PixelIntervals {
             width: w,

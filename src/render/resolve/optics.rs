@@ -13,22 +13,30 @@ use super::color::linear;
 use super::decay::{decay, decay4};
 use crate::render::mode::Mode;
 use crate::scene::Scene;
-use crate::style::{Group, Rgb};
+use crate::style::{Group, HIGHLIGHT_COLOR};
 use wide::{f32x4, CmpLt};
 
-/// Extinction per prism unit of a solid of density 1: a 0.1-thick solid lets through
-/// e^(−0.6) ≈ 55 % of the light behind it and a 0.4-thick one 9 %, so the 0.1–0.5 thick
-/// solids of a scene are clearly translucent and their thickness reads as opacity.
-pub const TAU: f64 = 6.0;
+/// The optical depth τ·D·L̄ of every solid's mean chord L̄ (Cauchy's 4V/S, see
+/// [`crate::solid::chord`]) at density factor 1: each solid's extinction is this over its own
+/// mean chord, so a small or thin solid shows as clearly as a large one. A typical ray through
+/// a solid alone lets through e^(−1.5) ≈ 22 % of the light behind it: the solid reads
+/// clearly against the background and stays translucent where two overlap or one lies behind
+/// another. Chosen by looking at the demo, the Norilsk example and a small real scene.
+pub const MEAN_CHORD_DEPTH: f64 = 1.5;
 
-/// The medium shown where pattern and samples overlap in the intersection mode.
-pub const HIGHLIGHT_COLOR: Rgb = Rgb([0xc0, 0x26, 0xd3]);
-/// Its density (relative, like [`crate::scene::SceneSolid::density`]).
-pub const HIGHLIGHT_DENSITY: f64 = 4.0;
-/// The factor on every other density in the intersection mode.
-pub const DIMMED: f64 = 0.35;
+/// The mean chord (prism units) assumed for a solid whose coarsest mesh encloses nothing.
+const FALLBACK_MEAN_CHORD: f64 = 0.1;
 
-/// A solid's medium: extinction per prism unit (τ · density · scale) and linear colour.
+/// The medium shown where pattern and samples overlap in the intersection mode: its
+/// extinction is this many times the sum of the overlapping solids' own.
+pub const HIGHLIGHT_GAIN: f64 = 2.0;
+/// The factor on the extinction of what a mode shows as context: the other group in the
+/// pattern-first and samples-first modes (outside the overlap; inside it, the other group has
+/// no medium), and every solid outside the overlap in the intersection mode.
+pub const CONTEXT: f64 = 0.35;
+
+/// A solid's medium: extinction per prism unit ([`MEAN_CHORD_DEPTH`] / L̄ · density · scale)
+/// and linear colour.
 #[derive(Debug, Clone, Copy)]
 struct Medium {
     sigma: f64,
@@ -44,7 +52,8 @@ pub struct Media {
     /// Whether the scene has both a pattern and a samples group; if not, the intersection
     /// mode highlights where any two solids overlap.
     both_groups: bool,
-    highlight: Medium,
+    /// The highlight's linear colour.
+    highlight: [f64; 3],
     /// [`Media::medium`] made ahead, by [`MediumKey`], as (σ, e) lanes (all 0 where nothing
     /// absorbs): nothing at all, each solid alone (the common case) and, for scenes of at
     /// most [`PAIRED_SOLIDS`] solids, every pair s < t (where a pattern and a sample solid
@@ -61,6 +70,9 @@ const PAIRED_SOLIDS: usize = 16;
 pub struct MediumKey(u32);
 
 impl Media {
+    /// The media of `scene`'s solids under `mode`, every density multiplied by
+    /// `density_scale` (a non-positive or non-finite scale counts as 1). Hidden solids get no
+    /// medium (their mean chords are not measured).
     pub fn new(scene: &Scene, mode: Mode, density_scale: f64) -> Media {
         let scale = if density_scale.is_finite() && density_scale > 0.0 {
             density_scale
@@ -71,7 +83,12 @@ impl Media {
             .solids
             .iter()
             .map(|s| Medium {
-                sigma: TAU * s.density.max(0.0) * scale,
+                sigma: if s.visible {
+                    let chord = s.mean_chord().unwrap_or(FALLBACK_MEAN_CHORD);
+                    MEAN_CHORD_DEPTH / chord * s.density.max(0.0) * scale
+                } else {
+                    0.0
+                },
                 color: linear(s.color),
                 group: s.group,
             })
@@ -81,11 +98,7 @@ impl Media {
             solids,
             mode,
             both_groups: visible(Group::Pattern) && visible(Group::Samples),
-            highlight: Medium {
-                sigma: TAU * HIGHLIGHT_DENSITY * scale,
-                color: linear(HIGHLIGHT_COLOR),
-                group: Group::Pattern,
-            },
+            highlight: linear(HIGHLIGHT_COLOR),
             made: Vec::new(),
         };
         let n = media.solids.len() as u32;
@@ -135,6 +148,17 @@ impl Media {
         }
     }
 
+    /// The extinction (per prism unit) of a stretch inside `inside` as the physical mode mixes
+    /// it, whatever the mode: the media add.
+    pub fn extinction(&self, inside: &[u32]) -> f32 {
+        let sigma: f64 = inside
+            .iter()
+            .filter_map(|&s| self.solids.get(s as usize))
+            .map(|m| m.sigma)
+            .sum();
+        sigma as f32
+    }
+
     /// Whether the media of every pair of solids were made ahead.
     fn paired(&self) -> bool {
         self.solids.len() <= PAIRED_SOLIDS
@@ -168,29 +192,35 @@ impl Media {
     /// The medium of `inside`, mixed in f64 and rounded once.
     fn mix(&self, inside: &[u32]) -> Option<(f32, [f32; 3])> {
         let overlap = self.overlap(inside);
-        let (keep, factor): (Option<Group>, f64) = match self.mode {
-            Mode::Physical | Mode::Thickness => (None, 1.0),
-            Mode::PatternFirst if overlap && self.both_groups => (Some(Group::Pattern), 1.0),
-            Mode::SamplesFirst if overlap && self.both_groups => (Some(Group::Samples), 1.0),
-            Mode::PatternFirst | Mode::SamplesFirst => (None, 1.0),
+        // The factor on each group's extinction: (pattern, samples).
+        let (pattern, samples) = match self.mode {
+            Mode::Physical | Mode::Thickness => (1.0, 1.0),
+            Mode::PatternFirst | Mode::SamplesFirst if !self.both_groups => (1.0, 1.0),
+            Mode::PatternFirst if overlap => (1.0, 0.0),
+            Mode::PatternFirst => (1.0, CONTEXT),
+            Mode::SamplesFirst if overlap => (0.0, 1.0),
+            Mode::SamplesFirst => (CONTEXT, 1.0),
             Mode::Intersection if overlap => {
-                let m = &self.highlight;
-                return Some((m.sigma as f32, m.color.map(|c| c as f32)));
+                let sigma: f64 = inside.iter().map(|&s| self.solids[s as usize].sigma).sum();
+                let sigma = (HIGHLIGHT_GAIN * sigma) as f32;
+                return (sigma > 0.0).then(|| (sigma, self.highlight.map(|c| c as f32)));
             }
-            Mode::Intersection => (None, DIMMED),
+            Mode::Intersection => (CONTEXT, CONTEXT),
         };
         let (mut sigma, mut color) = (0.0, [0.0; 3]);
         for &s in inside {
             let m = &self.solids[s as usize];
-            if keep.is_some_and(|g| g != m.group) {
-                continue;
-            }
-            sigma += m.sigma;
+            let sigma_s = m.sigma
+                * match m.group {
+                    Group::Pattern => pattern,
+                    Group::Samples => samples,
+                };
+            sigma += sigma_s;
             for (c, &mc) in color.iter_mut().zip(&m.color) {
-                *c += m.sigma * mc;
+                *c += sigma_s * mc;
             }
         }
-        let sigma32 = (sigma * factor) as f32;
+        let sigma32 = sigma as f32;
         (sigma32 > 0.0).then(|| (sigma32, color.map(|c| (c / sigma) as f32)))
     }
 }

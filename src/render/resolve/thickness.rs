@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use super::sweep::{sweep_image, OneStretch, RaySink, TwoSolids};
+use super::sweep::{sweep_image, OneStretch, RaySink, RayWindow, SweepCounts, TwoSolids};
 use crate::render::frame::RenderStats;
 use crate::render::pool::{Pool, Recycled};
 use crate::render::raster::stream::{fence, stream_fill, worth_streaming};
@@ -72,9 +72,9 @@ impl RaySink for ThicknessSink {
         out[one.solid as usize] = (one.exit - one.enter) as f32;
     }
 
-    fn two_solids(&mut self, two: &TwoSolids<'_>, near: f64, factor: f64, out: &mut [f32]) {
+    fn two_solids(&mut self, two: &TwoSolids<'_>, window: RayWindow, out: &mut [f32]) {
         // The sums `segment` would make, in the same order.
-        let t = two.distances(near, factor);
+        let t = two.distances(window);
         let (s1, s2, s3) = (t[1] - t[0], t[2] - t[1], t[3] - t[2]);
         let exit = two.first_exit;
         let both = if exit >= 2 { s2 } else { 0.0 };
@@ -108,9 +108,11 @@ impl RaySink for ThicknessSink {
 /// column, channel) with `meshes.len() + 1` channels (row 0 at the top): channel k is the
 /// length in prism units of the pixel's ray (through its centre, from the eye — or from the
 /// near plane where the ray starts inside a solid — with no far limit) inside mesh k; the last
-/// channel is the length inside two or more meshes. The stats give width, height, triangles,
-/// fragments, unbalanced and NaN pixels, `raster_s` (clip, setup and binning), `composite_s`
-/// (coverage, sorting and the sweep, band by band) and `total_s`; `tessellate_s` is 0.
+/// channel is the length inside two or more meshes. Nothing clips the rays: the meshes need
+/// not be in the prism (a scene's frame, [`crate::render::render`], clips them to it). The
+/// stats give width, height, triangles, fragments, unbalanced and NaN pixels, `raster_s`
+/// (clip, setup and binning), `composite_s` (coverage, sorting and the sweep, band by band)
+/// and `total_s`; `tessellate_s` is 0.
 ///
 /// Meshes are used as they are: one that is not closed and consistently oriented gives
 /// unbalanced pixels, which the stats count.
@@ -127,25 +129,47 @@ pub fn thickness_image(meshes: &[&TriangleMesh], camera: &Camera) -> (Recycled<f
     let swept = sweep_image(
         &prepared,
         &prepared.clip,
+        None,
         solids,
         &mut image,
         solids + 1,
         |_, _| ThicknessSink::for_image(solids, values),
     );
-    let composite_s = t1.elapsed().as_secs_f64();
-    let stats = RenderStats {
+    let stats = sweep_stats(
+        camera,
+        prepared.triangles,
+        swept.fragments,
+        swept.counts,
+        raster_s,
+        t0,
+        t1,
+    );
+    (image, stats)
+}
+
+/// The stats of a sweep of given meshes (no tessellation) seen by `camera`: raster time
+/// `raster_s`, the sweep from `t1` and the whole from `t0` until now.
+pub(crate) fn sweep_stats(
+    camera: &Camera,
+    triangles: usize,
+    fragments: usize,
+    counts: SweepCounts,
+    raster_s: f64,
+    t0: Instant,
+    t1: Instant,
+) -> RenderStats {
+    RenderStats {
         width: camera.width,
         height: camera.height,
-        triangles: prepared.triangles,
-        fragments: swept.fragments,
-        unbalanced_pixels: swept.counts.unbalanced,
-        nan_pixels: swept.counts.nan,
+        triangles,
+        fragments,
+        unbalanced_pixels: counts.unbalanced,
+        nan_pixels: counts.nan,
         tessellate_s: 0.0,
         raster_s,
-        composite_s,
+        composite_s: t1.elapsed().as_secs_f64(),
         total_s: t0.elapsed().as_secs_f64(),
-    };
-    (image, stats)
+    }
 }
 
 #[cfg(test)]
@@ -176,6 +200,7 @@ mod tests {
                 enter,
                 exit,
                 tag: 7,
+                entered: true,
             };
             let (mut fast, mut slow) = ([0f32; 4], [0f32; 4]);
             sink.begin(0, 0);
@@ -198,18 +223,23 @@ mod tests {
             ] {
                 let (fragments, sources) = two_solid_cases::pixel(&order, depths);
                 let two = TwoSolids::of(&fragments, &sources, 3).expect("two solids");
-                // A near plane past the first crossings clamps them to it.
-                for (near, factor) in [(0.0, 1.0), (0.5, 1.3)] {
+                // A near plane past the first crossings clamps them to it, and so does a
+                // window's end the last ones.
+                for window in [
+                    RayWindow::from_near(0.0, 1.0),
+                    RayWindow::from_near(0.5, 1.3),
+                    RayWindow::new(0.5, 2.0, 1.3),
+                ] {
                     let (mut fast, mut slow) = ([0f32; 4], [0f32; 4]);
                     sink.begin(0, 0);
-                    sink.two_solids(&two, near, factor, &mut fast);
+                    sink.two_solids(&two, window, &mut fast);
                     sink.begin(0, 0);
-                    two.replay(near, factor, &mut sink);
+                    two.replay(window, &mut sink);
                     sink.finish(&mut slow);
                     assert_eq!(
                         fast.map(f32::to_bits),
                         slow.map(f32::to_bits),
-                        "{order:?} {depths:?} {near}"
+                        "{order:?} {depths:?} {window:?}"
                     );
                 }
             }

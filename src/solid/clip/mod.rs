@@ -41,6 +41,15 @@ pub fn clip_to_prism(mesh: &TriangleMesh) -> TriangleMesh {
     clip_mesh(mesh, &ConvexPolyhedron::prism())
 }
 
+/// The volume of `mesh` ∩ `region` (capped, [`clip_mesh`]), or of the whole mesh without a
+/// region, by the divergence theorem (prism units³).
+pub fn clipped_volume(mesh: &TriangleMesh, region: Option<&ConvexPolyhedron>) -> f64 {
+    match region {
+        Some(r) => clip_mesh(mesh, r).volume(),
+        None => mesh.volume(),
+    }
+}
+
 /// `mesh` ∩ `region`, capped; see the module's guarantees.
 pub fn clip_mesh(mesh: &TriangleMesh, region: &ConvexPolyhedron) -> TriangleMesh {
     if mesh.positions.iter().all(|&p| region.contains(p, ON_PLANE)) {

@@ -90,6 +90,21 @@ impl ConvexPolyhedron {
         self.faces.iter().all(|h| h.distance(p) <= tolerance)
     }
 
+    /// Whether the whole of box `b` lies inside (faces included): every corner does. An empty
+    /// box does.
+    pub fn holds_box(&self, b: Aabb) -> bool {
+        b.is_empty()
+            || (0..8).all(|k| {
+                let pick = |bit: usize, lo: f64, hi: f64| if k >> bit & 1 == 1 { hi } else { lo };
+                let corner = DVec3::new(
+                    pick(0, b.min.x, b.max.x),
+                    pick(1, b.min.y, b.max.y),
+                    pick(2, b.min.z, b.max.z),
+                );
+                self.contains(corner, 0.0)
+            })
+    }
+
     /// The parameters [t₀, t₁] ⊂ [lo, hi] of the points `origin + t·direction` inside the
     /// region (faces included), or `None` when there are none. A direction parallel to a face
     /// keeps all or nothing of the line, by the side `origin` lies on.
@@ -205,6 +220,20 @@ mod tests {
         assert!(region
             .line_interval(DVec3::new(0.5, 0.3, -0.5), DVec3::Z, 0.0, 0.25)
             .is_none());
+    }
+
+    #[test]
+    fn boxes_are_held_when_every_corner_is() {
+        let region = ConvexPolyhedron::prism();
+        let b = |min: [f64; 3], max: [f64; 3]| Aabb {
+            min: DVec3::from_array(min),
+            max: DVec3::from_array(max),
+        };
+        assert!(region.holds_box(b([0.4, 0.0, 0.0], [0.6, 0.3, 1.0])));
+        assert!(!region.holds_box(b([0.4, -1e-9, 0.2], [0.6, 0.3, 0.8])));
+        // Its base inside, a corner past the Cr–Fe³⁺ face.
+        assert!(!region.holds_box(b([0.5, 0.1, 0.2], [0.9, 0.5, 0.8])));
+        assert!(region.holds_box(Aabb::EMPTY));
     }
 
     #[test]

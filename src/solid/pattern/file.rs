@@ -2,8 +2,11 @@
 //! the degree `[around, along]`, the kind of coordinates, and the control rings along the
 //! pattern (the first and last are poles, one point each).
 //!
-//! Every error names the file, line and column (from toml's spans); control points outside
-//! the prism are a warning, not an error (a B-spline's control net lies outside its surface).
+//! Every error names the file, line and column (from toml's spans). The surface is checked,
+//! not the control net (which lies outside its surface by design, [`super::check`]): a
+//! surface that passes through itself is an error, named at the control point nearest the
+//! crossing; a surface that leaves the prism is a warning, saying by how much, named at the
+//! control point nearest its farthest point outside.
 
 use std::fmt;
 use std::ops::Range;
@@ -13,15 +16,15 @@ use glam::DVec3;
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::{PatternGeometryError, PatternSolid};
+use super::{check, PatternGeometryError, PatternSolid};
 use crate::composition::{Ratios, PRISM};
 use crate::style::Rgb;
 
 /// Default degree `[around, along]`.
 pub const DEFAULT_DEGREE: [usize; 2] = [3, 3];
-/// Control points farther than this outside the prism (prism units) are called "far"
-/// outside in the warning.
-const SLIGHTLY_OUTSIDE: f64 = 0.05;
+/// How far outside the prism (prism units) a surface may reach before it is warned about:
+/// rounding, not geometry.
+const OUTSIDE_TOLERANCE: f64 = 1e-9;
 
 /// How control points are given.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -96,6 +99,8 @@ pub enum PatternErrorKind {
     TooLarge,
     /// The rings enclose no volume.
     NoVolume,
+    /// The surface passes through itself (rings that fold back along the pattern).
+    SelfCrossing,
 }
 
 /// Why a pattern file cannot be loaded.
@@ -191,12 +196,10 @@ impl Located<'_> {
 }
 
 impl PatternSpec {
-    /// Parses and validates a pattern file's text (`file` names it in messages).
-    pub fn from_toml_str(
-        file: &str,
-        text: &str,
-    ) -> Result<(PatternSpec, Vec<Warning>), PatternError> {
-        parse(file, text).map(|(spec, warnings, _)| (spec, warnings))
+    /// Parses and validates a pattern file's text (`file` names it in messages); its surface
+    /// is checked by [`PatternSolid::from_toml_str`].
+    pub fn from_toml_str(file: &str, text: &str) -> Result<PatternSpec, PatternError> {
+        parse(file, text).map(|(spec, _)| spec)
     }
 
     /// Control rings in prism coordinates.
@@ -258,7 +261,7 @@ struct RingSpans {
     all: Range<usize>,
 }
 
-fn parse(file: &str, text: &str) -> Result<(PatternSpec, Vec<Warning>, RingSpans), PatternError> {
+fn parse(file: &str, text: &str) -> Result<(PatternSpec, RingSpans), PatternError> {
     let at = Located { file, text };
     let raw: RawPattern = toml::from_str(text).map_err(|e| {
         let message = e.message().trim().to_string();
@@ -358,13 +361,12 @@ fn parse(file: &str, text: &str) -> Result<(PatternSpec, Vec<Warning>, RingSpans
         coordinates,
         rings,
     };
-    let warnings = outside_warning(&at, &spec, &spans).into_iter().collect();
     let spans = RingSpans {
         points: spans,
         rings: raw.rings.get_ref().iter().map(|r| r.span()).collect(),
         all: raw.rings.span(),
     };
-    Ok((spec, warnings, spans))
+    Ok((spec, spans))
 }
 
 /// How far outside the prism `p` lies (0 inside), in prism units of the base's barycentric
@@ -392,39 +394,18 @@ fn outside_by(p: DVec3) -> f64 {
     hi
 }
 
-fn outside_warning(
-    at: &Located<'_>,
-    spec: &PatternSpec,
-    spans: &[Vec<Range<usize>>],
-) -> Option<Warning> {
-    let mut count = 0;
-    let mut worst: Option<(f64, Range<usize>)> = None;
-    for (ring, ring_spans) in spec.rings.iter().zip(spans) {
-        for (p, span) in ring.iter().zip(ring_spans) {
-            let d = outside_by(spec.coordinates.to_prism(*p));
-            if d > 0.0 {
-                count += 1;
-                if worst.as_ref().is_none_or(|w| d > w.0) {
-                    worst = Some((d, span.clone()));
-                }
+/// The control point (ring, point) of `rings` nearest `p`.
+fn nearest_control_point(rings: &[Vec<DVec3>], p: DVec3) -> (usize, usize) {
+    let mut best = (f64::INFINITY, (0, 0));
+    for (r, ring) in rings.iter().enumerate() {
+        for (i, q) in ring.iter().enumerate() {
+            let d = q.distance_squared(p);
+            if d < best.0 {
+                best = (d, (r, i));
             }
         }
     }
-    let (d, span) = worst?;
-    let (line, column) = line_column(at.text, span.start);
-    let how = if d <= SLIGHTLY_OUTSIDE {
-        "slightly"
-    } else {
-        "far"
-    };
-    Some(Warning {
-        file: at.file.to_string(),
-        line,
-        column,
-        message: format!(
-            "{count} control point(s) lie outside the prism, the farthest {how} outside ({d:.3} prism units), here"
-        ),
-    })
+    best.1
 }
 
 impl PatternSolid {
@@ -433,12 +414,40 @@ impl PatternSolid {
         file: &str,
         text: &str,
     ) -> Result<(PatternSolid, PatternMeta, Vec<Warning>), PatternError> {
-        let (spec, warnings, spans) = parse(file, text)?;
+        let (spec, spans) = parse(file, text)?;
         let at = Located { file, text };
-        let solid = PatternSolid::new(spec.degree, &spec.prism_rings()).map_err(|e| {
+        let rings = spec.prism_rings();
+        let solid = PatternSolid::new(spec.degree, &rings).map_err(|e| {
             let (kind, span) = geometry_error_place(&e, &spans);
             at.error(span, kind, e.to_string())
         })?;
+        if let Some(p) = check::self_crossing(&solid) {
+            let (ring, point) = nearest_control_point(&rings, p);
+            return Err(at.error(
+                spans.points[ring][point].clone(),
+                PatternErrorKind::SelfCrossing,
+                format!(
+                    "the surface passes through itself near ring {ring}, point {point} (as rings \
+                     that fold back along the pattern make it); a solid must not"
+                ),
+            ));
+        }
+        let warnings = check::farthest_outside(&solid, outside_by, OUTSIDE_TOLERANCE)
+            .map(|(d, p)| {
+                let (ring, point) = nearest_control_point(&rings, p);
+                let (line, column) = line_column(text, spans.points[ring][point].start);
+                Warning {
+                    file: file.to_string(),
+                    line,
+                    column,
+                    message: format!(
+                        "the surface leaves the prism by up to {d:.3} prism units, farthest near \
+                         this control point (ring {ring}, point {point})"
+                    ),
+                }
+            })
+            .into_iter()
+            .collect();
         Ok((solid, spec.meta(), warnings))
     }
 

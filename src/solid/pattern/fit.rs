@@ -10,7 +10,7 @@
 use glam::{DMat3, DVec2, DVec3};
 
 use super::file::{Coordinates, PatternSpec, DEFAULT_DEGREE};
-use super::{PatternGeometryError, PatternSolid};
+use super::{check, PatternGeometryError, PatternSolid};
 use crate::solid::Surface;
 
 /// Options of [`fit_pattern`].
@@ -51,13 +51,13 @@ impl Default for FitOptions {
 pub enum FitError {
     #[error("coverage {0} is not a fraction in (0, 1]")]
     Coverage(f64),
-    #[error("{rings} rings are too few for degree {degree} along: at least {needed} (two poles, two cap rings and one from the data)")]
+    #[error("{rings} rings: degree {degree} along needs {needed} … {MAX_RINGS} (two poles, two cap rings and one from the data)")]
     Rings {
         rings: usize,
         degree: usize,
         needed: usize,
     },
-    #[error("{around} points around is too few for degree {degree}: at least {needed}")]
+    #[error("{around} points around: degree {degree} needs {needed} … {MAX_AROUND}")]
     Around {
         around: usize,
         degree: usize,
@@ -73,6 +73,13 @@ pub enum FitError {
     Coincident { count: usize, at: DVec3 },
     #[error("no scale of the rings encloses {wanted} of the points (at most {reached})")]
     Unreachable { wanted: usize, reached: usize },
+    /// The loader would refuse the file: the fit is not written.
+    #[error(
+        "the fitted surface passes through itself near ({:.3}, {:.3}, {:.3}): the points do not \
+         lie along one axis closely enough for rings around it",
+        at.x, at.y, at.z
+    )]
+    SelfCrossing { at: DVec3 },
     /// The cause is the source, not repeated in this message.
     #[error("the fitted net is not a solid")]
     Geometry(#[from] PatternGeometryError),
@@ -149,6 +156,9 @@ pub fn fit_pattern_report(
         }
     }
     let rings = shape.rings(hi);
+    if let Some(at) = check::self_crossing(&PatternSolid::new(opts.degree, &rings)?) {
+        return Err(FitError::SelfCrossing { at });
+    }
     let spec = PatternSpec {
         name: "Fitted pattern".to_string(),
         source: format!(
@@ -175,29 +185,58 @@ pub fn fit_pattern_report(
     Ok((spec, report))
 }
 
-fn validate(points: &[DVec3], opts: &FitOptions) -> Result<(), FitError> {
-    if !(opts.coverage > 0.0 && opts.coverage <= 1.0) {
-        return Err(FitError::Coverage(opts.coverage));
+/// The most rings along and points around a fit takes: 64 × 64 control points is far finer
+/// than any trend of analyses, and the fit's time grows with their product (the command line
+/// refuses more before any file is read).
+pub const MAX_RINGS: usize = 64;
+pub const MAX_AROUND: usize = 64;
+
+/// A coverage the fit accepts: a fraction in (0, 1].
+pub fn check_coverage(coverage: f64) -> Result<f64, FitError> {
+    if coverage > 0.0 && coverage <= 1.0 {
+        Ok(coverage)
+    } else {
+        Err(FitError::Coverage(coverage))
     }
+}
+
+/// A ring count the fit of degree `degree` along accepts: enough for the poles, the cap
+/// rings and the degree, at most [`MAX_RINGS`].
+pub fn check_rings(rings: usize, degree: usize) -> Result<usize, FitError> {
+    let needed = MIN_RINGS.max(degree + 1);
+    if (needed..=MAX_RINGS).contains(&rings) {
+        Ok(rings)
+    } else {
+        Err(FitError::Rings {
+            rings,
+            degree,
+            needed,
+        })
+    }
+}
+
+/// A count of points around each ring that the fit of degree `degree` around accepts: at
+/// least degree + 1 (and 3), at most [`MAX_AROUND`].
+pub fn check_around(around: usize, degree: usize) -> Result<usize, FitError> {
+    let needed = (degree + 1).max(3);
+    if (needed..=MAX_AROUND).contains(&around) {
+        Ok(around)
+    } else {
+        Err(FitError::Around {
+            around,
+            degree,
+            needed,
+        })
+    }
+}
+
+fn validate(points: &[DVec3], opts: &FitOptions) -> Result<(), FitError> {
+    check_coverage(opts.coverage)?;
     if !opts.degree.iter().all(|d| (1..=5).contains(d)) {
         return Err(FitError::Degree(opts.degree));
     }
-    let needed = MIN_RINGS.max(opts.degree[1] + 1);
-    if opts.rings < needed {
-        return Err(FitError::Rings {
-            rings: opts.rings,
-            degree: opts.degree[1],
-            needed,
-        });
-    }
-    let needed = (opts.degree[0] + 1).max(3);
-    if opts.around < needed {
-        return Err(FitError::Around {
-            around: opts.around,
-            degree: opts.degree[0],
-            needed,
-        });
-    }
+    check_rings(opts.rings, opts.degree[1])?;
+    check_around(opts.around, opts.degree[0])?;
     if let Some(i) = points.iter().position(|p| !p.is_finite()) {
         return Err(FitError::NonFinite(i));
     }

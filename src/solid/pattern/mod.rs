@@ -4,6 +4,7 @@
 //! [`file`](mod@file); the fit of a pattern to a historical sample set (`prismview
 //! fit-pattern`) is [`fit`].
 
+pub mod check;
 pub mod file;
 pub mod fit;
 mod grid;

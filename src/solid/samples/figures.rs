@@ -18,7 +18,7 @@ use rayon::prelude::*;
 use super::cluster::ClusterSolid;
 use super::pieces::DomainSamples;
 use super::SampleSolid;
-use crate::composition::prism::{AL, CR, FE3};
+use crate::solid::clip::ConvexPolyhedron;
 
 /// The coarser quadrature lattice has this many steps per reach.
 pub const STEPS_PER_REACH: f64 = 12.0;
@@ -28,60 +28,6 @@ pub const STEPS_PER_REACH: f64 = 12.0;
 pub struct Estimate {
     pub value: f64,
     pub error: f64,
-}
-
-/// A convex region as half-spaces n·p ≤ d.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ConvexClip {
-    planes: Vec<(DVec3, f64)>,
-}
-
-impl ConvexClip {
-    /// The region {p : n·p ≤ d for every (n, d)}.
-    pub fn new(planes: Vec<(DVec3, f64)>) -> ConvexClip {
-        ConvexClip { planes }
-    }
-
-    /// The spinel prism: the base triangle Al (0, 0), Cr (1, 0), Fe³⁺ (½, √3⁄2) times
-    /// 0 ≤ z ≤ 1, faces included.
-    pub fn prism() -> ConvexClip {
-        let edge = |a: DVec2, b: DVec2| {
-            // Outward normal of the counter-clockwise edge a → b.
-            let n = DVec3::new(b.y - a.y, a.x - b.x, 0.0).normalize();
-            (n, n.x * a.x + n.y * a.y)
-        };
-        ConvexClip::new(vec![
-            edge(AL, CR),
-            edge(CR, FE3),
-            edge(FE3, AL),
-            (DVec3::NEG_Z, 0.0),
-            (DVec3::Z, 1.0),
-        ])
-    }
-
-    /// The parameters [t₀, t₁] ⊂ [lo, hi] of the points a + t·d inside the region, or
-    /// `None` when none is.
-    pub fn clip_line(&self, a: DVec3, d: DVec3, lo: f64, hi: f64) -> Option<(f64, f64)> {
-        let (mut t0, mut t1) = (lo, hi);
-        for &(n, dist) in &self.planes {
-            let (num, den) = (dist - n.dot(a), n.dot(d));
-            if den == 0.0 {
-                if num < 0.0 {
-                    return None;
-                }
-            } else if den > 0.0 {
-                t1 = t1.min(num / den);
-            } else {
-                t0 = t0.max(num / den);
-            }
-        }
-        (t0 <= t1).then_some((t0, t1))
-    }
-}
-
-/// The part [t₀, t₁] of the segment a + t(b − a), 0 ≤ t ≤ 1, inside the spinel prism.
-pub fn clip_to_prism(a: DVec3, b: DVec3) -> Option<(f64, f64)> {
-    ConvexClip::prism().clip_line(a, b - a, 0.0, 1.0)
 }
 
 /// What `describe` reports of a sample solid (volumes in cubic prism units).
@@ -131,8 +77,8 @@ impl std::ops::Add for Sums {
 
 impl SampleSolid {
     /// The figures of this solid, clipped to `clip` where given (for the spinel prism,
-    /// [`ConvexClip::prism`]).
-    pub fn figures(&self, clip: Option<&ConvexClip>) -> SolidFigures {
+    /// [`ConvexPolyhedron::prism`]).
+    pub fn figures(&self, clip: Option<&ConvexPolyhedron>) -> SolidFigures {
         let reach = self.report.reach;
         let step = reach / STEPS_PER_REACH;
         let steps = [step, 0.5 * step];
@@ -191,7 +137,7 @@ fn quadrature(
     points: &[DVec3],
     reach: f64,
     g: f64,
-    clip: Option<&ConvexClip>,
+    clip: Option<&ConvexPolyhedron>,
 ) -> Sums {
     let frame = cluster.frame;
     let (us, ss): (Vec<DVec2>, Vec<f64>) = points.iter().map(|p| frame.to_domain(*p)).unzip();
@@ -231,7 +177,7 @@ fn quadrature(
                     intervals.sort_by(|x, y| x.0.total_cmp(&y.0));
                     let (clo, chi) = match clip {
                         Some(region) => region
-                            .clip_line(frame.to_prism(u, 0.0), frame.axes[2], lo, hi)
+                            .line_interval(frame.to_prism(u, 0.0), frame.axes[2], lo, hi)
                             .unwrap_or((lo, lo)),
                         None => (lo, hi),
                     };
@@ -263,25 +209,6 @@ fn covered(intervals: &[(f64, f64)], lo: f64, hi: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn segments_clip_to_the_prism() {
-        let inside = |p: DVec3| crate::composition::prism::PRISM.contains(p, 1e-12);
-        // Vertical through the base's centroid, from below to above.
-        let (a, b) = (DVec3::new(0.5, 0.3, -0.5), DVec3::new(0.5, 0.3, 1.5));
-        let (t0, t1) = clip_to_prism(a, b).unwrap();
-        assert!((t0 - 0.25).abs() < 1e-15 && (t1 - 0.75).abs() < 1e-15);
-        // Across the Cr–Fe³⁺ face.
-        let (a, b) = (DVec3::new(0.3, 0.2, 0.5), DVec3::new(1.3, 0.2, 0.5));
-        let (t0, t1) = clip_to_prism(a, b).unwrap();
-        assert_eq!(t0, 0.0);
-        let exit = a.lerp(b, t1);
-        assert!(inside(exit) && !inside(a.lerp(b, t1 + 1e-9)), "{exit}");
-        // Outside, and on a face (kept).
-        assert!(clip_to_prism(DVec3::new(0.5, -0.1, 0.2), DVec3::new(0.6, -0.1, 0.3)).is_none());
-        let on = clip_to_prism(DVec3::new(0.2, 0.0, 0.2), DVec3::new(0.6, 0.0, 0.3));
-        assert_eq!(on, Some((0.0, 1.0)));
-    }
 
     #[test]
     fn covered_length_of_overlapping_intervals() {

@@ -7,9 +7,11 @@ use ratatui::backend::Backend;
 use ratatui::layout::{Position, Rect};
 use ratatui::Terminal;
 
-use super::widgets::Screen;
+use super::layout::Screen;
 use super::{App, UiState};
+use crate::render::lod::Level;
 use crate::tui::canvas::PaintTarget;
+use crate::tui::highlight;
 use crate::tui::refine::Purpose;
 use crate::tui::worker;
 
@@ -26,26 +28,30 @@ impl App {
         self.canvas.hide_image();
     }
 
-    /// Takes in the tessellations finished in the background; `true` (and the app needs a
-    /// draw) if any came.
+    /// Takes in the tessellations, the classification and the files finished in the
+    /// background; `true` (and the app needs a draw) if any came.
     pub fn collect_refined(&mut self) -> bool {
-        let any = self.refiner.collect();
+        let any = self.refiner.collect() | self.collect_background();
         self.dirty |= any;
         any
     }
 
-    /// Whether a better picture is coming: the view is drawn at levels other than those it
-    /// asks for, or a PNG waits for its levels.
+    /// Whether a better picture or more to show is coming: the view is drawn at levels other
+    /// than those it asks for, a PNG or the CSV waits, the samples are being classified or a
+    /// file opened.
     pub fn is_refining(&self) -> bool {
-        !self.drawn.is_exact() || self.job.is_some()
+        !self.drawn.is_exact() || !self.jobs.is_empty() || self.background_busy()
     }
 
-    /// Waits up to `timeout` until the background has built every level asked for; `true` if
-    /// it has (then [`App::draw`] shows the refined picture, and may ask for more).
+    /// Waits up to `timeout` until the background has built every level asked for and
+    /// finished classifying and opening; `true` if it has (then [`App::draw`] shows the
+    /// refined picture, and may ask for more).
     pub fn settle(&mut self, timeout: std::time::Duration) -> bool {
-        let done = self.refiner.settle(timeout);
+        let start = Instant::now();
+        let levels = self.refiner.settle(timeout);
+        let rest = self.settle_background(timeout.saturating_sub(start.elapsed()));
         self.collect_refined();
-        done
+        levels && rest
     }
 
     /// Whether a tessellation failed in the background (it panicked; the panic hook has
@@ -56,7 +62,7 @@ impl App {
 
     /// The (solid, tessellation level) pairs of the last full-resolution choice (a preview
     /// may draw coarser ones).
-    pub fn drawn_levels(&self) -> &[(usize, u32)] {
+    pub fn drawn_levels(&self) -> &[(usize, Level)] {
         &self.drawn.levels
     }
 
@@ -95,7 +101,15 @@ impl App {
             terminal.clear()?;
         }
         let size = terminal.size()?;
-        let screen = Screen::of(Rect::from((Position::ORIGIN, size)));
+        let screen = Screen::of(Rect::from((Position::ORIGIN, size)), &self.panels);
+        if self.last_view.is_some() && self.last_view != screen.view {
+            // The panels or the terminal changed the view's area: an image protocol's
+            // picture goes from where it was.
+            self.on_layout_changed();
+            if std::mem::take(&mut self.clear_screen) {
+                terminal.clear()?;
+            }
+        }
         self.last_view = screen.view;
         let show_picture = self.graphics.is_cells() || self.ui != UiState::Help;
         if let (Some(area), true) = (screen.view, show_picture) {
@@ -107,32 +121,45 @@ impl App {
             };
             let (w, h) = full.render_size();
             let camera = self.camera_at(w, h);
-            let choice =
-                self.refiner
-                    .choose(&self.scene, &camera, self.options.max_error, Purpose::View);
+            let choice = self.refiner.choose(
+                &self.scene,
+                &camera,
+                self.options.lod.fixed(),
+                Purpose::View,
+            );
             if !choice.missing {
                 let target = PaintTarget { factor, ..full };
                 let (rw, rh) = target.render_size();
                 let camera = self.camera_at(rw, rh);
                 let mut options = self.options.clone();
-                // The cell encoders draw the legend in text (see `legend`).
-                options.legend &= !self.graphics.is_cells();
-                options.solid_errors = if factor > 1 {
+                // The cell encoders write the legend, the markers and the labels in text (see
+                // `legend` and `annotate`).
+                let pixels = !self.graphics.is_cells();
+                options.legend &= pixels;
+                options.icons &= pixels;
+                options.labels &= pixels;
+                options.lod = if factor > 1 {
                     // Fewer pixels, and coarser meshes where they are built already.
                     let preview =
                         self.refiner
-                            .choose_preview(&camera, self.options.max_error, &choice);
-                    preview.errors
+                            .choose_preview(&camera, self.options.lod.fixed(), &choice);
+                    preview.policy()
                 } else {
-                    choice.errors.clone()
+                    choice.policy()
                 };
                 let t0 = Instant::now();
                 let rendered =
                     worker::render(self.render, &self.scene, camera.clone(), options, interrupt);
-                let Some(frame) = rendered else {
+                let Some(mut frame) = rendered else {
                     self.ui = UiState::Quit;
                     return Ok(());
                 };
+                if let Some(mark) = self.picked.and_then(|k| self.scene.samples.get(k)) {
+                    let (x, y, depth) = camera.project(mark.position);
+                    if depth > 0.0 {
+                        highlight::ring(&mut frame, (x, y), highlight::ring_radius(camera.height));
+                    }
+                }
                 self.thickness_top = frame.color_top;
                 self.canvas.paint(&frame, camera, t0.elapsed(), &target);
             }

@@ -1,29 +1,48 @@
-//! The terminal app: its state and what each key does to it (here); one screen update in
+//! The terminal app: its state and what each key does to it (here); the panels, their focus
+//! and the screen's layout in [`layout`]; the samples the table lists in [`samples`]; the
+//! work on samples, panels and files in `work.rs` (classification in the background, the
+//! table's keys, opening files); saving what is seen in `export.rs`; one screen update in
 //! `draw.rs` (pictures at the levels built, the widgets, a PNG that waits); the widgets
-//! themselves in [`widgets`] (`impl Widget for &App`). The terminal and the event loop are in
+//! themselves in [`widgets`] (`impl Widget for &App`), with the panels in `panels.rs` and the
+//! diagrams in `diagrams.rs`. The terminal and the event loop are in
 //! [`super::run`](mod@super::run).
 
+mod diagrams;
 mod draw;
+mod export;
+pub mod layout;
+mod panels;
+pub mod prompt;
+pub mod samples;
 pub mod widgets;
+mod work;
 
+use std::cell::Cell;
+use std::collections::VecDeque;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use crossterm::event::{Event, KeyEvent, MouseButton, MouseEvent, MouseEventKind};
+use crossterm::event::{
+    Event, KeyCode, KeyEvent, KeyModifiers, MouseButton, MouseEvent, MouseEventKind,
+};
 use ratatui::layout::Rect;
 
 use super::canvas::{Canvas, RenderFn};
 use super::detect::Capabilities;
 use super::encode::{ColorDepth, Graphics};
-use super::keymap::{action_for, Action};
-use super::refine::{Choice, Purpose, Refiner};
+use super::keymap::{action_for, panel_action_for, Action};
+use super::refine::{Choice, Refiner};
 use super::sanitize::sanitize;
-use super::snapshot;
-use super::worker;
+use super::task::Task;
+use super::verdicts::{self, Verdicts};
+use crate::composition::SampleTable;
 use crate::render::Mode;
 use crate::render::RenderOptions;
-use crate::scene::{Camera, OrbitView, Projection, Scene};
+use crate::scene::{Camera, ClassicView, LoadedScene, OrbitView, Scene, SceneSource};
+use layout::{Panel, Panels};
+use prompt::Prompt;
+use samples::{SampleInfo, Sheet};
 
 /// Degrees a rotation key turns.
 pub const ROTATE_STEP_DEG: f64 = 5.0;
@@ -35,6 +54,15 @@ const ZOOM_RANGE: (f64, f64) = (0.25, 40.0);
 const DENSITY_RANGE: (f64, f64) = (1.0 / 64.0, 64.0);
 /// Longest solid name and sample label shown.
 const NAME_CHARS: usize = 40;
+
+/// What `r` goes back to: the view, and each solid's visibility and density, as at the start.
+#[derive(Debug, Clone)]
+struct Home {
+    view: OrbitView,
+    camera: Option<Camera>,
+    density_scale: f64,
+    solids: Vec<(bool, f64)>,
+}
 
 /// What the user sees besides the view.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -55,6 +83,13 @@ pub(super) enum Job {
     },
 }
 
+/// A file being opened (`O`) in the background.
+struct Opening {
+    /// As the user typed it, for messages.
+    shown: String,
+    task: Task<Result<LoadedScene, String>>,
+}
+
 /// A mouse drag in progress: where the pointer was last, and whether it moved at all (a press
 /// and release in place is a click).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -72,8 +107,11 @@ pub struct AppSettings {
     pub options: RenderOptions,
     pub capabilities: Capabilities,
     pub png_size: (u32, u32),
-    /// Where `s` writes PNGs.
+    /// Where `s`, `c` and `C` write their files, and where `O`'s relative paths start.
     pub png_dir: PathBuf,
+    /// How `O` loads files: the sample solid's and the reader's options (the file lists are
+    /// not used).
+    pub open: SceneSource,
 }
 
 /// The terminal app: the scene, the view of it, and the UI state.
@@ -84,7 +122,7 @@ pub struct App {
     pub(super) options: RenderOptions,
     pub(super) view: OrbitView,
     pub(super) camera: Option<Camera>,
-    home: (OrbitView, Option<Camera>),
+    home: Home,
     pub(super) ui: UiState,
     drag: Option<Drag>,
     pub(super) graphics: Graphics,
@@ -95,11 +133,10 @@ pub struct App {
     pub(super) selected: Option<usize>,
     png_size: (u32, u32),
     png_dir: PathBuf,
-    /// A one-off note for the status line (saved file, sample name, error).
+    /// A one-off note for the status line (saved file, error).
     pub(super) message: Option<String>,
-    /// Sanitized solid names and sample labels.
+    /// Sanitized solid names.
     pub(super) names: Vec<String>,
-    labels: Vec<String>,
     /// Samples inside a pattern, of all samples.
     pub(super) inside: (usize, usize),
     pub(super) canvas: Canvas,
@@ -107,7 +144,40 @@ pub struct App {
     pub(super) clear_screen: bool,
     last_motion: Option<Instant>,
     pub(super) last_view: Option<Rect>,
-    pub(super) job: Option<Job>,
+    /// PNGs asked for, oldest first (`s` pressed during a save queues another).
+    pub(super) jobs: VecDeque<Job>,
+    /// A classic view (`v`) at its zoom, shown instead of the orbit until the user turns.
+    pub(super) classic: Option<(ClassicView, f64)>,
+    /// The open panels and which has the keys.
+    pub(super) panels: Panels,
+    /// The `O` prompt, while open.
+    pub(super) prompt: Option<Prompt>,
+    /// Per sample mark, what the table and the diagrams show.
+    pub(super) samples: Vec<SampleInfo>,
+    /// The sample files loaded, for `c` and the skipped rows (`!`).
+    pub(super) tables: Vec<SampleTable>,
+    /// Per sample file, the header of the column its samples are named by.
+    name_headers: Vec<String>,
+    /// The table's order and filter.
+    pub(super) sheet: Sheet,
+    /// The selected sample (a mark): highlighted, named in the status line.
+    pub(super) picked: Option<usize>,
+    /// The first row the table shows, and how many it showed (kept by the last draw).
+    pub(super) table_scroll: Cell<usize>,
+    pub(super) table_page: Cell<usize>,
+    /// The first skipped row the `!` panel shows (kept in range by the draw).
+    pub(super) skipped_scroll: Cell<usize>,
+    pub(super) skipped_page: Cell<usize>,
+    /// The marks against the patterns, once the background has them.
+    pub(super) verdicts: Option<Verdicts>,
+    classifying: Option<Task<Verdicts>>,
+    /// `c` was pressed before the classification was ready: the CSV follows it.
+    csv_waiting: bool,
+    /// A file was opened since the marks were classified: the next classification decides
+    /// their icons.
+    marks_stale: bool,
+    opening: Option<Opening>,
+    open_options: SceneSource,
     /// The top of the thickness scale of the picture shown, in thickness mode.
     pub(super) thickness_top: Option<f64>,
     /// Builds tessellation levels in the background.
@@ -117,28 +187,26 @@ pub struct App {
 }
 
 impl App {
-    pub fn new(scene: Scene, render: RenderFn, settings: AppSettings) -> App {
-        let names = scene
-            .solids
-            .iter()
-            .map(|s| sanitize(&s.name, NAME_CHARS))
-            .collect();
-        let labels = scene
-            .samples
-            .iter()
-            .map(|s| sanitize(&s.label, NAME_CHARS))
-            .collect();
-        let inside = (
-            scene
-                .samples
-                .iter()
-                .filter(|s| s.inside_pattern == Some(true))
-                .count(),
-            scene.samples.len(),
-        );
+    /// The app on a scene (from files, with their tables, or made in code) and its first
+    /// classification started in the background.
+    pub fn new(loaded: impl Into<LoadedScene>, render: RenderFn, settings: AppSettings) -> App {
+        let loaded = loaded.into();
+        let samples = SampleInfo::of_scene(&loaded);
+        let scene = loaded.scene;
         let caps = settings.capabilities;
         let refiner = Refiner::new(&scene);
-        App {
+        let home = Home {
+            view: settings.view,
+            camera: settings.camera.clone(),
+            density_scale: settings.options.density_scale,
+            solids: scene
+                .solids
+                .iter()
+                .map(|s| (s.visible, s.density))
+                .collect(),
+        };
+        let classifying = Some(verdicts::start(&scene));
+        let mut app = App {
             scene: Arc::new(scene),
             render,
             // The view shows colour only; the thickness mode's scale comes with the frame.
@@ -147,8 +215,8 @@ impl App {
                 ..settings.options
             },
             view: settings.view,
-            camera: settings.camera.clone(),
-            home: (settings.view, settings.camera),
+            camera: settings.camera,
+            home,
             ui: UiState::Viewing,
             drag: None,
             graphics: caps.graphics,
@@ -158,20 +226,57 @@ impl App {
             selected: None,
             png_size: settings.png_size,
             png_dir: settings.png_dir,
-            message: None,
-            names,
-            labels,
-            inside,
+            message: caps.notice,
+            names: Vec::new(),
+            inside: (0, 0),
             canvas: Canvas::default(),
             dirty: true,
             clear_screen: false,
             last_motion: None,
             last_view: None,
-            job: None,
+            jobs: VecDeque::new(),
+            classic: None,
+            panels: Panels::default(),
+            prompt: None,
+            samples,
+            name_headers: samples::name_headers(&loaded.sample_tables),
+            tables: loaded.sample_tables,
+            sheet: Sheet::default(),
+            picked: None,
+            table_scroll: Cell::new(0),
+            table_page: Cell::new(1),
+            skipped_scroll: Cell::new(0),
+            skipped_page: Cell::new(1),
+            verdicts: None,
+            classifying,
+            csv_waiting: false,
+            marks_stale: false,
+            opening: None,
+            open_options: settings.open,
             thickness_top: None,
             refiner,
             drawn: Choice::default(),
-        }
+        };
+        app.on_scene_changed();
+        app
+    }
+
+    /// Names and counts again after the scene's solids or marks changed.
+    fn on_scene_changed(&mut self) {
+        self.names = self
+            .scene
+            .solids
+            .iter()
+            .map(|s| sanitize(&s.name, NAME_CHARS))
+            .collect();
+        let marks = &self.scene.samples;
+        self.inside = (
+            marks
+                .iter()
+                .filter(|s| s.inside_pattern == Some(true))
+                .count(),
+            marks.len(),
+        );
     }
 
     pub fn ui(&self) -> UiState {
@@ -203,10 +308,21 @@ impl App {
 
     /// The camera of the current view at a pixel size.
     pub fn camera_at(&self, width: u32, height: u32) -> Camera {
-        match &self.camera {
-            Some(c) => c.with_size(width, height),
-            None => self.view.camera(width, height),
+        match (&self.classic, &self.camera) {
+            (Some((view, zoom)), _) => view.camera(width, height, *zoom),
+            (None, Some(c)) => c.with_size(width, height),
+            (None, None) => self.view.camera(width, height),
         }
+    }
+
+    /// The panels open, and which has the keys.
+    pub fn panels(&self) -> &Panels {
+        &self.panels
+    }
+
+    /// The selected sample, by mark index.
+    pub fn picked(&self) -> Option<usize> {
+        self.picked
     }
 
     // ---- input ----
@@ -220,10 +336,31 @@ impl App {
         }
     }
 
+    /// A key: to the prompt while it is open (Ctrl-C still quits), else to the panel with the
+    /// focus (see [`layout`]), else to the view.
     pub fn handle_key(&mut self, key: KeyEvent) {
-        if let Some(action) = action_for(key) {
+        if self.prompt.is_some() {
+            let ctrl_c =
+                key.code == KeyCode::Char('c') && key.modifiers.contains(KeyModifiers::CONTROL);
+            if ctrl_c {
+                self.ui = UiState::Quit;
+            } else {
+                self.prompt_key(key);
+            }
+            return;
+        }
+        let action = match self.panels.focus() {
+            Some(_) => panel_action_for(key),
+            None => action_for(key),
+        };
+        if let Some(action) = action {
             self.apply(action);
         }
+    }
+
+    /// Whether keys are being typed into the prompt (then `q` is a letter, not a quit).
+    pub fn is_typing(&self) -> bool {
+        self.prompt.is_some()
     }
 
     pub fn apply(&mut self, action: Action) {
@@ -248,12 +385,30 @@ impl App {
             Action::ToggleIcons => self.options.icons = !self.options.icons,
             Action::TogglePrism => self.options.prism = !self.options.prism,
             Action::NextGraphics => self.next_graphics(),
-            Action::ResetView => self.reset_view(),
+            Action::Fit => self.fit(),
+            Action::Reset => self.reset(),
+            Action::NextView => self.next_view(),
+            Action::ToggleTable => self.toggle_panel(Panel::Table),
+            Action::ToggleDiagrams => self.toggle_panel(Panel::Diagrams),
+            Action::ToggleSkipped => self.toggle_panel(Panel::Skipped),
+            Action::SortPrevious => self.sort_by(-1),
+            Action::SortNext => self.sort_by(1),
+            Action::ToggleOutsideOnly => self.toggle_outside_only(),
+            Action::OpenFile => self.open_prompt(),
             Action::SavePng => self.save_png(),
+            Action::SaveCsv => self.save_csv(),
+            Action::SaveCamera => self.save_camera(),
             Action::ToggleHelp => self.toggle_help(),
             Action::Back => self.back(),
             Action::Quit => self.ui = UiState::Quit,
             Action::Redraw => self.clear_screen = true,
+            Action::RowUp => self.move_in_panel(-1),
+            Action::RowDown => self.move_in_panel(1),
+            Action::PageUp => self.move_in_panel(-self.page()),
+            Action::PageDown => self.move_in_panel(self.page()),
+            Action::FirstRow => self.move_in_panel(isize::MIN / 2),
+            Action::LastRow => self.move_in_panel(isize::MAX / 2),
+            Action::LeavePanel => self.panels.leave(),
         }
     }
 
@@ -293,7 +448,7 @@ impl App {
             }
             MouseEventKind::Up(MouseButton::Left) => {
                 if let Some(Drag { moved: false, .. }) = self.drag.take() {
-                    self.name_sample_at(at);
+                    self.pick_sample_at(at);
                 }
             }
             MouseEventKind::ScrollUp => self.apply(Action::ZoomIn),
@@ -310,10 +465,14 @@ impl App {
 
     // ---- intents ----
 
-    /// Leaves a fixed camera for the orbit that looks the same way, so it can be steered.
+    /// Leaves a fixed camera or a classic view for the orbit that looks the same way (about
+    /// its target, zoom 1 framing the data as the start's orbit does), so it can be steered.
     fn steer(&mut self) -> &mut OrbitView {
+        if let Some((view, zoom)) = self.classic.take() {
+            self.camera = Some(view.camera(800, 600, zoom));
+        }
         if let Some(c) = self.camera.take() {
-            self.view = orbit_of(&c);
+            self.view = OrbitView::of_camera(&c, self.view.focus.radius);
         }
         self.last_motion = Some(Instant::now());
         &mut self.view
@@ -325,9 +484,23 @@ impl App {
         v.pitch_deg = (v.pitch_deg + pitch_deg).clamp(-89.0, 89.0);
     }
 
+    /// Zooms the orbit, or a classic view in place (it stays straight on).
     pub fn zoom_by(&mut self, factor: f64) {
+        if let Some((_, zoom)) = &mut self.classic {
+            *zoom = (*zoom * factor).clamp(ZOOM_RANGE.0, ZOOM_RANGE.1);
+            self.last_motion = Some(Instant::now());
+            return;
+        }
         let v = self.steer();
         v.zoom = (v.zoom * factor).clamp(ZOOM_RANGE.0, ZOOM_RANGE.1);
+    }
+
+    /// `v`: the next classic view, after the last back to the orbit as it was.
+    pub fn next_view(&mut self) {
+        self.classic = match self.classic {
+            None => Some((ClassicView::ALL[0], 1.0)),
+            Some((view, zoom)) => view.next().map(|v| (v, zoom)),
+        };
     }
 
     pub fn set_mode(&mut self, mode: Mode) {
@@ -341,6 +514,7 @@ impl App {
             Some(i) if i + 1 < n => Some(i + 1),
             _ => None,
         };
+        self.on_selection_changed();
     }
 
     pub fn select_previous(&mut self) {
@@ -350,6 +524,7 @@ impl App {
             Some(i) if i > 0 => Some(i - 1),
             _ => None,
         };
+        self.on_selection_changed();
     }
 
     /// The scene to change: always available between renders (renders hold a share only
@@ -409,56 +584,27 @@ impl App {
         }
     }
 
-    pub fn reset_view(&mut self) {
-        (self.view, self.camera) = self.home.clone();
-        self.last_motion = None;
+    /// Frames the visible solids and the samples from where the view looks now, at zoom 1.
+    pub fn fit(&mut self) {
+        let focus = self.scene.focus();
+        let v = self.steer();
+        v.focus = focus;
+        v.zoom = 1.0;
     }
 
-    /// Asks for a PNG of the current view at `--png-size`; it is rendered after the next draw,
-    /// which says so, once the (finer) levels it needs are built in the background.
-    pub fn save_png(&mut self) {
-        let (w, h) = self.png_size;
-        let camera = self.camera_at(w.max(1), h.max(1));
-        let options = RenderOptions {
-            legend: true,
-            ..self.options.clone()
-        };
-        self.job = Some(Job::SavePng { camera, options });
-        self.message = Some(format!("rendering a {w}×{h} PNG…"));
-    }
-
-    /// Renders the PNG asked for at `--png-size` with the legend, if its levels are built, and
-    /// writes it under a new name; the status line says where (or why not). Until the levels
-    /// are built the job waits (the refiner's report brings another draw). `false` when
-    /// `interrupt` gave up.
-    pub(super) fn write_png(&mut self, interrupt: &mut dyn FnMut() -> bool) -> bool {
-        let Some(Job::SavePng {
-            camera,
-            mut options,
-        }) = self.job.take()
-        else {
-            return true;
-        };
-        let choice = self
-            .refiner
-            .choose(&self.scene, &camera, options.max_error, Purpose::Png);
-        if !choice.is_exact() {
-            self.job = Some(Job::SavePng { camera, options });
-            return true;
+    /// Back to the start: the view, every solid's visibility and density, the density scale.
+    pub fn reset(&mut self) {
+        let home = self.home.clone();
+        (self.view, self.camera) = (home.view, home.camera);
+        self.options.density_scale = home.density_scale;
+        if let Some(scene) = self.scene_mut() {
+            for (s, &(visible, density)) in scene.solids.iter_mut().zip(&home.solids) {
+                s.visible = visible;
+                s.density = density;
+            }
         }
-        self.refiner.drop_wants(Purpose::Png);
-        options.solid_errors = choice.errors;
-        let (w, h) = (camera.width, camera.height);
-        let Some(frame) = worker::render(self.render, &self.scene, camera, options, interrupt)
-        else {
-            return false;
-        };
-        self.message = Some(match snapshot::save_png(&self.png_dir, &frame) {
-            Ok(path) => format!("saved {} ({w}×{h})", path.display()),
-            Err(e) => format!("not saved: {}", sanitize(&format!("{e:#}"), 200)),
-        });
-        self.dirty = true;
-        true
+        self.classic = None;
+        self.last_motion = None;
     }
 
     pub fn toggle_help(&mut self) {
@@ -469,12 +615,16 @@ impl App {
         self.on_help_changed();
     }
 
-    /// Esc: closes the help, or quits.
+    /// Esc: closes the help, else a panel (see [`layout`]), else quits. (The prompt takes its
+    /// own Esc.)
     pub fn back(&mut self) {
-        self.ui = match self.ui {
-            UiState::Help => UiState::Viewing,
-            _ => UiState::Quit,
-        };
+        if self.ui == UiState::Help {
+            self.ui = UiState::Viewing;
+        } else if self.panels.back() {
+            return;
+        } else {
+            self.ui = UiState::Quit;
+        }
         self.on_help_changed();
     }
 
@@ -487,8 +637,19 @@ impl App {
         }
     }
 
-    /// Puts the nearest sample icon within two cells of `at` in the status line.
-    fn name_sample_at(&mut self, at: (u16, u16)) {
+    /// The view's area changed (a panel, the terminal's size): an image protocol's picture
+    /// must go from where it was.
+    pub(super) fn on_layout_changed(&mut self) {
+        self.on_help_changed();
+    }
+
+    /// Selects the nearest sample icon within two cells of `at` (a click), or nothing when
+    /// none is that near.
+    fn pick_sample_at(&mut self, at: (u16, u16)) {
+        let inside_view = self.last_view.is_some_and(|v| v.contains(at.into()));
+        if !inside_view {
+            return;
+        }
         let (x, y) = (at.0 as f64 + 0.5, at.1 as f64 + 0.5);
         let nearest = self
             .scene
@@ -502,41 +663,7 @@ impl App {
                 (depth > 0.0 && d <= 4.0).then_some((d, i))
             })
             .min_by(|a, b| a.0.total_cmp(&b.0));
-        if let Some((_, i)) = nearest {
-            let where_ = match self.scene.samples[i].inside_pattern {
-                Some(true) => ": inside the pattern",
-                Some(false) => ": outside the pattern",
-                None => "",
-            };
-            self.message = Some(format!("sample {}{where_}", self.labels[i]));
-            self.dirty = true;
-        }
-    }
-}
-
-/// The orbit about the prism centre that looks from a camera's direction at a similar
-/// distance (the camera's own target is not kept: the orbit always aims at the centre).
-pub fn orbit_of(camera: &Camera) -> OrbitView {
-    let offset = camera.eye - camera.target;
-    let d = offset.normalize_or_zero();
-    let reference = OrbitView {
-        zoom: 1.0,
-        orthographic: camera.projection == Projection::Orthographic,
-        ..OrbitView::default()
-    }
-    .camera(camera.width, camera.height);
-    let zoom = match camera.projection {
-        Projection::Perspective => (reference.eye - reference.target).length() / offset.length(),
-        Projection::Orthographic => reference.ortho_height / camera.ortho_height,
-    };
-    OrbitView {
-        yaw_deg: d.x.atan2(-d.y).to_degrees(),
-        pitch_deg: d.z.clamp(-1.0, 1.0).asin().to_degrees(),
-        zoom: if zoom.is_finite() && zoom > 0.0 {
-            zoom
-        } else {
-            1.0
-        },
-        orthographic: reference.projection == Projection::Orthographic,
+        self.pick(nearest.map(|(_, i)| i));
+        self.dirty = true;
     }
 }

@@ -1,5 +1,7 @@
-//! Drawing the app: the view fills the terminal above a one-line status bar; `?` lays the key
-//! list over the view; a terminal too small for both gets a message instead.
+//! Drawing the app: the view fills the terminal above a one-line status bar, with the open
+//! panels beside or below it (see [`super::layout`]); the `O` prompt takes the status bar's
+//! line; `?` lays the key list over the view; a terminal too small for both gets a message
+//! instead.
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -7,58 +9,34 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Clear, Paragraph, Widget, Wrap};
 
-use super::{orbit_of, App, UiState};
-use crate::composition::PRISM;
-use crate::render::pipeline::MIN_LABEL_HEIGHT;
+use super::layout::{Panel, Screen};
+use super::{App, UiState};
 use crate::render::Mode;
-use crate::tui::encode::{ansi256, ColorDepth};
-use crate::tui::keymap::{BINDINGS, MOUSE_HELP};
+use crate::scene::OrbitView;
+use crate::tui::annotate;
+use crate::tui::encode::ColorDepth;
+use crate::tui::keymap::{BINDINGS, MOUSE_HELP, PANEL_BINDINGS};
 use crate::tui::legend;
-
-/// Where things go on a screen.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Screen {
-    /// `None` on a screen below [`Screen::MIN`].
-    pub view: Option<Rect>,
-    pub status: Option<Rect>,
-}
-
-impl Screen {
-    /// The smallest screen (columns, rows) that gets a view and a status line.
-    pub const MIN: (u16, u16) = (20, 4);
-
-    pub fn of(area: Rect) -> Screen {
-        if area.width < Self::MIN.0 || area.height < Self::MIN.1 {
-            return Screen {
-                view: None,
-                status: None,
-            };
-        }
-        let view = Rect {
-            height: area.height - 1,
-            ..area
-        };
-        let status = Rect {
-            y: area.bottom() - 1,
-            height: 1,
-            ..area
-        };
-        Screen {
-            view: Some(view),
-            status: Some(status),
-        }
-    }
-}
 
 impl Widget for &App {
     fn render(self, area: Rect, buf: &mut Buffer) {
-        let screen = Screen::of(area);
+        let screen = Screen::of(area, &self.panels);
         let (Some(view), Some(status)) = (screen.view, screen.status) else {
             render_too_small(area, buf);
             return;
         };
         self.render_view(view, buf);
-        self.render_status(status, buf);
+        for &(panel, rect) in &screen.panels {
+            match panel {
+                Panel::Table => self.render_table(rect, buf),
+                Panel::Diagrams => self.render_diagrams(rect, buf),
+                Panel::Skipped => self.render_skipped(rect, buf),
+            }
+        }
+        match &self.prompt {
+            Some(prompt) => super::panels::render_prompt(prompt, status, buf),
+            None => self.render_status(status, screen.panels_hidden, buf),
+        }
         if self.ui() == UiState::Help {
             render_help(view, buf);
         }
@@ -70,25 +48,6 @@ fn render_too_small(area: Rect, buf: &mut Buffer) {
     Paragraph::new(format!("prismview needs {w}×{h} cells or more"))
         .wrap(Wrap { trim: true })
         .render(area, buf);
-}
-
-/// Near-black on a light background, near-white on a dark one (the picture's colour behind a
-/// label decides).
-fn contrasting(bg: Color, depth: ColorDepth) -> Color {
-    let rgb = match bg {
-        Color::Rgb(r, g, b) => [r, g, b],
-        Color::Indexed(i) => ansi256::rgb(i),
-        _ => [0, 0, 0],
-    };
-    // Rec. 709 luma of the sRGB values: good enough to pick black or white.
-    let luma = 0.2126 * rgb[0] as f64 + 0.7152 * rgb[1] as f64 + 0.0722 * rgb[2] as f64;
-    let light = luma > 140.0;
-    match (depth, light) {
-        (ColorDepth::Truecolor, true) => Color::Rgb(20, 20, 20),
-        (ColorDepth::Truecolor, false) => Color::Rgb(245, 245, 245),
-        (ColorDepth::Ansi256, true) => Color::Indexed(233),
-        (ColorDepth::Ansi256, false) => Color::Indexed(255),
-    }
 }
 
 /// Degrees rounded to a whole number, without a "-0".
@@ -110,71 +69,37 @@ fn mode_color(mode: Mode) -> Color {
 impl App {
     fn render_view(&self, area: Rect, buf: &mut Buffer) {
         self.canvas.draw_cells(area, self.graphics, self.color, buf);
-        // The renderer labels the corners itself in pictures tall enough to read them.
-        let unlabelled = self.canvas.render_height() < MIN_LABEL_HEIGHT;
-        if self.options.prism
-            && unlabelled
-            && self.graphics.is_cells()
-            && self.canvas.shows(area, self.graphics)
-        {
-            self.render_corner_labels(area, buf);
-        }
-        if self.options.legend && self.graphics.is_cells() && self.canvas.shows(area, self.graphics)
-        {
-            legend::render_key(area, &self.scene, &self.names, self.color, buf);
-            if let Some(top) = self.thickness_top {
-                legend::render_scale(area, top, self.color, buf);
-            }
-        }
-    }
-
-    /// The corners' formulas next to where the prism's corners fall, on the side away from
-    /// the prism's centre, in text that contrasts with the picture behind it. Cell graphics
-    /// only: an image protocol's picture covers text. A label that would touch one already
-    /// placed on its row (a small view) is left out rather than run into it.
-    fn render_corner_labels(&self, area: Rect, buf: &mut Buffer) {
-        let Some((centre_x, _, _)) = self.canvas.cell_of(PRISM.centre()) else {
+        // The image protocols' pictures carry their markers, labels and legend in pixels; the
+        // cell encoders get them in text.
+        if !(self.graphics.is_cells() && self.canvas.shows(area, self.graphics)) {
             return;
-        };
-        // (row, first column, last column + 1) of the labels placed.
-        let mut placed: Vec<(u16, f64, f64)> = Vec::new();
-        for corner in &PRISM.corners {
-            let Some((x, y, depth)) = self.canvas.cell_of(corner.position) else {
-                continue;
-            };
-            if depth <= 0.0 || !(y >= area.top() as f64 && y < area.bottom() as f64) {
-                continue;
+        }
+        let opts = &self.options;
+        if opts.icons {
+            annotate::draw_markers(&self.canvas, area, &self.scene, opts.mode, self.color, buf);
+        }
+        let mut blocked = Vec::new();
+        if opts.legend {
+            let (names, mode) = (&self.names, opts.mode);
+            blocked.extend(legend::render_key(
+                area,
+                &self.scene,
+                names,
+                mode,
+                opts.icons,
+                self.color,
+                buf,
+            ));
+            if let Some(top) = self.thickness_top {
+                blocked.extend(legend::render_scale(area, top, self.color, buf));
             }
-            let len = corner.formula.chars().count() as f64;
-            let start = if x >= centre_x {
-                x + 1.0
-            } else {
-                x - 1.0 - len
-            };
-            let row = y as u16;
-            // One blank cell at least between two labels.
-            let touches = |&(r, a, b): &(u16, f64, f64)| {
-                r == row && start.floor() <= b && a <= (start + len).floor()
-            };
-            if placed.iter().any(touches) {
-                continue;
-            }
-            placed.push((row, start.floor(), (start + len).floor()));
-            for (k, ch) in corner.formula.chars().enumerate() {
-                let col = (start + k as f64).floor();
-                if col < area.left() as f64 || col >= area.right() as f64 {
-                    continue;
-                }
-                if let Some(cell) = buf.cell_mut((col as u16, row)) {
-                    cell.set_char(ch);
-                    cell.fg = contrasting(cell.bg, self.color);
-                    cell.modifier = Modifier::BOLD;
-                }
-            }
+        }
+        if opts.prism {
+            annotate::draw_labels(&self.canvas, area, &blocked, self.color, buf);
         }
     }
 
-    fn render_status(&self, area: Rect, buf: &mut Buffer) {
+    fn render_status(&self, area: Rect, panels_hidden: bool, buf: &mut Buffer) {
         let base = Style::new().bg(Color::Indexed(236)).fg(Color::Indexed(252));
         buf.set_style(area, base);
         let mode = self.options.mode;
@@ -195,23 +120,51 @@ impl App {
         if let Some(note) = self.progress_note() {
             push(1, note.to_string());
         }
-        let orbit = self.camera.as_ref().map_or(self.view, orbit_of);
-        push(
-            2,
-            format!(
-                "yaw {}° pitch {}°",
-                whole_degrees(orbit.yaw_deg),
-                whole_degrees(orbit.pitch_deg)
-            ),
-        );
-        push(
-            7,
-            format!(
-                "zoom {:.2}{}",
-                orbit.zoom,
-                if orbit.orthographic { " ortho" } else { "" }
-            ),
-        );
+        if let Some(picked) = self.picked_text() {
+            push(1, picked);
+        }
+        if let Some(opening) = &self.opening {
+            push(1, format!("opening {}…", opening.shown));
+        }
+        if panels_hidden {
+            push(2, "panels need a larger terminal".into());
+        }
+        let skipped = self.skipped_rows().count();
+        if skipped > 0 {
+            push(2, format!("{skipped} skipped (!)"));
+        }
+        // Passing, and said again where it matters (the diagrams' outlines, `c`): it goes
+        // first on a narrow line.
+        if self.classifying.is_some() {
+            push(9, "classifying…".into());
+        }
+        match self.classic {
+            Some((view, zoom)) => {
+                push(2, view.name().to_string());
+                push(7, format!("zoom {zoom:.2} ortho"));
+            }
+            None => {
+                let radius = self.view.focus.radius;
+                let orbit =
+                    (self.camera.as_ref()).map_or(self.view, |c| OrbitView::of_camera(c, radius));
+                push(
+                    2,
+                    format!(
+                        "yaw {}° pitch {}°",
+                        whole_degrees(orbit.yaw_deg),
+                        whole_degrees(orbit.pitch_deg)
+                    ),
+                );
+                push(
+                    7,
+                    format!(
+                        "zoom {:.2}{}",
+                        orbit.zoom,
+                        if orbit.orthographic { " ortho" } else { "" }
+                    ),
+                );
+            }
+        }
         let depth = match (self.graphics.is_cells(), self.color) {
             (true, ColorDepth::Ansi256) => "·256",
             _ => "",
@@ -321,25 +274,37 @@ fn render_segments(mut segments: Vec<(u8, Span<'_>)>, area: Rect, buf: &mut Buff
     buf.set_line(area.x, area.y, &Line::from(spans), area.width);
 }
 
-/// The key list, in as many columns as the view's height asks and its width allows, centred
-/// over the view; what still does not fit ends in a line saying so.
+/// The key list, in as many columns as the view's height asks and its width allows (each
+/// as wide as its longest entry), centred over the view; what still does not fit ends in a
+/// line saying so.
 fn render_help(view: Rect, buf: &mut Buffer) {
-    const KEY_W: usize = 7;
+    const KEY_W: usize = 6;
     let mut entries: Vec<String> = BINDINGS
         .iter()
+        .chain(PANEL_BINDINGS)
         .map(|b| format!("{:<KEY_W$}{}", b.shown, b.help))
         .collect();
     entries.extend(MOUSE_HELP.iter().map(|(k, h)| format!("{k:<KEY_W$}{h}")));
-    let entry_w = entries.iter().map(|e| e.chars().count()).max().unwrap_or(0) + 2;
     let inner_h = (view.height as usize).saturating_sub(2).max(1);
-    let fit_w = ((view.width as usize).saturating_sub(2) / entry_w).max(1);
-    let columns = entries.len().div_ceil(inner_h).clamp(1, fit_w);
+    let inner_w = (view.width as usize).saturating_sub(2);
+    // Per column, as wide as its longest entry and a space either side.
+    let widths = |columns: usize| -> Vec<usize> {
+        let rows = entries.len().div_ceil(columns);
+        entries
+            .chunks(rows.max(1))
+            .map(|c| c.iter().map(|e| e.chars().count()).max().unwrap_or(0) + 2)
+            .collect()
+    };
+    let fits = |columns: usize| widths(columns).iter().sum::<usize>() <= inner_w;
+    let wanted = entries.len().div_ceil(inner_h).max(1);
+    let columns = (1..=wanted).rev().find(|&c| fits(c)).unwrap_or(1);
     let rows = entries.len().div_ceil(columns);
+    let col_w = widths(columns);
     let mut lines: Vec<Line<'_>> = (0..rows)
         .map(|r| {
             let text: String = (0..columns)
-                .filter_map(|c| entries.get(c * rows + r))
-                .map(|e| format!(" {e:<0$}", entry_w - 1))
+                .filter_map(|c| entries.get(c * rows + r).map(|e| (c, e)))
+                .map(|(c, e)| format!(" {e:<0$}", col_w[c] - 1))
                 .collect();
             Line::raw(text)
         })
@@ -348,7 +313,7 @@ fn render_help(view: Rect, buf: &mut Buffer) {
         lines.truncate(inner_h.saturating_sub(1));
         lines.push(Line::raw(" … enlarge the terminal for every key"));
     }
-    let w = (columns * entry_w + 2).min(view.width as usize) as u16;
+    let w = (col_w.iter().sum::<usize>() + 2).min(view.width as usize) as u16;
     let h = (lines.len() + 2).min(view.height as usize) as u16;
     let area = Rect {
         x: view.x + (view.width - w) / 2,

@@ -23,14 +23,15 @@ use policy::{asked_level, good_enough, stand_ins};
 pub use policy::{view_level, FINER_LEVELS};
 use worker::{lock, Done, Shared, Wants, Worker};
 
+use crate::render::lod::{Level, LodPolicy};
 use crate::scene::{Camera, Scene};
-use crate::solid::{levels::MAX_LEVEL, Aabb, TessellationLevels};
+use crate::solid::{Aabb, TessellationLevels};
 
 /// One piece of work for the thread.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Want {
     /// Tessellation level `.1` of solid `.0`.
-    Level(usize, u32),
+    Level(usize, Level),
     /// The bounds of solid `.0`.
     Bounds(usize),
 }
@@ -47,11 +48,10 @@ pub enum Purpose {
 /// The levels to draw now, for one camera.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Choice {
-    /// Per scene solid, the chordal error of the level to draw (for
-    /// `RenderOptions::solid_errors`); `None` for hidden solids.
-    pub errors: Vec<Option<f64>>,
+    /// Per scene solid, the level to draw; `None` for hidden solids.
+    pub per_solid: Vec<Option<Level>>,
     /// (solid, level) drawn, for each visible solid that has a level.
-    pub levels: Vec<(usize, u32)>,
+    pub levels: Vec<(usize, Level)>,
     /// Some visible solid has no level yet: there is nothing to draw.
     pub missing: bool,
     /// Some visible solid is not drawn at the level the view asks for (coarser, much finer,
@@ -63,6 +63,11 @@ impl Choice {
     /// Every visible solid is drawn at the level the view asks for.
     pub fn is_exact(&self) -> bool {
         !self.missing && !self.refining
+    }
+
+    /// The renderer's policy that draws these levels.
+    pub fn policy(&self) -> LodPolicy {
+        LodPolicy::PerSolid(self.per_solid.clone())
     }
 }
 
@@ -177,17 +182,17 @@ impl Refiner {
 
     /// The levels to draw each visible solid of `scene` at for `camera` now, from those built;
     /// asks the thread for what is missing (replacing the earlier wants for `purpose`).
-    /// `max_error` (`--max-error`) fixes the level instead of the level of detail.
+    /// `fixed` (`--max-error`) fixes the level instead of the level of detail.
     pub fn choose(
         &mut self,
         scene: &Scene,
         camera: &Camera,
-        max_error: Option<f64>,
+        fixed: Option<Level>,
         purpose: Purpose,
     ) -> Choice {
         self.collect();
         let mut choice = Choice {
-            errors: vec![None; scene.solids.len()],
+            per_solid: vec![None; scene.solids.len()],
             ..Choice::default()
         };
         let (mut first, mut bounds, mut needed, mut coarser) =
@@ -196,8 +201,8 @@ impl Refiner {
             if !s.visible || k >= self.levels.len() {
                 continue;
             }
-            let asked = asked_level(camera, self.bounds[k], max_error, purpose);
-            let built = |l: u32| self.levels[k].cached(l).is_some();
+            let asked = asked_level(camera, self.bounds[k], fixed, purpose);
+            let built = |l: Level| self.levels[k].cached(l).is_some();
             let drawn = match asked {
                 Some(a) => match good_enough(a).find(|&l| built(l)) {
                     Some(l) => {
@@ -216,17 +221,17 @@ impl Refiner {
                 None => {
                     bounds.push(Want::Bounds(k));
                     choice.refining = true;
-                    (0..=MAX_LEVEL).find(|&l| built(l))
+                    Level::all().find(|&l| built(l))
                 }
             };
             match drawn {
                 Some(l) => {
-                    choice.errors[k] = Some(TessellationLevels::level_error(l));
+                    choice.per_solid[k] = Some(l);
                     choice.levels.push((k, l));
                 }
                 None => {
                     choice.missing = true;
-                    first.push(Want::Level(k, 0));
+                    first.push(Want::Level(k, Level::COARSEST));
                 }
             }
         }
@@ -250,27 +255,28 @@ impl Refiner {
     pub fn choose_preview(
         &mut self,
         camera: &Camera,
-        max_error: Option<f64>,
+        fixed: Option<Level>,
         full: &Choice,
     ) -> Choice {
         self.collect();
         let mut choice = Choice {
-            errors: vec![None; full.errors.len()],
+            per_solid: vec![None; full.per_solid.len()],
             ..full.clone()
         };
         choice.levels.clear();
         let mut wants = Vec::new();
         for &(k, full_level) in &full.levels {
-            let asked = asked_level(camera, self.bounds[k], max_error, Purpose::Preview)
+            let asked = asked_level(camera, self.bounds[k], fixed, Purpose::Preview)
                 .unwrap_or(full_level)
                 .min(full_level);
             if self.levels[k].cached(asked).is_none() {
                 wants.push(Want::Level(k, asked));
             }
-            let l = (asked..=full_level)
+            let l = asked
+                .up_to(full_level)
                 .find(|&l| self.levels[k].cached(l).is_some())
                 .unwrap_or(full_level);
-            choice.errors[k] = Some(TessellationLevels::level_error(l));
+            choice.per_solid[k] = Some(l);
             choice.levels.push((k, l));
         }
         self.request(Purpose::Preview, wants);
@@ -321,6 +327,7 @@ mod tests {
                 SceneSolid::new("b", SolidKind::Mesh, solid(0.5)),
             ],
             samples: Vec::new(),
+            ..Scene::default()
         }
     }
 
@@ -332,7 +339,7 @@ mod tests {
         let mut r = Refiner::new(&scene);
         let c = r.choose(&scene, &camera, None, Purpose::View);
         assert!(c.missing && c.levels.is_empty());
-        assert_eq!(c.errors, vec![None, None]);
+        assert_eq!(c.per_solid, vec![None, None]);
         let mut last = c;
         for _ in 0..4 {
             assert!(r.settle(Duration::from_secs(10)));
@@ -341,12 +348,9 @@ mod tests {
         assert!(last.is_exact(), "{last:?}");
         let asked = view_level(&camera, scene.solids[0].surface().bounds());
         assert_eq!(last.levels, vec![(0, asked)]);
-        assert_eq!(
-            last.errors,
-            vec![Some(TessellationLevels::level_error(asked)), None]
-        );
+        assert_eq!(last.per_solid, vec![Some(asked), None]);
         assert!(
-            scene.solids[1].levels.cached(0).is_none(),
+            scene.solids[1].levels.cached(Level::COARSEST).is_none(),
             "hidden: not built"
         );
     }
@@ -358,16 +362,16 @@ mod tests {
         let mut coarser = 0;
         for (w, h) in [(80, 46), (200, 118), (640, 480), (800, 600), (1600, 1200)] {
             let camera = OrbitView::default().camera(w, h);
-            let need = lod::error_for(&camera, bounds);
-            let strict = TessellationLevels::level_for(need);
+            let need = lod::needed_error(&camera, bounds);
+            let strict = lod::automatic(&camera, bounds);
             let l = view_level(&camera, bounds);
-            let e = TessellationLevels::level_error(l);
+            let e = l.error();
             assert!(e <= std::f64::consts::SQRT_2 * need, "{w}×{h}");
             assert!(
-                l == 0 || 2.0 * e > std::f64::consts::SQRT_2 * need,
+                l == Level::COARSEST || 2.0 * e > std::f64::consts::SQRT_2 * need,
                 "{w}×{h}"
             );
-            assert!(l <= strict && l + 1 >= strict, "{w}×{h}: {l} {strict}");
+            assert!(l <= strict && l.finer(1) >= strict, "{w}×{h}: {l} {strict}");
             coarser += usize::from(l < strict);
             let mut r = Refiner::new(&scene);
             for (purpose, asked) in [(Purpose::View, l), (Purpose::Png, strict)] {
@@ -387,24 +391,23 @@ mod tests {
         let scene = scene();
         let camera = OrbitView::default().camera(20, 15);
         let mut r = Refiner::new(&scene);
-        scene.solids[0].levels.get(6);
-        scene.solids[1].levels.get(9);
-        let e = TessellationLevels::level_error(5);
-        let c = r.choose(&scene, &camera, Some(e), Purpose::View);
+        let l = Level::new;
+        scene.solids[0].levels.get(l(6));
+        scene.solids[1].levels.get(l(9));
+        let c = r.choose(&scene, &camera, Some(l(5)), Purpose::View);
         // Solid 0: one level finer is drawn as it is. Solid 1: four finer is drawn, but the
         // picture is refining. Both get level 5 built.
-        assert_eq!(c.levels, vec![(0, 6), (1, 9)]);
+        assert_eq!(c.levels, vec![(0, l(6)), (1, l(9))]);
         assert!(c.refining && !c.missing);
         assert!(r.settle(Duration::from_secs(10)));
-        assert!(scene.solids[0].levels.cached(5).is_some());
-        assert!(scene.solids[1].levels.cached(5).is_some());
-        let c = r.choose(&scene, &camera, Some(e), Purpose::View);
-        assert_eq!(c.levels, vec![(0, 5), (1, 5)]);
+        assert!(scene.solids[0].levels.cached(l(5)).is_some());
+        assert!(scene.solids[1].levels.cached(l(5)).is_some());
+        let c = r.choose(&scene, &camera, Some(l(5)), Purpose::View);
+        assert_eq!(c.levels, vec![(0, l(5)), (1, l(5))]);
         assert!(c.is_exact());
         // A PNG takes the finer level and asks for nothing.
-        let e = TessellationLevels::level_error(4);
-        let c = r.choose(&scene, &camera, Some(e), Purpose::Png);
-        assert_eq!(c.levels, vec![(0, 5), (1, 5)]);
+        let c = r.choose(&scene, &camera, Some(l(4)), Purpose::Png);
+        assert_eq!(c.levels, vec![(0, l(5)), (1, l(5))]);
         assert!(c.is_exact() && !r.has_work());
     }
 
@@ -421,13 +424,13 @@ mod tests {
         }
         let asked = |c: &Camera| view_level(c, scene.solids[0].surface().bounds());
         let (lv, lp) = (asked(&view), asked(&preview));
-        assert!(lp + 1 < lv, "{lp} {lv}");
+        assert!(lp.finer(1) < lv, "{lp} {lv}");
         // Only level 0 and the view's are built: the preview draws the view's.
         let p = r.choose_preview(&preview, None, &full);
         assert_eq!(p.levels[0], (0, lv));
         assert!(r.settle(Duration::from_secs(10)));
         let p = r.choose_preview(&preview, None, &full);
         assert_eq!(p.levels[0], (0, lp), "its own level, once built");
-        assert_eq!(p.errors[0], Some(TessellationLevels::level_error(lp)));
+        assert_eq!(p.per_solid[0], Some(lp));
     }
 }

@@ -5,6 +5,8 @@
 use glam::DVec3;
 use prismview::analysis::bvh::closest_point_on_triangle;
 use prismview::analysis::{ColumnGrid, Columns, ZInterval};
+use prismview::render::raster::clip::NEAR_FRACTION;
+use prismview::scene::{Camera, Projection};
 use prismview::solid::shapes::icosphere;
 use prismview::solid::{Aabb, Surface, Tessellation, TriangleMesh};
 
@@ -274,4 +276,44 @@ impl Lcg {
         let (x, y, z) = (self.next(), self.next(), self.next());
         b.min + (b.max - b.min) * DVec3::new(x, y, z)
     }
+}
+
+/// Where pixel (x, y)'s ray starts: the near plane (perspective) or the eye's plane.
+pub fn near_of(camera: &Camera, direction: DVec3) -> f64 {
+    match camera.projection {
+        Projection::Perspective => {
+            let forward = (camera.target - camera.eye).normalize();
+            NEAR_FRACTION * (camera.target - camera.eye).length() / direction.dot(forward)
+        }
+        Projection::Orthographic => 0.0,
+    }
+}
+
+/// The spinel prism's faces as outward planes (normal, offset), written out here: the base
+/// triangle Al (0, 0), Cr (1, 0), Fe³⁺ (½, √3⁄2) times 0 ≤ z ≤ 1.
+pub fn prism_planes() -> [(DVec3, f64); 5] {
+    let h = 0.75f64.sqrt();
+    [
+        (DVec3::NEG_Y, 0.0),
+        (DVec3::new(h, 0.5, 0.0), h),
+        (DVec3::new(-h, 0.5, 0.0), 0.0),
+        (DVec3::NEG_Z, 0.0),
+        (DVec3::Z, 1.0),
+    ]
+}
+
+/// The part of the ray's stretch `i` inside the prism (Cyrus–Beck).
+pub fn in_prism(i: Option<(f64, f64)>, o: DVec3, d: DVec3) -> Option<(f64, f64)> {
+    let (mut lo, mut hi) = i?;
+    for (n, h) in prism_planes() {
+        let (nd, gap) = (n.dot(d), h - n.dot(o));
+        if nd < 0.0 {
+            lo = lo.max(gap / nd);
+        } else if nd > 0.0 {
+            hi = hi.min(gap / nd);
+        } else if gap < 0.0 {
+            return None;
+        }
+    }
+    (hi > lo).then_some((lo, hi))
 }

@@ -1,6 +1,7 @@
 //! Shared helpers for the tests.
 
 pub mod analytic;
+pub mod cli;
 pub mod hull;
 pub mod json;
 pub mod real;

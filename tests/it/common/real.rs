@@ -59,27 +59,10 @@ pub fn real_data_dir() -> Option<std::path::PathBuf> {
 /// Schoneveld2020 file, its Barnes & Kunilov rows (`Reference` exactly "Barnes and Kunilov,
 /// 2000") and the rest ("new"), and ObesoKelemen2019_spinel.
 pub fn real_sample_sets(dir: &std::path::Path) -> Vec<(String, String)> {
-    let whole = std::fs::read_to_string(dir.join("Schoneveld2020.csv")).expect("readable");
-    let mut reader = csv::Reader::from_reader(whole.as_bytes());
-    let headers = reader.headers().expect("header").clone();
-    let reference = headers
-        .iter()
-        .position(|h| h == "Reference")
-        .expect("a Reference column");
-    let mut split = [
-        csv::Writer::from_writer(Vec::new()),
-        csv::Writer::from_writer(Vec::new()),
-    ];
-    for w in &mut split {
-        w.write_record(&headers).expect("header");
-    }
-    for record in reader.records() {
-        let r = record.expect("row");
-        let old = r.get(reference) == Some("Barnes and Kunilov, 2000");
-        split[usize::from(!old)].write_record(&r).expect("row");
-    }
-    let [historical, new] =
-        split.map(|w| String::from_utf8(w.into_inner().expect("flushed")).expect("utf-8"));
+    let whole = std::fs::read_to_string(dir.join(SCHONEVELD)).expect("readable");
+    let old = |r: &str| r == "Barnes and Kunilov, 2000";
+    let historical = rows_where(dir, "Reference", old);
+    let new = rows_where(dir, "Reference", |r| !old(r));
     let obeso = std::fs::read_to_string(dir.join("ObesoKelemen2019_spinel.csv")).expect("readable");
     vec![
         ("Schoneveld2020".into(), whole),
@@ -87,4 +70,21 @@ pub fn real_sample_sets(dir: &std::path::Path) -> Vec<(String, String)> {
         ("new".into(), new),
         ("ObesoKelemen2019".into(), obeso),
     ]
+}
+
+/// The rows of `dir`'s Schoneveld2020.csv whose column `column` passes `keep`, as CSV text
+/// with the header.
+pub fn rows_where(dir: &std::path::Path, column: &str, keep: impl Fn(&str) -> bool) -> String {
+    let mut reader = csv::Reader::from_path(dir.join(SCHONEVELD)).expect("readable");
+    let headers = reader.headers().expect("header").clone();
+    let k = headers.iter().position(|h| h == column).expect(column);
+    let mut out = csv::Writer::from_writer(Vec::new());
+    out.write_record(&headers).expect("header");
+    for record in reader.records() {
+        let r = record.expect("row");
+        if r.get(k).is_some_and(&keep) {
+            out.write_record(&r).expect("row");
+        }
+    }
+    String::from_utf8(out.into_inner().expect("flushed")).expect("utf-8")
 }

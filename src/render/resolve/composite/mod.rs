@@ -1,14 +1,16 @@
 //! The compositor: a ray sink that turns each pixel's stretches into light (front to back,
 //! overlay at its depth, highlights where the ray enters a solid), writes it as sRGB into the
-//! frame and, when the frame carries them, fills its thickness channels. The light of the
-//! common pixels is made after each band, in [`deferred`].
+//! frame and, when the frame carries them, fills its thickness channels. At the pixels of the
+//! probes (the markers drawn over the image later) it measures the optical depth in front of
+//! each probe's distance. The light of the common pixels is made after each band, in
+//! [`deferred`].
 
 mod deferred;
 
 use super::color::{viridis, SrgbEncoder};
 use super::optics::{Accumulator, Media};
 use super::specular::Specular;
-use super::sweep::{OneStretch, RaySink, TwoSolids};
+use super::sweep::{OneStretch, RaySink, RayWindow, TwoSolids};
 use super::thickness::ThicknessSink;
 use crate::render::overlay::{Overlay, OverlaySample};
 use crate::render::pool::Pool;
@@ -39,6 +41,9 @@ pub(crate) struct Look<'a> {
     /// Whether the frame is large enough to write its thickness channels' runs of empty pixels
     /// with streaming stores, past the cache (see `ThicknessSink::new`).
     pub streamed: bool,
+    /// (pixel, distance along its ray) at which to measure the optical depth of the media in
+    /// front, sorted by pixel ([`CompositeSink::probe_depths`]).
+    pub probes: &'a [(u32, f32)],
 }
 
 impl Look<'_> {
@@ -77,6 +82,13 @@ pub(crate) struct CompositeSink<'a> {
     /// Per pixel of the band in the thickness mode: [union thickness, distance of the first
     /// surface].
     pub lengths: Vec<[f32; 2]>,
+    /// The probes of the band, the first not behind the current pixel, and those at it.
+    probes: &'a [(u32, f32)],
+    probe_cursor: usize,
+    probing: std::ops::Range<usize>,
+    /// Per probe of the band, the optical depth of the media (as in the physical mode) in
+    /// front of its distance.
+    pub probe_depths: Vec<f32>,
 }
 
 impl<'a> CompositeSink<'a> {
@@ -84,6 +96,10 @@ impl<'a> CompositeSink<'a> {
     /// channels, if the frame carries them.
     pub fn new(look: &'a Look<'a>, y0: u32, rows: u32, channels: Option<&'a mut [f32]>) -> Self {
         let (first, end) = (y0 * look.width, (y0 + rows) * look.width);
+        let probes = {
+            let p = look.probes;
+            &p[p.partition_point(|q| q.0 < first)..p.partition_point(|q| q.0 < end)]
+        };
         CompositeSink {
             look,
             channels: channels.map(|c| (ThicknessSink::new(look.solids, look.streamed), c)),
@@ -104,16 +120,47 @@ impl<'a> CompositeSink<'a> {
             } else {
                 Vec::new()
             },
+            probes,
+            probe_cursor: 0,
+            probing: 0..0,
+            probe_depths: vec![0.0; probes.len()],
         }
     }
 
     /// Whether the current pixel's light follows from its stretches' media alone: no thickness
-    /// channels to fill, no overlay sample along it, no highlights, not the thickness mode.
+    /// channels to fill, no overlay sample along it, no probe at it, no highlights, not the
+    /// thickness mode.
     fn composites_directly(&self) -> bool {
         self.channels.is_none()
             && self.pending.is_none()
+            && self.probing.is_empty()
             && self.look.specular.is_none()
             && !self.look.false_color
+    }
+
+    /// Sets [`CompositeSink::probing`] to the probes at band pixel `p` (pixels come in
+    /// increasing order).
+    fn find_probes(&mut self, p: u32) {
+        let probes = self.probes;
+        while self.probe_cursor < probes.len() && probes[self.probe_cursor].0 < p {
+            self.probe_cursor += 1;
+        }
+        let end = self.probe_cursor
+            + probes[self.probe_cursor..]
+                .iter()
+                .take_while(|q| q.0 == p)
+                .count();
+        self.probing = self.probe_cursor..end;
+    }
+
+    /// Adds the optical depth of the stretch `start..end` inside `inside` that lies in front of
+    /// each probe at the current pixel.
+    fn measure_probes(&mut self, start: f64, end: f64, inside: &[u32]) {
+        let sigma = self.look.media.extinction(inside);
+        for k in self.probing.clone() {
+            let front = (end.min(f64::from(self.probes[k].1)) - start).max(0.0);
+            self.probe_depths[k] += sigma * front as f32;
+        }
     }
 
     /// Writes the light gathered, over the background, as the pixel's sRGB.
@@ -187,6 +234,7 @@ impl RaySink for CompositeSink<'_> {
         self.at = (x, y);
         let p = y * self.look.width + x;
         self.pixel = p - self.band_first_pixel;
+        self.find_probes(p);
         self.acc = Accumulator::default();
         self.union_length = 0.0;
         self.first_surface = f64::INFINITY;
@@ -198,6 +246,9 @@ impl RaySink for CompositeSink<'_> {
             t.segment(start, end, inside);
         }
         self.mark_seen();
+        if !self.probing.is_empty() {
+            self.measure_probes(start, end, inside);
+        }
         if self.look.false_color {
             self.union_length += end - start;
             self.first_surface = self.first_surface.min(start);
@@ -264,7 +315,7 @@ impl RaySink for CompositeSink<'_> {
         self.two.clear();
     }
 
-    fn two_solids(&mut self, two: &TwoSolids<'_>, near: f64, factor: f64, out: &mut [u8]) {
+    fn two_solids(&mut self, two: &TwoSolids<'_>, window: RayWindow, out: &mut [u8]) {
         // The next commonest pixel, on the same conditions and where the media of its three
         // stretches were made ahead (scenes of at most 16 solids): the stretches in the order
         // the sweep would give them, from where the first solid is left.
@@ -281,11 +332,11 @@ impl RaySink for CompositeSink<'_> {
             .composites_directly()
             .then(|| insides.map(|inside| media.key(inside)));
         let Some([Some(a), Some(b), Some(c)]) = keys else {
-            two.replay(near, factor, self);
+            two.replay(window, self);
             self.finish(out);
             return;
         };
-        let t = two.distances(near, factor);
+        let t = two.distances(window);
         let lengths = [t[1] - t[0], t[2] - t[1], t[3] - t[2]];
         if (0..3).any(|k| !insides[k].is_empty() && lengths[k] > 0.0) {
             self.mark_seen();
@@ -441,6 +492,7 @@ mod tests {
             false_color: false,
             solids: scene.solids.len(),
             streamed: false,
+            probes: &[],
         }
     }
 
@@ -490,14 +542,19 @@ mod tests {
                 for depths in [[1.0, 1.25, 2.5, 3.0], [0.1, 0.2, 0.7, 1e6]] {
                     let (fragments, sources) = two_solid_cases::pixel(&order, depths);
                     let two = TwoSolids::of(&fragments, &sources, 3).expect("two solids");
-                    // A near plane past the first crossings clamps them to it.
-                    for (near, factor) in [(0.0, 1.0), (1.5, 1.3)] {
+                    // A near plane past the first crossings clamps them to it, and so does
+                    // a window's end the last ones.
+                    for window in [
+                        RayWindow::from_near(0.0, 1.0),
+                        RayWindow::from_near(1.5, 1.3),
+                        RayWindow::new(0.2, 2.0, 1.3),
+                    ] {
                         let [fast, slow] = both_ways(
                             &mut sink,
-                            |s, out| s.two_solids(&two, near, factor, out),
-                            |s| two.replay(near, factor, s),
+                            |s, out| s.two_solids(&two, window, out),
+                            |s| two.replay(window, s),
                         );
-                        assert_eq!(fast, slow, "{mode:?} {order:?} {depths:?} {near}");
+                        assert_eq!(fast, slow, "{mode:?} {order:?} {depths:?} {window:?}");
                     }
                 }
             }
@@ -578,6 +635,7 @@ mod tests {
                     enter,
                     exit,
                     tag: 3,
+                    entered: true,
                 };
                 let [fast, slow] = both_ways(
                     &mut sink,

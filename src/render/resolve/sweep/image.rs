@@ -1,11 +1,12 @@
 //! The sweep of a whole image: every band of rows on all cores, a sink per band, each pixel's
 //! ray factor and sorted list handed to the per-pixel [`Sweeper`].
 
-use super::{RaySink, SweepCounts, Sweeper};
+use super::{RaySink, RayWindow, SweepCounts, Sweeper};
 use crate::render::pool::Pool;
 use crate::render::queue::map_in_order;
 use crate::render::raster::clip::ClipSpace;
 use crate::render::raster::fragment::{Band, BandSource, Fragment};
+use crate::solid::clip::ConvexPolyhedron;
 
 /// Ray factor buffers of finished bands, for the next band.
 static FACTORS: Pool<f64> = Pool::new();
@@ -21,10 +22,13 @@ pub struct Swept<S> {
 /// Sweeps every pixel of the bands of `lists` on all cores, each band as soon as it is had: a
 /// sink per band from `make(first row, rows)`, writing `per_pixel` values a pixel into `out`
 /// (row-major, `out.len() == per_pixel · width · height`; what it holds on entry does not
-/// matter, see [`RaySink`]). The result does not depend on the thread count.
+/// matter, see [`RaySink`]). Each pixel's ray counts from the near plane of `clip`, and only
+/// inside `region` where one is given ([`RayWindow::of_pixel`]). The result does not depend
+/// on the thread count.
 pub fn sweep_image<L, S, F>(
     lists: &L,
     clip: &ClipSpace,
+    region: Option<&ConvexPolyhedron>,
     solids: usize,
     out: &mut [S::Value],
     per_pixel: usize,
@@ -41,7 +45,8 @@ where
     let results = map_in_order(out.chunks_mut(chunk), |b, out| {
         lists.with_band(b, |band| {
             let mut sink = make(band.y0, band.rows);
-            let counts = sweep_band(band, width, clip, solids, out, per_pixel, &mut sink);
+            let rays = Rays { clip, region };
+            let counts = sweep_band(band, width, rays, solids, out, per_pixel, &mut sink);
             (sink, counts, band.len())
         })
     });
@@ -54,13 +59,20 @@ where
     }
 }
 
+/// How the pixels' rays are seen: the camera's clip space, and the region that clips them.
+#[derive(Clone, Copy)]
+struct Rays<'a> {
+    clip: &'a ClipSpace,
+    region: Option<&'a ConvexPolyhedron>,
+}
+
 /// Sweeps the pixels of one band into its rows of the output.
 // Out of line: one call a band, and profiles then name the stage.
 #[inline(never)]
 fn sweep_band<S: RaySink>(
     band: &Band,
     width: u32,
-    clip: &ClipSpace,
+    rays: Rays<'_>,
     solids: usize,
     out: &mut [S::Value],
     per_pixel: usize,
@@ -83,7 +95,7 @@ fn sweep_band<S: RaySink>(
     // The ray factors first, in a pass of their own: the square roots then overlap instead of
     // each stalling its pixel's sweep.
     let mut factors = FACTORS.take();
-    clip.ray_factors(
+    rays.clip.ray_factors(
         rows_of(band, width).map(|(_, x, y, _)| (x, y)),
         &mut factors,
     );
@@ -94,9 +106,9 @@ fn sweep_band<S: RaySink>(
             gap(sink, out, next, p);
         }
         sink.begin(x, y);
-        let near = clip.near() * factor;
+        let window = RayWindow::of_pixel(rays.clip, rays.region, x, y, factor);
         let pixel_out = &mut out[p as usize * per_pixel..(p as usize + 1) * per_pixel];
-        let status = sweeper.sweep(list, sources, near, factor, sink, pixel_out);
+        let status = sweeper.sweep(list, sources, window, sink, pixel_out);
         counts.unbalanced += usize::from(!status.balanced);
         counts.nan += usize::from(status.nan);
         next = p + 1;

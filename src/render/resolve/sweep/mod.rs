@@ -8,14 +8,22 @@
 //! stretch is emitted; a solid occupies a stretch where its winding is > 0. A pixel is
 //! *unbalanced* when some solid's net count is neither 0 nor −1, or its winding goes negative.
 //!
+//! Only the ray's [`RayWindow`] counts: from the near plane, or where the ray enters the clip
+//! region if that is later, to where it leaves the region (DESIGN.md §4: every solid is
+//! clipped to the prism). Each crossing's distance is clamped into the window, so a stretch
+//! outside it has no length and one across its ends is cut there; the windings, and so the
+//! balance, are those of the whole ray.
+//!
 //! Most pixels are of two kinds that need none of this bookkeeping: one solid entered and then
 //! left ([`OneStretch`]), and two solids each entered and then left ([`TwoSolids`]). An image's
 //! sweep hands them to the sink whole ([`RaySink::one_stretch`], [`RaySink::two_solids`]), so
 //! a sink can do in one call what the stretches would tell it.
 
 mod image;
+mod window;
 
 pub use image::{sweep_image, Swept};
+pub use window::{region_cutting, RayWindow};
 
 use crate::render::raster::fragment::{Fragment, Source};
 
@@ -35,8 +43,8 @@ pub trait RaySink {
     /// lies inside exactly the solids `inside` (increasing, non-empty).
     fn segment(&mut self, start: f64, end: f64, inside: &[u32]);
 
-    /// The ray enters `solid` from outside it at `distance` through the triangle `tag`; called
-    /// after the stretches in front of it.
+    /// The ray enters `solid` from outside it at `distance` through the triangle `tag`, inside
+    /// the ray's window; called after the stretches in front of it.
     fn enter(&mut self, _solid: u32, _distance: f64, _tag: u32) {}
 
     /// A fragment's depth is NaN (from non-finite input): the pixel's values are undefined.
@@ -53,11 +61,11 @@ pub trait RaySink {
         self.finish(out);
     }
 
-    /// A whole pixel of the next commonest kind (begun, not finished); `near` and `factor` as
-    /// for [`Sweeper::sweep`]. By default what the sweep of its fragments calls, then `finish`.
+    /// A whole pixel of the next commonest kind (begun, not finished) seen through `window`.
+    /// By default what the sweep of its fragments calls, then `finish`.
     #[inline]
-    fn two_solids(&mut self, two: &TwoSolids<'_>, near: f64, factor: f64, out: &mut [Self::Value]) {
-        two.replay(near, factor, self);
+    fn two_solids(&mut self, two: &TwoSolids<'_>, window: RayWindow, out: &mut [Self::Value]) {
+        two.replay(window, self);
         self.finish(out);
     }
 
@@ -81,23 +89,25 @@ pub trait RaySink {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OneStretch {
     pub solid: u32,
-    /// Distances along the ray where it enters and leaves (`enter ≤ exit`).
+    /// Distances along the ray where it enters and leaves, clamped into its window
+    /// (`enter ≤ exit`).
     pub enter: f64,
     pub exit: f64,
     /// The triangle it enters through.
     pub tag: u32,
+    /// Whether it enters inside the window (otherwise the stretch starts at the window's
+    /// start, or has no length).
+    pub entered: bool,
 }
 
 impl OneStretch {
     /// The stretch of a pixel's sorted `fragments`, if they are one solid (below `solids`)
-    /// entered and then left at distinct, non-NaN depths; `near` and `factor` as for
-    /// [`Sweeper::sweep`].
+    /// entered and then left at distinct, non-NaN depths, seen through `window`.
     #[inline]
     pub fn of(
         fragments: &[Fragment],
         sources: &[Source],
-        near: f64,
-        factor: f64,
+        window: RayWindow,
         solids: usize,
     ) -> Option<OneStretch> {
         let [a, b] = fragments else {
@@ -110,18 +120,24 @@ impl OneStretch {
             && a.depth_bits() < b.depth_bits()
             && b.depth_bits() <= f32::INFINITY.to_bits()
             && (s as usize) < solids)
-            .then(|| OneStretch {
-                solid: s,
-                enter: past(f64::from(a.depth()) * factor, near),
-                exit: past(f64::from(b.depth()) * factor, near),
-                tag: sa.tag(),
+            .then(|| {
+                let enter = window.distance(a.depth());
+                OneStretch {
+                    solid: s,
+                    enter: window.clamp(enter),
+                    exit: window.clamp(window.distance(b.depth())),
+                    tag: sa.tag(),
+                    entered: window.admits(enter),
+                }
             })
     }
 
     /// What the sweep sends a sink for this pixel.
     #[inline]
     pub fn replay(self, sink: &mut (impl RaySink + ?Sized)) {
-        sink.enter(self.solid, self.enter, self.tag);
+        if self.entered {
+            sink.enter(self.solid, self.enter, self.tag);
+        }
         if self.exit > self.enter {
             sink.segment(self.enter, self.exit, &[self.solid]);
         }
@@ -188,9 +204,8 @@ impl Sweeper {
         }
     }
 
-    /// Sweeps one pixel's fragments, sorted by depth, whose sources are in `sources`, and ends
-    /// the pixel in `out`. `near` is the distance along the ray of the near plane and `factor`
-    /// turns view depth into distance along the ray. The two commonest kinds of pixel go to the
+    /// Sweeps one pixel's fragments, sorted by depth, whose sources are in `sources`, seen
+    /// through `window` (see the module's notes), and ends the pixel in `out`. The two commonest kinds of pixel go to the
     /// sink whole ([`RaySink::one_stretch`], [`RaySink::two_solids`]); any other is swept in
     /// general and then [`RaySink::finish`]ed. Fragments of solids beyond the sweeper's count
     /// are ignored; a NaN depth (they sort last) ends the sweep and calls
@@ -201,8 +216,7 @@ impl Sweeper {
         &mut self,
         fragments: &[Fragment],
         sources: &[Source],
-        near: f64,
-        factor: f64,
+        window: RayWindow,
         sink: &mut S,
         out: &mut [S::Value],
     ) -> PixelStatus {
@@ -210,15 +224,15 @@ impl Sweeper {
             balanced: true,
             nan: false,
         };
-        if let Some(one) = OneStretch::of(fragments, sources, near, factor, self.solids) {
+        if let Some(one) = OneStretch::of(fragments, sources, window, self.solids) {
             sink.one_stretch(one, out);
             return BALANCED;
         }
         if let Some(two) = TwoSolids::of(fragments, sources, self.solids) {
-            sink.two_solids(&two, near, factor, out);
+            sink.two_solids(&two, window, out);
             return BALANCED;
         }
-        let status = self.sweep_general(fragments, sources, near, factor, sink);
+        let status = self.sweep_general(fragments, sources, window, sink);
         sink.finish(out);
         status
     }
@@ -229,8 +243,7 @@ impl Sweeper {
         &mut self,
         fragments: &[Fragment],
         sources: &[Source],
-        near: f64,
-        factor: f64,
+        window: RayWindow,
         sink: &mut impl RaySink,
     ) -> PixelStatus {
         let solids = self.solids;
@@ -262,7 +275,7 @@ impl Sweeper {
             }
         }
 
-        let mut from = near;
+        let mut from = window.start;
         let mut i = 0;
         while i < fragments.len() {
             let bits = fragments[i].depth_bits();
@@ -272,7 +285,10 @@ impl Sweeper {
                 sink.invalid();
                 break;
             }
-            let at = past(f64::from(fragments[i].depth()) * factor, near);
+            let raw = window.distance(fragments[i].depth());
+            let at = window.clamp(raw);
+            // Entries outside the window are not the clipped solid's surface.
+            let entries = window.admits(raw);
             if !self.inside.is_empty() && at > from {
                 sink.segment(from, at, &self.inside);
             }
@@ -286,7 +302,8 @@ impl Sweeper {
                 let s = src.solid() as usize;
                 if s < solids {
                     let change = if src.entering() { 1 } else { -1 };
-                    self.apply(s, change, src.tag(), at, &mut status, sink);
+                    let tag = if entries { src.tag() } else { u32::MAX };
+                    self.apply(s, change, tag, at, &mut status, sink);
                 }
             } else {
                 // Gather every event of this depth, per solid, then apply them together.
@@ -302,7 +319,9 @@ impl Sweeper {
                     }
                     if src.entering() {
                         self.change[s] += 1;
-                        self.entry[s] = self.entry[s].min(src.tag());
+                        if entries {
+                            self.entry[s] = self.entry[s].min(src.tag());
+                        }
                     } else {
                         self.change[s] -= 1;
                     }
@@ -398,21 +417,22 @@ impl<'a> TwoSolids<'a> {
         })
     }
 
-    /// The crossings' distances along the ray; `near` and `factor` as for [`Sweeper::sweep`].
+    /// The crossings' distances along the ray, clamped into `window`.
     #[inline]
-    pub fn distances(&self, near: f64, factor: f64) -> [f64; 4] {
+    pub fn distances(&self, window: RayWindow) -> [f64; 4] {
         self.fragments
-            .map(|f| past(f64::from(f.depth()) * factor, near))
+            .map(|f| window.clamp(window.distance(f.depth())))
     }
 
-    /// What the sweep sends a sink for this pixel.
+    /// What the sweep sends a sink for this pixel seen through `window`.
     #[inline]
-    pub fn replay(&self, near: f64, factor: f64, sink: &mut (impl RaySink + ?Sized)) {
+    pub fn replay(&self, window: RayWindow, sink: &mut (impl RaySink + ?Sized)) {
         let mut inside = [0u32; 2];
         let mut n = 0;
-        let mut from = near;
+        let mut from = window.start;
         for (f, src) in self.fragments.iter().zip(self.sources) {
-            let at = past(f64::from(f.depth()) * factor, near);
+            let raw = window.distance(f.depth());
+            let at = window.clamp(raw);
             if n > 0 && at > from {
                 sink.segment(from, at, &inside[..n]);
             }
@@ -424,7 +444,9 @@ impl<'a> TwoSolids<'a> {
                     inside.swap(0, 1);
                 }
                 n += 1;
-                sink.enter(s, at, src.tag());
+                if window.admits(raw) {
+                    sink.enter(s, at, src.tag());
+                }
             } else {
                 if inside[0] == s {
                     inside[0] = inside[1];
@@ -472,16 +494,6 @@ fn two_intervals(bits: &[u32; 4], src: &[Source; 4], solids: usize) -> Option<(u
         && (s as usize) < solids
         && (t as usize) < solids)
         .then_some((exit, t))
-}
-
-/// `distance`, or `near` where it lies in front of the near plane (no NaN comes here).
-#[inline]
-fn past(distance: f64, near: f64) -> f64 {
-    if distance > near {
-        distance
-    } else {
-        near
-    }
 }
 
 /// Two-solid pixels for the sinks' tests of [`RaySink::two_solids`].
@@ -539,8 +551,13 @@ mod tests {
     }
 
     /// Sweeps fragments (depth, solid, entering), one source each, in the given order and
-    /// reversed before sorting by depth: both must agree.
+    /// reversed before sorting by depth, from a near plane at 0.5: both must agree.
     fn run(f: &[(f64, u32, bool)]) -> (Log, bool) {
+        run_in(f, RayWindow::from_near(0.5, 1.0))
+    }
+
+    /// [`run`] through `window`.
+    fn run_in(f: &[(f64, u32, bool)], window: RayWindow) -> (Log, bool) {
         let sources: Vec<Source> = f
             .iter()
             .enumerate()
@@ -556,7 +573,7 @@ mod tests {
             }
             v.sort_by_key(|f| f.depth_bits());
             let mut log = Log::default();
-            let status = Sweeper::new(3).sweep(&v, &sources, 0.5, 1.0, &mut log, &mut []);
+            let status = Sweeper::new(3).sweep(&v, &sources, window, &mut log, &mut []);
             results.push((log, status.balanced));
         }
         let second = results.pop().expect("two runs");
@@ -616,6 +633,35 @@ mod tests {
     }
 
     #[test]
+    fn a_window_cuts_the_stretches_and_keeps_the_entries_inside_it() {
+        let crossings = [
+            (1.0, 0, true),
+            (3.0, 0, false),
+            (2.0, 1, true),
+            (6.0, 1, false),
+            (4.5, 2, true),
+            (5.0, 2, false),
+        ];
+        let (log, ok) = run_in(&crossings, RayWindow::new(1.5, 4.0, 1.0));
+        assert!(ok);
+        assert_eq!(
+            log.segments,
+            vec![
+                (1.5, 2.0, vec![0]),
+                (2.0, 3.0, vec![0, 1]),
+                (3.0, 4.0, vec![1])
+            ]
+        );
+        // Solid 0 is entered before the window, solid 2 after it.
+        assert_eq!(log.entered, vec![(1, 2.0)]);
+        // A ray that misses the clip region: nothing, and still balanced.
+        let (log, ok) = run_in(&crossings, RayWindow::new(7.0, 7.0, 1.0));
+        assert!(ok && log.segments.is_empty() && log.entered.is_empty());
+        // Clipping does not hide an unbalanced pixel.
+        assert!(!run_in(&[(5.0, 0, true)], RayWindow::new(1.0, 2.0, 1.0)).1);
+    }
+
+    #[test]
     fn unbalanced_pixels_are_caught() {
         assert!(!run(&[(1.0, 0, true)]).1);
         assert!(!run(&[(1.0, 0, false), (2.0, 0, false)]).1);
@@ -629,17 +675,28 @@ mod tests {
         let sources = [Source::new(0, true, 0), Source::new(0, false, 1)];
         let mut v = vec![Fragment::new(1.0, 0), Fragment::new(f64::NAN, 1)];
         v.sort();
-        let s = Sweeper::new(1).sweep(&v, &sources, 0.0, 1.0, &mut Log::default(), &mut []);
+        let window = RayWindow::from_near(0.0, 1.0);
+        let s = Sweeper::new(1).sweep(&v, &sources, window, &mut Log::default(), &mut []);
         assert!(s.nan);
     }
 
     #[test]
     fn short_cuts_agree_with_the_general_sweep() {
         // Every assignment of depths from {1, 2, 3, 4} (ties and a stretch in front of the
-        // near plane included) to the events of up to two solids, and both facings.
+        // near plane included) to the events of up to two solids, and both facings; through
+        // a window from the near plane on, and through windows that clip.
         let events = [(0, true), (0, false), (1, true), (1, false)];
+        let windows = [
+            RayWindow::from_near(1.0, 1.5),
+            RayWindow::new(1.0, 4.0, 1.5),
+            RayWindow::new(2.25, 3.75, 1.5),
+            RayWindow::new(3.0, 3.0, 1.5),
+        ];
         let mut cases = 0;
-        for n in [2usize, 4] {
+        for (n, window) in [2usize, 4]
+            .into_iter()
+            .flat_map(|n| windows.map(|w| (n, w)))
+        {
             for code in 0..4usize.pow(n as u32) * (1 << n) {
                 let depth = |k: usize| 0.5 + (code / 4usize.pow(k as u32) % 4) as f64;
                 let flip = |k: usize| (code / 4usize.pow(n as u32)) >> k & 1 == 1;
@@ -653,8 +710,8 @@ mod tests {
                     (0..n).map(|k| Fragment::new(depth(k), k as u32)).collect();
                 v.sort();
                 let (mut fast, mut general) = (Log::default(), Log::default());
-                let a = Sweeper::new(2).sweep(&v, &sources, 1.0, 1.5, &mut fast, &mut []);
-                let b = Sweeper::new(2).sweep_general(&v, &sources, 1.0, 1.5, &mut general);
+                let a = Sweeper::new(2).sweep(&v, &sources, window, &mut fast, &mut []);
+                let b = Sweeper::new(2).sweep_general(&v, &sources, window, &mut general);
                 assert_eq!(a, b, "{v:?} {sources:?}");
                 assert_eq!(fast.segments, general.segments, "{v:?} {sources:?}");
                 assert_eq!(fast.entered, general.entered, "{v:?} {sources:?}");
@@ -662,6 +719,6 @@ mod tests {
                 cases += 1;
             }
         }
-        assert_eq!(cases, 16 * 4 + 256 * 16);
+        assert_eq!(cases, (16 * 4 + 256 * 16) * windows.len());
     }
 }
