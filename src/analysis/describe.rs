@@ -71,7 +71,8 @@ pub fn describe(
     scene: &Scene,
     sample_solids: &[(usize, Arc<SampleSolid>)],
 ) -> Vec<SolidDescription> {
-    let prism = ConvexPolyhedron::prism();
+    // What the scene clips to when it clips (the prism, faces held with a margin).
+    let prism = ConvexPolyhedron::clip_region();
     let fine = Level::for_error(DESCRIBE_MAX_ERROR);
     let coarse = Level::new(fine.index().saturating_sub(1));
     scene

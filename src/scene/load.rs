@@ -180,7 +180,7 @@ impl LoadedScene {
     fn empty(source: &SceneSource) -> LoadedScene {
         LoadedScene {
             scene: Scene {
-                clip: (!source.no_clip).then(ConvexPolyhedron::prism),
+                clip: (!source.no_clip).then(ConvexPolyhedron::clip_region),
                 ..Scene::default()
             },
             sample_tables: Vec::new(),

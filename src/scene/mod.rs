@@ -113,7 +113,8 @@ pub struct Scene {
     pub samples: Vec<SampleMark>,
     /// The region every solid is clipped to, in rendering, volumes, voxels and exported
     /// meshes (DESIGN.md §4: no composition lies outside the prism). Default: the spinel
-    /// prism ([`ConvexPolyhedron::prism`]); `None` (`--no-clip`) uses the solids whole.
+    /// prism, its faces held with a margin ([`ConvexPolyhedron::clip_region`]); `None`
+    /// (`--no-clip`) uses the solids whole.
     pub clip: Option<ConvexPolyhedron>,
 }
 
@@ -123,7 +124,7 @@ impl Default for Scene {
         Scene {
             solids: Vec::new(),
             samples: Vec::new(),
-            clip: Some(ConvexPolyhedron::prism()),
+            clip: Some(ConvexPolyhedron::clip_region()),
         }
     }
 }

@@ -8,6 +8,7 @@ use glam::DVec3;
 use prismview::composition::prism::PRISM;
 use prismview::io::ply::{read_ply, write_ply};
 use prismview::io::MeshPart;
+use prismview::solid::clip::CLIP_MARGIN;
 use prismview::solid::shapes::icosphere;
 use prismview::solid::SolidKind;
 
@@ -57,7 +58,14 @@ fn solids_are_clipped_capped_or_left_out() {
     let (name, _, mesh) = &clipped[0];
     assert_eq!(name, "halved");
     mesh.check().expect("closed and oriented");
-    assert!(mesh.positions.iter().all(|&p| PRISM.contains(p, 1e-12)));
+    // The cut lies on the clip region: the prism's faces moved out by CLIP_MARGIN (up to
+    // 2/√3 of it in `PRISM.contains`'s barycentric units).
+    let within = 1.2 * CLIP_MARGIN;
+    assert!(mesh.positions.iter().all(|&p| PRISM.contains(p, within)));
+    assert!(mesh
+        .positions
+        .iter()
+        .any(|&p| !PRISM.contains(p, 0.5 * CLIP_MARGIN)));
     let v = mesh.volume();
     assert!((v / halved.volume() - 0.5).abs() < 2e-3, "{v}");
 

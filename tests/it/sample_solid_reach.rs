@@ -11,7 +11,7 @@ use glam::DVec3;
 use prismview::analysis::{winding_number, TriangleBvh};
 use prismview::composition::prism::PRISM;
 use prismview::composition::{read_samples_str, ReadOptions};
-use prismview::solid::clip::ConvexPolyhedron;
+use prismview::solid::clip::{clip_mesh, ConvexPolyhedron};
 use prismview::solid::samples::{Domain, SampleSolid, SampleSolidOptions};
 use prismview::solid::Surface;
 
@@ -55,6 +55,20 @@ fn real_sets_are_hugged_on_both_domains() {
                 points.len()
             );
             assert!(by_implicit as f64 >= 0.99 * points.len() as f64);
+            // And strictly inside the clipped, capped mesh that is drawn and exported: a
+            // sample on a face of the prism (Fe³⁺ = 0) must not lie on the cut, where a ray
+            // parity test (Embree's, say) may go either way.
+            let clipped = clip_mesh(&tess.mesh, &ConvexPolyhedron::clip_region());
+            let clipped_bvh = TriangleBvh::new(&clipped);
+            let strictly = points
+                .iter()
+                .filter(|p| winding_number(&clipped_bvh, **p).is_some_and(|w| w > 0))
+                .count();
+            assert!(
+                strictly as f64 >= 0.99 * points.len() as f64,
+                "{name} {domain:?}: {strictly} of {} strictly inside the clipped mesh",
+                points.len()
+            );
 
             // No empty piece: each mesh component holds a sample or comes within R of one.
             let pieces = tess.mesh.components();

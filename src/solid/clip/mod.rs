@@ -28,7 +28,7 @@ use std::collections::HashMap;
 
 use glam::DVec3;
 
-pub use region::{ConvexPolyhedron, HalfSpace};
+pub use region::{ConvexPolyhedron, HalfSpace, CLIP_MARGIN};
 
 use super::TriangleMesh;
 

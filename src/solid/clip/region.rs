@@ -35,6 +35,10 @@ impl HalfSpace {
     }
 }
 
+/// How far the region solids are clipped to ([`ConvexPolyhedron::clip_region`]) reaches
+/// past each face of the prism, prism units: about 16 float32 steps at unit scale.
+pub const CLIP_MARGIN: f64 = 1e-6;
+
 /// A convex region: the intersection of closed half-spaces (faces included).
 ///
 /// # Guarantees
@@ -78,6 +82,28 @@ impl ConvexPolyhedron {
                     offset: 1.0,
                 },
             ],
+        }
+    }
+
+    /// The region every solid is clipped to: the prism grown by [`CLIP_MARGIN`] on every face.
+    ///
+    /// A composition exactly on a face (Fe³⁺ = 0 after clamping is common in real data) then
+    /// lies strictly inside the clipped solid, not on its cut, so any inside test agrees that
+    /// it is inside — a float32 ray-parity test such as Embree's included — while the volume
+    /// the margin adds (at most the solid's area on the faces × 1e-6) stays below every
+    /// volume's stated error.
+    pub fn clip_region() -> ConvexPolyhedron {
+        Self::prism().grown(CLIP_MARGIN)
+    }
+
+    /// Every face moved `distance` prism units outward (inward when negative).
+    pub fn grown(&self, distance: f64) -> ConvexPolyhedron {
+        let faces = self.faces.iter().map(|h| HalfSpace {
+            normal: h.normal,
+            offset: h.offset + distance,
+        });
+        ConvexPolyhedron {
+            faces: faces.collect(),
         }
     }
 
@@ -190,6 +216,20 @@ mod tests {
         let b = region.bounds();
         assert!((b.max - DVec3::new(1.0, 0.75f64.sqrt(), 1.0)).length() < 1e-15);
         assert!(b.min.length() < 1e-15);
+    }
+
+    #[test]
+    fn the_clip_region_holds_the_faces_strictly() {
+        let region = ConvexPolyhedron::clip_region();
+        // On the Fe³⁺-free face, on the Al–Cr edge at z = 1: strictly inside, with margin.
+        for p in [DVec3::new(0.37, 0.0, 0.5), DVec3::new(1.0, 0.0, 1.0)] {
+            assert!(region.contains(p, -0.9 * CLIP_MARGIN), "{p}");
+        }
+        assert!(!region.contains(DVec3::new(0.37, -1.1 * CLIP_MARGIN, 0.5), 0.0));
+        let b = region.bounds();
+        assert!(
+            (b.min.z + CLIP_MARGIN).abs() < 1e-15 && (b.max.z - 1.0 - CLIP_MARGIN).abs() < 1e-15
+        );
     }
 
     #[test]

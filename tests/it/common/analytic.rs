@@ -302,11 +302,12 @@ pub fn prism_planes() -> [(DVec3, f64); 5] {
     ]
 }
 
-/// The part of the ray's stretch `i` inside the prism (Cyrus–Beck).
+/// The part of the ray's stretch `i` inside the region scenes clip to: the prism, each face
+/// moved out by `CLIP_MARGIN` (Cyrus–Beck).
 pub fn in_prism(i: Option<(f64, f64)>, o: DVec3, d: DVec3) -> Option<(f64, f64)> {
     let (mut lo, mut hi) = i?;
     for (n, h) in prism_planes() {
-        let (nd, gap) = (n.dot(d), h - n.dot(o));
+        let (nd, gap) = (n.dot(d), h + prismview::solid::clip::CLIP_MARGIN - n.dot(o));
         if nd < 0.0 {
             lo = lo.max(gap / nd);
         } else if nd > 0.0 {
