@@ -20,10 +20,11 @@ use super::raster::stream::worth_streaming;
 use super::raster::{MeshRef, Prepared, BAND_ROWS};
 use super::resolve::color::{linear, SrgbEncoder};
 use super::resolve::composite::{CompositeSink, Look};
-use super::resolve::optics::Media;
+use super::resolve::optics::{Media, MediumSource};
 use super::resolve::specular::Specular;
 use super::resolve::sweep::{region_cutting, sweep_image, PixelStatus, RaySink, SweepCounts};
 use crate::scene::{Camera, Scene};
+use crate::solid::chord::Piece;
 use crate::solid::clip::ConvexPolyhedron;
 use crate::solid::{Aabb, Tessellation};
 use crate::style::Rgb;
@@ -58,33 +59,54 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
 
 fn render_on_pool(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame {
     let t0 = Instant::now();
-    let solids = scene.solids.len();
     if camera.validate().is_err() {
         return invalid_frame(scene, camera, opts, t0);
     }
 
     // Solids are tessellated side by side (a pattern's few ms beside a sample solid's
-    // seconds); the list keeps scene order.
-    let meshes: Vec<(u32, Arc<Tessellation>)> = scene
+    // seconds), a sample solid of several pieces split into them; the list keeps scene order.
+    let meshes: Vec<Drawn> = scene
         .solids
         .par_iter()
         .enumerate()
         .filter(|(_, s)| s.visible)
         .map(|(k, s)| {
             let level = opts.lod.level(k, camera, || s.surface().bounds());
-            (k as u32, s.levels.get(level))
+            Drawn {
+                solid: k as u32,
+                tessellation: s.levels.get(level),
+                pieces: s.pieces(level),
+            }
         })
         .collect();
     let tessellate_s = t0.elapsed().as_secs_f64();
 
     let t1 = Instant::now();
-    let refs: Vec<MeshRef<'_>> = meshes
-        .iter()
-        .map(|(k, t)| MeshRef {
-            mesh: &t.mesh,
-            solid: *k,
-        })
-        .collect();
+    // What the sweep numbers: each solid, or each of its pieces, with the medium it takes.
+    let mut refs: Vec<MeshRef<'_>> = Vec::new();
+    let mut media_of: Vec<MediumSource> = Vec::new();
+    for Drawn {
+        solid: k,
+        tessellation: t,
+        pieces,
+    } in &meshes
+    {
+        let mut add = |mesh, mean_chord| {
+            refs.push(MeshRef {
+                mesh,
+                solid: media_of.len() as u32,
+            });
+            media_of.push(MediumSource {
+                solid: *k,
+                mean_chord,
+            });
+        };
+        match pieces {
+            Some(pieces) => pieces.iter().for_each(|p| add(&p.mesh, p.mean_chord)),
+            None => add(&t.mesh, None),
+        }
+    }
+    let sources = Sources::Listed(&media_of);
     // The overlay needs only the camera: it is painted while the meshes are set up and binned.
     let (prepared, overlay) = rayon::join(
         || Prepared::new(&refs, camera),
@@ -95,20 +117,20 @@ fn render_on_pool(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame
     let specular = opts.specular.then(|| {
         Specular::new(
             camera,
-            meshes.iter().map(|(_, t)| &t.mesh).collect(),
+            refs.iter().map(|r| r.mesh).collect(),
             &prepared.tag_base,
         )
     });
     let bounds = meshes
         .iter()
-        .fold(Aabb::EMPTY, |b, (_, t)| b.union(t.mesh.bounds()));
+        .fold(Aabb::EMPTY, |b, d| b.union(d.tessellation.mesh.bounds()));
     let source = ScanSource {
         prepared: &prepared,
         region: region_cutting(scene.clip.as_ref(), bounds),
-        solids,
+        solids: media_of.len(),
         fragments: AtomicUsize::new(0),
     };
-    let mut frame = compose_over(scene, camera, opts, &overlay, specular, &source);
+    let mut frame = compose_over(scene, camera, opts, &overlay, specular, &source, sources);
     frame.stats.triangles = prepared.triangles;
     frame.stats.fragments = source.fragments.load(Ordering::Relaxed);
     frame.stats.tessellate_s = tessellate_s;
@@ -205,7 +227,15 @@ pub fn compose(
 ) -> Frame {
     let t2 = Instant::now();
     let painted = paint_overlay(scene, camera, opts, clip);
-    let mut frame = compose_over(scene, camera, opts, &painted, specular, source);
+    let mut frame = compose_over(
+        scene,
+        camera,
+        opts,
+        &painted,
+        specular,
+        source,
+        Sources::Solids,
+    );
     frame.stats.composite_s = t2.elapsed().as_secs_f64();
     frame
 }
@@ -241,7 +271,23 @@ fn paint_overlay(
     }
 }
 
-/// [`compose`] with the overlay already painted.
+/// A visible solid at the level drawn, and its pieces if it is drawn piece by piece.
+struct Drawn {
+    solid: u32,
+    tessellation: Arc<Tessellation>,
+    pieces: Option<Arc<[Piece]>>,
+}
+
+/// What the ids of a [`StretchSource`]'s stretches are.
+#[derive(Clone, Copy)]
+enum Sources<'a> {
+    /// Id k is scene solid k.
+    Solids,
+    /// Id k is a solid or a piece of one, with the medium it takes.
+    Listed(&'a [MediumSource]),
+}
+
+/// [`compose`] with the overlay already painted, the stretches' ids as `sources` says.
 fn compose_over(
     scene: &Scene,
     camera: &Camera,
@@ -249,6 +295,7 @@ fn compose_over(
     painted: &Painted,
     specular: Option<Specular<'_>>,
     source: &impl StretchSource,
+    sources: Sources<'_>,
 ) -> Frame {
     let overlay = &painted.overlay;
     let probes: Vec<(u32, f32)> = painted
@@ -261,8 +308,16 @@ fn compose_over(
     let pixels = w as usize * h as usize;
     let t2 = Instant::now();
     let channels = solids + 1;
+    let (media, channel_of) = match sources {
+        Sources::Solids => (Media::new(scene, opts.mode, opts.density_scale), Vec::new()),
+        Sources::Listed(listed) => (
+            Media::of_sources(scene, listed, opts.mode, opts.density_scale),
+            listed.iter().map(|m| m.solid).collect(),
+        ),
+    };
     let look = Look {
-        media: Media::new(scene, opts.mode, opts.density_scale),
+        media,
+        channel_of,
         specular,
         overlay,
         background: linear(BACKGROUND).map(|c| c as f32),

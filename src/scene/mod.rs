@@ -5,11 +5,12 @@ pub mod camera;
 pub mod classic;
 pub mod load;
 
-use std::sync::{Arc, OnceLock};
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
 
 use glam::DVec3;
 
-use crate::solid::chord::mean_chord;
+use crate::solid::chord::{mean_chord, pieces, Piece};
 use crate::solid::clip::{clip_to_prism, ConvexPolyhedron};
 use crate::solid::{Level, SolidKind, Surface, TessellationLevels};
 use crate::style::{default_color, Group, Marker, Rgb};
@@ -35,6 +36,8 @@ pub struct SceneSolid {
     pub levels: TessellationLevels,
     /// The figures of its coarsest level, measured on first use.
     coarse: OnceLock<Coarse>,
+    /// Per tessellation level (by index), its pieces when it is a sample solid of several.
+    pieces: Mutex<HashMap<u32, Option<Arc<[Piece]>>>>,
 }
 
 /// What [`SceneSolid::mean_chord`] and [`Scene::focus`] take from a solid's coarsest level.
@@ -61,6 +64,7 @@ impl SceneSolid {
             visible: true,
             levels: TessellationLevels::new(surface),
             coarse: OnceLock::new(),
+            pieces: Mutex::new(HashMap::new()),
         }
     }
 
@@ -79,6 +83,28 @@ impl SceneSolid {
     /// costs no extra tessellation, and the clip 0.3–1.6 ms a solid (2-core machine, load 12).
     pub fn mean_chord(&self) -> Option<f64> {
         self.coarse().mean_chord
+    }
+
+    /// The connected pieces of `level`'s mesh, each with the mean chord of its part inside the
+    /// prism, for a sample solid of more than one piece; `None` for one piece or another kind
+    /// of solid. Measured once a level.
+    ///
+    /// A sample set's solid is a union of separate envelopes — a main trend, a lens around a
+    /// lone analysis, a column cut down to a sliver by a face of the prism — of very different
+    /// mean chords; the renderer gives each its own medium from its own chord, so that every
+    /// piece shows as clearly as any other (a pattern or a mesh keeps one medium).
+    pub fn pieces(&self, level: Level) -> Option<Arc<[Piece]>> {
+        if self.kind != SolidKind::Samples {
+            return None;
+        }
+        let cache = || self.pieces.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(known) = cache().get(&level.index()) {
+            return known.clone();
+        }
+        // Measured outside the lock: another level's frame need not wait for this one.
+        let found = pieces(&self.levels.get(level).mesh);
+        let found: Option<Arc<[Piece]>> = (found.len() > 1).then(|| found.into());
+        cache().entry(level.index()).or_insert(found).clone()
     }
 
     fn coarse(&self) -> &Coarse {

@@ -10,11 +10,16 @@
 //! - the solids span at least [`MIN_SPAN`] of the image's width or height.
 
 use std::path::Path;
+use std::sync::Arc;
 
+use glam::DVec3;
 use prismview::commands::fit_pattern::{self, FitPatternArgs};
+use prismview::render::pipeline::BACKGROUND;
 use prismview::render::{render, Frame, Mode, RenderOptions};
-use prismview::scene::{self, OrbitView, Scene, SceneSource};
+use prismview::scene::{self, OrbitView, Scene, SceneSolid, SceneSource};
 use prismview::solid::pattern::fit::FitOptions;
+use prismview::solid::shapes::icosphere;
+use prismview::solid::{MeshSolid, SolidKind};
 
 use crate::common::real::{real_data_dir, rows_where};
 
@@ -161,20 +166,12 @@ fn default_views(scene: &Scene) -> Vec<Frame> {
 
 #[track_caller]
 fn assert_legible(name: &str, scene: &Scene) {
-    assert_legible_but(name, scene, None);
-}
-
-/// [`assert_legible`], but for the ΔE of solid `faint` (see the open test below).
-#[track_caller]
-fn assert_legible_but(name: &str, scene: &Scene, faint: Option<usize>) {
     let l = legibility(&default_views(scene));
     println!("{name}: {l:?}");
     assert_eq!(l.delta_e.len(), scene.solids.len());
     for (k, d) in l.delta_e.iter().enumerate() {
         let d = d.unwrap_or_else(|| panic!("{name}: solid {k} covers no pixel alone"));
-        if Some(k) != faint {
-            assert!(d >= MIN_DELTA_E, "{name}: solid {k}'s median ΔE {d:.1}");
-        }
+        assert!(d >= MIN_DELTA_E, "{name}: solid {k}'s median ΔE {d:.1}");
     }
     assert!(l.overlap_px > 0, "{name}: the solids do not overlap");
     for (a, b, share) in &l.pairs {
@@ -232,23 +229,11 @@ fn norilsk_scene(tmp: &Path) -> Option<Scene> {
     ))
 }
 
-/// All but the sample solid's ΔE, which is open: see the next test.
+/// README's example: its sample solid is mostly inside the trend, so the pixels it covers
+/// alone are its small pieces — a column cut down to a sliver by the Fe³⁺-free face, lenses
+/// around lone analyses — which show only because each piece takes its own medium.
 #[test]
 fn the_norilsk_example_is_legible_at_its_default_view() {
-    let tmp = tempfile::tempdir().expect("tempdir");
-    let Some(scene) = norilsk_scene(tmp.path()) else {
-        return;
-    };
-    assert_legible_but("norilsk", &scene, Some(1));
-}
-
-/// Open (issue 21): since the prism clips every solid, the pixels the Norilsk sample solid
-/// covers alone are mostly its pieces cut down to slivers on the prism's faces (analyses with
-/// Fe³⁺ = 0, and the tip past Fe₃O₄); with one density per solid, set by the mean chord of the
-/// whole (the main trend), they show at a median ΔE of 8.3 (14.6 unclipped), below 12.
-#[test]
-#[ignore = "open: the clipped Norilsk sample solid's median ΔE is 8.3, below 12 (issue 21)"]
-fn the_norilsk_sample_solid_stands_out_at_its_default_view() {
     let tmp = tempfile::tempdir().expect("tempdir");
     let Some(scene) = norilsk_scene(tmp.path()) else {
         return;
@@ -273,4 +258,59 @@ fn a_small_real_scene_is_legible_at_its_default_view() {
         ),
     );
     assert_legible("small", &scene);
+}
+
+/// A sample solid's pieces each take the medium of their own mean chord (DESIGN.md §7's
+/// density, piece by piece): a lens around a lone analysis shows as clearly as the main
+/// trend, where one medium for the whole solid, as a mesh gets, leaves it faint.
+#[test]
+fn every_piece_of_a_sample_solid_shows_alike() {
+    let (big, small) = (
+        (DVec3::new(0.5, 0.35, 0.5), 0.15),
+        (DVec3::new(0.3, 0.15, 0.8), 0.02),
+    );
+    let mut mesh = icosphere(4, big.0, big.1);
+    mesh.append(&icosphere(4, small.0, small.1));
+    // The median ΔE of the pixels whose rays pass through each sphere, for a solid of `kind`.
+    let medians = |kind| {
+        let solid = SceneSolid::new("set", kind, Arc::new(MeshSolid::new(mesh.clone()).unwrap()));
+        let scene = Scene {
+            solids: vec![solid],
+            ..Scene::default()
+        };
+        let camera = OrbitView {
+            focus: scene.focus(),
+            ..OrbitView::default()
+        }
+        .camera(SIZE.0, SIZE.1);
+        let f = render(&scene, &camera, &RenderOptions::default());
+        let bg = lab(BACKGROUND.0);
+        [big, small].map(|(centre, radius)| {
+            let mut d: Vec<f64> = (0..f.width * f.height)
+                .filter(|&i| f.thickness[2 * i as usize] > 0.0)
+                .filter(|&i| {
+                    let (o, dir) = camera.pixel_ray(f64::from(i % f.width), f64::from(i / f.width));
+                    let to = centre - o;
+                    (to - dir.normalize() * to.dot(dir.normalize())).length() < radius
+                })
+                .map(|i| {
+                    let l = lab(rgb(&f, i as usize));
+                    (0..3).map(|c| (l[c] - bg[c]).powi(2)).sum::<f64>().sqrt()
+                })
+                .collect();
+            assert!(
+                d.len() > 20,
+                "{kind:?}: {} pixels of the sphere at {centre}",
+                d.len()
+            );
+            d.sort_by(f64::total_cmp);
+            d[d.len() / 2]
+        })
+    };
+    let [trend, lens] = medians(SolidKind::Samples);
+    println!("sample solid: trend ΔE {trend:.1}, lens ΔE {lens:.1}");
+    assert!(lens >= MIN_DELTA_E && (lens / trend - 1.0).abs() < 0.25);
+    let [trend, lens] = medians(SolidKind::Mesh);
+    println!("one medium: trend ΔE {trend:.1}, lens ΔE {lens:.1}");
+    assert!(lens < 0.5 * trend, "the test tells the two apart");
 }

@@ -94,7 +94,9 @@ impl StretchSource for VoxelSource<'_> {
 }
 
 /// Renders the voxel grid's solids as `camera` sees them, with the optics, mode, overlay and
-/// legend of `opts` — the frame [`crate::render::render`] would give if the solids were their voxels.
+/// legend of `opts` — the frame [`crate::render::render`] would give if the solids were their voxels,
+/// but for one medium per solid: the grid cannot tell a sample solid's pieces apart, which the
+/// scan converter gives a medium each.
 /// Bit s of the grid is `scene.solids[s]`; hidden solids are not drawn (their thickness
 /// channels stay 0). Stats: width, height, NaN pixels, `composite_s` (cast and compositing)
 /// and `total_s`; no triangles or fragments. An invalid camera gives the renderer's

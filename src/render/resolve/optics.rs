@@ -18,7 +18,8 @@ use wide::{f32x4, CmpLt};
 
 /// The optical depth τ·D·L̄ of every solid's mean chord L̄ (Cauchy's 4V/S, see
 /// [`crate::solid::chord`]) at density factor 1: each solid's extinction is this over its own
-/// mean chord, so a small or thin solid shows as clearly as a large one. A typical ray through
+/// mean chord (a sample solid of several pieces: each piece over its own, see
+/// [`Media::of_sources`]), so a small or thin solid shows as clearly as a large one. A typical ray through
 /// a solid alone lets through e^(−1.5) ≈ 22 % of the light behind it: the solid reads
 /// clearly against the background and stays translucent where two overlap or one lies behind
 /// another. Chosen by looking at the demo, the Norilsk example and a small real scene.
@@ -42,6 +43,16 @@ struct Medium {
     sigma: f64,
     color: [f64; 3],
     group: Group,
+    /// The scene solid it is (or is a piece of).
+    solid: u32,
+}
+
+/// What a medium is made for: a scene solid, or one piece of it with the piece's own mean
+/// chord (prism units; `None`: the solid's, [`crate::scene::SceneSolid::mean_chord`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MediumSource {
+    pub solid: u32,
+    pub mean_chord: Option<f64>,
 }
 
 /// The media of a scene's solids under a mode.
@@ -74,23 +85,47 @@ impl Media {
     /// `density_scale` (a non-positive or non-finite scale counts as 1). Hidden solids get no
     /// medium (their mean chords are not measured).
     pub fn new(scene: &Scene, mode: Mode, density_scale: f64) -> Media {
+        let sources: Vec<MediumSource> = (0..scene.solids.len() as u32)
+            .map(|solid| MediumSource {
+                solid,
+                mean_chord: None,
+            })
+            .collect();
+        Media::of_sources(scene, &sources, mode, density_scale)
+    }
+
+    /// The media of `sources` (medium k is `sources[k]`'s, each a solid of `scene` or a piece
+    /// of one), as [`Media::new`] makes them: a source's extinction comes from its own mean
+    /// chord where it has one, from its solid's otherwise.
+    pub fn of_sources(
+        scene: &Scene,
+        sources: &[MediumSource],
+        mode: Mode,
+        density_scale: f64,
+    ) -> Media {
         let scale = if density_scale.is_finite() && density_scale > 0.0 {
             density_scale
         } else {
             1.0
         };
-        let solids: Vec<Medium> = scene
-            .solids
+        let solids: Vec<Medium> = sources
             .iter()
-            .map(|s| Medium {
-                sigma: if s.visible {
-                    let chord = s.mean_chord().unwrap_or(FALLBACK_MEAN_CHORD);
-                    MEAN_CHORD_DEPTH / chord * s.density.max(0.0) * scale
-                } else {
-                    0.0
-                },
-                color: linear(s.color),
-                group: s.group,
+            .map(|source| {
+                let s = &scene.solids[source.solid as usize];
+                Medium {
+                    sigma: if s.visible {
+                        let chord = source
+                            .mean_chord
+                            .or_else(|| s.mean_chord())
+                            .unwrap_or(FALLBACK_MEAN_CHORD);
+                        MEAN_CHORD_DEPTH / chord * s.density.max(0.0) * scale
+                    } else {
+                        0.0
+                    },
+                    color: linear(s.color),
+                    group: s.group,
+                    solid: source.solid,
+                }
             })
             .collect();
         let visible = |g: Group| scene.solids.iter().any(|s| s.visible && s.group == g);
@@ -119,7 +154,9 @@ impl Media {
     /// together (or, in a scene with one group, any two solids).
     pub fn overlap(&self, inside: &[u32]) -> bool {
         if !self.both_groups {
-            return inside.len() >= 2;
+            // Two solids, not two pieces of one.
+            let solid = |s: u32| self.solids[s as usize].solid;
+            return inside.iter().any(|&s| solid(s) != solid(inside[0]));
         }
         let has = |g: Group| inside.iter().any(|&s| self.solids[s as usize].group == g);
         has(Group::Pattern) && has(Group::Samples)

@@ -23,6 +23,9 @@ static IMAGES: Pool<f32> = Pool::with_limit(2);
 pub struct ThicknessSink {
     lengths: Vec<f64>,
     streamed: bool,
+    /// The channel of each source the sweep numbers (a solid, or a piece of one); empty: source
+    /// k is channel k.
+    channel_of: Vec<u32>,
 }
 
 impl ThicknessSink {
@@ -32,7 +35,23 @@ impl ThicknessSink {
         ThicknessSink {
             lengths: vec![0.0; solids + 1],
             streamed,
+            channel_of: Vec::new(),
         }
+    }
+
+    /// A sink for `solids` solids whose sources are pieces of them: source k lies in solid
+    /// `channel_of[k]` (< `solids`). Two pieces of one solid that a stretch lies in both
+    /// count once, and not as an overlap.
+    pub fn of_pieces(solids: usize, streamed: bool, channel_of: Vec<u32>) -> Self {
+        ThicknessSink {
+            channel_of,
+            ..ThicknessSink::new(solids, streamed)
+        }
+    }
+
+    #[inline]
+    fn channel(&self, source: u32) -> usize {
+        self.channel_of.get(source as usize).map_or(source, |&c| c) as usize
     }
 
     /// A sink for an image of `values` values, streamed if it is large.
@@ -48,10 +67,25 @@ impl RaySink for ThicknessSink {
 
     fn segment(&mut self, start: f64, end: f64, inside: &[u32]) {
         let len = end - start;
-        for &s in inside {
-            self.lengths[s as usize] += len;
+        if self.channel_of.is_empty() {
+            for &s in inside {
+                self.lengths[s as usize] += len;
+            }
+            if inside.len() >= 2 {
+                *self.lengths.last_mut().expect("solids + 1 channels") += len;
+            }
+            return;
         }
-        if inside.len() >= 2 {
+        // `inside` holds a few sources: each channel once, by looking back.
+        let mut channels = 0;
+        for (k, &s) in inside.iter().enumerate() {
+            let c = self.channel(s);
+            if inside[..k].iter().all(|&t| self.channel(t) != c) {
+                self.lengths[c] += len;
+                channels += 1;
+            }
+        }
+        if channels >= 2 {
             *self.lengths.last_mut().expect("solids + 1 channels") += len;
         }
     }
@@ -69,7 +103,7 @@ impl RaySink for ThicknessSink {
 
     fn one_stretch(&mut self, one: OneStretch, out: &mut [f32]) {
         out.fill(0.0);
-        out[one.solid as usize] = (one.exit - one.enter) as f32;
+        out[self.channel(one.solid)] = (one.exit - one.enter) as f32;
     }
 
     fn two_solids(&mut self, two: &TwoSolids<'_>, window: RayWindow, out: &mut [f32]) {
@@ -79,8 +113,16 @@ impl RaySink for ThicknessSink {
         let exit = two.first_exit;
         let both = if exit >= 2 { s2 } else { 0.0 };
         out.fill(0.0);
-        out[two.first as usize] = (s1 + both + if exit == 3 { s3 } else { 0.0 }) as f32;
-        out[two.second as usize] = (both + if exit <= 2 { s3 } else { 0.0 }) as f32;
+        let (first, second) = (self.channel(two.first), self.channel(two.second));
+        let first_length = s1 + both + if exit == 3 { s3 } else { 0.0 };
+        let second_length = both + if exit <= 2 { s3 } else { 0.0 };
+        if first == second {
+            // Two pieces of one solid: their union, no overlap (summed as `segment` sums it).
+            out[first] = (s1 + both + s3) as f32;
+            return;
+        }
+        out[first] = first_length as f32;
+        out[second] = second_length as f32;
         *out.last_mut().expect("solids + 1 channels") = both as f32;
     }
 
@@ -209,6 +251,36 @@ mod tests {
             one.replay(&mut sink);
             sink.finish(&mut slow);
             assert_eq!(fast.map(f32::to_bits), slow.map(f32::to_bits), "{one:?}");
+        }
+    }
+
+    #[test]
+    fn pieces_of_one_solid_fill_its_channel_once_and_never_overlap() {
+        // Sources 0 and 2 are pieces of solid 0, source 1 is solid 1.
+        let mut sink = ThicknessSink::of_pieces(2, false, vec![0, 1, 0]);
+        let mut out = [0f32; 3];
+        sink.begin(0, 0);
+        sink.segment(0.0, 1.0, &[0]);
+        sink.segment(1.0, 1.5, &[0, 2]);
+        sink.segment(1.5, 2.0, &[1, 2]);
+        sink.finish(&mut out);
+        assert_eq!(out, [2.0, 0.5, 0.5]);
+        // Orders of sources 0 and 2 only: pieces of solid 0.
+        let pieces = two_solid_cases::ORDERS
+            .iter()
+            .filter(|o| o.iter().all(|c| c.0 != 1));
+        for order in pieces {
+            let (fragments, sources) = two_solid_cases::pixel(order, [1.0, 1.25, 2.5, 3.0]);
+            let two = TwoSolids::of(&fragments, &sources, 3).expect("two pieces");
+            let window = RayWindow::from_near(0.0, 1.0);
+            let (mut fast, mut slow) = ([0f32; 3], [0f32; 3]);
+            sink.begin(0, 0);
+            sink.two_solids(&two, window, &mut fast);
+            sink.begin(0, 0);
+            two.replay(window, &mut sink);
+            sink.finish(&mut slow);
+            assert_eq!(fast.map(f32::to_bits), slow.map(f32::to_bits), "{order:?}");
+            assert_eq!(fast[2], 0.0);
         }
     }
 

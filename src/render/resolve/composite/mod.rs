@@ -37,7 +37,11 @@ pub(crate) struct Look<'a> {
     pub width: u32,
     /// The thickness mode: record union thickness and first surface instead of light.
     pub false_color: bool,
+    /// The scene's solids: the thickness channels are theirs, and the overlap channel.
     pub solids: usize,
+    /// The solid of each source the sweep numbers, where sources are pieces of solids (see
+    /// [`Media::of_sources`]); empty when source k is solid k.
+    pub channel_of: Vec<u32>,
     /// Whether the frame is large enough to write its thickness channels' runs of empty pixels
     /// with streaming stores, past the cache (see `ThicknessSink::new`).
     pub streamed: bool,
@@ -102,7 +106,14 @@ impl<'a> CompositeSink<'a> {
         };
         CompositeSink {
             look,
-            channels: channels.map(|c| (ThicknessSink::new(look.solids, look.streamed), c)),
+            channels: channels.map(|c| {
+                let sink = if look.channel_of.is_empty() {
+                    ThicknessSink::new(look.solids, look.streamed)
+                } else {
+                    ThicknessSink::of_pieces(look.solids, look.streamed, look.channel_of.clone())
+                };
+                (sink, c)
+            }),
             overlay: look.overlay.range(first, end),
             band_first_pixel: first,
             cursor: 0,
@@ -491,6 +502,7 @@ mod tests {
             width: 4,
             false_color: false,
             solids: scene.solids.len(),
+            channel_of: Vec::new(),
             streamed: false,
             probes: &[],
         }
