@@ -28,8 +28,12 @@ fn pattern_mesh() -> TriangleMesh {
     )
 }
 
+/// A sample solid of two pieces, as real ones are: a trend and a small lens apart from it
+/// (each piece takes its own medium).
 fn samples_mesh() -> TriangleMesh {
-    icosphere(3, DVec3::new(0.62, 0.3, 0.62), 0.14)
+    let mut m = icosphere(3, DVec3::new(0.62, 0.3, 0.62), 0.14);
+    m.append(&icosphere(2, DVec3::new(0.3, 0.12, 0.3), 0.03));
+    m
 }
 
 fn scene_of(pattern: TriangleMesh, samples: TriangleMesh) -> Scene {
