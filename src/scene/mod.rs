@@ -44,6 +44,7 @@ pub struct SceneSolid {
 #[derive(Debug, Clone, Default)]
 struct Coarse {
     mean_chord: Option<f64>,
+    whole_mean_chord: Option<f64>,
     /// The vertices of its prism-clipped mesh, the caps' included.
     points: Vec<DVec3>,
 }
@@ -72,17 +73,23 @@ impl SceneSolid {
         self.levels.surface()
     }
 
-    /// The mean chord L̄ = 4V/S (prism units, [`crate::solid::chord`]) of the solid's part
-    /// inside the prism (DESIGN.md §4: what is drawn), measured once on its coarsest
-    /// tessellation level ([`COARSE_LEVEL`]) clipped to the prism with capped cuts
-    /// ([`clip_to_prism`]); `None` if nothing of it lies inside.
+    /// The mean chord L̄ = 4V/S (prism units, [`crate::solid::chord`]) of what is drawn: the
+    /// solid's part inside the prism (DESIGN.md §4) where `clipped`, else the whole solid
+    /// (`--no-clip`). Measured once on its coarsest tessellation level ([`COARSE_LEVEL`]),
+    /// clipped to the prism with capped cuts ([`clip_to_prism`]); `None` if that encloses
+    /// nothing.
     ///
     /// On the demo, Norilsk and small real scenes the coarsest level's clipped L̄ lies within
     /// 2.2 % of level 5's (chordal error 6e-4; the patterns' 1.7–2.2 % short, the sample
     /// solids' within 1.6 %), and it is the level the terminal view builds first: measuring
     /// costs no extra tessellation, and the clip 0.3–1.6 ms a solid (2-core machine, load 12).
-    pub fn mean_chord(&self) -> Option<f64> {
-        self.coarse().mean_chord
+    pub fn mean_chord(&self, clipped: bool) -> Option<f64> {
+        let coarse = self.coarse();
+        if clipped {
+            coarse.mean_chord
+        } else {
+            coarse.whole_mean_chord
+        }
     }
 
     /// The connected pieces of `level`'s mesh, each with the mean chord of its part inside the
@@ -109,9 +116,11 @@ impl SceneSolid {
 
     fn coarse(&self) -> &Coarse {
         self.coarse.get_or_init(|| {
-            let clipped = clip_to_prism(&self.levels.get(COARSE_LEVEL).mesh);
+            let whole = &self.levels.get(COARSE_LEVEL).mesh;
+            let clipped = clip_to_prism(whole);
             Coarse {
                 mean_chord: mean_chord(&clipped),
+                whole_mean_chord: mean_chord(whole),
                 points: clipped.positions,
             }
         })

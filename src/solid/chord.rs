@@ -16,17 +16,23 @@ pub struct Piece {
     /// L̄ of the piece clipped to the prism ([`clip_to_prism`], the cut capped); `None` when
     /// nothing of it (of positive volume) lies inside.
     pub mean_chord: Option<f64>,
+    /// L̄ of the whole piece, for scenes drawn unclipped (`--no-clip`).
+    pub whole_mean_chord: Option<f64>,
 }
 
 /// The connected pieces of a closed, outward mesh ([`TriangleMesh::components`], in order of
-/// their first triangle), each with the mean chord of its part inside the prism. A piece
-/// wholly inside is measured as it is; only those that cross a face are clipped.
+/// their first triangle), each with the mean chord of its part inside the prism and of the
+/// whole of it.
 pub fn pieces(mesh: &TriangleMesh) -> Vec<Piece> {
     mesh.components()
         .into_par_iter()
         .map(|mesh| {
-            let mean_chord = mean_chord(&clip_to_prism(&mesh));
-            Piece { mesh, mean_chord }
+            let (clipped, whole) = (mean_chord(&clip_to_prism(&mesh)), mean_chord(&mesh));
+            Piece {
+                mesh,
+                mean_chord: clipped,
+                whole_mean_chord: whole,
+            }
         })
         .collect()
 }

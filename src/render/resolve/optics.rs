@@ -48,7 +48,8 @@ struct Medium {
 }
 
 /// What a medium is made for: a scene solid, or one piece of it with the piece's own mean
-/// chord (prism units; `None`: the solid's, [`crate::scene::SceneSolid::mean_chord`]).
+/// chord (prism units, of what is drawn; `None`: the solid's,
+/// [`crate::scene::SceneSolid::mean_chord`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MediumSource {
     pub solid: u32,
@@ -108,6 +109,7 @@ impl Media {
         } else {
             1.0
         };
+        let clipped = scene.clip.is_some();
         let solids: Vec<Medium> = sources
             .iter()
             .map(|source| {
@@ -116,7 +118,7 @@ impl Media {
                     sigma: if s.visible {
                         let chord = source
                             .mean_chord
-                            .or_else(|| s.mean_chord())
+                            .or_else(|| s.mean_chord(clipped))
                             .unwrap_or(FALLBACK_MEAN_CHORD);
                         MEAN_CHORD_DEPTH / chord * s.density.max(0.0) * scale
                     } else {
@@ -392,6 +394,41 @@ mod tests {
                 assert!(media.medium(&[s, t]).is_some());
             }
         }
+    }
+
+    #[test]
+    fn densities_follow_the_chord_of_what_is_drawn() {
+        use crate::scene::SceneSolid;
+        use crate::solid::SolidKind;
+        use crate::solid::{shapes::icosphere, MeshSolid};
+        use glam::DVec3;
+        use std::sync::Arc;
+        // A ball halved by the face y = 0: clipped, its chord is a half ball's 8r/9; drawn
+        // whole (`--no-clip`), a ball's 4r/3.
+        let r = 0.1;
+        let mesh = icosphere(4, DVec3::new(0.5, 0.0, 0.5), r);
+        let solid = SceneSolid::new(
+            "s",
+            SolidKind::Pattern,
+            Arc::new(MeshSolid::new(mesh).unwrap()),
+        );
+        let mut scene = Scene {
+            solids: vec![solid],
+            ..Scene::default()
+        };
+        let sigma = |scene: &Scene| Media::new(scene, Mode::Physical, 1.0).solids[0].sigma;
+        let clipped = sigma(&scene);
+        assert!((clipped * 8.0 * r / 9.0 / MEAN_CHORD_DEPTH - 1.0).abs() < 0.05);
+        scene.clip = None;
+        let whole = sigma(&scene);
+        assert!((whole * 4.0 * r / 3.0 / MEAN_CHORD_DEPTH - 1.0).abs() < 0.05);
+        // A piece's own chord, where a source has one, wins over its solid's.
+        let piece = MediumSource {
+            solid: 0,
+            mean_chord: Some(0.01),
+        };
+        let media = Media::of_sources(&scene, &[piece], Mode::Physical, 1.0);
+        assert!((media.solids[0].sigma * 0.01 / MEAN_CHORD_DEPTH - 1.0).abs() < 1e-12);
     }
 
     #[test]
