@@ -273,3 +273,19 @@ fn a_control_point_far_off_the_prism_is_read_in_time() {
     assert_ne!(far, demo);
     run("pattern_toml", targets::pattern_toml, far.as_bytes());
 }
+
+/// Found by libFuzzer (`pattern_toml`, over its 1 s timeout once under coverage tracing, with
+/// a build and a second fuzzer beside it): the demo pattern with a point of its last ring
+/// pulled from z = 1.008 down through the whole solid to z = 0.008 (0.41 s alone under
+/// tracing, against the demo's 0.15 s). Not a hang: the surface's checks and tessellation.
+#[test]
+fn a_ring_point_pulled_through_the_solid_is_read_in_time() {
+    let demo = std::fs::read_to_string(format!(
+        "{}/data/demo-pattern.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    let pulled = demo.replacen(", 1.008078200909192]", ", 0.008078200909192]", 1);
+    assert_ne!(pulled, demo);
+    run("pattern_toml", targets::pattern_toml, pulled.as_bytes());
+}
