@@ -289,3 +289,21 @@ fn a_ring_point_pulled_through_the_solid_is_read_in_time() {
     assert_ne!(pulled, demo);
     run("pattern_toml", targets::pattern_toml, pulled.as_bytes());
 }
+
+/// Found by libFuzzer (`pattern_toml`, 2.1–2.5 s under coverage tracing and debug assertions,
+/// so `-timeout=3` for the run of 10⁶): the demo pattern with the first control point of its fifth
+/// ring moved 8 prism units off. The work is bounded (the tessellation's grid stops at
+/// `MAX_CELLS`); here, without the tracing, it takes 0.05 s.
+#[test]
+fn a_control_point_eight_units_off_is_read_in_time() {
+    let demo = std::fs::read_to_string(format!(
+        "{}/data/demo-pattern.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    let far = demo.replacen("[[0.7292169575524905", "[[8.7292169575524905", 1);
+    assert_ne!(far, demo);
+    let t0 = std::time::Instant::now();
+    run("pattern_toml", targets::pattern_toml, far.as_bytes());
+    println!("{:.3} s", t0.elapsed().as_secs_f64());
+}
