@@ -303,7 +303,7 @@ fn a_control_point_eight_units_off_is_read_in_time() {
     .unwrap();
     let far = demo.replacen("[[0.7292169575524905", "[[8.7292169575524905", 1);
     assert_ne!(far, demo);
-    let t0 = std::time::Instant::now();
+    let t0 = Instant::now();
     run("pattern_toml", targets::pattern_toml, far.as_bytes());
     println!("{:.3} s", t0.elapsed().as_secs_f64());
 }
