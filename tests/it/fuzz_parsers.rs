@@ -307,3 +307,20 @@ fn a_control_point_eight_units_off_is_read_in_time() {
     run("pattern_toml", targets::pattern_toml, far.as_bytes());
     println!("{:.3} s", t0.elapsed().as_secs_f64());
 }
+
+/// Found by libFuzzer (`pattern_toml`, the slowest of the four units over 1 s in the run of
+/// 10⁶ that docs/fuzzing.md reports: 3.7 s alone under coverage tracing and debug assertions),
+/// kept as libFuzzer wrote it: the demo pattern of degree 4 around and 2 along, a control point
+/// 10 and one 90 prism units off, and a dozen digits changed. Bounded as the others (the
+/// tessellation's grid stops at `MAX_CELLS`).
+#[test]
+fn a_reshaped_net_with_points_far_off_is_read_in_time() {
+    let unit = std::fs::read(format!(
+        "{}/tests/fixtures/fuzz/pattern-toml-slow-unit.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    let t0 = Instant::now();
+    run("pattern_toml", targets::pattern_toml, &unit);
+    println!("{:.3} s", t0.elapsed().as_secs_f64());
+}
