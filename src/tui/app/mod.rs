@@ -1,6 +1,7 @@
 //! The terminal app: its state and what each key does to it (here); the panels, their focus
 //! and the screen's layout in [`layout`]; the samples the table lists in [`samples`]; the
-//! work on samples, panels and files in `work.rs` (classification in the background, the
+//! steering of the view, the selection and densities in `view.rs`; the work on samples,
+//! panels and files in `work.rs` (classification in the background, the
 //! table's keys, opening files); saving what is seen in `export.rs`; one screen update in
 //! `draw.rs` (pictures at the levels built, the widgets, a PNG that waits); the widgets
 //! themselves in [`widgets`] (`impl Widget for &App`), with the panels in `panels.rs` and the
@@ -14,6 +15,7 @@ pub mod layout;
 mod panels;
 pub mod prompt;
 pub mod samples;
+mod view;
 pub mod widgets;
 mod work;
 
@@ -37,7 +39,6 @@ use super::sanitize::sanitize;
 use super::task::Task;
 use super::verdicts::{self, Verdicts};
 use crate::composition::SampleTable;
-use crate::render::Mode;
 use crate::render::RenderOptions;
 use crate::scene::{Camera, ClassicView, LoadedScene, OrbitView, Scene, SceneSource};
 use layout::{Panel, Panels};
@@ -461,150 +462,6 @@ impl App {
     fn view_cells(&self) -> (f64, f64) {
         let v = self.last_view.unwrap_or(Rect::new(0, 0, 80, 23));
         (v.width.max(1) as f64, v.height.max(1) as f64)
-    }
-
-    // ---- intents ----
-
-    /// Leaves a fixed camera or a classic view for the orbit that looks the same way (about
-    /// its target, zoom 1 framing the data as the start's orbit does), so it can be steered.
-    fn steer(&mut self) -> &mut OrbitView {
-        if let Some((view, zoom)) = self.classic.take() {
-            self.camera = Some(view.camera(800, 600, zoom));
-        }
-        if let Some(c) = self.camera.take() {
-            self.view = OrbitView::of_camera(&c, self.view.focus.radius);
-        }
-        self.last_motion = Some(Instant::now());
-        &mut self.view
-    }
-
-    pub fn rotate(&mut self, yaw_deg: f64, pitch_deg: f64) {
-        let v = self.steer();
-        v.yaw_deg = (v.yaw_deg + yaw_deg + 180.0).rem_euclid(360.0) - 180.0;
-        v.pitch_deg = (v.pitch_deg + pitch_deg).clamp(-89.0, 89.0);
-    }
-
-    /// Zooms the orbit, or a classic view in place (it stays straight on).
-    pub fn zoom_by(&mut self, factor: f64) {
-        if let Some((_, zoom)) = &mut self.classic {
-            *zoom = (*zoom * factor).clamp(ZOOM_RANGE.0, ZOOM_RANGE.1);
-            self.last_motion = Some(Instant::now());
-            return;
-        }
-        let v = self.steer();
-        v.zoom = (v.zoom * factor).clamp(ZOOM_RANGE.0, ZOOM_RANGE.1);
-    }
-
-    /// `v`: the next classic view, after the last back to the orbit as it was.
-    pub fn next_view(&mut self) {
-        self.classic = match self.classic {
-            None => Some((ClassicView::ALL[0], 1.0)),
-            Some((view, zoom)) => view.next().map(|v| (v, zoom)),
-        };
-    }
-
-    pub fn set_mode(&mut self, mode: Mode) {
-        self.options.mode = mode;
-    }
-
-    pub fn select_next(&mut self) {
-        let n = self.scene.solids.len();
-        self.selected = match self.selected {
-            None if n > 0 => Some(0),
-            Some(i) if i + 1 < n => Some(i + 1),
-            _ => None,
-        };
-        self.on_selection_changed();
-    }
-
-    pub fn select_previous(&mut self) {
-        let n = self.scene.solids.len();
-        self.selected = match self.selected {
-            None if n > 0 => Some(n - 1),
-            Some(i) if i > 0 => Some(i - 1),
-            _ => None,
-        };
-        self.on_selection_changed();
-    }
-
-    /// The scene to change: always available between renders (renders hold a share only
-    /// while they run, see `worker`).
-    fn scene_mut(&mut self) -> Option<&mut Scene> {
-        Arc::get_mut(&mut self.scene)
-    }
-
-    /// Shows or hides the selected solid; with all selected, shows all if any is hidden, else
-    /// hides all.
-    pub fn toggle_visible(&mut self) {
-        let selected = self.selected;
-        let Some(scene) = self.scene_mut() else {
-            return;
-        };
-        let solids = &mut scene.solids;
-        match selected {
-            Some(i) => solids[i].visible = !solids[i].visible,
-            None => {
-                let show = solids.iter().any(|s| !s.visible);
-                solids.iter_mut().for_each(|s| s.visible = show);
-            }
-        }
-    }
-
-    /// Scales the selected solid's density, or with all selected the overall density scale.
-    pub fn scale_density(&mut self, factor: f64) {
-        let d = match self.selected {
-            Some(i) => match Arc::get_mut(&mut self.scene) {
-                Some(scene) => &mut scene.solids[i].density,
-                None => return,
-            },
-            None => &mut self.options.density_scale,
-        };
-        *d = (*d * factor).clamp(DENSITY_RANGE.0, DENSITY_RANGE.1);
-    }
-
-    pub fn toggle_orthographic(&mut self) {
-        let v = self.steer();
-        v.orthographic = !v.orthographic;
-    }
-
-    /// Steps to the next graphics the terminal offers.
-    pub fn next_graphics(&mut self) {
-        let i = self.available.iter().position(|&g| g == self.graphics);
-        let next = i.map_or(0, |i| (i + 1) % self.available.len().max(1));
-        if let Some(&g) = self.available.get(next) {
-            self.set_graphics(g);
-        }
-    }
-
-    fn set_graphics(&mut self, g: Graphics) {
-        if g != self.graphics {
-            self.canvas.hide_image();
-            self.clear_screen = true;
-            self.graphics = g;
-        }
-    }
-
-    /// Frames the visible solids and the samples from where the view looks now, at zoom 1.
-    pub fn fit(&mut self) {
-        let focus = self.scene.focus();
-        let v = self.steer();
-        v.focus = focus;
-        v.zoom = 1.0;
-    }
-
-    /// Back to the start: the view, every solid's visibility and density, the density scale.
-    pub fn reset(&mut self) {
-        let home = self.home.clone();
-        (self.view, self.camera) = (home.view, home.camera);
-        self.options.density_scale = home.density_scale;
-        if let Some(scene) = self.scene_mut() {
-            for (s, &(visible, density)) in scene.solids.iter_mut().zip(&home.solids) {
-                s.visible = visible;
-                s.density = density;
-            }
-        }
-        self.classic = None;
-        self.last_motion = None;
     }
 
     pub fn toggle_help(&mut self) {
