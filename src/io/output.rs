@@ -6,6 +6,12 @@
 //! as it was and no partial output. Creating the temporary files before the work starts also
 //! turns an unwritable path into an error before a long render, not after it.
 //!
+//! A path that names something other than a regular file — `/dev/null`, `/dev/stdout` on a
+//! pipe or a terminal, a named pipe — is written directly instead: renaming over it would
+//! replace the device or the pipe with a plain file. Such a stream cannot be written whole or
+//! not at all; it gets what was written up to an error. A symbolic link to a regular file stays
+//! a link: the temporary goes beside the file it points to, and replaces that file.
+//!
 //! No temporary file outlives the run: an error or a panic drops it (and the drop removes it),
 //! a failed rename removes it, and a SIGINT, SIGTERM or SIGHUP removes every live one before
 //! the process ends by that signal ([`end_cleanly_on_signals`], which the command line
@@ -54,36 +60,64 @@ pub fn end_cleanly_on_signals() -> io::Result<()> {
 }
 
 /// An output file being written: a temporary file beside `path` until [`StagedFile::commit`]
-/// renames it over `path`.
+/// renames it over `path` (or over the file a link at `path` points to); written directly
+/// when `path` is a device or a pipe (see the module's notes).
 ///
 /// # Guarantees
 /// Dropped without a commit (an error, a panic), the temporary file is removed and `path` is
-/// untouched.
+/// untouched. `path`'s file type never changes: a device stays a device, a link a link.
 #[derive(Debug)]
 pub struct StagedFile {
     path: PathBuf,
-    temporary: PathBuf,
+    /// The temporary file and the file it replaces; `None` when writing to `path` directly.
+    staging: Option<Staging>,
     writer: Option<BufWriter<File>>,
     /// Renamed into place: nothing left to remove.
     committed: bool,
 }
 
+#[derive(Debug)]
+struct Staging {
+    temporary: PathBuf,
+    target: PathBuf,
+}
+
 impl StagedFile {
-    /// Creates the temporary file for `path`. Fails when `path` names a directory or its
-    /// directory cannot take a new file.
+    /// Creates the temporary file for `path` (or opens `path` itself when it is a device or a
+    /// pipe). Fails when `path` names a directory or its directory cannot take a new file.
     pub fn create(path: &Path) -> anyhow::Result<StagedFile> {
         let shown = path.display();
         if path.is_dir() {
             anyhow::bail!("{shown}: is a directory");
         }
-        let name = path
+        let existing = fs::metadata(path).ok();
+        if existing.as_ref().is_some_and(|m| !m.is_file()) {
+            let file = OpenOptions::new()
+                .write(true)
+                .open(path)
+                .with_context(|| format!("{shown}: cannot open"))?;
+            return Ok(StagedFile {
+                path: path.to_path_buf(),
+                staging: None,
+                writer: Some(BufWriter::new(file)),
+                committed: false,
+            });
+        }
+        // Through a link to an existing file: that file is the one replaced.
+        let target = match existing {
+            Some(_) => {
+                fs::canonicalize(path).with_context(|| format!("{shown}: cannot resolve"))?
+            }
+            None => path.to_path_buf(),
+        };
+        let name = target
             .file_name()
             .with_context(|| format!("{shown}: not a file name"))?;
         // Hidden and named after the process, so neither a listing nor a second run trips on it.
         let mut temporary = OsString::from(".");
         temporary.push(name);
         temporary.push(format!(".{}.partial", std::process::id()));
-        let temporary = path.with_file_name(temporary);
+        let temporary = target.with_file_name(temporary);
         // Listed before it exists, so a signal between the two cannot miss it.
         live().push(temporary.clone());
         let file = OpenOptions::new()
@@ -100,7 +134,7 @@ impl StagedFile {
         };
         Ok(StagedFile {
             path: path.to_path_buf(),
-            temporary,
+            staging: Some(Staging { temporary, target }),
             writer: Some(BufWriter::new(file)),
             committed: false,
         })
@@ -120,7 +154,7 @@ impl StagedFile {
 
     /// Flushes the temporary file and renames it over the path. (No fsync: the guarantee is
     /// against failures of the run, not of the machine.) On an error the temporary file is
-    /// removed and the path is as it was.
+    /// removed and the path is as it was. A device or a pipe is only flushed.
     pub fn commit(mut self) -> anyhow::Result<()> {
         let shown = self.path.display().to_string();
         let writer = self.writer.take().expect("committed once");
@@ -128,10 +162,12 @@ impl StagedFile {
             .into_inner()
             .map_err(io::IntoInnerError::into_error)
             .with_context(|| format!("{shown}: cannot write"))?;
-        fs::rename(&self.temporary, &self.path)
-            .with_context(|| format!("{shown}: cannot write"))?;
+        if let Some(staging) = &self.staging {
+            fs::rename(&staging.temporary, &staging.target)
+                .with_context(|| format!("{shown}: cannot write"))?;
+            forget(&staging.temporary);
+        }
         self.committed = true;
-        forget(&self.temporary);
         Ok(())
     }
 }
@@ -146,9 +182,9 @@ fn forget(temporary: &Path) {
 
 impl Drop for StagedFile {
     fn drop(&mut self) {
-        if !self.committed {
-            let _ = fs::remove_file(&self.temporary);
-            forget(&self.temporary);
+        if let (false, Some(staging)) = (self.committed, &self.staging) {
+            let _ = fs::remove_file(&staging.temporary);
+            forget(&staging.temporary);
         }
     }
 }
@@ -241,6 +277,46 @@ mod tests {
         assert!(format!("{e:#}").contains("is a directory"), "{e:#}");
         let e = StagedFile::create(&dir.path().join("no/such/dir/v.png")).unwrap_err();
         assert!(format!("{e:#}").contains("cannot create"), "{e:#}");
+    }
+
+    #[test]
+    fn a_named_pipe_is_written_directly_and_stays_a_pipe() {
+        use std::os::unix::fs::FileTypeExt;
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("out.csv");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        assert!(made.is_ok_and(|s| s.success()), "mkfifo failed");
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || fs::read(fifo).unwrap())
+        };
+        write_replacing(&fifo, |w| Ok(w.write_all(b"a,b\n1,2\n")?)).unwrap();
+        assert_eq!(reader.join().unwrap(), b"a,b\n1,2\n");
+        let kind = fs::symlink_metadata(&fifo).unwrap().file_type();
+        assert!(kind.is_fifo(), "{kind:?}");
+        assert_eq!(files_in(dir.path()), 1);
+    }
+
+    #[test]
+    fn a_link_stays_a_link_and_its_file_is_replaced() {
+        let dir = tempfile::tempdir().unwrap();
+        let (file, link) = (dir.path().join("real.png"), dir.path().join("link.png"));
+        fs::write(&file, "old").unwrap();
+        std::os::unix::fs::symlink("real.png", &link).unwrap();
+        write_replacing(&link, |w| Ok(w.write_all(b"new")?)).unwrap();
+        assert!(fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert_eq!(fs::read_to_string(&file).unwrap(), "new");
+        assert_eq!(files_in(dir.path()), 2);
+        // Dropped uncommitted: nothing left beside the file either.
+        let mut staged = StagedFile::create(&link).unwrap();
+        staged.writer().write_all(b"partial").unwrap();
+        assert_eq!(files_in(dir.path()), 3);
+        drop(staged);
+        assert_eq!(files_in(dir.path()), 2);
+        assert_eq!(fs::read_to_string(&file).unwrap(), "new");
     }
 
     #[test]
