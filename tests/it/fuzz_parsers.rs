@@ -258,17 +258,22 @@ fn a_cell_reference_of_many_letters_is_an_error_not_a_panic() {
     assert!(e.starts_with("long.xlsx"), "{e}");
 }
 
+/// The demo pattern's text, which the `pattern_toml` finds below are small edits of.
+fn demo_pattern() -> String {
+    std::fs::read_to_string(format!(
+        "{}/data/demo-pattern.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+}
+
 /// Found by libFuzzer (`pattern_toml`, over its 1 s timeout once under coverage tracing with a
 /// build beside it): the demo pattern with one control point 50 prism units off (0.68 s alone
 /// under coverage tracing, 0.12 s here), parsed, checked and tessellated to 5 % of its
 /// bounds' diagonal.
 #[test]
 fn a_control_point_far_off_the_prism_is_read_in_time() {
-    let demo = std::fs::read_to_string(format!(
-        "{}/data/demo-pattern.toml",
-        env!("CARGO_MANIFEST_DIR")
-    ))
-    .unwrap();
+    let demo = demo_pattern();
     let far = demo.replacen("0.6585378666040667]", "50.865378666040667]", 1);
     assert_ne!(far, demo);
     run("pattern_toml", targets::pattern_toml, far.as_bytes());
@@ -280,11 +285,7 @@ fn a_control_point_far_off_the_prism_is_read_in_time() {
 /// tracing, against the demo's 0.15 s). Not a hang: the surface's checks and tessellation.
 #[test]
 fn a_ring_point_pulled_through_the_solid_is_read_in_time() {
-    let demo = std::fs::read_to_string(format!(
-        "{}/data/demo-pattern.toml",
-        env!("CARGO_MANIFEST_DIR")
-    ))
-    .unwrap();
+    let demo = demo_pattern();
     let pulled = demo.replacen(", 1.008078200909192]", ", 0.008078200909192]", 1);
     assert_ne!(pulled, demo);
     run("pattern_toml", targets::pattern_toml, pulled.as_bytes());
@@ -296,11 +297,7 @@ fn a_ring_point_pulled_through_the_solid_is_read_in_time() {
 /// `MAX_CELLS`); here, without the tracing, it takes 0.05 s.
 #[test]
 fn a_control_point_eight_units_off_is_read_in_time() {
-    let demo = std::fs::read_to_string(format!(
-        "{}/data/demo-pattern.toml",
-        env!("CARGO_MANIFEST_DIR")
-    ))
-    .unwrap();
+    let demo = demo_pattern();
     let far = demo.replacen("[[0.7292169575524905", "[[8.7292169575524905", 1);
     assert_ne!(far, demo);
     let t0 = Instant::now();
