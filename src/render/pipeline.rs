@@ -102,13 +102,9 @@ fn render_on_pool(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame
             });
         };
         match pieces {
-            Some(pieces) => pieces.iter().for_each(|p| {
-                let chord = match scene.clip {
-                    Some(_) => p.mean_chord,
-                    None => p.whole_mean_chord,
-                };
-                add(&p.mesh, chord)
-            }),
+            Some(pieces) => pieces
+                .iter()
+                .for_each(|p| add(&p.mesh, p.drawn_mean_chord(scene.clip.is_some()))),
             None => add(&t.mesh, None),
         }
     }

@@ -20,6 +20,19 @@ pub struct Piece {
     pub whole_mean_chord: Option<f64>,
 }
 
+impl Piece {
+    /// The mean chord of what is drawn: of the part inside the prism where `clipped`, else
+    /// of the whole piece (`--no-clip`), as [`crate::scene::SceneSolid::mean_chord`] for a
+    /// whole solid.
+    pub fn drawn_mean_chord(&self, clipped: bool) -> Option<f64> {
+        if clipped {
+            self.mean_chord
+        } else {
+            self.whole_mean_chord
+        }
+    }
+}
+
 /// The connected pieces of a closed, outward mesh ([`TriangleMesh::components`], in order of
 /// their first triangle), each with the mean chord of its part inside the prism and of the
 /// whole of it.
