@@ -13,6 +13,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use glam::DVec3;
 use prismview::commands::{self, render::Engine, ReportTarget, UsageError};
 use prismview::composition::ReadOptions;
 use prismview::render::{lod::LodPolicy, Mode, RenderOptions};
@@ -500,11 +501,15 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             // The view's arguments first: a bad camera should not wait for the scene.
             check_view(&cmd.view)?;
             let source = scene_source(&cmd.scene);
-            let mut loaded = scene::load(&source)?;
+            // The sample solids are built while the view shows the rest (the first picture
+            // need not wait for their fits); the view frames where they will be.
+            let (mut loaded, pending) = scene::load_deferred(&source)?;
             // The view lists the skipped rows itself (`!`); the other warnings are said here.
             report_warnings(&warnings_besides_skipped_rows(&loaded));
-            let (camera, options) = view_of(&cmd.view, Some(cmd.png_size), &mut loaded.scene)?;
-            let view = orbit_of(&cmd.view, loaded.scene.focus());
+            let held: Vec<_> = pending.iter().flat_map(|p| p.reach_points()).collect();
+            let (camera, options) =
+                view_of(&cmd.view, Some(cmd.png_size), &mut loaded.scene, &held)?;
+            let view = orbit_of(&cmd.view, loaded.scene.focus_holding(&held));
             let args = commands::view::ViewArgs {
                 view,
                 camera: cmd.view.camera.is_some().then_some(camera),
@@ -515,7 +520,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 fps: cmd.fps,
                 open: source,
             };
-            commands::view::run(&args, loaded)
+            commands::view::run(&args, loaded, pending)
         }
         Command::Render(cmd) => {
             let stats = cmd.stats.map(ReportTarget::from_arg);
@@ -526,7 +531,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             )?;
             check_view(&cmd.view)?;
             let mut scene = load_scene(&cmd.scene)?;
-            let (camera, options) = view_of(&cmd.view, cmd.size, &mut scene)?;
+            let (camera, options) = view_of(&cmd.view, cmd.size, &mut scene, &[])?;
             let args = commands::render::RenderArgs {
                 out: cmd.out,
                 camera,
@@ -687,12 +692,13 @@ fn check_view(args: &ViewArgs) -> anyhow::Result<()> {
 
 /// The camera and render options that the VIEW arguments describe for `scene` (given its
 /// `--solid-color`s): at `size` if given, else at the camera file's size, else at
-/// [`DEFAULT_SIZE`]. An orbit frames the scene's data; a camera file is kept as it is,
-/// unless `--fit` aims it at the data.
+/// [`DEFAULT_SIZE`]. An orbit frames the scene's data and the points `held` (where solids
+/// still being built will be); a camera file is kept as it is, unless `--fit` aims it there.
 fn view_of(
     args: &ViewArgs,
     size: Option<(u32, u32)>,
     scene: &mut Scene,
+    held: &[DVec3],
 ) -> anyhow::Result<(Camera, RenderOptions)> {
     for (name, color) in &args.solid_colors {
         scene
@@ -705,14 +711,14 @@ fn view_of(
             let (w, h) = size.unwrap_or((camera.width, camera.height));
             let camera = camera.with_size(w, h);
             if args.fit {
-                camera.fitted(scene.focus())
+                camera.fitted(scene.focus_holding(held))
             } else {
                 camera
             }
         }
         None => {
             let (w, h) = size.unwrap_or(DEFAULT_SIZE);
-            orbit_of(args, scene.focus()).camera(w, h)
+            orbit_of(args, scene.focus_holding(held)).camera(w, h)
         }
     };
     let options = RenderOptions {

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use anyhow::Context;
+use glam::DVec3;
 
 use super::{Group, SampleMark, Scene, SceneSolid, SolidKind};
 use crate::composition::csv::workbook::is_workbook;
@@ -13,7 +14,7 @@ use crate::io::{obj, ply, NamedMesh};
 use crate::solid::clip::ConvexPolyhedron;
 use crate::solid::pattern::file::{PatternMeta, Warning};
 use crate::solid::samples::{SampleSolid, SampleSolidOptions};
-use crate::solid::{MeshSolid, PatternSolid, Surface};
+use crate::solid::{MeshSolid, PatternSolid, Surface, UnbuiltSolid};
 use crate::style::{default_color, Marker};
 
 /// The demo pattern: fitted from real analyses (see its header for the source).
@@ -50,7 +51,8 @@ pub struct LoadedScene {
     /// One per sample file, in the order given; `SampleMark::solid` indexes `scene.solids`.
     pub sample_tables: Vec<SampleTable>,
     /// The sample solids, one per sample file in the same order, each with its index in
-    /// `scene.solids` (for their own figures, [`SampleSolid::figures`]).
+    /// `scene.solids` (for their own figures, [`SampleSolid::figures`]); none from
+    /// [`load_deferred`], which leaves them to build.
     pub sample_solids: Vec<(usize, Arc<SampleSolid>)>,
     /// Things worth telling the user that did not stop the load (skipped rows, points
     /// outside the prism), each naming its file.
@@ -72,6 +74,57 @@ impl From<Scene> for LoadedScene {
 /// Loads every file of `source` (or the demo scene). Errors name the file, and the line and
 /// column where there is one.
 pub fn load(source: &SceneSource) -> anyhow::Result<LoadedScene> {
+    load_with(source, None)
+}
+
+/// A sample solid that [`load_deferred`] left to build: the index of its placeholder in the
+/// scene's solids and what it is built from.
+pub struct PendingSampleSolid {
+    /// Index into `scene.solids` of its [`UnbuiltSolid`].
+    pub solid: usize,
+    /// The sample file, as messages name it.
+    pub source: String,
+    points: Vec<DVec3>,
+    options: SampleSolidOptions,
+}
+
+impl PendingSampleSolid {
+    /// Builds the solid (the slow part of a load: a tenth of a second for a few hundred
+    /// samples); the error names the file.
+    pub fn build(&self) -> anyhow::Result<Arc<SampleSolid>> {
+        build_sample_solid(&self.source, &self.points, &self.options)
+    }
+
+    /// Points that the solid to be built lies among: each sample moved its reach R (the
+    /// [`SampleSolid::reach`]) along each axis, for framing
+    /// a view before the solid is there (it lies within R of its samples).
+    pub fn reach_points(&self) -> Vec<DVec3> {
+        let r = SampleSolid::reach(&self.points, &self.options);
+        self.points
+            .iter()
+            .flat_map(|&p| [DVec3::X, DVec3::Y, DVec3::Z].map(|a| [p + a * r, p - a * r]))
+            .flatten()
+            .collect()
+    }
+}
+
+/// As [`load`], but each sample solid is left to build: the scene holds an
+/// [`UnbuiltSolid`] in its place (with its name, colour and marks, so styling and the
+/// samples' marks work at once) and the list says what to build. The terminal view shows
+/// the patterns and the samples' marks while it builds them.
+pub fn load_deferred(
+    source: &SceneSource,
+) -> anyhow::Result<(LoadedScene, Vec<PendingSampleSolid>)> {
+    let mut pending = Vec::new();
+    let loaded = load_with(source, Some(&mut pending))?;
+    Ok((loaded, pending))
+}
+
+/// [`load`], building each sample solid now, or (`pending`) leaving it to build.
+fn load_with(
+    source: &SceneSource,
+    mut pending: Option<&mut Vec<PendingSampleSolid>>,
+) -> anyhow::Result<LoadedScene> {
     let mut loaded = LoadedScene::empty(source);
     if source.is_demo() {
         // The demo's surface stays inside the prism (its fitted net does not), so there is
@@ -80,7 +133,7 @@ pub fn load(source: &SceneSource) -> anyhow::Result<LoadedScene> {
             PatternSolid::from_toml_str("demo-pattern.toml", DEMO_PATTERN)?;
         loaded.add_pattern(solid, meta, Vec::new());
         let table = read_samples_str("demo-samples.csv", DEMO_SAMPLES, &source.read)?;
-        loaded.add_samples(table, &source.sample_solid)?;
+        loaded.add_samples(table, &source.sample_solid, pending.as_deref_mut())?;
     } else {
         for path in &source.patterns {
             let (solid, meta, warnings) = PatternSolid::from_toml_file(path)?;
@@ -100,7 +153,7 @@ pub fn load(source: &SceneSource) -> anyhow::Result<LoadedScene> {
                 read.sheet = None;
             }
             let table = read_samples(path, &read)?;
-            loaded.add_samples(table, &source.sample_solid)?;
+            loaded.add_samples(table, &source.sample_solid, pending.as_deref_mut())?;
         }
     }
     loaded.classify_marks();
@@ -156,7 +209,7 @@ pub fn load_file(path: &Path, source: &SceneSource) -> anyhow::Result<LoadedScen
         }
         FileKind::Samples => {
             let table = read_samples(path, &source.read)?;
-            loaded.add_samples(table, &source.sample_solid)?;
+            loaded.add_samples(table, &source.sample_solid, None)?;
         }
     }
     Ok(loaded)
@@ -269,23 +322,43 @@ impl LoadedScene {
         Ok(())
     }
 
-    fn add_samples(&mut self, table: SampleTable, opts: &SampleSolidOptions) -> anyhow::Result<()> {
+    /// Adds a sample file's marks and its solid, built now or (`pending`) left to build.
+    fn add_samples(
+        &mut self,
+        table: SampleTable,
+        opts: &SampleSolidOptions,
+        pending: Option<&mut Vec<PendingSampleSolid>>,
+    ) -> anyhow::Result<()> {
         for issue in &table.skipped {
             self.warnings
                 .push(format!("{}", issue.in_file(&table.source)));
         }
         // Not empty: the reader refuses a file without a usable row.
         let points: Vec<_> = table.rows.iter().map(|r| r.prism).collect();
-        let solid = Arc::new(
-            SampleSolid::build(&points, opts)
-                .with_context(|| format!("{}: cannot build the sample solid", table.source))?,
-        );
         let name = Path::new(&table.source).file_stem().map_or_else(
             || table.source.clone(),
             |s| s.to_string_lossy().into_owned(),
         );
-        let index = self.push_styled(SceneSolid::new(name, SolidKind::Samples, solid.clone()));
-        self.sample_solids.push((index, solid));
+        let index = match pending {
+            None => {
+                let solid = build_sample_solid(&table.source, &points, opts)?;
+                let index =
+                    self.push_styled(SceneSolid::new(name, SolidKind::Samples, solid.clone()));
+                self.sample_solids.push((index, solid));
+                index
+            }
+            Some(pending) => {
+                let unbuilt = Arc::new(UnbuiltSolid);
+                let index = self.push_styled(SceneSolid::new(name, SolidKind::Samples, unbuilt));
+                pending.push(PendingSampleSolid {
+                    solid: index,
+                    source: table.source.clone(),
+                    points,
+                    options: opts.clone(),
+                });
+                index
+            }
+        };
         let label_column = label_column(&table.text_headers, &table.rows);
         self.scene.samples.extend(table.rows.iter().map(|r| {
             SampleMark {
@@ -317,6 +390,17 @@ impl LoadedScene {
             mark.inside_pattern = Some(patterns.iter().any(|p| p.contains(mark.position)));
         }
     }
+}
+
+/// The sample solid of the rows `points` of the file `source`.
+fn build_sample_solid(
+    source: &str,
+    points: &[DVec3],
+    opts: &SampleSolidOptions,
+) -> anyhow::Result<Arc<SampleSolid>> {
+    let solid = SampleSolid::build(points, opts)
+        .with_context(|| format!("{source}: cannot build the sample solid"))?;
+    Ok(Arc::new(solid))
 }
 
 /// The text column that best names a sample: one whose header is a name (`sample`, `name`,
@@ -385,6 +469,43 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_deferred_load_leaves_the_sample_solid_to_build_and_builds_the_same() {
+        let source = SceneSource::default();
+        let full = load(&source).unwrap();
+        let (deferred, pending) = load_deferred(&source).unwrap();
+        assert_eq!(pending.len(), 1);
+        let k = pending[0].solid;
+        assert_eq!(full.sample_solids[0].0, k);
+        assert!(deferred.sample_solids.is_empty());
+        // Names, styles and marks are there at once, so styling and the marks need no wait.
+        for (a, b) in full.scene.solids.iter().zip(&deferred.scene.solids) {
+            assert_eq!(
+                (&a.name, a.kind, a.color, a.marker),
+                (&b.name, b.kind, b.color, b.marker)
+            );
+        }
+        assert_eq!(full.scene.samples, deferred.scene.samples);
+        let unbuilt = deferred.scene.solids[k].surface();
+        assert!(unbuilt.bounds().is_empty());
+        assert!(unbuilt.tessellate(1e-3).mesh.triangles.is_empty());
+        // Built later, it is the solid a full load builds, bit for bit.
+        let built = pending[0].build().unwrap();
+        let (a, b) = (
+            full.sample_solids[0].1.tessellate(5e-3),
+            built.tessellate(5e-3),
+        );
+        assert!(!a.mesh.triangles.is_empty());
+        assert_eq!(a.mesh.positions, b.mesh.positions);
+        assert_eq!(a.mesh.triangles, b.mesh.triangles);
+        // The view framed before the build holds the solid's (within the coarse level's error).
+        let held = deferred.scene.focus_holding(&pending[0].reach_points());
+        let whole = full.scene.focus();
+        let gap = (whole.centre - held.centre).length() + whole.radius - held.radius;
+        assert!(gap <= 0.02, "the built solid's sphere pokes out by {gap}");
+        assert_eq!(pending[0].reach_points().len(), 6 * 96);
+    }
+
+    #[test]
     fn the_demo_scene_loads_with_an_overlap_worth_seeing() {
         let loaded = load(&SceneSource::default()).unwrap();
         let kinds: Vec<_> = loaded.scene.solids.iter().map(|s| s.kind).collect();
@@ -422,7 +543,7 @@ mod tests {
                         },
                         cr_num_defined: true,
                         mg_num: 0.5,
-                        prism: glam::DVec3::ZERO,
+                        prism: DVec3::ZERO,
                     })
                     .collect::<Vec<_>>(),
             )

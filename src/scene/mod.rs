@@ -17,7 +17,7 @@ use crate::style::{default_color, Group, Marker, Rgb};
 
 pub use camera::{Camera, Focus, OrbitView, Projection};
 pub use classic::ClassicView;
-pub use load::{load, LoadedScene, SceneSource};
+pub use load::{load, load_deferred, LoadedScene, PendingSampleSolid, SceneSource};
 
 /// One solid of the scene, with its style.
 pub struct SceneSolid {
@@ -71,6 +71,15 @@ impl SceneSolid {
 
     pub fn surface(&self) -> &Arc<dyn Surface> {
         self.levels.surface()
+    }
+
+    /// Puts `surface` in place of the solid's own (a sample solid built in the background
+    /// replacing its [`crate::solid::UnbuiltSolid`]): its levels and figures are measured
+    /// afresh; its name, style, density and visibility stay.
+    pub fn set_surface(&mut self, surface: Arc<dyn Surface>) {
+        self.levels = TessellationLevels::new(surface);
+        self.coarse = OnceLock::new();
+        self.pieces = Mutex::new(HashMap::new());
     }
 
     /// The mean chord L̄ = 4V/S (prism units, [`crate::solid::chord`]) of what is drawn: the
@@ -169,10 +178,17 @@ impl Scene {
     /// clipped to the prism (within that level's 0.02 chordal error) and every sample; the whole
     /// prism's when there is neither.
     pub fn focus(&self) -> Focus {
+        self.focus_holding(&[])
+    }
+
+    /// [`Scene::focus`], holding the points `extra` too (where a solid still being built
+    /// will be, [`PendingSampleSolid::reach_points`]).
+    pub fn focus_holding(&self, extra: &[DVec3]) -> Focus {
         let solids = self.solids.iter().filter(|s| s.visible);
         let points: Vec<DVec3> = solids
             .flat_map(|s| s.coarse().points.iter().copied())
             .chain(self.samples.iter().map(|m| m.position))
+            .chain(extra.iter().copied())
             .collect();
         Focus::of_points(&points).unwrap_or_else(Focus::prism)
     }

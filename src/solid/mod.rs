@@ -67,3 +67,30 @@ pub trait Surface: Send + Sync {
     /// each with `true` when the ray enters the solid there. Accurate to 1e-9 prism units.
     fn crossings(&self, origin: DVec3, direction: DVec3) -> Vec<(f64, bool)>;
 }
+
+/// The surface of a solid still being built (the terminal view shows the rest of the scene
+/// meanwhile, DESIGN.md §9): empty everywhere, so nothing is drawn, nothing is inside and
+/// every ray misses.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct UnbuiltSolid;
+
+impl Surface for UnbuiltSolid {
+    fn tessellate(&self, _max_error: f64) -> Tessellation {
+        Tessellation {
+            mesh: TriangleMesh::default(),
+            chordal_error: 0.0,
+        }
+    }
+
+    fn contains(&self, _p: DVec3) -> bool {
+        false
+    }
+
+    fn bounds(&self) -> Aabb {
+        Aabb::EMPTY
+    }
+
+    fn crossings(&self, _origin: DVec3, _direction: DVec3) -> Vec<(f64, bool)> {
+        Vec::new()
+    }
+}

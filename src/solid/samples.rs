@@ -205,6 +205,12 @@ pub struct SampleSolid {
 }
 
 impl SampleSolid {
+    /// The reach R the solid of `points` is built with: the options' or [`default_reach`]
+    /// of the distinct points.
+    pub fn reach(points: &[DVec3], opts: &SampleSolidOptions) -> f64 {
+        reach_of(&reach::distinct(points).0, opts)
+    }
+
     /// Builds the solid around `points` (prism coordinates).
     ///
     /// Exact duplicates are merged; the reach R comes from the options or the data; the
@@ -222,7 +228,7 @@ impl SampleSolid {
         let (distinct, map) = reach::distinct(points);
         let mut multiplicity = vec![0usize; distinct.len()];
         map.iter().for_each(|&k| multiplicity[k] += 1);
-        let reach = opts.reach.unwrap_or_else(|| default_reach(&distinct));
+        let reach = reach_of(&distinct, opts);
         let params = fit::FitParams {
             reach,
             margin: opts.margin.unwrap_or(reach / REACH_PER_MARGIN),
@@ -455,6 +461,10 @@ fn validate(points: &[DVec3], opts: &SampleSolidOptions) -> Result<(), SampleSol
 }
 
 /// The empty mesh result (a solid with nothing inside at this resolution).
+fn reach_of(distinct: &[DVec3], opts: &SampleSolidOptions) -> f64 {
+    opts.reach.unwrap_or_else(|| default_reach(distinct))
+}
+
 fn empty_tessellation() -> Tessellation {
     Tessellation {
         mesh: TriangleMesh::default(),

@@ -21,7 +21,7 @@ use super::input::Input;
 use super::keymap::{action_for, Action};
 use super::terminal::{Session, Signals};
 use crate::render::RenderOptions;
-use crate::scene::{Camera, LoadedScene, OrbitView, SceneSource};
+use crate::scene::{Camera, LoadedScene, OrbitView, PendingSampleSolid, SceneSource};
 
 /// How long the view must rest before the full picture replaces a coarse one.
 pub const REFINE_DELAY: Duration = Duration::from_millis(150);
@@ -79,8 +79,14 @@ impl Default for Launch {
 pub struct Stopped(pub &'static str);
 
 /// Runs the app on the controlling terminal until the user quits or a signal arrives; the
-/// terminal is restored in every case.
-pub fn run(scene: LoadedScene, render: RenderFn, launch: &Launch) -> anyhow::Result<()> {
+/// terminal is restored in every case. The `pending` sample solids are built in the
+/// background from the start, so the first picture shows the rest of the scene at once.
+pub fn run(
+    scene: LoadedScene,
+    pending: Vec<PendingSampleSolid>,
+    render: RenderFn,
+    launch: &Launch,
+) -> anyhow::Result<()> {
     if !std::io::stdout().is_terminal() {
         anyhow::bail!(
             "the view needs a terminal on standard output (use `prismview render` to write a PNG)"
@@ -119,6 +125,7 @@ pub fn run(scene: LoadedScene, render: RenderFn, launch: &Launch) -> anyhow::Res
         open: launch.open.clone(),
     };
     let mut app = App::new(scene, render, settings);
+    app.build_sample_solids(pending);
     let result = event_loop(&mut terminal, &mut app, &signals, launch.fps);
     app.hide_image();
     let _ = app.write_pending_image(terminal.backend_mut());

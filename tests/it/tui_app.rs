@@ -526,6 +526,53 @@ const GATED_BOX: SlowBox = SlowBox(|max_error| {
     }
 });
 
+/// As `prismview` starts: the first picture shows the pattern and the marks while the
+/// sample solid is built, the status line says so, and the solid then joins the scene as a
+/// full load builds it.
+#[test]
+fn the_sample_solid_is_built_after_the_first_picture() {
+    let source = SceneSource::default();
+    let (loaded, pending) = prismview::scene::load_deferred(&source).unwrap();
+    let k = pending[0].solid;
+    let dir = tempfile::tempdir().unwrap();
+    let settings = settings(Graphics::Halfblock, dir.path());
+    let mut app = App::new(loaded, prismview::render::render, settings);
+    app.build_sample_solids(pending);
+    let mut terminal = Terminal::new(TestBackend::new(160, 40)).unwrap();
+    let status = |t: &Terminal<TestBackend>| {
+        let buf = t.backend().buffer();
+        (0..160).map(|x| buf[(x, 39)].symbol()).collect::<String>()
+    };
+    let level = Level::new(2);
+    let triangles = |app: &App| app.scene().solids[k].levels.get(level).mesh.triangles.len();
+    app.draw(&mut terminal, 1, &mut || false).unwrap();
+    assert!(app.building_sample_solids());
+    assert!(
+        status(&terminal).contains("building sample solid…"),
+        "{}",
+        status(&terminal)
+    );
+    let start = std::time::Instant::now();
+    while app.is_refining() {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the build did not end"
+        );
+        app.settle(Duration::from_millis(50));
+        app.draw(&mut terminal, 1, &mut || false).unwrap();
+    }
+    assert!(!app.building_sample_solids());
+    assert!(
+        !status(&terminal).contains("building"),
+        "{}",
+        status(&terminal)
+    );
+    let full = prismview::scene::load(&source).unwrap();
+    let expected = full.scene.solids[k].levels.get(level).mesh.triangles.len();
+    assert!(expected > 0);
+    assert_eq!(triangles(&app), expected);
+}
+
 #[test]
 fn the_first_picture_does_not_wait_for_the_fine_levels() {
     let mut scene = scene();

@@ -170,9 +170,11 @@ impl App {
         Ok(())
     }
 
-    /// Runs the slow work the last screen announced (a PNG, once its levels are built); if
-    /// `interrupt` gives up on it, the app quits.
+    /// Runs the slow work the last screen announced (a PNG, once its levels are built) and
+    /// starts the sample solids' build that waited for the first picture; if `interrupt`
+    /// gives up on the PNG, the app quits.
     pub fn run_jobs(&mut self, interrupt: &mut dyn FnMut() -> bool) {
+        self.start_building();
         if !self.write_png(interrupt) {
             self.ui = UiState::Quit;
         }

@@ -37,6 +37,10 @@ impl App {
         let Some(Job::SavePng { camera, options }) = self.jobs.front() else {
             return true;
         };
+        // A PNG shows the whole scene: it waits for the sample solids too.
+        if self.building_sample_solids() {
+            return true;
+        }
         let choice = self
             .refiner
             .choose(&self.scene, camera, options.lod.fixed(), Purpose::Png);

@@ -40,7 +40,10 @@ use super::task::Task;
 use super::verdicts::{self, Verdicts};
 use crate::composition::SampleTable;
 use crate::render::RenderOptions;
-use crate::scene::{Camera, ClassicView, LoadedScene, OrbitView, Scene, SceneSource};
+use crate::scene::{
+    Camera, ClassicView, LoadedScene, OrbitView, PendingSampleSolid, Scene, SceneSource,
+};
+use crate::solid::samples::SampleSolid;
 use layout::{Panel, Panels};
 use prompt::Prompt;
 use samples::{SampleInfo, Sheet};
@@ -83,6 +86,10 @@ pub(super) enum Job {
         options: RenderOptions,
     },
 }
+
+/// The sample solids left to build at start ([`crate::scene::load_deferred`]), built in the
+/// background, in file order: each scene solid's index and the solid or why it is not.
+type Building = Task<Vec<(usize, Result<Arc<SampleSolid>, String>)>>;
 
 /// A file being opened (`O`) in the background.
 struct Opening {
@@ -178,6 +185,11 @@ pub struct App {
     /// their icons.
     marks_stale: bool,
     opening: Option<Opening>,
+    /// The sample solids to build once the first picture is drawn (so it need not share
+    /// the cores with their fits), and then being built; the scene holds
+    /// [`crate::solid::UnbuiltSolid`]s for them meanwhile.
+    to_build: Vec<PendingSampleSolid>,
+    building: Option<Building>,
     open_options: SceneSource,
     /// The top of the thickness scale of the picture shown, in thickness mode.
     pub(super) thickness_top: Option<f64>,
@@ -253,6 +265,8 @@ impl App {
             csv_waiting: false,
             marks_stale: false,
             opening: None,
+            to_build: Vec::new(),
+            building: None,
             open_options: settings.open,
             thickness_top: None,
             refiner,

@@ -221,9 +221,12 @@ impl App {
         render_segments(segments, area, buf);
     }
 
-    /// What the background is building for the view: its first levels, or finer ones.
+    /// What the background is building for the view: the sample solids, their first levels,
+    /// or finer ones.
     fn progress_note(&self) -> Option<&'static str> {
-        if self.drawn.missing {
+        if self.building_sample_solids() {
+            Some("building sample solid…")
+        } else if self.drawn.missing {
             Some("tessellating…")
         } else if self.drawn.refining {
             Some("refining…")

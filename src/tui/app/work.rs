@@ -13,7 +13,7 @@ use super::samples::SampleInfo;
 use super::{App, Opening};
 use crate::composition::RowIssue;
 use crate::scene::load::{load_file, FileKind};
-use crate::scene::LoadedScene;
+use crate::scene::{LoadedScene, PendingSampleSolid};
 use crate::tui::refine::Refiner;
 use crate::tui::sanitize::sanitize;
 use crate::tui::task::{Progress, Task};
@@ -177,13 +177,76 @@ impl App {
                 any = true;
             }
         }
+        any |= self.collect_sample_solids();
         self.dirty |= any;
         any
     }
 
-    /// Whether a classification or a load is running.
+    /// Whether a classification, a load or the sample solids' build is running.
     pub(super) fn background_busy(&self) -> bool {
-        self.classifying.is_some() || self.opening.is_some()
+        self.classifying.is_some() || self.opening.is_some() || self.building_sample_solids()
+    }
+
+    // ---- sample solids built at start ----
+
+    /// Builds the sample solids a deferred load left, each to replace its placeholder in
+    /// the scene when done: in the background, in file order, from the first draw on.
+    pub fn build_sample_solids(&mut self, pending: Vec<PendingSampleSolid>) {
+        self.to_build.extend(pending);
+    }
+
+    /// Starts building the sample solids waiting for the first draw.
+    pub(super) fn start_building(&mut self) {
+        if self.to_build.is_empty() || self.building.is_some() {
+            return;
+        }
+        let pending = std::mem::take(&mut self.to_build);
+        self.building = Some(Task::spawn("prismview-samples", move || {
+            pending
+                .iter()
+                .map(|p| (p.solid, p.build().map_err(|e| format!("{e:#}"))))
+                .collect()
+        }));
+    }
+
+    /// Whether sample solids are waiting to be built or being built.
+    pub fn building_sample_solids(&self) -> bool {
+        !self.to_build.is_empty() || self.building.is_some()
+    }
+
+    /// Puts the built sample solids in the scene; `true` if they came.
+    fn collect_sample_solids(&mut self) -> bool {
+        let Some(task) = &self.building else {
+            return false;
+        };
+        // A render holding the scene (it never does between draws) leaves them in the task.
+        let Some(scene) = Arc::get_mut(&mut self.scene) else {
+            return false;
+        };
+        let built = match task.poll() {
+            Progress::Running => return false,
+            Progress::Done(built) => built,
+            Progress::Failed => {
+                self.building = None;
+                self.message =
+                    Some("building the sample solids failed (the reason is printed above)".into());
+                return true;
+            }
+        };
+        self.building = None;
+        let mut errors = Vec::new();
+        for (k, result) in built {
+            match result {
+                Ok(solid) => scene.solids[k].set_surface(solid),
+                Err(e) => errors.push(e),
+            }
+        }
+        if let Some(e) = errors.first() {
+            self.message = Some(format!("not built: {}", sanitize(e, ERROR_CHARS)));
+        }
+        self.refiner = Refiner::new(&self.scene);
+        self.drawn = Default::default();
+        true
     }
 
     /// Waits up to `timeout` for the classification and a load to finish; `true` when none
