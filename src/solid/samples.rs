@@ -31,6 +31,7 @@ use std::sync::OnceLock;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
+use super::levels::COARSEST_ERROR;
 use super::{Aabb, Surface, Tessellation, TriangleMesh};
 use crate::spline::dms::DmsError;
 use crate::spline::lsq::NotPositiveDefinite;
@@ -52,9 +53,10 @@ pub const DEFAULT_MAX_KNOTS: usize = 400;
 pub const MAX_REACH: f64 = 0.2;
 
 /// Chordal error of the tessellation whose bounds, grown by twice its error, are the
-/// solid's: coarse, since the bounds come before any view's level (a finer one cost a full
-/// tessellation before the first frame).
-const BOUNDS_ERROR: f64 = 5e-3;
+/// solid's: the coarsest level's ([`COARSEST_ERROR`]), kept ([`SampleSolid::coarse`]), as
+/// the bounds come before any view's level and a view asks for that level anyway (its
+/// framing and mean chord). A finer one cost a tessellation more before the first frame.
+const BOUNDS_ERROR: f64 = COARSEST_ERROR;
 
 /// How a sample solid is built. Every field has a documented unit and default.
 #[derive(Debug, Clone, PartialEq)]
@@ -202,6 +204,8 @@ pub struct SampleSolid {
     multiplicity: Vec<usize>,
     report: BuildReport,
     bounds: OnceLock<Aabb>,
+    /// The tessellation at [`BOUNDS_ERROR`], made once for the bounds and the coarsest level.
+    coarse: OnceLock<Tessellation>,
 }
 
 impl SampleSolid {
@@ -327,6 +331,7 @@ impl SampleSolid {
             multiplicity,
             report,
             bounds: OnceLock::new(),
+            coarse: OnceLock::new(),
         })
     }
 
@@ -359,8 +364,15 @@ impl SampleSolid {
     }
 }
 
-impl Surface for SampleSolid {
-    fn tessellate(&self, max_error: f64) -> Tessellation {
+impl SampleSolid {
+    /// The tessellation at [`BOUNDS_ERROR`], made on first use.
+    fn coarse(&self) -> &Tessellation {
+        self.coarse
+            .get_or_init(|| self.tessellate_clusters(BOUNDS_ERROR))
+    }
+
+    /// Every cluster's mesh at `max_error`, side by side, in cluster order.
+    fn tessellate_clusters(&self, max_error: f64) -> Tessellation {
         let parts: Vec<Tessellation> = self
             .clusters
             .par_iter()
@@ -381,6 +393,15 @@ impl Surface for SampleSolid {
             chordal_error,
         }
     }
+}
+
+impl Surface for SampleSolid {
+    fn tessellate(&self, max_error: f64) -> Tessellation {
+        if max_error == BOUNDS_ERROR {
+            return self.coarse().clone();
+        }
+        self.tessellate_clusters(max_error)
+    }
 
     fn contains(&self, p: DVec3) -> bool {
         self.clusters.iter().any(|c| c.contains(p))
@@ -388,7 +409,7 @@ impl Surface for SampleSolid {
 
     fn bounds(&self) -> Aabb {
         *self.bounds.get_or_init(|| {
-            let t = self.tessellate(BOUNDS_ERROR);
+            let t = self.coarse();
             let b = t.mesh.bounds();
             let grow = DVec3::splat(2.0 * t.chordal_error + 1e-9);
             if b.is_empty() {
