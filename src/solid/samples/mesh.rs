@@ -576,13 +576,21 @@ impl Mesher<'_> {
         if mesh.triangles.is_empty() {
             return empty_tessellation();
         }
+        // Each vertex's position and exact normal, in parallel (in key order: the mesh does
+        // not depend on the thread count).
         let frame = self.solid.frame;
-        for v in keys {
-            let (u, s) = self.position(v);
-            mesh.positions.push(frame.to_prism(u, s));
-            let n = self.vertex(v).1;
-            mesh.normals.push(frame.vector_to_prism(n.truncate(), n.z));
-        }
+        let vertices: Vec<(DVec3, DVec3)> = keys
+            .par_iter()
+            .map(|&v| {
+                let (u, s) = self.position(v);
+                let n = self.vertex(v).1;
+                (
+                    frame.to_prism(u, s),
+                    frame.vector_to_prism(n.truncate(), n.z),
+                )
+            })
+            .collect();
+        (mesh.positions, mesh.normals) = vertices.into_iter().unzip();
         Tessellation {
             mesh,
             chordal_error: error,
