@@ -677,6 +677,10 @@ fn report_warnings(warnings: &[String]) {
     }
 }
 
+/// mimalloc (Cargo.toml says why).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// The image size when neither `--size` nor a camera file gives one.
 const DEFAULT_SIZE: (u32, u32) = (1600, 1200);
 
