@@ -573,6 +573,37 @@ fn the_sample_solid_is_built_after_the_first_picture() {
     assert_eq!(triangles(&app), expected);
 }
 
+/// A sample solid that cannot be built leaves the view on the rest of the scene and says
+/// why, naming the file.
+#[test]
+fn a_sample_solid_that_cannot_be_built_is_named_in_the_status_line() {
+    let mut source = SceneSource::default();
+    source.sample_solid.degree = 7;
+    let (loaded, pending) = prismview::scene::load_deferred(&source).unwrap();
+    let k = pending[0].solid;
+    let dir = tempfile::tempdir().unwrap();
+    let settings = settings(Graphics::Halfblock, dir.path());
+    let mut app = App::new(loaded, prismview::render::render, settings);
+    app.build_sample_solids(pending);
+    let mut h = Harness::of(app, dir, 200, 40);
+    let status = h.status();
+    assert!(
+        status.contains("not built: demo-samples.csv: cannot build the sample solid"),
+        "{status}"
+    );
+    assert!(!h.app.building_sample_solids());
+    assert!(h.app.scene().solids[k].surface().bounds().is_empty());
+    // The view goes on: the pattern is drawn and the keys work.
+    assert!(!h.app.scene().solids[0]
+        .levels
+        .get(Level::COARSEST)
+        .mesh
+        .triangles
+        .is_empty());
+    h.key(KeyCode::Char('m'));
+    assert_ne!(h.app.ui(), UiState::Quit);
+}
+
 #[test]
 fn the_first_picture_does_not_wait_for_the_fine_levels() {
     let mut scene = scene();
