@@ -77,7 +77,7 @@ pub fn load(source: &SceneSource) -> anyhow::Result<LoadedScene> {
     load_with(source, None)
 }
 
-/// A sample solid that [`load_deferred`] left to build: the index of its placeholder in the
+/// A sample solid that [`load_deferred`] left to build: the index of its stand-in in the
 /// scene's solids and what it is built from.
 pub struct PendingSampleSolid {
     /// Index into `scene.solids` of its [`UnbuiltSolid`].

@@ -189,7 +189,7 @@ impl App {
 
     // ---- sample solids built at start ----
 
-    /// Builds the sample solids a deferred load left, each to replace its placeholder in
+    /// Builds the sample solids a deferred load left, each to replace its stand-in in
     /// the scene when done: in the background, in file order, from the first draw on.
     pub fn build_sample_solids(&mut self, pending: Vec<PendingSampleSolid>) {
         self.to_build.extend(pending);
