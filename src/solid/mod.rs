@@ -63,6 +63,13 @@ pub trait Surface: Send + Sync {
     /// Bounds of the exact solid.
     fn bounds(&self) -> Aabb;
 
+    /// Bounds that hold the exact solid, for choosing a tessellation level: they may be looser
+    /// than [`Surface::bounds`] where those cost more (a sample solid's need a tessellation of
+    /// their own; these come from its coarsest level, which a view makes anyway).
+    fn view_bounds(&self) -> Aabb {
+        self.bounds()
+    }
+
     /// Ray parameters `t > 0` where `origin + t·direction` crosses the exact surface, sorted,
     /// each with `true` when the ray enters the solid there. Accurate to 1e-9 prism units.
     fn crossings(&self, origin: DVec3, direction: DVec3) -> Vec<(f64, bool)>;

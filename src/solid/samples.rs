@@ -53,10 +53,8 @@ pub const DEFAULT_MAX_KNOTS: usize = 400;
 pub const MAX_REACH: f64 = 0.2;
 
 /// Chordal error of the tessellation whose bounds, grown by twice its error, are the
-/// solid's: the coarsest level's ([`COARSEST_ERROR`]), kept ([`SampleSolid::coarse`]), as
-/// the bounds come before any view's level and a view asks for that level anyway (its
-/// framing and mean chord). A finer one cost a tessellation more before the first frame.
-const BOUNDS_ERROR: f64 = COARSEST_ERROR;
+/// solid's (`Surface::bounds`: the voxel grid's extent; coarse, as they come before the work).
+const BOUNDS_ERROR: f64 = 5e-3;
 
 /// How a sample solid is built. Every field has a documented unit and default.
 #[derive(Debug, Clone, PartialEq)]
@@ -204,7 +202,9 @@ pub struct SampleSolid {
     multiplicity: Vec<usize>,
     report: BuildReport,
     bounds: OnceLock<Aabb>,
-    /// The tessellation at [`BOUNDS_ERROR`], made once for the bounds and the coarsest level.
+    /// The tessellation at the coarsest level's error ([`COARSEST_ERROR`]), made once for
+    /// that level and the view's bounds ([`Surface::view_bounds`]): a view asks for that level
+    /// anyway (its framing and mean chord), so choosing its level costs no other tessellation.
     coarse: OnceLock<Tessellation>,
 }
 
@@ -365,10 +365,10 @@ impl SampleSolid {
 }
 
 impl SampleSolid {
-    /// The tessellation at [`BOUNDS_ERROR`], made on first use.
+    /// The tessellation at [`COARSEST_ERROR`], made on first use.
     fn coarse(&self) -> &Tessellation {
         self.coarse
-            .get_or_init(|| self.tessellate_clusters(BOUNDS_ERROR))
+            .get_or_init(|| self.tessellate_clusters(COARSEST_ERROR))
     }
 
     /// Every cluster's mesh at `max_error`, side by side, in cluster order.
@@ -397,7 +397,7 @@ impl SampleSolid {
 
 impl Surface for SampleSolid {
     fn tessellate(&self, max_error: f64) -> Tessellation {
-        if max_error == BOUNDS_ERROR {
+        if max_error == COARSEST_ERROR {
             return self.coarse().clone();
         }
         self.tessellate_clusters(max_error)
@@ -408,19 +408,13 @@ impl Surface for SampleSolid {
     }
 
     fn bounds(&self) -> Aabb {
-        *self.bounds.get_or_init(|| {
-            let t = self.coarse();
-            let b = t.mesh.bounds();
-            let grow = DVec3::splat(2.0 * t.chordal_error + 1e-9);
-            if b.is_empty() {
-                b
-            } else {
-                Aabb {
-                    min: b.min - grow,
-                    max: b.max + grow,
-                }
-            }
-        })
+        *self
+            .bounds
+            .get_or_init(|| grown_bounds(&self.tessellate_clusters(BOUNDS_ERROR)))
+    }
+
+    fn view_bounds(&self) -> Aabb {
+        grown_bounds(self.coarse())
     }
 
     fn crossings(&self, origin: DVec3, direction: DVec3) -> Vec<(f64, bool)> {
@@ -482,6 +476,20 @@ fn validate(points: &[DVec3], opts: &SampleSolidOptions) -> Result<(), SampleSol
 }
 
 /// The empty mesh result (a solid with nothing inside at this resolution).
+/// The bounds of `t`'s mesh grown by twice its error: they hold the exact solid.
+fn grown_bounds(t: &Tessellation) -> Aabb {
+    let b = t.mesh.bounds();
+    let grow = DVec3::splat(2.0 * t.chordal_error + 1e-9);
+    if b.is_empty() {
+        b
+    } else {
+        Aabb {
+            min: b.min - grow,
+            max: b.max + grow,
+        }
+    }
+}
+
 fn reach_of(distinct: &[DVec3], opts: &SampleSolidOptions) -> f64 {
     opts.reach.unwrap_or_else(|| default_reach(distinct))
 }
