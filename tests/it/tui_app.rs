@@ -526,18 +526,26 @@ const GATED_BOX: SlowBox = SlowBox(|max_error| {
     }
 });
 
+/// The app on `source` loaded as `prismview` loads it (the sample solid left to build, and
+/// given to the app to build), with the real renderer; the sample solid's index and the
+/// directory it saves into.
+fn deferred_app(source: &SceneSource) -> (App, usize, tempfile::TempDir) {
+    let (loaded, pending) = prismview::scene::load_deferred(source).unwrap();
+    let k = pending[0].solid;
+    let dir = tempfile::tempdir().unwrap();
+    let settings = settings(Graphics::Halfblock, dir.path());
+    let mut app = App::new(loaded, prismview::render::render, settings);
+    app.build_sample_solids(pending);
+    (app, k, dir)
+}
+
 /// As `prismview` starts: the first picture shows the pattern and the marks while the
 /// sample solid is built, the status line says so, and the solid then joins the scene as a
 /// full load builds it.
 #[test]
 fn the_sample_solid_is_built_after_the_first_picture() {
     let source = SceneSource::default();
-    let (loaded, pending) = prismview::scene::load_deferred(&source).unwrap();
-    let k = pending[0].solid;
-    let dir = tempfile::tempdir().unwrap();
-    let settings = settings(Graphics::Halfblock, dir.path());
-    let mut app = App::new(loaded, prismview::render::render, settings);
-    app.build_sample_solids(pending);
+    let (mut app, k, _dir) = deferred_app(&source);
     let mut terminal = Terminal::new(TestBackend::new(160, 40)).unwrap();
     let status = |t: &Terminal<TestBackend>| {
         let buf = t.backend().buffer();
@@ -579,12 +587,7 @@ fn the_sample_solid_is_built_after_the_first_picture() {
 fn a_sample_solid_that_cannot_be_built_is_named_in_the_status_line() {
     let mut source = SceneSource::default();
     source.sample_solid.degree = 7;
-    let (loaded, pending) = prismview::scene::load_deferred(&source).unwrap();
-    let k = pending[0].solid;
-    let dir = tempfile::tempdir().unwrap();
-    let settings = settings(Graphics::Halfblock, dir.path());
-    let mut app = App::new(loaded, prismview::render::render, settings);
-    app.build_sample_solids(pending);
+    let (app, k, dir) = deferred_app(&source);
     let mut h = Harness::of(app, dir, 200, 40);
     let status = h.status();
     assert!(
