@@ -112,7 +112,7 @@ pub fn default_level(scene: &Scene, camera: &Camera) -> Level {
         .solids
         .iter()
         .filter(|s| s.visible)
-        .map(|s| lod::automatic(camera, s.surface().view_bounds()))
+        .map(|s| lod::automatic(camera, s.levels.view_bounds()))
         .max()
         .unwrap_or(Level::COARSEST)
 }

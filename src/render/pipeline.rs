@@ -71,7 +71,7 @@ fn render_on_pool(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> Frame
         .enumerate()
         .filter(|(_, s)| s.visible)
         .map(|(k, s)| {
-            let level = opts.lod.level(k, camera, || s.surface().view_bounds());
+            let level = opts.lod.level(k, camera, || s.levels.view_bounds());
             Drawn {
                 solid: k as u32,
                 tessellation: s.levels.get(level),

@@ -3,7 +3,7 @@
 
 use std::sync::{Arc, Mutex};
 
-use super::{Surface, Tessellation};
+use super::{Aabb, Surface, Tessellation};
 
 /// Level k asks for chordal error `COARSEST_ERROR / 2^k` prism units.
 pub const COARSEST_ERROR: f64 = 0.02;
@@ -109,6 +109,18 @@ impl TessellationLevels {
         let t = Arc::new(self.surface.tessellate(level.error()));
         let mut levels = self.levels.lock().unwrap_or_else(|e| e.into_inner());
         levels[level.0 as usize].get_or_insert(t).clone()
+    }
+
+    /// Bounds holding the exact solid, for choosing its levels: the surface's own, or, where
+    /// those cost a tessellation ([`Surface::bounds_need_tessellation`]), the coarsest
+    /// level's grown by twice its error (a view makes that level anyway: its framing and
+    /// mean chord).
+    pub fn view_bounds(&self) -> Aabb {
+        if self.surface.bounds_need_tessellation() {
+            self.get(Level::COARSEST).grown_bounds()
+        } else {
+            self.surface.bounds()
+        }
     }
 
     /// The cached tessellation that meets `max_error`.

@@ -51,6 +51,22 @@ pub struct Tessellation {
     pub chordal_error: f64,
 }
 
+impl Tessellation {
+    /// The mesh's bounds grown by twice its chordal error: they hold the exact solid.
+    pub fn grown_bounds(&self) -> Aabb {
+        let b = self.mesh.bounds();
+        let grow = DVec3::splat(2.0 * self.chordal_error + 1e-9);
+        if b.is_empty() {
+            b
+        } else {
+            Aabb {
+                min: b.min - grow,
+                max: b.max + grow,
+            }
+        }
+    }
+}
+
 /// A closed solid as the rest of the pipeline sees it.
 pub trait Surface: Send + Sync {
     /// A watertight, outward mesh whose measured chordal error is at most `max_error`
@@ -63,11 +79,11 @@ pub trait Surface: Send + Sync {
     /// Bounds of the exact solid.
     fn bounds(&self) -> Aabb;
 
-    /// Bounds that hold the exact solid, for choosing a tessellation level: they may be looser
-    /// than [`Surface::bounds`] where those cost more (a sample solid's need a tessellation of
-    /// their own; these come from its coarsest level, which a view makes anyway).
-    fn view_bounds(&self) -> Aabb {
-        self.bounds()
+    /// Whether [`Surface::bounds`] costs a tessellation of its own (a sample solid's): a view
+    /// then chooses levels from its coarsest level instead, which it makes anyway
+    /// ([`TessellationLevels::view_bounds`]).
+    fn bounds_need_tessellation(&self) -> bool {
+        false
     }
 
     /// Ray parameters `t > 0` where `origin + t·direction` crosses the exact surface, sorted,

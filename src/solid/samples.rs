@@ -31,7 +31,6 @@ use std::sync::OnceLock;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
-use super::levels::COARSEST_ERROR;
 use super::{Aabb, Surface, Tessellation, TriangleMesh};
 use crate::spline::dms::DmsError;
 use crate::spline::lsq::NotPositiveDefinite;
@@ -202,10 +201,6 @@ pub struct SampleSolid {
     multiplicity: Vec<usize>,
     report: BuildReport,
     bounds: OnceLock<Aabb>,
-    /// The tessellation at the coarsest level's error ([`COARSEST_ERROR`]), made once for
-    /// that level and the view's bounds ([`Surface::view_bounds`]): a view asks for that level
-    /// anyway (its framing and mean chord), so choosing its level costs no other tessellation.
-    coarse: OnceLock<Tessellation>,
 }
 
 impl SampleSolid {
@@ -331,7 +326,6 @@ impl SampleSolid {
             multiplicity,
             report,
             bounds: OnceLock::new(),
-            coarse: OnceLock::new(),
         })
     }
 
@@ -364,15 +358,9 @@ impl SampleSolid {
     }
 }
 
-impl SampleSolid {
-    /// The tessellation at [`COARSEST_ERROR`], made on first use.
-    fn coarse(&self) -> &Tessellation {
-        self.coarse
-            .get_or_init(|| self.tessellate_clusters(COARSEST_ERROR))
-    }
-
-    /// Every cluster's mesh at `max_error`, side by side, in cluster order.
-    fn tessellate_clusters(&self, max_error: f64) -> Tessellation {
+impl Surface for SampleSolid {
+    /// Every cluster's mesh, side by side, in cluster order.
+    fn tessellate(&self, max_error: f64) -> Tessellation {
         let parts: Vec<Tessellation> = self
             .clusters
             .par_iter()
@@ -393,15 +381,6 @@ impl SampleSolid {
             chordal_error,
         }
     }
-}
-
-impl Surface for SampleSolid {
-    fn tessellate(&self, max_error: f64) -> Tessellation {
-        if max_error == COARSEST_ERROR {
-            return self.coarse().clone();
-        }
-        self.tessellate_clusters(max_error)
-    }
 
     fn contains(&self, p: DVec3) -> bool {
         self.clusters.iter().any(|c| c.contains(p))
@@ -410,11 +389,11 @@ impl Surface for SampleSolid {
     fn bounds(&self) -> Aabb {
         *self
             .bounds
-            .get_or_init(|| grown_bounds(&self.tessellate_clusters(BOUNDS_ERROR)))
+            .get_or_init(|| self.tessellate(BOUNDS_ERROR).grown_bounds())
     }
 
-    fn view_bounds(&self) -> Aabb {
-        grown_bounds(self.coarse())
+    fn bounds_need_tessellation(&self) -> bool {
+        true
     }
 
     fn crossings(&self, origin: DVec3, direction: DVec3) -> Vec<(f64, bool)> {
@@ -476,20 +455,6 @@ fn validate(points: &[DVec3], opts: &SampleSolidOptions) -> Result<(), SampleSol
 }
 
 /// The empty mesh result (a solid with nothing inside at this resolution).
-/// The bounds of `t`'s mesh grown by twice its error: they hold the exact solid.
-fn grown_bounds(t: &Tessellation) -> Aabb {
-    let b = t.mesh.bounds();
-    let grow = DVec3::splat(2.0 * t.chordal_error + 1e-9);
-    if b.is_empty() {
-        b
-    } else {
-        Aabb {
-            min: b.min - grow,
-            max: b.max + grow,
-        }
-    }
-}
-
 fn reach_of(distinct: &[DVec3], opts: &SampleSolidOptions) -> f64 {
     opts.reach.unwrap_or_else(|| default_reach(distinct))
 }

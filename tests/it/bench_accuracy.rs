@@ -90,7 +90,7 @@ fn the_automatic_levels_meet_1e_3_of_the_prism_height_on_the_norilsk_scene() {
     let levels: Vec<Option<Level>> = scene
         .solids
         .iter()
-        .map(|s| Some(lod::automatic(&big, s.surface().view_bounds())))
+        .map(|s| Some(lod::automatic(&big, s.levels.view_bounds())))
         .collect();
     let camera = view.camera(480, 270);
     let (truth, stats) = reference_thickness(&scene, &camera);

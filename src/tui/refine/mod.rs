@@ -346,7 +346,7 @@ mod tests {
             last = r.choose(&scene, &camera, None, Purpose::View);
         }
         assert!(last.is_exact(), "{last:?}");
-        let asked = view_level(&camera, scene.solids[0].surface().view_bounds());
+        let asked = view_level(&camera, scene.solids[0].levels.view_bounds());
         assert_eq!(last.levels, vec![(0, asked)]);
         assert_eq!(last.per_solid, vec![Some(asked), None]);
         assert!(
@@ -358,7 +358,7 @@ mod tests {
     #[test]
     fn the_view_takes_the_level_nearest_its_need_and_a_png_the_renderers() {
         let scene = scene();
-        let bounds = scene.solids[0].surface().view_bounds();
+        let bounds = scene.solids[0].levels.view_bounds();
         let mut coarser = 0;
         for (w, h) in [(80, 46), (200, 118), (640, 480), (800, 600), (1600, 1200)] {
             let camera = OrbitView::default().camera(w, h);
@@ -422,7 +422,7 @@ mod tests {
             assert!(r.settle(Duration::from_secs(10)));
             full = r.choose(&scene, &view, None, Purpose::View);
         }
-        let asked = |c: &Camera| view_level(c, scene.solids[0].surface().view_bounds());
+        let asked = |c: &Camera| view_level(c, scene.solids[0].levels.view_bounds());
         let (lv, lp) = (asked(&view), asked(&preview));
         assert!(lp.finer(1) < lv, "{lp} {lv}");
         // Only level 0 and the view's are built: the preview draws the view's.

@@ -121,7 +121,7 @@ impl Worker {
             }
             Want::Bounds(k) => {
                 self.bounded.insert(k);
-                Done::Bounds(k, self.levels[k].surface().view_bounds())
+                Done::Bounds(k, self.levels[k].view_bounds())
             }
         };
         self.tx.send(done).is_ok()
