@@ -634,12 +634,19 @@ fn the_first_picture_does_not_wait_for_the_fine_levels() {
         }
     };
     let built = level_asked(120, 78);
-    let s = draw_until(&mut app, "a picture", &|a| !a.drawn_levels().is_empty());
+    let s = draw_until(&mut app, "a picture of both", &|a| {
+        a.drawn_levels().len() == 2
+    });
     let coarsest = Level::COARSEST;
-    assert_eq!(
-        app.drawn_levels(),
-        [(0, coarsest), (1, coarsest)],
-        "the coarsest first"
+    // The slow one at its coarsest; the box at whichever level is built first: its coarsest
+    // from the view's thread, or a fine one that the classification (started with the app,
+    // sharing the level cache) built before it, as on a loaded machine.
+    let drawn = app.drawn_levels().to_vec();
+    assert_eq!(drawn[1], (1, coarsest), "the coarsest first");
+    let classified = Level::for_error(prismview::analysis::classify::CLASSIFY_MAX_ERROR);
+    assert!(
+        drawn[0] == (0, coarsest) || drawn[0] == (0, classified),
+        "{drawn:?}"
     );
     assert!(s.contains("refining…"), "{s}");
     let s = draw_until(&mut app, "the pattern refined", &|a| {
