@@ -238,7 +238,10 @@ impl Mesher<'_> {
         let dirty: Vec<usize> = (0..self.leaves.len())
             .filter(|&k| self.leaves[k].alive && self.results[k].is_none())
             .collect();
-        let fans: Vec<Vec<[P; 3]>> = dirty.iter().map(|&k| self.fan(&self.leaves[k])).collect();
+        let fans: Vec<Vec<[P; 3]>> = dirty
+            .par_iter()
+            .map(|&k| self.fan(&self.leaves[k]))
+            .collect();
         // Vertex fields, each evaluated once.
         let mut need: Vec<P> = fans
             .iter()
@@ -254,20 +257,22 @@ impl Mesher<'_> {
             self.values.insert(p, f);
         }
         // Rim roots, each found once on the edge in canonical order.
-        let mut edges: Vec<(P, P)> = Vec::new();
-        for t in fans.iter().flatten() {
-            for e in 0..3 {
-                let (a, b) = (t[e], t[(e + 1) % 3]);
-                let a_inside = self.inside(a);
-                if a_inside != self.inside(b) {
-                    let key = self.rim_key(a, b, a_inside);
-                    if !self.rims.contains_key(&key) {
-                        edges.push(key);
-                    }
-                }
-            }
-        }
-        edges.sort_unstable();
+        let mesher = &*self;
+        let mut edges: Vec<(P, P)> = fans
+            .par_iter()
+            .flat_map_iter(|fan| {
+                fan.iter().flat_map(move |t| {
+                    (0..3).filter_map(move |e| {
+                        let (a, b) = (t[e], t[(e + 1) % 3]);
+                        let a_inside = mesher.inside(a);
+                        let key =
+                            (a_inside != mesher.inside(b)).then(|| mesher.rim_key(a, b, a_inside));
+                        key.filter(|k| !mesher.rims.contains_key(k))
+                    })
+                })
+            })
+            .collect();
+        edges.par_sort_unstable();
         edges.dedup();
         let roots: Vec<Rim> = edges
             .par_iter()
@@ -279,7 +284,12 @@ impl Mesher<'_> {
                         field: *fa,
                     }
                 } else {
-                    rim_root(self.solid, self.domain(a), fa, self.domain(b), fb)
+                    rim_root(
+                        self.solid,
+                        (self.domain(a), fa),
+                        (self.domain(b), fb),
+                        max_error,
+                    )
                 }
             })
             .collect();
@@ -299,15 +309,24 @@ impl Mesher<'_> {
                 .par_iter()
                 .map(|&i| self.clip_and_measure(&fans[i], max_error, !exhaustive))
                 .collect();
-            for (i, (r, new)) in group.into_iter().zip(results) {
+            let (measured, new): (Vec<LeafResult>, Vec<NewErrors>) = results.into_iter().unzip();
+            // Entries two leaves both measured are equal (each is a function of its key), so
+            // the two caches take theirs side by side.
+            let (edge_errors, triangle_errors) = (&mut self.edge_errors, &mut self.triangle_errors);
+            rayon::join(
+                || {
+                    for (key, e) in new.iter().flat_map(|n| &n.edges) {
+                        edge_errors.entry(*key).or_insert(*e);
+                    }
+                },
+                || {
+                    for (key, e) in new.iter().flat_map(|n| &n.triangles) {
+                        triangle_errors.entry(*key).or_insert(*e);
+                    }
+                },
+            );
+            for (i, r) in group.into_iter().zip(measured) {
                 self.results[dirty[i]] = Some(r);
-                // Entries two leaves both measured are equal: each is a function of its key.
-                for (key, e) in new.edges {
-                    self.edge_errors.entry(key).or_insert(e);
-                }
-                for (key, e) in new.triangles {
-                    self.triangle_errors.entry(key).or_insert(e);
-                }
             }
         }
     }
