@@ -6,6 +6,7 @@ use std::sync::Arc;
 
 use anyhow::Context;
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::{Group, SampleMark, Scene, SceneSolid, SolidKind};
 use crate::composition::csv::workbook::is_workbook;
@@ -121,11 +122,19 @@ pub fn load_deferred(
 }
 
 /// [`load`], building each sample solid now, or (`pending`) leaving it to build.
+///
+/// The files are read, and the sample solids built, side by side (a pattern's fit beside a
+/// sample solid's), then added in the order given; the first error in that order is the one
+/// returned.
 fn load_with(
     source: &SceneSource,
-    mut pending: Option<&mut Vec<PendingSampleSolid>>,
+    pending: Option<&mut Vec<PendingSampleSolid>>,
 ) -> anyhow::Result<LoadedScene> {
     let mut loaded = LoadedScene::empty(source);
+    let opts = &source.sample_solid;
+    let build_now = pending.is_none();
+    // Stays empty when the solids are built now.
+    let mut to_build = Vec::new();
     if source.is_demo() {
         // The demo's surface stays inside the prism (its fitted net does not), so there is
         // nothing to warn about; and the user did not write that file.
@@ -133,10 +142,38 @@ fn load_with(
             PatternSolid::from_toml_str("demo-pattern.toml", DEMO_PATTERN)?;
         loaded.add_pattern(solid, meta, Vec::new());
         let table = read_samples_str("demo-samples.csv", DEMO_SAMPLES, &source.read)?;
-        loaded.add_samples(table, &source.sample_solid, pending.as_deref_mut())?;
+        let solid = built_now(&table, opts, build_now)?;
+        loaded.add_samples(table, solid, opts, &mut to_build);
     } else {
-        for path in &source.patterns {
-            let (solid, meta, warnings) = PatternSolid::from_toml_file(path)?;
+        // `--sheet` names a sheet of each spreadsheet among the sample files; text files
+        // beside one ignore it (alone, they refuse it).
+        let any_workbook = source.samples.iter().any(|p| is_workbook(p));
+        let (patterns, samples) = rayon::join(
+            || {
+                source
+                    .patterns
+                    .par_iter()
+                    .map(|path| PatternSolid::from_toml_file(path))
+                    .collect::<Vec<_>>()
+            },
+            || {
+                source
+                    .samples
+                    .par_iter()
+                    .map(|path| {
+                        let mut read = source.read.clone();
+                        if any_workbook && !is_workbook(path) {
+                            read.sheet = None;
+                        }
+                        let table = read_samples(path, &read)?;
+                        let solid = built_now(&table, opts, build_now)?;
+                        anyhow::Ok((table, solid))
+                    })
+                    .collect::<Vec<_>>()
+            },
+        );
+        for pattern in patterns {
+            let (solid, meta, warnings) = pattern?;
             loaded.add_pattern(solid, meta, warnings);
         }
         for path in &source.meshes {
@@ -144,20 +181,32 @@ fn load_with(
                 loaded.add_mesh(path, named)?;
             }
         }
-        // `--sheet` names a sheet of each spreadsheet among the sample files; text files
-        // beside one ignore it (alone, they refuse it).
-        let any_workbook = source.samples.iter().any(|p| is_workbook(p));
-        for path in &source.samples {
-            let mut read = source.read.clone();
-            if any_workbook && !is_workbook(path) {
-                read.sheet = None;
-            }
-            let table = read_samples(path, &read)?;
-            loaded.add_samples(table, &source.sample_solid, pending.as_deref_mut())?;
+        for read in samples {
+            let (table, solid) = read?;
+            loaded.add_samples(table, solid, opts, &mut to_build);
         }
+    }
+    if let Some(pending) = pending {
+        pending.extend(to_build);
     }
     loaded.classify_marks();
     Ok(loaded)
+}
+
+/// The sample solid of `table`, when it is to be built now (`build`); `None` otherwise.
+fn built_now(
+    table: &SampleTable,
+    opts: &SampleSolidOptions,
+    build: bool,
+) -> anyhow::Result<Option<Arc<SampleSolid>>> {
+    build
+        .then(|| build_sample_solid(&table.source, &points_of(table), opts))
+        .transpose()
+}
+
+/// The prism points of a table's rows.
+fn points_of(table: &SampleTable) -> Vec<DVec3> {
+    table.rows.iter().map(|r| r.prism).collect()
 }
 
 /// What a file holds, by its extension: `.toml` a pattern, `.ply` or `.obj` a mesh, anything
@@ -209,7 +258,8 @@ pub fn load_file(path: &Path, source: &SceneSource) -> anyhow::Result<LoadedScen
         }
         FileKind::Samples => {
             let table = read_samples(path, &source.read)?;
-            loaded.add_samples(table, &source.sample_solid, None)?;
+            let solid = built_now(&table, &source.sample_solid, true)?;
+            loaded.add_samples(table, solid, &source.sample_solid, &mut Vec::new());
         }
     }
     Ok(loaded)
@@ -322,38 +372,37 @@ impl LoadedScene {
         Ok(())
     }
 
-    /// Adds a sample file's marks and its solid, built now or (`pending`) left to build.
+    /// Adds a sample file's marks and its solid: `built`, or (`None`) a stand-in, with what to
+    /// build in its place added to `to_build`.
     fn add_samples(
         &mut self,
         table: SampleTable,
+        built: Option<Arc<SampleSolid>>,
         opts: &SampleSolidOptions,
-        pending: Option<&mut Vec<PendingSampleSolid>>,
-    ) -> anyhow::Result<()> {
+        to_build: &mut Vec<PendingSampleSolid>,
+    ) {
         for issue in &table.skipped {
             self.warnings
                 .push(format!("{}", issue.in_file(&table.source)));
         }
-        // Not empty: the reader refuses a file without a usable row.
-        let points: Vec<_> = table.rows.iter().map(|r| r.prism).collect();
         let name = Path::new(&table.source).file_stem().map_or_else(
             || table.source.clone(),
             |s| s.to_string_lossy().into_owned(),
         );
-        let index = match pending {
-            None => {
-                let solid = build_sample_solid(&table.source, &points, opts)?;
+        let index = match built {
+            Some(solid) => {
                 let index =
                     self.push_styled(SceneSolid::new(name, SolidKind::Samples, solid.clone()));
                 self.sample_solids.push((index, solid));
                 index
             }
-            Some(pending) => {
+            None => {
                 let unbuilt = Arc::new(UnbuiltSolid);
                 let index = self.push_styled(SceneSolid::new(name, SolidKind::Samples, unbuilt));
-                pending.push(PendingSampleSolid {
+                to_build.push(PendingSampleSolid {
                     solid: index,
                     source: table.source.clone(),
-                    points,
+                    points: points_of(&table),
                     options: opts.clone(),
                 });
                 index
@@ -371,7 +420,6 @@ impl LoadedScene {
             }
         }));
         self.sample_tables.push(table);
-        Ok(())
     }
 
     /// Decides each sample mark's inside/outside for its icon, against the exact patterns.
