@@ -607,6 +607,33 @@ fn a_sample_solid_that_cannot_be_built_is_named_in_the_status_line() {
     assert_ne!(h.app.ui(), UiState::Quit);
 }
 
+/// Two sample files whose solids cannot be built: the status line names both, the first
+/// reason after them.
+#[test]
+fn every_sample_file_whose_solid_cannot_be_built_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut source = SceneSource::default();
+    for name in ["first.csv", "second.csv"] {
+        let path = dir.path().join(name);
+        std::fs::write(&path, prismview::scene::load::DEMO_SAMPLES).unwrap();
+        source.samples.push(path);
+    }
+    source.sample_solid.degree = 7;
+    let (app, _, app_dir) = deferred_app(&source);
+    let mut h = Harness::of(app, app_dir, 240, 40);
+    let status = h.status();
+    assert!(
+        status.contains("2 sample solids not built (")
+            && status.contains("first.csv, ")
+            && status.contains("second.csv): ")
+            && status.contains("cannot build the sample solid"),
+        "{status}"
+    );
+    assert!(!h.app.building_sample_solids());
+    h.key(KeyCode::Char('m'));
+    assert_ne!(h.app.ui(), UiState::Quit);
+}
+
 #[test]
 fn the_first_picture_does_not_wait_for_the_fine_levels() {
     let mut scene = scene();

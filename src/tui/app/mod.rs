@@ -89,7 +89,13 @@ pub(super) enum Job {
 
 /// The sample solids left to build at start ([`crate::scene::load_deferred`]), built in the
 /// background, in file order: each scene solid's index and the solid or why it is not.
-type Building = Task<Vec<(usize, Result<Arc<SampleSolid>, String>)>>;
+type Building = Task<Vec<(usize, Result<Arc<SampleSolid>, BuildFailure>)>>;
+
+/// Why a sample file's solid was not built: the file, as messages name it, and the message.
+struct BuildFailure {
+    source: String,
+    message: String,
+}
 
 /// A file being opened (`O`) in the background.
 struct Opening {

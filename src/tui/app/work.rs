@@ -6,11 +6,12 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use crossterm::event::KeyEvent;
+use rayon::prelude::*;
 
 use super::layout::Panel;
 use super::prompt::{Note, Outcome, Prompt};
 use super::samples::SampleInfo;
-use super::{App, Opening};
+use super::{App, BuildFailure, Opening};
 use crate::composition::RowIssue;
 use crate::scene::load::{load_file, FileKind};
 use crate::scene::{LoadedScene, PendingSampleSolid};
@@ -201,10 +202,17 @@ impl App {
             return;
         }
         let pending = std::mem::take(&mut self.to_build);
+        // Side by side, as a full load builds them; in file order.
         self.building = Some(Task::spawn("prismview-samples", move || {
             pending
-                .iter()
-                .map(|p| (p.solid, p.build().map_err(|e| format!("{e:#}"))))
+                .par_iter()
+                .map(|p| {
+                    let built = p.build().map_err(|e| BuildFailure {
+                        source: p.source.clone(),
+                        message: format!("{e:#}"),
+                    });
+                    (p.solid, built)
+                })
                 .collect()
         }));
     }
@@ -234,15 +242,31 @@ impl App {
             }
         };
         self.building = None;
-        let mut errors = Vec::new();
+        let mut failed = Vec::new();
         for (k, result) in built {
             match result {
                 Ok(solid) => scene.solids[k].set_surface(solid),
-                Err(e) => errors.push(e),
+                Err(f) => failed.push(f),
             }
         }
-        if let Some(e) = errors.first() {
-            self.message = Some(format!("not built: {}", sanitize(e, ERROR_CHARS)));
+        // The first reason in full; when several files failed, all of them named first, so
+        // that a narrow status line still shows each.
+        let message = match failed.as_slice() {
+            [] => None,
+            [one] => Some(format!("not built: {}", one.message)),
+            several => Some(format!(
+                "{} sample solids not built ({}): {}",
+                several.len(),
+                several
+                    .iter()
+                    .map(|f| f.source.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                several[0].message
+            )),
+        };
+        if let Some(m) = message {
+            self.message = Some(sanitize(&m, ERROR_CHARS));
         }
         self.refiner = Refiner::new(&self.scene);
         self.drawn = Default::default();
