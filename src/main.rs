@@ -13,7 +13,6 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use glam::DVec3;
 use prismview::commands::{self, render::Engine, ReportTarget, UsageError};
 use prismview::composition::ReadOptions;
 use prismview::render::{lod::LodPolicy, Mode, RenderOptions};
@@ -507,9 +506,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             // The view lists the skipped rows itself (`!`); the other warnings are said here.
             report_warnings(&warnings_besides_skipped_rows(&loaded));
             let held: Vec<_> = pending.iter().flat_map(|p| p.reach_points()).collect();
+            let focus = loaded.scene.focus_holding(&held);
             let (camera, options) =
-                view_of(&cmd.view, Some(cmd.png_size), &mut loaded.scene, &held)?;
-            let view = orbit_of(&cmd.view, loaded.scene.focus_holding(&held));
+                view_of(&cmd.view, Some(cmd.png_size), &mut loaded.scene, focus)?;
+            let view = orbit_of(&cmd.view, focus);
             let args = commands::view::ViewArgs {
                 view,
                 camera: cmd.view.camera.is_some().then_some(camera),
@@ -531,7 +531,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             )?;
             check_view(&cmd.view)?;
             let mut scene = load_scene(&cmd.scene)?;
-            let (camera, options) = view_of(&cmd.view, cmd.size, &mut scene, &[])?;
+            let focus = scene.focus();
+            let (camera, options) = view_of(&cmd.view, cmd.size, &mut scene, focus)?;
             let args = commands::render::RenderArgs {
                 out: cmd.out,
                 camera,
@@ -696,13 +697,13 @@ fn check_view(args: &ViewArgs) -> anyhow::Result<()> {
 
 /// The camera and render options that the VIEW arguments describe for `scene` (given its
 /// `--solid-color`s): at `size` if given, else at the camera file's size, else at
-/// [`DEFAULT_SIZE`]. An orbit frames the scene's data and the points `held` (where solids
-/// still being built will be); a camera file is kept as it is, unless `--fit` aims it there.
+/// [`DEFAULT_SIZE`]. An orbit frames `focus` (the scene's data, and where solids still being
+/// built will be); a camera file is kept as it is, unless `--fit` aims it there.
 fn view_of(
     args: &ViewArgs,
     size: Option<(u32, u32)>,
     scene: &mut Scene,
-    held: &[DVec3],
+    focus: Focus,
 ) -> anyhow::Result<(Camera, RenderOptions)> {
     for (name, color) in &args.solid_colors {
         scene
@@ -715,14 +716,14 @@ fn view_of(
             let (w, h) = size.unwrap_or((camera.width, camera.height));
             let camera = camera.with_size(w, h);
             if args.fit {
-                camera.fitted(scene.focus_holding(held))
+                camera.fitted(focus)
             } else {
                 camera
             }
         }
         None => {
             let (w, h) = size.unwrap_or(DEFAULT_SIZE);
-            orbit_of(args, scene.focus_holding(held)).camera(w, h)
+            orbit_of(args, focus).camera(w, h)
         }
     };
     let options = RenderOptions {

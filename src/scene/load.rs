@@ -75,7 +75,7 @@ impl From<Scene> for LoadedScene {
 /// Loads every file of `source` (or the demo scene). Errors name the file, and the line and
 /// column where there is one.
 pub fn load(source: &SceneSource) -> anyhow::Result<LoadedScene> {
-    load_with(source, None)
+    Ok(load_with(source, true)?.0)
 }
 
 /// A sample solid that [`load_deferred`] left to build: the index of its stand-in in the
@@ -116,24 +116,21 @@ impl PendingSampleSolid {
 pub fn load_deferred(
     source: &SceneSource,
 ) -> anyhow::Result<(LoadedScene, Vec<PendingSampleSolid>)> {
-    let mut pending = Vec::new();
-    let loaded = load_with(source, Some(&mut pending))?;
-    Ok((loaded, pending))
+    load_with(source, false)
 }
 
-/// [`load`], building each sample solid now, or (`pending`) leaving it to build.
+/// [`load`], building each sample solid now (`build_now`) or leaving it to build: the scene
+/// and what is left (nothing when built now).
 ///
 /// The files are read, and the sample solids built, side by side (a pattern's fit beside a
 /// sample solid's), then added in the order given; the first error in that order is the one
 /// returned.
 fn load_with(
     source: &SceneSource,
-    pending: Option<&mut Vec<PendingSampleSolid>>,
-) -> anyhow::Result<LoadedScene> {
+    build_now: bool,
+) -> anyhow::Result<(LoadedScene, Vec<PendingSampleSolid>)> {
     let mut loaded = LoadedScene::empty(source);
     let opts = &source.sample_solid;
-    let build_now = pending.is_none();
-    // Stays empty when the solids are built now.
     let mut to_build = Vec::new();
     if source.is_demo() {
         // The demo's surface stays inside the prism (its fitted net does not), so there is
@@ -186,11 +183,8 @@ fn load_with(
             loaded.add_samples(table, solid, opts, &mut to_build);
         }
     }
-    if let Some(pending) = pending {
-        pending.extend(to_build);
-    }
     loaded.classify_marks();
-    Ok(loaded)
+    Ok((loaded, to_build))
 }
 
 /// The sample solid of `table`, when it is to be built now (`build`); `None` otherwise.

@@ -52,6 +52,15 @@ pub struct Tessellation {
 }
 
 impl Tessellation {
+    /// No triangles, exactly: a solid with nothing inside at the resolution asked for, or one
+    /// not built yet.
+    pub fn empty() -> Tessellation {
+        Tessellation {
+            mesh: TriangleMesh::default(),
+            chordal_error: 0.0,
+        }
+    }
+
     /// The mesh's bounds grown by twice its chordal error: they hold the exact solid.
     pub fn grown_bounds(&self) -> Aabb {
         let b = self.mesh.bounds();
@@ -99,10 +108,7 @@ pub struct UnbuiltSolid;
 
 impl Surface for UnbuiltSolid {
     fn tessellate(&self, _max_error: f64) -> Tessellation {
-        Tessellation {
-            mesh: TriangleMesh::default(),
-            chordal_error: 0.0,
-        }
+        Tessellation::empty()
     }
 
     fn contains(&self, _p: DVec3) -> bool {

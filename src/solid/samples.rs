@@ -454,16 +454,9 @@ fn validate(points: &[DVec3], opts: &SampleSolidOptions) -> Result<(), SampleSol
     Ok(())
 }
 
-/// The empty mesh result (a solid with nothing inside at this resolution).
+/// The reach R of a solid of the `distinct` points: the options', else [`default_reach`].
 fn reach_of(distinct: &[DVec3], opts: &SampleSolidOptions) -> f64 {
     opts.reach.unwrap_or_else(|| default_reach(distinct))
-}
-
-fn empty_tessellation() -> Tessellation {
-    Tessellation {
-        mesh: TriangleMesh::default(),
-        chordal_error: 0.0,
-    }
 }
 
 #[cfg(test)]

@@ -27,7 +27,7 @@ use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
 use super::probe::{distance_bound, rim_root, Rim};
-use super::{empty_tessellation, ClusterSolid, Field};
+use super::{ClusterSolid, Field};
 use crate::solid::{Tessellation, TriangleMesh};
 
 /// Deepest split of a root cell: leaves down to cell/2^MAX_DEPTH.
@@ -593,7 +593,7 @@ impl Mesher<'_> {
             }
         }
         if mesh.triangles.is_empty() {
-            return empty_tessellation();
+            return Tessellation::empty();
         }
         // Each vertex's position and exact normal, in parallel (in key order: the mesh does
         // not depend on the thread count).
